@@ -1,0 +1,35 @@
+// Graph snapshots: the graph part of the map (no sensor data), as the planners and the optimizer
+// see it. Used for the local map (WM) and the global map (WM + LTM).
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/memory/link.h"
+
+namespace splam_mm {
+namespace core {
+
+struct GraphNode {
+  NodeId id = kNoNode;
+  MapId map_id = 0;
+  int32_t weight = 0;
+  double stamp = 0.0;  // s
+  std::string label;
+  Pose2D pose;  // odometry pose in its session's odom frame (m, rad)
+};
+
+struct GraphSnapshot {
+  std::map<NodeId, GraphNode> nodes;
+  /** Each link once, in the direction it was created. */
+  std::vector<Link> links;
+
+  /** Adjacency: for each node, the indices into `links` of the links touching it. */
+  std::map<NodeId, std::vector<size_t>> adjacency() const;
+  /** The connected component containing `root` (nodes and the links between them). */
+  GraphSnapshot componentOf(NodeId root) const;
+};
+
+}  // namespace core
+}  // namespace splam_mm

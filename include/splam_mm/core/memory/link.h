@@ -1,0 +1,55 @@
+// Link: an edge of the pose graph.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "splam_mm/core/geometry/pose2d.h"
+
+namespace splam_mm {
+namespace core {
+
+using NodeId = int64_t;  // unique, increasing over the life of a database; 0 is "no node"
+using MapId = int32_t;   // one per session
+constexpr NodeId kNoNode = 0;
+
+// The stored integer values are part of the LTM schema: append only, never renumber.
+enum class LinkType : uint8_t {
+  kNeighbor = 0,          // consecutive nodes (odometry, refined by ICP)
+  kNeighborMerged = 1,    // created by graph reduction (DESIGN.md §5); never merged again
+  kLoopClosure = 2,       // appearance loop closure, verified by visual registration
+  kVisualProximity = 3,   // proximity detection through visual registration
+  kProximity = 4,         // proximity detection through laser ICP
+  kTemporary = 5,         // added by the topological planner, never stored in LTM
+};
+constexpr int kLinkTypeCount = 6;
+
+const char* linkTypeName(LinkType type);
+bool isNeighborLink(LinkType type);  // kNeighbor or kNeighborMerged
+/** Loop closure or visual proximity: the links graph reduction merges through. */
+bool isLoopLink(LinkType type);
+
+struct Link {
+  NodeId from = kNoNode;
+  NodeId to = kNoNode;
+  LinkType type = LinkType::kNeighbor;
+  /** Pose of `to` in the frame of `from` (m, rad). */
+  Pose2D transform;
+  /** Information (inverse covariance) of `transform` for a right perturbation (x, y, theta). */
+  Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
+
+  Link() = default;
+  Link(NodeId from_in, NodeId to_in, LinkType type_in, const Pose2D& transform_in,
+       const Eigen::Matrix3d& information_in = Eigen::Matrix3d::Identity());
+
+  /** The same constraint seen from `to`: ids swapped, transform inverted, information moved by
+   *  the SE(2) adjoint, so that inverse().inverse() equals the original. */
+  Link inverse() const;
+  /** Finite transform and a symmetric positive-definite information matrix. */
+  bool isValid(std::string* why = nullptr) const;
+};
+
+}  // namespace core
+}  // namespace splam_mm

@@ -1,0 +1,65 @@
+// SqliteStore: LTM in one SQLite file (WAL journal; one transaction per commit).
+// Schema and migrations: src/core/memory/sqlite_schema.cpp (PRAGMA user_version).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "splam_mm/core/memory/long_term_store.h"
+
+struct sqlite3;
+
+namespace splam_mm {
+namespace core {
+
+struct SqliteStoreOptions {
+  bool read_only = false;          // open an existing database for inspection only
+  bool create_if_missing = true;
+  int64_t max_size_bytes = 0;      // 0: unlimited; else writes past it fail with "disk full"
+  int busy_timeout_ms = 2000;
+};
+
+class SqliteStore : public LongTermStore {
+ public:
+  /** Opens (and creates or migrates) a database. On failure returns null and sets `status`:
+   *  kCorrupt for a file that is not a splam_mm database, kVersion for a newer schema, kIoError
+   *  for a path that cannot be opened or created. The file is never modified on failure. */
+  static std::unique_ptr<SqliteStore> open(const std::string& path,
+                                           const SqliteStoreOptions& options, Status* status);
+  ~SqliteStore() override;
+  SqliteStore(const SqliteStore&) = delete;
+  SqliteStore& operator=(const SqliteStore&) = delete;
+
+  Status commit(const WriteBatch& batch) override;
+  Status loadNodes(const std::vector<NodeId>& ids, bool with_data,
+                   std::vector<Node>* nodes) override;
+  Status loadLinks(NodeId id, std::vector<Link>* links) override;
+  Status loadGraph(GraphSnapshot* graph) override;
+  Status loadWords(const std::vector<WordId>& ids,
+                   std::vector<std::pair<WordId, std::vector<uint8_t>>>* words) override;
+  Status summary(StoreSummary* summary) override;
+  Status saveParameters(const std::map<std::string, std::string>& parameters) override;
+  Status loadParameters(std::map<std::string, std::string>* parameters) override;
+  Status loadStatistics(std::vector<IterationStatistics>* statistics) override;
+  Status loadWorkingMemoryIds(std::vector<NodeId>* ids) override;
+
+  const std::string& path() const { return path_; }
+  int schemaVersion() const;
+  /** Runs PRAGMA integrity_check; ok when the database is sound. */
+  Status checkIntegrity();
+  /** Writes the WAL back into the main file (also done when the store is closed). */
+  Status checkpoint();
+
+ private:
+  SqliteStore(sqlite3* db, std::string path);
+  Status insertNode(const Node& node);
+  Status loadNodeRow(NodeId id, bool with_data, Node* node, bool* found);
+
+  sqlite3* db_ = nullptr;
+  std::string path_;
+  struct Statements;
+  std::unique_ptr<Statements> stmts_;
+};
+
+}  // namespace core
+}  // namespace splam_mm

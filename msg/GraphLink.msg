@@ -1,0 +1,13 @@
+# One edge of the map graph.
+uint8 NEIGHBOR=0
+uint8 NEIGHBOR_MERGED=1
+uint8 LOOP_CLOSURE=2
+uint8 VISUAL_PROXIMITY=3
+uint8 PROXIMITY=4
+uint8 TEMPORARY=5
+
+int64 from_id
+int64 to_id
+uint8 type
+geometry_msgs/Pose2D transform        # pose of to_id in the frame of from_id (m, rad)
+float64[9] information                # inverse covariance of (x, y, theta), row-major (1/m^2, 1/(m rad), 1/rad^2)

@@ -1,0 +1,31 @@
+// Internal: the LTM schema and its migrations. PRAGMA user_version holds the schema version;
+// migration k brings a database from version k to k + 1 inside one transaction.
+// History:
+//   1  nodes, links, sensor data, vocabulary words, node-word references, maps.
+//   2  node labels, per-iteration statistics, parameters, the working-memory set, index of links
+//      by their `to` end.
+#pragma once
+
+#include <sqlite3.h>
+
+#include "splam_mm/core/common/status.h"
+
+namespace splam_mm {
+namespace core {
+namespace sqlite {
+
+constexpr int kSchemaVersion = 2;
+/** PRAGMA application_id of splam_mm databases ("SPLM"). */
+constexpr int kApplicationId = 0x53504C4D;
+
+/** Reads user_version; kCorrupt if the file is not an SQLite database. */
+Status readVersion(sqlite3* db, int* version);
+/** Brings the database to kSchemaVersion (a new file: creates it). Refuses newer versions and
+ *  SQLite files of other applications, without modifying them. */
+Status migrate(sqlite3* db, const std::string& path);
+/** Applies the single migration from `from_version` to from_version + 1 (exposed for tests). */
+Status applyMigration(sqlite3* db, int from_version);
+
+}  // namespace sqlite
+}  // namespace core
+}  // namespace splam_mm
