@@ -55,5 +55,13 @@ bool Link::isValid(std::string* why) const {
   return true;
 }
 
+Link composeLinks(const Link& a, const Link& b, LinkType type) {
+  const Eigen::Matrix3d ad_inv = b.transform.adjoint().inverse();
+  const Eigen::Matrix3d cov = ad_inv * a.information.inverse() * ad_inv.transpose() + b.information.inverse();
+  Eigen::Matrix3d info = cov.inverse();
+  info = 0.5 * (info + info.transpose());
+  return Link(a.from, b.to, type, a.transform * b.transform, info);
+}
+
 }  // namespace core
 }  // namespace splam_mm

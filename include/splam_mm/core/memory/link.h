@@ -51,5 +51,9 @@ struct Link {
   bool isValid(std::string* why = nullptr) const;
 };
 
+/** Chains a (x -> y) and b (y -> z) into a link x -> z of `type`; covariances add to first order:
+ *  Sigma = Ad(b)^-1 Sigma_a Ad(b)^-T + Sigma_b. */
+Link composeLinks(const Link& a, const Link& b, LinkType type);
+
 }  // namespace core
 }  // namespace splam_mm

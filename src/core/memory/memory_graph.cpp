@@ -1,0 +1,122 @@
+// Memory: graph views (local and global map), node removal and graph reduction (DESIGN.md §5).
+#include <algorithm>
+
+#include "splam_mm/core/memory/memory.h"
+
+namespace splam_mm {
+namespace core {
+
+GraphNode Memory::graphNode(const Node& n) const {
+  GraphNode g;
+  g.id = n.id;
+  g.map_id = n.map_id;
+  g.weight = n.weight;
+  g.stamp = n.stamp;
+  g.label = n.label;
+  g.pose = n.pose;
+  return g;
+}
+
+namespace {
+
+/** Links among RAM nodes, each once (from the smaller id). */
+void appendRamLinks(const std::unordered_map<NodeId, Node>& nodes, std::vector<Link>* links) {
+  for (const auto& kv : nodes) {
+    for (const auto& lk : kv.second.links) {
+      if (kv.first < lk.first && nodes.count(lk.first)) links->push_back(lk.second);
+    }
+  }
+}
+
+NodeId newestRamNode(const std::unordered_map<NodeId, Node>& nodes, NodeId preferred) {
+  if (nodes.count(preferred)) return preferred;
+  NodeId newest = kNoNode;
+  for (const auto& kv : nodes) newest = std::max(newest, kv.first);
+  return newest;
+}
+
+}  // namespace
+
+GraphSnapshot Memory::localMap() const {
+  GraphSnapshot all;
+  for (const auto& kv : nodes_) all.nodes.emplace(kv.first, graphNode(kv.second));
+  appendRamLinks(nodes_, &all.links);
+  return all.componentOf(newestRamNode(nodes_, previous_in_session_));
+}
+
+Status Memory::globalMap(GraphSnapshot* graph) const {
+  if (!store_) {
+    *graph = localMap();
+    return Status::Ok();
+  }
+  GraphSnapshot all;
+  Status s = store_->loadGraph(&all);
+  if (!s.ok()) return s;
+  // RAM is authoritative for its nodes and for links between them; the store for the rest.
+  for (NodeId id : pending_removed_nodes_) all.nodes.erase(id);
+  for (const auto& kv : nodes_) all.nodes[kv.first] = graphNode(kv.second);
+  std::vector<Link> links;
+  links.reserve(all.links.size() + nodes_.size());
+  for (const Link& l : all.links) {
+    if (nodes_.count(l.from) && nodes_.count(l.to)) continue;
+    if (pending_links_removed_.count(key(l.from, l.to))) continue;
+    links.push_back(l);
+  }
+  appendRamLinks(nodes_, &links);
+  all.links = std::move(links);
+  *graph = all.componentOf(newestRamNode(nodes_, previous_in_session_));
+  return Status::Ok();
+}
+
+void Memory::removeNode(NodeId id) {
+  auto it = nodes_.find(id);
+  if (it == nodes_.end()) return;
+  for (const auto& kv : it->second.links) {
+    auto other = nodes_.find(kv.first);
+    if (other != nodes_.end()) other->second.links.erase(id);
+    pending_links_added_.erase(key(id, kv.first));
+    pending_links_removed_.erase(key(id, kv.first));  // the node's deletion removes them all
+  }
+  nodes_.erase(it);
+  wm_.erase(id);
+  stm_.erase(std::remove(stm_.begin(), stm_.end(), id), stm_.end());
+  pending_new_.erase(id);
+  pending_updated_.erase(id);
+  pending_wm_entered_.erase(id);
+  immunized_.erase(id);
+  pending_removed_nodes_.push_back(id);
+  --total_nodes_;
+}
+
+bool Memory::reduceNode(NodeId id) {
+  const Node& o = nodes_.at(id);
+  if (!o.label.empty()) return false;  // labeled places (waypoints) are kept
+  std::vector<Link> loops, neighbors;
+  for (const auto& kv : o.links) {
+    const Link& l = kv.second;
+    if (!inRam(kv.first)) return false;  // merges never touch LTM
+    if (isLoopLink(l.type)) {
+      loops.push_back(l);
+    } else if (l.type == LinkType::kNeighbor) {
+      neighbors.push_back(l);
+    } else {
+      return false;  // merged neighbor links are never merged again; proximity/temporary kept
+    }
+  }
+  if (loops.empty()) return false;
+  for (const Link& m : loops) {
+    for (const Link& n : neighbors) {
+      if (n.to == m.to || hasLink(m.to, n.to)) continue;
+      const Link merged = composeLinks(m.inverse(), n, LinkType::kNeighborMerged);
+      insertLinkInRam(merged);
+      pending_links_added_[key(merged.from, merged.to)] = merged;
+      pending_links_removed_.erase(key(merged.from, merged.to));
+    }
+  }
+  addWeight(loops.front().to, o.weight);
+  removeNode(id);
+  return true;
+}
+
+}  // namespace core
+}  // namespace splam_mm
