@@ -55,16 +55,17 @@ Status Memory::globalMap(GraphSnapshot* graph) const {
   // RAM is authoritative for its nodes and for links between them; the store for the rest.
   for (NodeId id : pending_removed_nodes_) all.nodes.erase(id);
   for (const auto& kv : nodes_) all.nodes[kv.first] = graphNode(kv.second);
-  std::vector<Link> links;
-  links.reserve(all.links.size() + nodes_.size());
-  for (const Link& l : all.links) {
-    if (nodes_.count(l.from) && nodes_.count(l.to)) continue;
-    if (pending_links_removed_.count(key(l.from, l.to))) continue;
-    links.push_back(l);
-  }
+  // In place: the stored links between two RAM nodes are replaced by RAM's own versions.
+  auto& links = all.links;
+  links.erase(std::remove_if(links.begin(), links.end(),
+                             [this](const Link& l) {
+                               return (nodes_.count(l.from) && nodes_.count(l.to)) ||
+                                      pending_links_removed_.count(key(l.from, l.to));
+                             }),
+              links.end());
   appendRamLinks(nodes_, &links);
-  all.links = std::move(links);
-  *graph = all.componentOf(newestRamNode(nodes_, previous_in_session_));
+  all.keepComponentOf(newestRamNode(nodes_, previous_in_session_));
+  *graph = std::move(all);
   return Status::Ok();
 }
 

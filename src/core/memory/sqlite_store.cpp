@@ -98,7 +98,10 @@ Status readLink(sqlite3* db, const Statement& st, Link* link) {
   link->from = st.columnInt(0);
   link->to = st.columnInt(1);
   link->type = static_cast<LinkType>(st.columnInt(2));
-  link->transform = Pose2D(st.columnDouble(3), st.columnDouble(4), st.columnDouble(5));
+  // Stored angles are already normalized: set the fields directly (this runs per link of the map).
+  link->transform.x = st.columnDouble(3);
+  link->transform.y = st.columnDouble(4);
+  link->transform.theta = st.columnDouble(5);
   int bytes = 0;
   const void* info = st.columnBlobData(6, &bytes);
   if (!blob::decodeInformation(info, bytes, &link->information)) {
@@ -375,14 +378,21 @@ Status SqliteStore::loadGraph(GraphSnapshot* g) {
     n.weight = static_cast<int32_t>(nodes.columnInt(2));
     n.stamp = nodes.columnDouble(3);
     if (!nodes.columnIsNull(4)) n.label = nodes.columnText(4);
-    n.pose = Pose2D(nodes.columnDouble(5), nodes.columnDouble(6), nodes.columnDouble(7));
+    n.pose.x = nodes.columnDouble(5);
+    n.pose.y = nodes.columnDouble(6);
+    n.pose.theta = nodes.columnDouble(7);
     hint = g->nodes.emplace_hint(hint, n.id, std::move(n));  // rows come in id order
   }
   if (!nodes.valid() || rc != SQLITE_DONE) s = sqlite::toStatus(db_, nodes.valid() ? rc : nodes.prepareError(), "reading nodes");
+  {
+    Statement count(db_, "SELECT count(*) FROM links");
+    if (count.valid() && count.step() == SQLITE_ROW) {
+      g->links.reserve(g->links.size() + static_cast<size_t>(count.columnInt(0)));
+    }
+  }
   while (s.ok() && links.valid() && (rc = links.step()) == SQLITE_ROW) {
-    Link l;
-    s = readLink(db_, links, &l);
-    g->links.push_back(l);
+    g->links.emplace_back();
+    s = readLink(db_, links, &g->links.back());
   }
   if (s.ok() && (!links.valid() || rc != SQLITE_DONE)) {
     s = sqlite::toStatus(db_, links.valid() ? rc : links.prepareError(), "reading links");

@@ -29,6 +29,8 @@ struct GraphSnapshot {
   std::map<NodeId, std::vector<size_t>> adjacency() const;
   /** The connected component containing `root` (nodes and the links between them). */
   GraphSnapshot componentOf(NodeId root) const;
+  /** The same in place: drops every node and link outside the component of `root` (no copy). */
+  void keepComponentOf(NodeId root);
 };
 
 }  // namespace core
