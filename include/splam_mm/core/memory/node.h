@@ -49,9 +49,10 @@ struct CameraModel {
 
 /** A 2D laser scan converted to points. */
 struct LaserScan2D {
-  /** Hit points in the laser frame (m); invalid ranges are already removed. */
+  /** Hit points in the base frame (m), ready for registration between nodes; invalid ranges are
+   *  already removed. */
   std::vector<Eigen::Vector2f> points;
-  /** Pose of the laser in the base frame (the plane of the graph). */
+  /** Pose of the laser in the base frame: the origin of every ray (for free space in grids). */
   Pose2D laser_pose;
   float max_range = 0.f;  // m; 0 when unknown
   bool empty() const { return points.empty(); }
