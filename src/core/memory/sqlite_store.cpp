@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "blob_codec.h"
+#include "sqlite_checkpointer.h"
 #include "sqlite_schema.h"
 #include "sqlite_util.h"
 
@@ -151,6 +152,15 @@ std::unique_ptr<SqliteStore> SqliteStore::open(const std::string& path,
                                                std::to_string(sqlite::kSchemaVersion));
     return nullptr;
   }
+  if (!options.read_only && options.background_checkpoint) {
+    store->checkpointer_.reset(new Checkpointer(path));
+    if (store->checkpointer_->ok()) {
+      sqlite::exec(db, "PRAGMA wal_autocheckpoint = 0");
+      store->checkpoint_every_ = std::max(1, options.checkpoint_every_commits);
+    } else {
+      store->checkpointer_.reset();  // SQLite's automatic checkpoints remain
+    }
+  }
   *status = Status::Ok();
   return store;
 }
@@ -159,8 +169,9 @@ SqliteStore::SqliteStore(sqlite3* db, std::string path)
     : db_(db), path_(std::move(path)), stmts_(new Statements(db)) {}
 
 SqliteStore::~SqliteStore() {
-  stmts_.reset();  // finalize statements before closing
-  sqlite3_close_v2(db_);
+  checkpointer_.reset();  // joins its thread
+  stmts_.reset();         // finalize statements before closing
+  sqlite3_close_v2(db_);  // the last connection: SQLite checkpoints and removes the WAL
 }
 
 int SqliteStore::schemaVersion() const {
@@ -283,6 +294,10 @@ Status SqliteStore::commit(const WriteBatch& b) {
   if (!s.ok()) {
     sqlite::exec(db_, "ROLLBACK");
     return Status(s.code(), "commit to '" + path_ + "' failed, nothing of it was written: " + s.message());
+  }
+  if (checkpointer_ && ++commits_since_checkpoint_ >= checkpoint_every_) {
+    commits_since_checkpoint_ = 0;
+    checkpointer_->request();
   }
   return s;
 }

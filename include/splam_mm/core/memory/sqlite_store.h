@@ -17,6 +17,11 @@ struct SqliteStoreOptions {
   bool create_if_missing = true;
   int64_t max_size_bytes = 0;      // 0: unlimited; else writes past it fail with "disk full"
   int busy_timeout_ms = 2000;
+  /** Copy the WAL back into the database from a thread of the store's own, every
+   *  `checkpoint_every_commits` commits, instead of inside a commit (keeps the p99 of an iteration
+   *  low). False: SQLite's automatic checkpoints, inside commits. */
+  bool background_checkpoint = true;
+  int checkpoint_every_commits = 16;
 };
 
 class SqliteStore : public LongTermStore {
@@ -59,6 +64,10 @@ class SqliteStore : public LongTermStore {
   std::string path_;
   struct Statements;
   std::unique_ptr<Statements> stmts_;
+  class Checkpointer;  // sqlite_checkpointer.cpp
+  std::unique_ptr<Checkpointer> checkpointer_;
+  int commits_since_checkpoint_ = 0;
+  int checkpoint_every_ = 16;
 };
 
 }  // namespace core

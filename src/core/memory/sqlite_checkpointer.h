@@ -1,0 +1,39 @@
+// Internal: a thread with its own SQLite connection that copies the WAL back into the database
+// (PASSIVE checkpoints: they never block the writer), so commits never pay for it.
+#pragma once
+
+#include <condition_variable>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "splam_mm/core/memory/sqlite_store.h"
+
+struct sqlite3;
+
+namespace splam_mm {
+namespace core {
+
+class SqliteStore::Checkpointer {
+ public:
+  /** Opens the second connection; `ok()` is false if it could not (the store then falls back to
+   *  SQLite's automatic checkpoints). */
+  explicit Checkpointer(const std::string& path);
+  ~Checkpointer();
+  bool ok() const { return db_ != nullptr; }
+  void request();  // wakes the thread; returns at once
+  int completed() const;
+
+ private:
+  void run();
+  sqlite3* db_ = nullptr;
+  std::thread thread_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool requested_ = false;
+  bool stop_ = false;
+  int completed_ = 0;
+};
+
+}  // namespace core
+}  // namespace splam_mm
