@@ -19,6 +19,7 @@ find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
 find_package(PCL REQUIRED COMPONENTS common kdtree search registration features filters)
 find_package(SQLite3 REQUIRED)
+find_package(ZLIB REQUIRED)  # CARMEN .log.gz reader (src/core/laser/carmen_log.cpp)
 find_package(octomap REQUIRED)
 find_package(Boost REQUIRED COMPONENTS system filesystem)
 # FLANN's pkg-config file asks for HDF5/MPI, which its C++ API does not need: link it directly.
@@ -62,7 +63,7 @@ target_include_directories(splam_mm_core PUBLIC include ${EIGEN3_INCLUDE_DIR}
 target_include_directories(splam_mm_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(splam_mm_core PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(splam_mm_core PRIVATE ${OpenCV_LIBS} ${SPLAM_PCL_LIBRARIES} SQLite::SQLite3
-  ${FLANN_LIBRARIES} ${OCTOMAP_LIBRARIES} Boost::system Boost::filesystem pthread)
+  ${FLANN_LIBRARIES} ${OCTOMAP_LIBRARIES} ZLIB::ZLIB Boost::system Boost::filesystem pthread)
 set_target_properties(splam_mm_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- ROS adapters: bridge conversions and nodelets (one plugin library) ----

@@ -1,0 +1,53 @@
+// CARMEN log reader: FLASER and ROBOTLASER1 lines of a CARMEN text log (plain or .gz), the format of
+// the Radish / Freiburg laser datasets (../shared/data/carmen). Reused by the offline replay tool.
+//
+//   FLASER n r1..rn x y theta odom_x odom_y odom_theta timestamp hostname logger_timestamp
+//   ROBOTLASER1 type start_angle fov resolution max_range accuracy remission_mode n r1..rn
+//               m v1..vm laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv fwd side
+//               turn timestamp hostname logger_timestamp
+// FLASER covers 180 deg starting at -90 deg (n = 180/360: step 180/n; n = 181/361: step 180/(n-1)).
+// `pose` is the laser pose of the line (in the corrected logs, the corrected trajectory), `odom` the
+// robot's odometry pose. Other message types are skipped.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/common/status.h"
+#include "splam_mm/core/geometry/pose2d.h"
+#include "splam_mm/core/memory/node.h"
+
+namespace splam_mm {
+namespace core {
+
+struct CarmenScan {
+  std::vector<float> ranges;   // m, as logged (max-range readings included)
+  double angle_min = 0.0;      // rad, angle of ranges[0] in the laser frame
+  double angle_increment = 0.0;  // rad
+  double max_range = 0.0;      // m, readings >= this are "no return" (0: unknown)
+  Pose2D pose;                 // laser pose (x y theta of the line)
+  Pose2D odom;                 // robot odometry pose
+  double stamp = 0.0;          // s (the line's timestamp)
+  int line = 0;                // 1-based line number in the file
+};
+
+struct CarmenReadOptions {
+  /** Stop after this many scans (0: all). */
+  size_t max_scans = 0;
+};
+
+/** Reads every FLASER / ROBOTLASER1 line. A malformed laser line is a kCorrupt error naming the line
+ *  number; a missing file is kNotFound. .gz files are decompressed on the fly. */
+Status readCarmenLog(const std::string& path, std::vector<CarmenScan>* scans,
+                     const CarmenReadOptions& options = CarmenReadOptions());
+
+/** Parses one FLASER / ROBOTLASER1 line (without newline). Returns kNotFound for other message types. */
+Status parseCarmenLine(const std::string& line, int line_number, CarmenScan* scan);
+
+/** Points of the valid readings (finite, > min_range, < max_usable_range) in the laser frame; the
+ *  laser pose in the base frame is identity (CARMEN's x y theta are the laser's pose). */
+LaserScan2D toLaserScan(const CarmenScan& scan, double max_usable_range = 40.0,
+                        double min_range = 0.02);
+
+}  // namespace core
+}  // namespace splam_mm

@@ -1,0 +1,177 @@
+#include "splam_mm/core/laser/carmen_log.h"
+
+#include <zlib.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace splam_mm {
+namespace core {
+namespace {
+
+Status lineError(int line, const std::string& what) {
+  return Status(StatusCode::kCorrupt, "line " + std::to_string(line) + ": " + what);
+}
+
+// Reads doubles one by one; remembers the first failure.
+class Fields {
+ public:
+  explicit Fields(std::istringstream* in) : in_(in) {}
+  bool next(double* v) {
+    std::string tok;
+    if (!(*in_ >> tok)) return false;
+    char* end = nullptr;
+    *v = std::strtod(tok.c_str(), &end);
+    return end != tok.c_str() && *end == '\0';
+  }
+  bool nextCount(int* n, int max) {
+    double v = 0.0;
+    if (!next(&v) || v < 1 || v > max || v != std::floor(v)) return false;
+    *n = static_cast<int>(v);
+    return true;
+  }
+
+ private:
+  std::istringstream* in_;
+};
+
+bool readRanges(Fields* f, int n, std::vector<float>* ranges) {
+  ranges->resize(n);
+  for (int i = 0; i < n; ++i) {
+    double r = 0.0;
+    if (!f->next(&r)) return false;
+    (*ranges)[i] = static_cast<float>(r);
+  }
+  return true;
+}
+
+bool readPose(Fields* f, Pose2D* p) {
+  double x, y, t;
+  if (!f->next(&x) || !f->next(&y) || !f->next(&t)) return false;
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(t)) return false;
+  *p = Pose2D(x, y, t);
+  return true;
+}
+
+Status parseFlaser(Fields* f, int line, CarmenScan* s) {
+  int n = 0;
+  if (!f->nextCount(&n, 100000)) return lineError(line, "FLASER: bad reading count");
+  if (!readRanges(f, n, &s->ranges)) return lineError(line, "FLASER: expected " + std::to_string(n) + " ranges");
+  if (!readPose(f, &s->pose) || !readPose(f, &s->odom)) return lineError(line, "FLASER: bad pose fields");
+  if (!f->next(&s->stamp)) return lineError(line, "FLASER: missing timestamp");
+  const bool odd = (n % 2) == 1;
+  s->angle_min = -M_PI / 2;
+  s->angle_increment = M_PI / (odd ? std::max(1, n - 1) : n);
+  s->max_range = 0.0;
+  return Status::Ok();
+}
+
+Status parseRobotLaser(Fields* f, int line, CarmenScan* s) {
+  double type, start, fov, res, max_range, accuracy, remission_mode;
+  if (!f->next(&type) || !f->next(&start) || !f->next(&fov) || !f->next(&res) || !f->next(&max_range) ||
+      !f->next(&accuracy) || !f->next(&remission_mode)) {
+    return lineError(line, "ROBOTLASER1: bad header fields");
+  }
+  int n = 0;
+  if (!f->nextCount(&n, 100000)) return lineError(line, "ROBOTLASER1: bad reading count");
+  if (!readRanges(f, n, &s->ranges)) return lineError(line, "ROBOTLASER1: expected " + std::to_string(n) + " ranges");
+  double m = 0.0;
+  if (!f->next(&m) || m < 0 || m > 100000) return lineError(line, "ROBOTLASER1: bad remission count");
+  for (int i = 0; i < static_cast<int>(m); ++i) {
+    double v;
+    if (!f->next(&v)) return lineError(line, "ROBOTLASER1: missing remission values");
+  }
+  if (!readPose(f, &s->pose) || !readPose(f, &s->odom)) return lineError(line, "ROBOTLASER1: bad pose fields");
+  double skip;
+  for (int i = 0; i < 5; ++i) {
+    if (!f->next(&skip)) return lineError(line, "ROBOTLASER1: missing velocity fields");
+  }
+  if (!f->next(&s->stamp)) return lineError(line, "ROBOTLASER1: missing timestamp");
+  if (!std::isfinite(start) || !std::isfinite(res) || res <= 0.0) {
+    return lineError(line, "ROBOTLASER1: bad angular resolution");
+  }
+  s->angle_min = start;
+  s->angle_increment = res;
+  s->max_range = max_range;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status parseCarmenLine(const std::string& text, int line, CarmenScan* scan) {
+  std::istringstream in(text);
+  std::string tag;
+  if (!(in >> tag)) return Status(StatusCode::kNotFound, "empty line");
+  Fields f(&in);
+  CarmenScan s;
+  s.line = line;
+  Status st;
+  if (tag == "FLASER") {
+    st = parseFlaser(&f, line, &s);
+  } else if (tag == "ROBOTLASER1") {
+    st = parseRobotLaser(&f, line, &s);
+  } else {
+    return Status(StatusCode::kNotFound, "not a laser line");
+  }
+  if (st.ok()) *scan = std::move(s);
+  return st;
+}
+
+Status readCarmenLog(const std::string& path, std::vector<CarmenScan>* scans,
+                     const CarmenReadOptions& options) {
+  scans->clear();
+  gzFile file = gzopen(path.c_str(), "rb");  // also reads uncompressed files
+  if (!file) return Status(StatusCode::kNotFound, "cannot open CARMEN log " + path);
+  std::string line;
+  char buf[8192];
+  int line_number = 0;
+  Status result;
+  bool eof = false;
+  while (!eof) {
+    line.clear();
+    bool got = false;
+    while (gzgets(file, buf, sizeof(buf))) {
+      got = true;
+      line += buf;
+      if (!line.empty() && line.back() == '\n') break;
+    }
+    if (!got) break;
+    eof = line.empty() || line.back() != '\n';
+    ++line_number;
+    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+    CarmenScan s;
+    const Status st = parseCarmenLine(line, line_number, &s);
+    if (st.code() == StatusCode::kNotFound) continue;
+    if (!st.ok()) {
+      result = Status(st.code(), path + ": " + st.message());
+      break;
+    }
+    scans->push_back(std::move(s));
+    if (options.max_scans > 0 && scans->size() >= options.max_scans) break;
+  }
+  int err = 0;
+  const char* msg = gzerror(file, &err);
+  if (result.ok() && err != Z_OK && err != Z_STREAM_END) {
+    result = Status(StatusCode::kCorrupt, path + ": decompression failed: " + msg);
+  }
+  gzclose(file);
+  return result;
+}
+
+LaserScan2D toLaserScan(const CarmenScan& scan, double max_usable_range, double min_range) {
+  LaserScan2D out;
+  double limit = max_usable_range;
+  if (scan.max_range > 0.0) limit = std::min(limit, scan.max_range);
+  out.max_range = static_cast<float>(limit);
+  out.points.reserve(scan.ranges.size());
+  for (size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double r = scan.ranges[i];
+    if (!std::isfinite(r) || r <= min_range || r >= limit) continue;
+    const double a = scan.angle_min + scan.angle_increment * static_cast<double>(i);
+    out.points.emplace_back(static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)));
+  }
+  return out;
+}
+
+}  // namespace core
+}  // namespace splam_mm

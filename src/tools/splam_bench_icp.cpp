@@ -1,0 +1,142 @@
+// ICP benchmark (issue 4): accuracy and time of Icp2D on real scans with a known perturbation.
+//   splam_bench_icp [--log CARMEN.log.gz] [--pairs N] [--verbose]
+// 1) CARMEN consecutive scans (default aces): truth = corrected relative pose, guess = truth * perturbation.
+// 2) URG-04LX scans (../shared/data/urg04lx_mines/exp1.dat, 682 beams, 240 deg): each scan against
+//    itself moved by a known offset (exact truth), the scan size of the AZIMUT-3's laser.
+// 3) Unrelated places: CARMEN scans > 15 m apart, identity guess: the correspondence ratio.
+// Prints median / p99 time per pair and the error distribution.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/laser/carmen_log.h"
+#include "splam_mm/core/laser/icp2d.h"
+
+using namespace splam_mm::core;
+
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * v.size())) - (p > 0 ? 1 : 0));
+  return v[i];
+}
+
+struct Stats {
+  std::vector<double> ms, terr, rerr, ratio;
+  int accepted = 0, total = 0;
+  void print(const char* name) const {
+    std::printf("%-28s pairs %4d accepted %4d | time ms median %.3f p99 %.3f | trans err m median %.4f p90 %.4f max %.4f"
+                " | rot err deg median %.3f p90 %.3f | ratio median %.2f\n",
+                name, total, accepted, percentile(ms, 0.5), percentile(ms, 0.99), percentile(terr, 0.5),
+                percentile(terr, 0.9), percentile(terr, 1.0), percentile(rerr, 0.5) * 180 / M_PI,
+                percentile(rerr, 0.9) * 180 / M_PI, percentile(ratio, 0.5));
+  }
+};
+
+void run(const Icp2D& icp, const LaserScan2D& a, const LaserScan2D& b, const Pose2D& guess, const Pose2D& truth,
+         Stats* s, bool verbose, int id) {
+  IcpResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Status st = icp.align(a, b, guess, &r);
+  const auto t1 = std::chrono::steady_clock::now();
+  if (!st.ok()) {
+    std::printf("pair %d: %s\n", id, st.toString().c_str());
+    return;
+  }
+  s->ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  s->total++;
+  s->accepted += r.accepted ? 1 : 0;
+  s->ratio.push_back(r.correspondence_ratio);
+  s->terr.push_back(translationDistance(r.transform, truth));
+  s->rerr.push_back(angleDistance(r.transform, truth));
+  if (verbose) {
+    std::printf("pair %4d pts %zu/%zu it %2d conv %d acc %d ratio %.2f terr %.4f rerr %.4f step %.2f %s\n", id,
+                a.points.size(), b.points.size(), r.iterations, r.converged, r.accepted, r.correspondence_ratio,
+                s->terr.back(), s->rerr.back(), truth.norm(), r.reason.c_str());
+  }
+}
+
+// exp1.dat: timestamp, 23 odometry/status fields, then 682 ranges in mm over 240 deg.
+std::vector<LaserScan2D> readUrg(const std::string& path, size_t max_scans) {
+  std::vector<LaserScan2D> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line) && out.size() < max_scans) {
+    std::istringstream ss(line);
+    std::vector<double> v;
+    double x;
+    while (ss >> x) v.push_back(x);
+    if (v.size() < 24 + 682) continue;
+    LaserScan2D scan;
+    scan.max_range = 4.0f;
+    for (int i = 0; i < 682; ++i) {
+      const double r = v[24 + i] / 1000.0;
+      if (r < 0.02 || r > 5.6) continue;
+      const double a = -120.0 * M_PI / 180 + i * (240.0 * M_PI / 180) / 681;
+      scan.points.emplace_back(r * std::cos(a), r * std::sin(a));
+    }
+    out.push_back(scan);
+  }
+  return out;
+}
+
+LaserScan2D movedBy(const LaserScan2D& scan, const Pose2D& t) {
+  LaserScan2D out = scan;
+  const Pose2D inv = t.inverse();
+  for (auto& p : out.points) p = inv.transformPoint(p.cast<double>()).cast<float>();
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string log = std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz";
+  bool verbose = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--log" && i + 1 < argc) log = argv[++i];
+    else if (a == "--verbose") verbose = true;
+  }
+  std::vector<CarmenScan> scans;
+  const Status st = readCarmenLog(log, &scans);
+  if (!st.ok()) {
+    std::fprintf(stderr, "%s\n", st.toString().c_str());
+    return 1;
+  }
+  const Icp2D icp;
+  const Pose2D perturbation(0.10, -0.07, 0.05);
+  Stats consecutive, self, unrelated;
+  const int only = getenv("ICP_PAIR") ? atoi(getenv("ICP_PAIR")) : -1;
+  for (size_t i = 0; i + 1 < scans.size(); ++i) {
+    if (only >= 0 && int(i) != only) continue;
+    const Pose2D truth = scans[i].pose.inverse() * scans[i + 1].pose;
+    run(icp, toLaserScan(scans[i]), toLaserScan(scans[i + 1]), truth * perturbation, truth, &consecutive, verbose,
+        static_cast<int>(i));
+  }
+  const auto urg = readUrg(std::string(SPLAM_DATA_DIR) + "/urg04lx_mines/exp1.dat", 2000);
+  size_t pts = 0;
+  for (size_t i = 0; i < urg.size(); ++i) {
+    pts += urg[i].points.size();
+    const Pose2D truth(0.15 * std::cos(i * 0.7), 0.10 * std::sin(i * 1.3), 0.08 * std::cos(i * 0.3));
+    run(icp, urg[i], movedBy(urg[i], truth), Pose2D(), truth, &self, false, static_cast<int>(i));
+  }
+  for (size_t i = 0; i < scans.size(); i += 3) {
+    const size_t j = (i + 211) % scans.size();
+    if (translationDistance(scans[i].pose, scans[j].pose) < 15.0) continue;
+    run(icp, toLaserScan(scans[i]), toLaserScan(scans[j]), Pose2D(), Pose2D(), &unrelated, verbose,
+        static_cast<int>(i));
+  }
+  std::printf("CARMEN log %s: %zu scans; URG-04LX: %zu scans, %.0f valid points per scan on average\n", log.c_str(),
+              scans.size(), urg.size(), urg.empty() ? 0.0 : double(pts) / urg.size());
+  consecutive.print("carmen consecutive (perturbed)");
+  self.print("urg04lx self (known offset)");
+  unrelated.print("carmen unrelated (>15 m)");
+  return 0;
+}
