@@ -1,0 +1,98 @@
+// GraphOptimizer: 2D pose-graph optimization of the local map (DESIGN.md §1 step 6).
+//
+// Back ends (`optimizer/backend`):
+//  - toro: tree parameterization + stochastic gradient descent (Grisetti et al. 2007, 2D variant:
+//    incremental global differences along a BFS spanning tree, per-dimension preconditioner,
+//    learning rate 1/(gamma * iteration), corrections clamped to the residual).
+//  - exact: sparse Levenberg-Marquardt (Eigen SimplicialLDLT, fixed sparsity pattern), started
+//    from a global-quality initialization: chordal relaxation of the rotations, then linear
+//    least squares for the translations (input poses are not used by it).
+// The root (the newest node in the engine, so it is well defined across sessions and LTM
+// transfers) is held fixed; only the root's connected component is optimized, every other pose is
+// returned unchanged.
+//
+// Loop-closure safety: after optimization, each loop_closure / visual_proximity / proximity link
+// whose cost e^T Omega e exceeds `optimizer/max_link_chi2` is a rejection candidate; the worst
+// ones (cost above max(threshold, rejection_fraction * worst)) are removed and the graph is
+// re-optimized from its initial guess, up to max_rejection_rounds times. Rejections are reported.
+#pragma once
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/common/status.h"
+#include "splam_mm/core/optimization/pose_graph.h"
+
+namespace splam_mm {
+namespace core {
+
+enum class OptimizerBackend { kToro, kExact };
+const char* backendName(OptimizerBackend backend);
+/** "toro" or "exact"; false otherwise. */
+bool parseBackend(const std::string& name, OptimizerBackend* backend);
+
+enum class TreeInitialization {
+  kGiven,        // start from the given poses
+  kSpanningTree  // compose link transforms along the BFS tree from the root (TORO's initialization)
+};
+
+struct OptimizerConfig {
+  /** `optimizer/backend`: toro | exact. */
+  OptimizerBackend backend = OptimizerBackend::kToro;
+  /** `optimizer/objective`: chi2 (g2o) or isotropic (SE-Sync); toro always minimizes chi2. */
+  Objective objective = Objective::kChi2;
+  /** `optimizer/iterations`: SGD passes (toro) or maximum LM iterations (exact). */
+  int iterations = 100;
+  /** `optimizer/epsilon`: exact back end stops when the relative cost decrease is below this. */
+  double epsilon = 1e-10;
+  /** `optimizer/toro_init`: initial guess of the toro back end. */
+  TreeInitialization toro_init = TreeInitialization::kGiven;
+  /** `optimizer/max_link_chi2`: loop-closure safety threshold on a link's e^T Omega e (0 disables). */
+  double max_link_chi2 = 50.0;
+  /** `optimizer/rejection_fraction`: per round, candidates above this fraction of the worst go. */
+  double rejection_fraction = 0.5;
+  /** `optimizer/max_rejection_rounds`: re-optimizations after rejections. */
+  int max_rejection_rounds = 20;
+
+  Status validate() const;
+};
+
+struct RejectedLink {
+  Link link;
+  double chi2 = 0.0;  // its e^T Omega e when rejected
+};
+
+struct OptimizationResult {
+  /** Every input pose: optimized for the root's component, unchanged otherwise. */
+  std::map<NodeId, Pose2D> poses;
+  std::set<NodeId> optimized;   // the root's component
+  std::vector<Link> kept_links; // links of the component that survived the safety check
+  std::vector<RejectedLink> rejected;
+  int iterations = 0;           // of the last run
+  int runs = 0;                 // 1 + re-optimizations after rejections
+  double time_ms = 0.0;
+  double initial_chi2 = 0.0;    // component, input poses, all links
+  double final_chi2 = 0.0;      // component, kept links
+  double final_sesync_cost = 0.0;
+  size_t ignored_links = 0;     // dangling links (an end not in the graph)
+};
+
+class GraphOptimizer {
+ public:
+  using Config = OptimizerConfig;
+  explicit GraphOptimizer(const Config& config = Config()) : config_(config) {}
+
+  /** Errors: invalid config, root not in the graph, a non-finite pose, a link with a non-finite
+   *  transform or non-positive-definite information (nothing is optimized then). */
+  Status optimize(const PoseGraph2D& graph, NodeId root, OptimizationResult* result) const;
+
+  const Config& config() const { return config_; }
+
+ private:
+  Config config_;
+};
+
+}  // namespace core
+}  // namespace splam_mm

@@ -1,0 +1,143 @@
+#include "splam_mm/core/optimization/graph_optimizer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <deque>
+
+#include "optimization/backends.h"
+
+namespace splam_mm {
+namespace core {
+
+const char* backendName(OptimizerBackend backend) {
+  return backend == OptimizerBackend::kToro ? "toro" : "exact";
+}
+
+bool parseBackend(const std::string& name, OptimizerBackend* backend) {
+  if (name == "toro") *backend = OptimizerBackend::kToro;
+  else if (name == "exact") *backend = OptimizerBackend::kExact;
+  else return false;
+  return true;
+}
+
+Status OptimizerConfig::validate() const {
+  auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
+  if (iterations < 1) return bad("optimizer/iterations must be >= 1");
+  if (!(epsilon >= 0.0)) return bad("optimizer/epsilon must be >= 0");
+  if (!(max_link_chi2 >= 0.0)) return bad("optimizer/max_link_chi2 must be >= 0 (0 disables)");
+  if (!(rejection_fraction > 0.0 && rejection_fraction <= 1.0)) {
+    return bad("optimizer/rejection_fraction must be in (0, 1]");
+  }
+  if (max_rejection_rounds < 0) return bad("optimizer/max_rejection_rounds must be >= 0");
+  if (backend == OptimizerBackend::kToro && objective != Objective::kChi2) {
+    return bad("optimizer/objective other than chi2 needs optimizer/backend exact");
+  }
+  return Status::Ok();
+}
+
+namespace {
+
+bool isCheckedLink(LinkType t) {
+  return t == LinkType::kLoopClosure || t == LinkType::kVisualProximity || t == LinkType::kProximity;
+}
+
+// The root's component over the active links (both ends with a pose).
+optimization::Problem buildProblem(const PoseGraph2D& g, NodeId root, const std::vector<const Link*>& links) {
+  std::map<NodeId, std::vector<const Link*>> adj;
+  for (const Link* l : links) {
+    adj[l->from].push_back(l);
+    adj[l->to].push_back(l);
+  }
+  optimization::Problem p;
+  std::map<NodeId, int> index{{root, 0}};
+  std::deque<NodeId> queue{root};
+  p.ids.push_back(root);
+  while (!queue.empty()) {
+    const NodeId u = queue.front();
+    queue.pop_front();
+    for (const Link* l : adj[u]) {
+      const NodeId v = l->from == u ? l->to : l->from;
+      if (index.emplace(v, static_cast<int>(p.ids.size())).second) {
+        p.ids.push_back(v);
+        queue.push_back(v);
+      }
+    }
+  }
+  for (NodeId id : p.ids) p.poses.push_back(g.poses.at(id));
+  p.root = 0;
+  for (const Link* l : links) {
+    auto a = index.find(l->from);
+    if (a == index.end()) continue;
+    p.edges.push_back({a->second, index.at(l->to), l});
+  }
+  return p;
+}
+
+}  // namespace
+
+Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, OptimizationResult* result) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  Status st = config_.validate();
+  if (!st.ok()) return st;
+  if (!graph.poses.count(root)) {
+    return Status(StatusCode::kInvalidArgument, "optimizer root " + std::to_string(root) + " is not in the graph");
+  }
+  st = validateGraph(graph);
+  if (!st.ok()) return st;
+  OptimizationResult out;
+  out.poses = graph.poses;
+  std::vector<const Link*> active;
+  for (const Link& l : graph.links) {
+    if (graph.poses.count(l.from) && graph.poses.count(l.to)) active.push_back(&l);
+    else ++out.ignored_links;
+  }
+  bool first = true;
+  optimization::BackendResult br;
+  optimization::Problem problem;
+  for (int round = 0;; ++round) {
+    problem = buildProblem(graph, root, active);
+    if (first) {
+      for (const auto& e : problem.edges) out.initial_chi2 += edgeCost(*e.link, problem.poses[e.i], problem.poses[e.j], Objective::kChi2);
+      first = false;
+    }
+    st = config_.backend == OptimizerBackend::kToro ? optimization::runToro(problem, config_, &br)
+                                                    : optimization::runExact(problem, config_, &br);
+    if (!st.ok()) return st;
+    ++out.runs;
+    if (config_.max_link_chi2 <= 0.0 || round >= config_.max_rejection_rounds) break;
+    double worst = 0.0;
+    std::vector<std::pair<double, const Link*>> costs;
+    for (const auto& e : problem.edges) {
+      if (!isCheckedLink(e.link->type)) continue;
+      const double c = edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2);
+      costs.push_back({c, e.link});
+      worst = std::max(worst, c);
+    }
+    if (worst <= config_.max_link_chi2) break;
+    const double cut = std::max(config_.max_link_chi2, config_.rejection_fraction * worst);
+    for (const auto& c : costs) {
+      if (c.first < cut) continue;
+      out.rejected.push_back({*c.second, c.first});
+      active.erase(std::find(active.begin(), active.end(), c.second));
+    }
+  }
+  out.iterations = br.iterations;
+  PoseGraph2D final_graph;
+  for (size_t i = 0; i < problem.ids.size(); ++i) {
+    out.poses[problem.ids[i]] = br.poses[i];
+    out.optimized.insert(problem.ids[i]);
+    final_graph.poses[problem.ids[i]] = br.poses[i];
+  }
+  for (const auto& e : problem.edges) {
+    out.kept_links.push_back(*e.link);
+    final_graph.links.push_back(*e.link);
+  }
+  out.final_chi2 = chi2(final_graph);
+  out.final_sesync_cost = sesyncCost(final_graph);
+  out.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  *result = std::move(out);
+  return Status::Ok();
+}
+
+}  // namespace core
+}  // namespace splam_mm

@@ -1,0 +1,227 @@
+#include "splam_mm/core/optimization/pose_graph_io.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace splam_mm {
+namespace core {
+
+const char* graphFormatName(GraphFormat format) {
+  switch (format) {
+    case GraphFormat::kAuto: return "auto";
+    case GraphFormat::kG2o: return "g2o";
+    case GraphFormat::kToro: return "toro";
+    case GraphFormat::kIsam: return "isam";
+    case GraphFormat::kPoseList: return "poses";
+  }
+  return "unknown";
+}
+
+namespace {
+
+Status lineError(const std::string& path, int line, const std::string& what) {
+  return Status(StatusCode::kCorrupt, path + ":" + std::to_string(line) + ": " + what);
+}
+
+bool readNumbers(std::istringstream* in, int n, std::vector<double>* v) {
+  v->clear();
+  std::string tok;
+  for (int i = 0; i < n; ++i) {
+    if (!(*in >> tok)) return false;
+    char* end = nullptr;
+    const double d = std::strtod(tok.c_str(), &end);
+    if (end == tok.c_str() || *end != '\0' || !std::isfinite(d)) return false;
+    v->push_back(d);
+  }
+  return true;
+}
+
+bool readId(std::istringstream* in, NodeId* id) {
+  std::string tok;
+  if (!(*in >> tok)) return false;
+  char* end = nullptr;
+  const long long v = std::strtoll(tok.c_str(), &end, 10);
+  if (end == tok.c_str() || *end != '\0' || v < 0) return false;
+  *id = static_cast<NodeId>(v);
+  return true;
+}
+
+GraphFormat detect(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, tag;
+  bool edge2 = false;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    if (!(ss >> tag) || tag[0] == '#') continue;
+    if (tag == "VERTEX_SE2" || tag == "EDGE_SE2") return GraphFormat::kG2o;
+    if (tag == "VERTEX2") return GraphFormat::kToro;
+    if (tag == "ODOMETRY") return GraphFormat::kIsam;
+    if (tag == "EDGE2") edge2 = true;
+    if (std::isdigit(static_cast<unsigned char>(tag[0])) && !edge2) return GraphFormat::kPoseList;
+  }
+  return edge2 ? GraphFormat::kIsam : GraphFormat::kG2o;
+}
+
+// Information of an edge line in the file's convention.
+Eigen::Matrix3d information(GraphFormat f, const std::vector<double>& v) {
+  Eigen::Matrix3d m;
+  if (f == GraphFormat::kG2o) {
+    m << v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5];
+  } else if (f == GraphFormat::kToro) {  // ff fs ss rr fr sr
+    m << v[0], v[1], v[4], v[1], v[2], v[5], v[4], v[5], v[3];
+  } else {  // iSAM: upper-triangular square root R (sxx sxy sxt syy syt stt), info = R^T R
+    Eigen::Matrix3d r;
+    r << v[0], v[1], v[2], 0, v[3], v[4], 0, 0, v[5];
+    m = r.transpose() * r;
+  }
+  return m;
+}
+
+struct Parser {
+  std::string path;
+  GraphFormat format;
+  PoseGraph2D* graph;
+  std::set<NodeId> declared;
+  std::vector<int> edge_lines;
+
+  Status line(const std::string& text, int n) {
+    std::istringstream in(text);
+    std::string tag;
+    if (!(in >> tag) || tag[0] == '#') return Status::Ok();
+    std::vector<double> v;
+    NodeId a = 0, b = 0;
+    if (format == GraphFormat::kPoseList) {
+      std::istringstream again(text);
+      if (!readId(&again, &a) || !readNumbers(&again, 3, &v)) return lineError(path, n, "expected: id x y theta");
+      return vertex(a, v, n);
+    }
+    const bool vertex_tag = (format == GraphFormat::kG2o && tag == "VERTEX_SE2") ||
+                            (format == GraphFormat::kToro && tag == "VERTEX2");
+    const bool edge_tag = (format == GraphFormat::kG2o && tag == "EDGE_SE2") ||
+                          (format != GraphFormat::kG2o && tag == "EDGE2") ||
+                          (format == GraphFormat::kIsam && tag == "ODOMETRY");
+    if (vertex_tag) {
+      if (!readId(&in, &a) || !readNumbers(&in, 3, &v)) return lineError(path, n, tag + ": expected id x y theta");
+      return vertex(a, v, n);
+    }
+    if (edge_tag) {
+      if (!readId(&in, &a) || !readId(&in, &b)) return lineError(path, n, tag + ": expected two vertex ids");
+      if (a == b) return lineError(path, n, tag + ": edge from a vertex to itself");
+      if (!readNumbers(&in, 9, &v)) return lineError(path, n, tag + ": expected 3 measurement and 6 information values");
+      Link l(a, b, (a + 1 == b || b + 1 == a) ? LinkType::kNeighbor : LinkType::kLoopClosure, Pose2D(v[0], v[1], v[2]),
+             information(format, std::vector<double>(v.begin() + 3, v.end())));
+      std::string why;
+      if (!isValidConstraint(l, &why)) return lineError(path, n, tag + ": " + why);
+      graph->links.push_back(l);
+      edge_lines.push_back(n);
+      return Status::Ok();
+    }
+    if (tag == "FIX") return Status::Ok();
+    return lineError(path, n, "unsupported record '" + tag + "' for format " + graphFormatName(format));
+  }
+
+  Status vertex(NodeId id, const std::vector<double>& v, int n) {
+    if (!declared.insert(id).second) return lineError(path, n, "vertex " + std::to_string(id) + " declared twice");
+    graph->poses[id] = Pose2D(v[0], v[1], v[2]);
+    return Status::Ok();
+  }
+};
+
+}  // namespace
+
+void chainMissingPoses(PoseGraph2D* graph) {
+  std::map<NodeId, std::vector<const Link*>> adj;
+  std::set<NodeId> ids;
+  for (const Link& l : graph->links) {
+    adj[l.from].push_back(&l);
+    adj[l.to].push_back(&l);
+    ids.insert(l.from);
+    ids.insert(l.to);
+  }
+  // Odometry first: neighbor links before loop closures in each adjacency list.
+  for (auto& kv : adj) {
+    std::stable_sort(kv.second.begin(), kv.second.end(), [](const Link* x, const Link* y) {
+      return isNeighborLink(x->type) && !isNeighborLink(y->type);
+    });
+  }
+  auto spread = [&](std::deque<NodeId> queue) {
+    while (!queue.empty()) {
+      const NodeId u = queue.front();
+      queue.pop_front();
+      for (const Link* l : adj[u]) {
+        const NodeId v = l->from == u ? l->to : l->from;
+        if (graph->poses.count(v)) continue;
+        graph->poses[v] = l->from == u ? graph->poses[u] * l->transform : graph->poses[u] * l->transform.inverse();
+        queue.push_back(v);
+      }
+    }
+  };
+  std::deque<NodeId> known;
+  for (const auto& kv : graph->poses) known.push_back(kv.first);
+  spread(known);
+  for (NodeId start : ids) {  // components without any known pose: smallest id at the origin
+    if (graph->poses.count(start)) continue;
+    graph->poses[start] = Pose2D();
+    spread({start});
+  }
+}
+
+Status readPoseGraph(const std::string& path, GraphFormat format, PoseGraph2D* graph, GraphReadInfo* info) {
+  std::ifstream in(path);
+  if (!in) return Status(StatusCode::kNotFound, "cannot open pose graph " + path);
+  if (format == GraphFormat::kAuto) format = detect(path);
+  PoseGraph2D g;
+  Parser parser{path, format, &g, {}, {}};
+  std::string text;
+  int n = 0;
+  while (std::getline(in, text)) {
+    const Status st = parser.line(text, ++n);
+    if (!st.ok()) return st;
+  }
+  const bool has_vertices = !parser.declared.empty();
+  if (has_vertices) {
+    for (size_t i = 0; i < g.links.size(); ++i) {
+      const Link& l = g.links[i];
+      if (!g.poses.count(l.from) || !g.poses.count(l.to)) {
+        const NodeId missing = g.poses.count(l.from) ? l.to : l.from;
+        return lineError(path, parser.edge_lines[i], "edge to unknown vertex " + std::to_string(missing));
+      }
+    }
+  } else {
+    chainMissingPoses(&g);
+  }
+  if (info) {
+    info->format = format;
+    info->vertices_read = parser.declared.size();
+    info->chained = !has_vertices && !g.links.empty();
+  }
+  *graph = std::move(g);
+  return Status::Ok();
+}
+
+Status writeG2o(const std::string& path, const PoseGraph2D& graph) {
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return Status(StatusCode::kIoError, "cannot write " + path);
+  for (const auto& kv : graph.poses) {
+    std::fprintf(f, "VERTEX_SE2 %lld %.17g %.17g %.17g\n", static_cast<long long>(kv.first), kv.second.x, kv.second.y,
+                 kv.second.theta);
+  }
+  for (const Link& l : graph.links) {
+    const Eigen::Matrix3d& m = l.information;
+    std::fprintf(f, "EDGE_SE2 %lld %lld %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                 static_cast<long long>(l.from), static_cast<long long>(l.to), l.transform.x, l.transform.y,
+                 l.transform.theta, m(0, 0), m(0, 1), m(0, 2), m(1, 1), m(1, 2), m(2, 2));
+  }
+  const bool ok = std::fflush(f) == 0;
+  return std::fclose(f) == 0 && ok ? Status::Ok() : Status(StatusCode::kIoError, "error writing " + path);
+}
+
+}  // namespace core
+}  // namespace splam_mm

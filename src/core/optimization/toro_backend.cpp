@@ -1,0 +1,235 @@
+// TORO-style back end: tree parameterization + SGD (Grisetti, Stachniss, Grzonka, Burgard 2007),
+// the 2D variant: each node's parameter is its pose minus its parent's pose (global differences),
+// so a node's pose is the sum of the parameters from the root down to it. A constraint's residual
+// (in the global frame, information rotated into it) is distributed along its tree path in
+// proportion to the inverse preconditioner, with learning rate 1/(gamma * iteration) and each
+// correction clamped to the residual.
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+
+#include "optimization/backends.h"
+
+namespace splam_mm {
+namespace core {
+namespace optimization {
+namespace {
+
+struct Tree {
+  std::vector<int> parent;  // -1 for the root
+  std::vector<int> level;
+  std::vector<int> order;   // BFS order (parents before children)
+  std::vector<int> parent_edge;
+};
+
+Tree buildTree(const Problem& p) {
+  const int n = static_cast<int>(p.poses.size());
+  std::vector<std::vector<std::pair<int, int>>> adj(n);  // (other, edge)
+  for (size_t e = 0; e < p.edges.size(); ++e) {
+    adj[p.edges[e].i].push_back({p.edges[e].j, static_cast<int>(e)});
+    adj[p.edges[e].j].push_back({p.edges[e].i, static_cast<int>(e)});
+  }
+  Tree t;
+  t.parent.assign(n, -2);
+  t.level.assign(n, 0);
+  t.parent_edge.assign(n, -1);
+  std::deque<int> queue{p.root};
+  t.parent[p.root] = -1;
+  while (!queue.empty()) {
+    const int u = queue.front();
+    queue.pop_front();
+    t.order.push_back(u);
+    for (const auto& ve : adj[u]) {
+      if (t.parent[ve.first] != -2) continue;
+      t.parent[ve.first] = u;
+      t.parent_edge[ve.first] = ve.second;
+      t.level[ve.first] = t.level[u] + 1;
+      queue.push_back(ve.first);
+    }
+  }
+  return t;
+}
+
+using Vec3 = Eigen::Vector3d;
+
+Vec3 vec(const Pose2D& p) { return Vec3(p.x, p.y, p.theta); }
+
+struct EdgePath {
+  int edge = 0;
+  std::vector<int> side_i, side_j;  // from the end node up to (excluding) the top
+  int top = 0;
+  int length() const { return static_cast<int>(side_i.size() + side_j.size()); }
+};
+
+EdgePath pathOf(const Tree& t, const Problem& p, int e) {
+  EdgePath path;
+  path.edge = e;
+  int a = p.edges[e].i, b = p.edges[e].j;
+  while (t.level[a] > t.level[b]) { path.side_i.push_back(a); a = t.parent[a]; }
+  while (t.level[b] > t.level[a]) { path.side_j.push_back(b); b = t.parent[b]; }
+  while (a != b) {
+    path.side_i.push_back(a);
+    path.side_j.push_back(b);
+    a = t.parent[a];
+    b = t.parent[b];
+  }
+  path.top = a;
+  return path;
+}
+
+Eigen::Matrix3d globalInformation(const Link& link, double theta) {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  r.topLeftCorner<2, 2>() << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
+  return r * link.information * r.transpose();
+}
+
+// Pose of every node = its initial pose + the parameter changes of its ancestors (and itself).
+// Changing a node's parameter shifts its whole subtree, a contiguous range of the DFS order:
+// a Fenwick tree gives exact poses (no stale subtrees) in O(log n) per update and query.
+class SubtreeShifts {
+ public:
+  explicit SubtreeShifts(int n) : tree_(n + 1, Vec3::Zero()) {}
+  void addRange(int first, int last, const Vec3& d) {  // DFS positions, inclusive
+    add(first, d);
+    add(last + 1, -d);
+  }
+  Vec3 at(int pos) const {
+    Vec3 s = Vec3::Zero();
+    for (int i = pos + 1; i > 0; i -= i & -i) s += tree_[i];
+    return s;
+  }
+
+ private:
+  void add(int pos, const Vec3& d) {
+    for (int i = pos + 1; i < static_cast<int>(tree_.size()); i += i & -i) tree_[i] += d;
+  }
+  std::vector<Vec3> tree_;
+};
+
+class Toro {
+ public:
+  Toro(const Problem& p, const std::vector<Pose2D>& init) : p_(p), tree_(buildTree(p)), shifts_(init.size()) {
+    const int n = static_cast<int>(init.size());
+    base_.resize(n);
+    for (int i = 0; i < n; ++i) base_[i] = vec(init[i]);
+    numberSubtrees();
+    for (size_t e = 0; e < p.edges.size(); ++e) paths_.push_back(pathOf(tree_, p, static_cast<int>(e)));
+    std::stable_sort(paths_.begin(), paths_.end(),
+                     [](const EdgePath& a, const EdgePath& b) { return a.length() < b.length(); });
+    computePreconditioner();
+  }
+
+  void iterate(int iteration) {
+    for (const EdgePath& path : paths_) {
+      if (path.length() == 0) continue;
+      const Problem::Edge& e = p_.edges[path.edge];
+      const Vec3 vi = pose(e.i), vj = pose(e.j);
+      const Pose2D xi(vi(0), vi(1), vi(2));
+      const Pose2D pred = xi * e.link->transform;
+      const Vec3 r(pred.x - vj(0), pred.y - vj(1), normalizeAngle(pred.theta - vj(2)));
+      const Vec3 d = 2.0 * globalInformation(*e.link, xi.theta) * r;
+      Vec3 tw = Vec3::Zero();
+      for (int u : path.side_i) tw += m_[u].cwiseInverse();
+      for (int u : path.side_j) tw += m_[u].cwiseInverse();
+      Vec3 beta;
+      for (int k = 0; k < 3; ++k) {
+        beta(k) = path.length() * d(k) / (gamma_(k) * iteration);
+        if (std::abs(beta(k)) > std::abs(r(k))) beta(k) = r(k);
+      }
+      for (int u : path.side_i) shift(u, -beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
+      for (int u : path.side_j) shift(u, beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
+    }
+  }
+
+  std::vector<Pose2D> poses() const {
+    std::vector<Pose2D> out(base_.size());
+    for (size_t i = 0; i < base_.size(); ++i) {
+      const Vec3 v = pose(static_cast<int>(i));
+      out[i] = Pose2D(v(0), v(1), v(2));
+    }
+    return out;
+  }
+
+ private:
+  Vec3 pose(int u) const { return base_[u] + shifts_.at(first_[u]); }
+  void shift(int u, const Vec3& d) { shifts_.addRange(first_[u], last_[u], d); }
+
+  // DFS numbering: the subtree of u is [first_[u], last_[u]].
+  void numberSubtrees() {
+    const int n = static_cast<int>(base_.size());
+    std::vector<std::vector<int>> children(n);
+    for (int u : tree_.order) {
+      if (tree_.parent[u] >= 0) children[tree_.parent[u]].push_back(u);
+    }
+    first_.assign(n, 0);
+    last_.assign(n, 0);
+    int counter = 0;
+    std::vector<std::pair<int, size_t>> stack{{p_.root, 0}};
+    first_[p_.root] = counter++;
+    while (!stack.empty()) {
+      auto& top = stack.back();
+      if (top.second < children[top.first].size()) {
+        const int c = children[top.first][top.second++];
+        first_[c] = counter++;
+        stack.push_back({c, 0});
+      } else {
+        last_[top.first] = counter - 1;
+        stack.pop_back();
+      }
+    }
+  }
+
+  void computePreconditioner() {
+    const double inf = std::numeric_limits<double>::max();
+    gamma_ = Vec3(inf, inf, inf);
+    m_.assign(base_.size(), Vec3::Zero());
+    for (const EdgePath& path : paths_) {
+      const Problem::Edge& e = p_.edges[path.edge];
+      const Vec3 w = globalInformation(*e.link, base_[e.i](2)).diagonal();
+      for (int u : path.side_i) m_[u] += w;
+      for (int u : path.side_j) m_[u] += w;
+      if (path.length() > 0) gamma_ = gamma_.cwiseMin(w);
+    }
+    for (auto& m : m_) m = m.cwiseMax(Vec3::Constant(1e-12));
+    for (int k = 0; k < 3; ++k) {
+      if (gamma_(k) == inf || gamma_(k) <= 0.0) gamma_(k) = 1e-12;
+    }
+  }
+
+  const Problem& p_;
+  Tree tree_;
+  SubtreeShifts shifts_;
+  std::vector<Vec3> base_, m_;
+  std::vector<int> first_, last_;
+  Vec3 gamma_;
+  std::vector<EdgePath> paths_;
+};
+
+}  // namespace
+
+std::vector<Pose2D> spanningTreePoses(const Problem& problem) {
+  const Tree t = buildTree(problem);
+  std::vector<Pose2D> out = problem.poses;
+  for (int u : t.order) {
+    const int par = t.parent[u];
+    if (par < 0) continue;
+    const Problem::Edge& e = problem.edges[t.parent_edge[u]];
+    out[u] = e.i == par ? out[par] * e.link->transform : out[par] * e.link->transform.inverse();
+  }
+  return out;
+}
+
+Status runToro(const Problem& problem, const OptimizerConfig& config, BackendResult* result) {
+  const std::vector<Pose2D> init =
+      config.toro_init == TreeInitialization::kSpanningTree ? spanningTreePoses(problem) : problem.poses;
+  Toro toro(problem, init);
+  for (int it = 1; it <= config.iterations; ++it) toro.iterate(it);
+  result->poses = toro.poses();
+  result->iterations = config.iterations;
+  return Status::Ok();
+}
+
+}  // namespace optimization
+}  // namespace core
+}  // namespace splam_mm

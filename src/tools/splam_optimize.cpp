@@ -1,0 +1,161 @@
+// splam_optimize: optimizes a 2D pose graph file with either back end (issue 4).
+//   splam_optimize INPUT [--backend toro|exact] [--objective chi2|isotropic|chi2_node_frame] [--output OUT.g2o]
+//                  [--gt GROUND_TRUTH] [--json]
+//   extra: [--format auto|g2o|toro|isam] [--iterations N] [--root ID] [--toro-init given|tree]
+//          [--reject-chi2 X (loop-closure safety threshold, default 0 = off)]
+// INPUT: g2o (VERTEX_SE2/EDGE_SE2), TORO (VERTEX2/EDGE2), iSAM text (EDGE2/ODOMETRY, square-root
+// information); without vertices the initial guess is the chained odometry. The root (fixed node)
+// defaults to the newest (largest) id, as in the SLAM engine. Prints iterations, time, final g2o
+// chi2, SE-Sync's isotropic cost and, with --gt (any of the formats above or "id x y theta" lines),
+// the absolute trajectory error after SE(2) alignment. With --json the last line is one JSON object.
+// Exit status: 0 on success, 1 on bad input (message on stderr), 2 on bad usage.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "splam_mm/core/optimization/graph_optimizer.h"
+#include "splam_mm/core/optimization/pose_graph_io.h"
+
+using namespace splam_mm::core;
+
+namespace {
+
+int usage(const char* msg) {
+  std::fprintf(stderr, "splam_optimize: %s\nusage: splam_optimize INPUT [--backend toro|exact] "
+               "[--objective chi2|isotropic|chi2_node_frame] [--output OUT.g2o] [--gt GROUND_TRUTH] [--json] [--format F] "
+               "[--iterations N] [--root ID] [--toro-init given|tree] [--reject-chi2 X]\n", msg);
+  return 2;
+}
+
+bool parseFormat(const std::string& s, GraphFormat* f) {
+  if (s == "auto") *f = GraphFormat::kAuto;
+  else if (s == "g2o") *f = GraphFormat::kG2o;
+  else if (s == "toro") *f = GraphFormat::kToro;
+  else if (s == "isam") *f = GraphFormat::kIsam;
+  else if (s == "poses") *f = GraphFormat::kPoseList;
+  else return false;
+  return true;
+}
+
+struct Args {
+  std::string input, output, gt;
+  bool json = false;
+  GraphFormat format = GraphFormat::kAuto;
+  OptimizerConfig config;
+  long long root = -1;
+};
+
+int parseArgs(int argc, char** argv, Args* a) {
+  a->config.max_link_chi2 = 0.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](std::string* out) {
+      if (i + 1 >= argc) return false;
+      *out = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (s == "--json") {
+      a->json = true;
+    } else if (s == "--backend") {
+      if (!value(&v) || !parseBackend(v, &a->config.backend)) return usage("--backend needs toro or exact");
+    } else if (s == "--objective") {
+      if (!value(&v) || !parseObjective(v, &a->config.objective)) {
+        return usage("--objective needs chi2, chi2_node_frame or isotropic");
+      }
+    } else if (s == "--output") {
+      if (!value(&a->output)) return usage("--output needs a file");
+    } else if (s == "--gt") {
+      if (!value(&a->gt)) return usage("--gt needs a file");
+    } else if (s == "--format") {
+      if (!value(&v) || !parseFormat(v, &a->format)) return usage("--format needs auto|g2o|toro|isam|poses");
+    } else if (s == "--iterations") {
+      if (!value(&v) || (a->config.iterations = std::atoi(v.c_str())) < 1) return usage("--iterations needs N >= 1");
+    } else if (s == "--root") {
+      if (!value(&v)) return usage("--root needs an id");
+      a->root = std::atoll(v.c_str());
+    } else if (s == "--toro-init") {
+      if (!value(&v) || (v != "given" && v != "tree")) return usage("--toro-init needs given or tree");
+      a->config.toro_init = v == "tree" ? TreeInitialization::kSpanningTree : TreeInitialization::kGiven;
+    } else if (s == "--reject-chi2") {
+      if (!value(&v)) return usage("--reject-chi2 needs a value");
+      a->config.max_link_chi2 = std::atof(v.c_str());
+    } else if (!s.empty() && s[0] == '-') {
+      return usage(("unknown option " + s).c_str());
+    } else if (a->input.empty()) {
+      a->input = s;
+    } else {
+      return usage("more than one INPUT");
+    }
+  }
+  if (a->input.empty()) return usage("missing INPUT");
+  if (a->config.backend == OptimizerBackend::kToro && a->config.objective != Objective::kChi2) {
+    return usage("--objective other than chi2 needs --backend exact");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  if (const int rc = parseArgs(argc, argv, &a)) return rc;
+  PoseGraph2D graph;
+  GraphReadInfo info;
+  Status st = readPoseGraph(a.input, a.format, &graph, &info);
+  if (!st.ok()) {
+    std::fprintf(stderr, "splam_optimize: %s\n", st.toString().c_str());
+    return 1;
+  }
+  if (graph.poses.empty()) {
+    std::fprintf(stderr, "splam_optimize: %s has no poses\n", a.input.c_str());
+    return 1;
+  }
+  const NodeId root = a.root >= 0 ? static_cast<NodeId>(a.root) : graph.poses.rbegin()->first;
+  std::printf("input %s (%s%s): %zu poses, %zu edges; initial chi2 %.6g, sesync cost %.6g\n", a.input.c_str(),
+              graphFormatName(info.format), info.chained ? ", poses chained from the edges" : "", graph.poses.size(),
+              graph.links.size(), chi2(graph), sesyncCost(graph));
+  OptimizationResult r;
+  st = GraphOptimizer(a.config).optimize(graph, root, &r);
+  if (!st.ok()) {
+    std::fprintf(stderr, "splam_optimize: %s\n", st.toString().c_str());
+    return 1;
+  }
+  PoseGraph2D out{r.poses, graph.links};
+  const double final_chi2 = chi2(out), final_sesync = sesyncCost(out), final_node = chi2NodeFrame(out);
+  std::printf("backend %s objective %s root %lld: %d iterations, %.1f ms, %zu of %zu poses optimized, %zu links rejected\n",
+              backendName(a.config.backend), objectiveName(a.config.objective), static_cast<long long>(root),
+              r.iterations, r.time_ms, r.optimized.size(), graph.poses.size(), r.rejected.size());
+  std::printf("final chi2 %.6f sesync_cost %.6f chi2_node_frame %.6f (all edges)\n", final_chi2, final_sesync,
+              final_node);
+  double ate = NAN;
+  if (!a.gt.empty()) {
+    PoseGraph2D truth;
+    st = readPoseGraph(a.gt, GraphFormat::kAuto, &truth);
+    if (!st.ok()) {
+      std::fprintf(stderr, "splam_optimize: ground truth: %s\n", st.toString().c_str());
+      return 1;
+    }
+    size_t matched = 0;
+    ate = absoluteTrajectoryError(r.poses, truth.poses, &matched);
+    std::printf("ATE %.6f m over %zu poses (ground truth %s)\n", ate, matched, a.gt.c_str());
+  }
+  if (!a.output.empty()) {
+    st = writeG2o(a.output, out);
+    if (!st.ok()) {
+      std::fprintf(stderr, "splam_optimize: %s\n", st.toString().c_str());
+      return 1;
+    }
+  }
+  if (a.json) {
+    std::printf("{\"input\": \"%s\", \"poses\": %zu, \"edges\": %zu, \"backend\": \"%s\", \"objective\": \"%s\", "
+                "\"iterations\": %d, \"time_ms\": %.3f, \"chi2\": %.9g, \"sesync_cost\": %.9g, \"chi2_node_frame\": %.9g, \"rejected\": %zu",
+                a.input.c_str(), graph.poses.size(), graph.links.size(), backendName(a.config.backend),
+                objectiveName(a.config.objective), r.iterations, r.time_ms, final_chi2, final_sesync, final_node,
+                r.rejected.size());
+    if (!a.gt.empty()) std::printf(", \"ate_m\": %.9g", ate);
+    std::printf("}\n");
+  }
+  return 0;
+}
