@@ -105,16 +105,18 @@ Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, Optimizat
     if (!st.ok()) return st;
     ++out.runs;
     if (config_.max_link_chi2 <= 0.0 || round >= config_.max_rejection_rounds) break;
-    double worst = 0.0;
+    // Any link far beyond its information triggers; the worst loop links are the suspects.
+    double worst_any = 0.0, worst = 0.0;
     std::vector<std::pair<double, const Link*>> costs;
     for (const auto& e : problem.edges) {
-      if (!isCheckedLink(e.link->type)) continue;
       const double c = edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2);
+      worst_any = std::max(worst_any, c);
+      if (!isCheckedLink(e.link->type)) continue;
       costs.push_back({c, e.link});
       worst = std::max(worst, c);
     }
-    if (worst <= config_.max_link_chi2) break;
-    const double cut = std::max(config_.max_link_chi2, config_.rejection_fraction * worst);
+    if (worst_any <= config_.max_link_chi2 || costs.empty()) break;
+    const double cut = config_.rejection_fraction * worst;
     for (const auto& c : costs) {
       if (c.first < cut) continue;
       out.rejected.push_back({*c.second, c.first});

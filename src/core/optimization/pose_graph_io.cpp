@@ -145,17 +145,15 @@ void chainMissingPoses(PoseGraph2D* graph) {
     ids.insert(l.from);
     ids.insert(l.to);
   }
-  // Odometry first: neighbor links before loop closures in each adjacency list.
-  for (auto& kv : adj) {
-    std::stable_sort(kv.second.begin(), kv.second.end(), [](const Link* x, const Link* y) {
-      return isNeighborLink(x->type) && !isNeighborLink(y->type);
-    });
-  }
-  auto spread = [&](std::deque<NodeId> queue) {
+  // Odometry first: spread along neighbor links only, then along every link.
+  auto spread = [&](bool neighbors_only) {
+    std::deque<NodeId> queue;
+    for (const auto& kv : graph->poses) queue.push_back(kv.first);
     while (!queue.empty()) {
       const NodeId u = queue.front();
       queue.pop_front();
       for (const Link* l : adj[u]) {
+        if (neighbors_only && !isNeighborLink(l->type)) continue;
         const NodeId v = l->from == u ? l->to : l->from;
         if (graph->poses.count(v)) continue;
         graph->poses[v] = l->from == u ? graph->poses[u] * l->transform : graph->poses[u] * l->transform.inverse();
@@ -163,13 +161,13 @@ void chainMissingPoses(PoseGraph2D* graph) {
       }
     }
   };
-  std::deque<NodeId> known;
-  for (const auto& kv : graph->poses) known.push_back(kv.first);
-  spread(known);
+  spread(true);
+  spread(false);
   for (NodeId start : ids) {  // components without any known pose: smallest id at the origin
     if (graph->poses.count(start)) continue;
     graph->poses[start] = Pose2D();
-    spread({start});
+    spread(true);
+    spread(false);
   }
 }
 

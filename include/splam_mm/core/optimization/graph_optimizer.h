@@ -11,10 +11,12 @@
 // transfers) is held fixed; only the root's connected component is optimized, every other pose is
 // returned unchanged.
 //
-// Loop-closure safety: after optimization, each loop_closure / visual_proximity / proximity link
-// whose cost e^T Omega e exceeds `optimizer/max_link_chi2` is a rejection candidate; the worst
-// ones (cost above max(threshold, rejection_fraction * worst)) are removed and the graph is
-// re-optimized from its initial guess, up to max_rejection_rounds times. Rejections are reported.
+// Loop-closure safety: after optimization, if any link's cost e^T Omega e exceeds
+// `optimizer/max_link_chi2` (a false loop closure spreads its error over the odometry around the
+// loop, so its own cost alone is not enough), the loop_closure / visual_proximity / proximity
+// links whose cost is at least rejection_fraction times the worst of them are removed and the
+// graph is re-optimized from its initial guess, up to max_rejection_rounds times, until no link
+// exceeds the threshold. Rejections are reported; neighbor links are never removed.
 #pragma once
 
 #include <map>
@@ -49,12 +51,12 @@ struct OptimizerConfig {
   double epsilon = 1e-10;
   /** `optimizer/toro_init`: initial guess of the toro back end. */
   TreeInitialization toro_init = TreeInitialization::kGiven;
-  /** `optimizer/max_link_chi2`: loop-closure safety threshold on a link's e^T Omega e (0 disables). */
+  /** `optimizer/max_link_chi2`: loop-closure safety threshold on any link's e^T Omega e (0 disables). */
   double max_link_chi2 = 50.0;
   /** `optimizer/rejection_fraction`: per round, candidates above this fraction of the worst go. */
-  double rejection_fraction = 0.5;
+  double rejection_fraction = 0.9;
   /** `optimizer/max_rejection_rounds`: re-optimizations after rejections. */
-  int max_rejection_rounds = 20;
+  int max_rejection_rounds = 50;
 
   Status validate() const;
 };

@@ -1,0 +1,168 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "splam_mm/core/optimization/graph_optimizer.h"
+#include "splam_mm/core/optimization/pose_graph_io.h"
+
+using namespace splam_mm::core;
+
+namespace {
+
+// A square loop of 4 m sides, one node per metre (ids 1..16), odometry on each step and a loop
+// closure 16 -> 1. With `bias`, every odometry step is 2% too long: the measurements are
+// inconsistent and the optimum spreads the error.
+PoseGraph2D squareLoop(double bias, double init_noise, unsigned seed) {
+  PoseGraph2D g;
+  std::vector<Pose2D> truth;
+  Pose2D p;
+  for (int i = 0; i < 16; ++i) {
+    truth.push_back(p);
+    p = p * Pose2D(1.0, 0.0, (i % 4 == 3) ? M_PI / 2 : 0.0);
+  }
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, init_noise);
+  const Eigen::Matrix3d info = Eigen::Vector3d(100, 100, 400).asDiagonal();
+  for (int i = 0; i < 16; ++i) {
+    g.poses[i + 1] = Pose2D(truth[i].x + n(rng), truth[i].y + n(rng), truth[i].theta + 0.1 * n(rng));
+    if (i > 0) {
+      Pose2D z = truth[i - 1].inverse() * truth[i];
+      z.x *= 1.0 + bias;
+      g.links.emplace_back(i, i + 1, LinkType::kNeighbor, z, info);
+    }
+  }
+  g.links.emplace_back(16, 1, LinkType::kLoopClosure, truth[15].inverse() * truth[0], info);
+  return g;
+}
+
+OptimizerConfig configFor(OptimizerBackend b) {
+  OptimizerConfig c;
+  c.backend = b;
+  c.iterations = b == OptimizerBackend::kToro ? 300 : 50;
+  return c;
+}
+
+}  // namespace
+
+TEST(GraphOptimizer, ConsistentLoopIsRecoveredByBothBackEnds) {
+  const PoseGraph2D g = squareLoop(0.0, 0.1, 1);
+  for (OptimizerBackend b : {OptimizerBackend::kToro, OptimizerBackend::kExact}) {
+    OptimizationResult r;
+    ASSERT_TRUE(GraphOptimizer(configFor(b)).optimize(g, 16, &r).ok());
+    EXPECT_LT(r.final_chi2, 1e-3) << backendName(b);
+    EXPECT_GT(r.initial_chi2, 10.0);
+    // The root stays where it was; node 1 ends one step of the loop closure away from it.
+    EXPECT_NEAR(r.poses.at(16).x, g.poses.at(16).x, 1e-12);
+    const Pose2D rel = r.poses.at(16).inverse() * r.poses.at(1);
+    EXPECT_NEAR(rel.x, 1.0, 5e-3) << backendName(b);
+    EXPECT_NEAR(rel.y, 0.0, 5e-3) << backendName(b);
+    EXPECT_EQ(r.optimized.size(), 16u);
+  }
+}
+
+TEST(GraphOptimizer, BackEndsAgreeOnAnInconsistentLoop) {
+  const PoseGraph2D g = squareLoop(0.02, 0.05, 2);
+  OptimizationResult toro, exact;
+  ASSERT_TRUE(GraphOptimizer(configFor(OptimizerBackend::kToro)).optimize(g, 16, &toro).ok());
+  ASSERT_TRUE(GraphOptimizer(configFor(OptimizerBackend::kExact)).optimize(g, 16, &exact).ok());
+  EXPECT_GT(exact.final_chi2, 1e-3);  // inconsistent: the minimum is not zero
+  EXPECT_LT(toro.final_chi2 - exact.final_chi2, 1e-3 * toro.initial_chi2);
+  EXPECT_GE(toro.final_chi2, exact.final_chi2 * (1 - 1e-9));  // exact is the minimum
+  for (const auto& kv : exact.poses) {
+    EXPECT_LT(translationDistance(kv.second, toro.poses.at(kv.first)), 0.02) << "node " << kv.first;
+  }
+}
+
+TEST(GraphOptimizer, DisconnectedComponentIsLeftUntouched) {
+  PoseGraph2D g = squareLoop(0.0, 0.1, 3);
+  // A second map (ids 101..103) with its own inconsistent links, not connected to the root's.
+  g.poses[101] = Pose2D(50, 50, 0);
+  g.poses[102] = Pose2D(52, 51, 0.4);
+  g.poses[103] = Pose2D(53, 55, -1.0);
+  g.links.emplace_back(101, 102, LinkType::kNeighbor, Pose2D(1, 0, 0));
+  g.links.emplace_back(102, 103, LinkType::kNeighbor, Pose2D(1, 0, 0));
+  g.links.emplace_back(5, 999, LinkType::kLoopClosure, Pose2D(1, 0, 0));  // dangling (LTM)
+  for (OptimizerBackend b : {OptimizerBackend::kToro, OptimizerBackend::kExact}) {
+    OptimizationResult r;
+    ASSERT_TRUE(GraphOptimizer(configFor(b)).optimize(g, 16, &r).ok());
+    for (NodeId id : {101, 102, 103}) {
+      EXPECT_EQ(r.poses.at(id).x, g.poses.at(id).x);
+      EXPECT_EQ(r.poses.at(id).y, g.poses.at(id).y);
+      EXPECT_EQ(r.poses.at(id).theta, g.poses.at(id).theta);
+      EXPECT_FALSE(r.optimized.count(id));
+    }
+    EXPECT_LT(r.final_chi2, 1e-3);
+    EXPECT_EQ(r.ignored_links, 1u);
+    EXPECT_EQ(r.poses.size(), g.poses.size());
+  }
+}
+
+TEST(GraphOptimizer, FalseLoopClosureIsRejectedAndReported) {
+  PoseGraph2D g = squareLoop(0.0, 0.0, 4);
+  const PoseGraph2D clean = g;
+  // Claims node 9 (the far corner) is 0.5 m ahead of node 3.
+  g.links.emplace_back(3, 9, LinkType::kLoopClosure, Pose2D(0.5, 0, 0), Eigen::Vector3d(100, 100, 400).asDiagonal());
+  for (OptimizerBackend b : {OptimizerBackend::kToro, OptimizerBackend::kExact}) {
+    OptimizationResult r;
+    ASSERT_TRUE(GraphOptimizer(configFor(b)).optimize(g, 16, &r).ok());
+    // The false link is among the rejected ones (when the error is spread evenly the true loop
+    // closure 16 -> 1 may go too: the safety check prefers losing a loop to keeping a false one).
+    ASSERT_GE(r.rejected.size(), 1u) << backendName(b);
+    ASSERT_LE(r.rejected.size(), 2u) << backendName(b);
+    bool false_rejected = false;
+    for (const auto& rej : r.rejected) {
+      false_rejected |= rej.link.from == 3 && rej.link.to == 9;
+      EXPECT_GT(rej.chi2, 1.0);
+    }
+    EXPECT_TRUE(false_rejected) << backendName(b);
+    EXPECT_GE(r.runs, 2);
+    EXPECT_LT(r.final_chi2, 1e-3);
+    EXPECT_LT(translationDistance(r.poses.at(9), clean.poses.at(9)), 0.01);
+    // Without the safety check the false link distorts the map.
+    OptimizerConfig off = configFor(b);
+    off.max_link_chi2 = 0.0;
+    ASSERT_TRUE(GraphOptimizer(off).optimize(g, 16, &r).ok());
+    EXPECT_TRUE(r.rejected.empty());
+    EXPECT_GT(translationDistance(r.poses.at(9), clean.poses.at(9)), 0.3);
+  }
+}
+
+TEST(GraphOptimizer, BadInputIsAnErrorNotACorruptedGraph) {
+  PoseGraph2D g = squareLoop(0.0, 0.1, 5);
+  OptimizationResult r;
+  EXPECT_EQ(GraphOptimizer().optimize(g, 77, &r).code(), StatusCode::kInvalidArgument);  // unknown root
+  PoseGraph2D bad_info = g;
+  bad_info.links[3].information(1, 1) = -1.0;
+  const Status st = GraphOptimizer().optimize(bad_info, 16, &r);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(st.message().find("positive definite"), std::string::npos) << st.message();
+  PoseGraph2D nan_pose = g;
+  nan_pose.poses[4].x = std::nan("");
+  EXPECT_FALSE(GraphOptimizer().optimize(nan_pose, 16, &r).ok());
+  PoseGraph2D nan_link = g;
+  nan_link.links[0].transform.y = INFINITY;
+  EXPECT_FALSE(GraphOptimizer().optimize(nan_link, 16, &r).ok());
+  OptimizerConfig c;
+  c.objective = Objective::kIsotropic;  // toro minimizes chi2 only
+  EXPECT_FALSE(c.validate().ok());
+  c.backend = OptimizerBackend::kExact;
+  EXPECT_TRUE(c.validate().ok());
+  c.iterations = 0;
+  EXPECT_FALSE(c.validate().ok());
+}
+
+TEST(GraphOptimizer, ExactBackEndReachesThePublishedOptimaOnIntel) {
+  PoseGraph2D g;
+  ASSERT_TRUE(readPoseGraph(std::string(SPLAM_DATA_DIR) + "/pose_graphs/intel_sesync_1728.g2o", GraphFormat::kAuto, &g).ok());
+  OptimizerConfig c;
+  c.backend = OptimizerBackend::kExact;
+  c.max_link_chi2 = 0.0;
+  OptimizationResult r;
+  c.objective = Objective::kIsotropic;
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 1727, &r).ok());
+  EXPECT_NEAR(r.final_sesync_cost, 52.35, 0.001 * 52.35);  // SE-Sync's certified f*
+  c.objective = Objective::kChi2NodeFrame;
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 1727, &r).ok());
+  EXPECT_NEAR(chi2NodeFrame(PoseGraph2D{r.poses, g.links}), 44.419, 0.001 * 44.419);  // best known
+}
