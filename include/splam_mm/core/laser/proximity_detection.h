@@ -1,0 +1,85 @@
+// Proximity detection (DESIGN.md §1 step 5): links the new node to nearby nodes of the local map
+// that appearance loop closure did not link, by visual registration or by laser ICP.
+//
+// 1. Candidates: local-map nodes within R (`proximity/radius`) of the new node's pose, STM nodes
+//    and the new node excluded.
+// 2. Groups: candidates connected by neighbor links (neighbor, neighbor_merged) between candidates.
+// 3. A group counts only if its nearest node is within L (`proximity/close_radius`), and is skipped
+//    if one of its nodes already has a loop_closure / visual_proximity / proximity link with the
+//    new node.
+// 4. Visual proximity first: the caller's visual registration against the nearest node; if it
+//    returns a link, it becomes a visual_proximity link.
+// 5. Otherwise the group's scans are merged in the nearest node's frame, keeping one node per
+//    L-radius cluster (the most recent, i.e. the largest id, wins), and registered by ICP against
+//    the new scan from the graph's guess; an accepted ICP gives a proximity link.
+// Links go from the new node to the group's nearest node (transform: pose of the nearest node in
+// the new node's frame). Plain data in, proposed links out: nothing is modified.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/common/status.h"
+#include "splam_mm/core/laser/icp2d.h"
+#include "splam_mm/core/memory/link.h"
+#include "splam_mm/core/memory/node.h"
+
+namespace splam_mm {
+namespace core {
+
+struct ProximityConfig {
+  /** R (`proximity/radius`, m). */
+  double radius = 4.0;
+  /** L (`proximity/close_radius`, m). */
+  double close_radius = 0.5;
+  /** ICP of the merged scans against the new scan (C and the ICP parameters). */
+  IcpConfig icp;
+
+  Status validate() const;
+};
+
+struct ProximityInput {
+  NodeId new_id = kNoNode;
+  Pose2D new_pose;                    // in the frame of `poses` (the optimized local map)
+  LaserScan2D new_scan;
+  std::map<NodeId, Pose2D> poses;     // local-map node poses (the new node may be included)
+  std::vector<Link> links;            // local-map links, each once
+  std::set<NodeId> stm;               // short-term memory ids: never candidates
+};
+
+/** Scan of a node (nullptr when it has none). */
+using ScanProvider = std::function<const LaserScan2D*(NodeId)>;
+/** Visual registration of the new node against `candidate`: true and `link` (from new_id to
+ *  candidate) on success. May be empty (no camera). */
+using VisualRegistration = std::function<bool(NodeId new_id, NodeId candidate, Link* link)>;
+
+struct ProximityGroup {
+  std::vector<NodeId> nodes;  // sorted ids
+  NodeId nearest = kNoNode;
+  double distance = 0.0;      // m, of the nearest node
+};
+
+struct ProximityResult {
+  std::vector<Link> links;                 // proposed links (from the new node)
+  std::vector<ProximityGroup> groups;      // every group within R
+  int too_far = 0;                         // groups whose nearest node is beyond L
+  int already_linked = 0;
+  int icp_rejected = 0;
+  std::vector<std::string> rejections;     // why ICP links were not proposed
+};
+
+/** Steps 1-2: the groups of candidates within R, nearest first. */
+std::vector<ProximityGroup> proximityGroups(const ProximityInput& input, const ProximityConfig& config);
+
+/** Merged points (in `frame`'s base frame) of the group's nodes, one per L-radius cluster. */
+LaserScan2D mergeGroupScans(const std::vector<NodeId>& nodes, NodeId frame, const std::map<NodeId, Pose2D>& poses,
+                            double close_radius, const ScanProvider& scans);
+
+Status detectProximity(const ProximityInput& input, const ProximityConfig& config, const ScanProvider& scans,
+                       const VisualRegistration& visual, ProximityResult* result);
+
+}  // namespace core
+}  // namespace splam_mm

@@ -1,0 +1,135 @@
+#include "splam_mm/core/laser/proximity_detection.h"
+
+#include <algorithm>
+#include <deque>
+
+namespace splam_mm {
+namespace core {
+
+Status ProximityConfig::validate() const {
+  if (!(radius > 0.0)) return Status(StatusCode::kInvalidArgument, "proximity/radius must be > 0");
+  if (!(close_radius > 0.0 && close_radius <= radius)) {
+    return Status(StatusCode::kInvalidArgument, "proximity/close_radius must be in (0, proximity/radius]");
+  }
+  return icp.validate();
+}
+
+std::vector<ProximityGroup> proximityGroups(const ProximityInput& in, const ProximityConfig& config) {
+  std::set<NodeId> candidates;
+  for (const auto& kv : in.poses) {
+    if (kv.first == in.new_id || in.stm.count(kv.first)) continue;
+    if (translationDistance(kv.second, in.new_pose) <= config.radius) candidates.insert(kv.first);
+  }
+  std::map<NodeId, std::vector<NodeId>> adj;
+  for (const Link& l : in.links) {
+    if (!isNeighborLink(l.type) || !candidates.count(l.from) || !candidates.count(l.to)) continue;
+    adj[l.from].push_back(l.to);
+    adj[l.to].push_back(l.from);
+  }
+  std::vector<ProximityGroup> groups;
+  std::set<NodeId> seen;
+  for (NodeId start : candidates) {
+    if (!seen.insert(start).second) continue;
+    ProximityGroup g;
+    std::deque<NodeId> queue{start};
+    while (!queue.empty()) {
+      const NodeId u = queue.front();
+      queue.pop_front();
+      g.nodes.push_back(u);
+      for (NodeId v : adj[u]) {
+        if (seen.insert(v).second) queue.push_back(v);
+      }
+    }
+    std::sort(g.nodes.begin(), g.nodes.end());
+    g.distance = 1e300;
+    for (NodeId id : g.nodes) {
+      const double d = translationDistance(in.poses.at(id), in.new_pose);
+      if (d < g.distance) {
+        g.distance = d;
+        g.nearest = id;
+      }
+    }
+    groups.push_back(g);
+  }
+  std::stable_sort(groups.begin(), groups.end(),
+                   [](const ProximityGroup& a, const ProximityGroup& b) { return a.distance < b.distance; });
+  return groups;
+}
+
+LaserScan2D mergeGroupScans(const std::vector<NodeId>& nodes, NodeId frame, const std::map<NodeId, Pose2D>& poses,
+                            double close_radius, const ScanProvider& scans) {
+  std::vector<NodeId> newest_first(nodes.rbegin(), nodes.rend());
+  std::sort(newest_first.begin(), newest_first.end(), std::greater<NodeId>());
+  std::vector<NodeId> kept;
+  for (NodeId id : newest_first) {
+    const bool near_kept = std::any_of(kept.begin(), kept.end(), [&](NodeId k) {
+      return translationDistance(poses.at(k), poses.at(id)) <= close_radius;
+    });
+    if (!near_kept && scans && scans(id)) kept.push_back(id);
+  }
+  LaserScan2D merged;
+  const Pose2D frame_inv = poses.at(frame).inverse();
+  for (NodeId id : kept) {
+    const LaserScan2D* s = scans(id);
+    const Pose2D to_frame = frame_inv * poses.at(id) * s->laser_pose;
+    for (const auto& p : s->points) merged.points.push_back(to_frame.transformPoint(p.cast<double>()).cast<float>());
+    merged.max_range = std::max(merged.max_range, s->max_range);
+  }
+  return merged;
+}
+
+Status detectProximity(const ProximityInput& in, const ProximityConfig& config, const ScanProvider& scans,
+                       const VisualRegistration& visual, ProximityResult* result) {
+  Status st = config.validate();
+  if (!st.ok()) return st;
+  if (in.new_id == kNoNode || !in.new_pose.isFinite()) {
+    return Status(StatusCode::kInvalidArgument, "proximity detection needs the new node's id and a finite pose");
+  }
+  for (const auto& kv : in.poses) {
+    if (!kv.second.isFinite()) {
+      return Status(StatusCode::kInvalidArgument, "pose of node " + std::to_string(kv.first) + " is not finite");
+    }
+  }
+  ProximityResult out;
+  out.groups = proximityGroups(in, config);
+  std::set<NodeId> linked;
+  for (const Link& l : in.links) {
+    const bool loop = isLoopLink(l.type) || l.type == LinkType::kProximity;
+    if (loop && l.from == in.new_id) linked.insert(l.to);
+    if (loop && l.to == in.new_id) linked.insert(l.from);
+  }
+  const Icp2D icp(config.icp);
+  for (const ProximityGroup& g : out.groups) {
+    if (g.distance > config.close_radius) {
+      ++out.too_far;
+      continue;
+    }
+    if (std::any_of(g.nodes.begin(), g.nodes.end(), [&](NodeId id) { return linked.count(id) > 0; })) {
+      ++out.already_linked;
+      continue;
+    }
+    Link link;
+    if (visual && visual(in.new_id, g.nearest, &link)) {
+      link.from = in.new_id;
+      link.to = g.nearest;
+      link.type = LinkType::kVisualProximity;
+      out.links.push_back(link);
+      continue;
+    }
+    const LaserScan2D merged = mergeGroupScans(g.nodes, g.nearest, in.poses, config.close_radius, scans);
+    const Pose2D guess = in.poses.at(g.nearest).inverse() * in.new_pose;
+    IcpResult r;
+    st = icp.align(merged, in.new_scan, guess, &r);
+    if (!st.ok() || !r.accepted) {
+      ++out.icp_rejected;
+      out.rejections.push_back("group of " + std::to_string(g.nearest) + ": " + (st.ok() ? r.reason : st.message()));
+      continue;
+    }
+    out.links.push_back(Link(g.nearest, in.new_id, LinkType::kProximity, r.transform, r.information).inverse());
+  }
+  *result = std::move(out);
+  return Status::Ok();
+}
+
+}  // namespace core
+}  // namespace splam_mm
