@@ -1,0 +1,159 @@
+// Optimizer benchmark (issue 4). Run from anywhere; reads ../shared/data/pose_graphs in place.
+//   splam_bench_optimize [--quick]
+// 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
+//    odometry where there is none): each back end / objective, final chi2 (g2o), chi2_node_frame,
+//    SE-Sync cost, time; against best known chi2 (44.419, 3533.8, 512.06: minima of the node-frame
+//    chi2) and SE-Sync f* (52.35, 6432, 638.6).
+// 2) A 1,000-node local map with 200 loop links (synthetic, seeded): median / p99 time per back end.
+// 3) ring / ringCity with 100 random false loop closures (seeded): ATE clean, corrupted without and
+//    with the safety check.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/optimization/graph_optimizer.h"
+#include "splam_mm/core/optimization/pose_graph_io.h"
+
+using namespace splam_mm::core;
+
+namespace {
+
+const std::string kDir = std::string(SPLAM_DATA_DIR) + "/pose_graphs/";
+
+double pct(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
+}
+
+OptimizerConfig cfg(OptimizerBackend b, Objective o, double reject = 0.0) {
+  OptimizerConfig c;
+  c.backend = b;
+  c.objective = o;
+  c.max_link_chi2 = reject;
+  return c;
+}
+
+void benchFiles() {
+  struct File { const char* name; double chi2_best, fstar; };
+  const File files[] = {{"intel_sesync_1728.g2o", 44.419, 52.35}, {"manhattan_sesync_3500.g2o", 3533.8, 6432},
+                        {"city10000.g2o", 512.06, 638.6}};
+  std::printf("== published benchmarks (root = newest node) ==\n");
+  for (const File& f : files) {
+    PoseGraph2D g;
+    const Status st = readPoseGraph(kDir + f.name, GraphFormat::kAuto, &g);
+    if (!st.ok()) { std::printf("%s\n", st.toString().c_str()); continue; }
+    std::printf("%s: %zu poses %zu edges, best chi2 %.3f, f* %.4g\n", f.name, g.poses.size(), g.links.size(),
+                f.chi2_best, f.fstar);
+    const std::pair<OptimizerBackend, Objective> runs[] = {{OptimizerBackend::kToro, Objective::kChi2},
+        {OptimizerBackend::kExact, Objective::kChi2}, {OptimizerBackend::kExact, Objective::kChi2NodeFrame},
+        {OptimizerBackend::kExact, Objective::kIsotropic}};
+    for (const auto& run : runs) {
+      OptimizationResult r;
+      if (!GraphOptimizer(cfg(run.first, run.second)).optimize(g, g.poses.rbegin()->first, &r).ok()) continue;
+      const PoseGraph2D out{r.poses, g.links};
+      const double cn = chi2NodeFrame(out), cs = sesyncCost(out);
+      std::printf("  %-5s %-15s it %3d time %8.1f ms | chi2 %12.4f chi2_node_frame %12.4f (%+.3f%% vs best) | "
+                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), objectiveName(run.second), r.iterations,
+                  r.time_ms, chi2(out), cn, 100 * (cn - f.chi2_best) / f.chi2_best, cs, 100 * (cs - f.fstar) / f.fstar);
+    }
+  }
+}
+
+// A robot driving a 1,000-node random walk on a 20 x 20 m grid, revisiting places: 200 loop links
+// between nodes within 1 m of each other, odometry with 1 cm / 0.5 deg noise.
+void benchLocalMap(int repeats) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Pose2D> truth;
+  Pose2D p;
+  for (int i = 0; i < 1000; ++i) {
+    truth.push_back(p);
+    double turn = u(rng) < 0.1 ? (u(rng) < 0.5 ? M_PI / 2 : -M_PI / 2) : 0.0;
+    if (std::abs(p.x) > 9 || std::abs(p.y) > 9) turn = M_PI / 2;
+    p = p * Pose2D(0.5, 0.0, turn);
+  }
+  PoseGraph2D g;
+  const Eigen::Matrix3d info = Eigen::Vector3d(1e4, 1e4, 1.3e4).asDiagonal();
+  Pose2D est;
+  for (int i = 0; i < 1000; ++i) {
+    g.poses[i + 1] = est;
+    if (i + 1 < 1000) {
+      const Pose2D z = truth[i].inverse() * truth[i + 1] * Pose2D(0.01 * n(rng), 0.01 * n(rng), 0.009 * n(rng));
+      g.links.emplace_back(i + 1, i + 2, LinkType::kNeighbor, z, info);
+      est = est * z;
+    }
+  }
+  int loops = 0;
+  for (int tries = 0; loops < 200 && tries < 1000000; ++tries) {
+    const int a = static_cast<int>(u(rng) * 1000), b = static_cast<int>(u(rng) * 1000);
+    if (std::abs(a - b) < 20 || translationDistance(truth[a], truth[b]) > 1.0) continue;
+    const Pose2D z = truth[a].inverse() * truth[b] * Pose2D(0.01 * n(rng), 0.01 * n(rng), 0.009 * n(rng));
+    g.links.emplace_back(a + 1, b + 1, LinkType::kProximity, z, info);
+    ++loops;
+  }
+  std::printf("== local map: %zu nodes, %d loop links (target <= 20 ms) ==\n", g.poses.size(), loops);
+  for (OptimizerBackend b : {OptimizerBackend::kToro, OptimizerBackend::kExact}) {
+    std::vector<double> ms;
+    OptimizationResult r;
+    OptimizerConfig c = cfg(b, Objective::kChi2, 50.0);
+    if (b == OptimizerBackend::kToro) c.iterations = 100;
+    for (int k = 0; k < repeats; ++k) {
+      GraphOptimizer(c).optimize(g, 1000, &r);
+      ms.push_back(r.time_ms);
+    }
+    std::map<NodeId, Pose2D> t;
+    for (int i = 0; i < 1000; ++i) t[i + 1] = truth[i];
+    std::printf("  %-5s median %.2f ms p99 %.2f ms | chi2 %.2f | ATE %.4f m (odometry %.4f m) | rejected %zu\n",
+                backendName(b), pct(ms, 0.5), pct(ms, 0.99), r.final_chi2, absoluteTrajectoryError(r.poses, t),
+                absoluteTrajectoryError(g.poses, t), r.rejected.size());
+  }
+}
+
+void benchFalseLoops(const std::string& name) {
+  PoseGraph2D g, truth;
+  if (!readPoseGraph(kDir + name + "/originalDataset/" + name + ".g2o", GraphFormat::kAuto, &g).ok() ||
+      !readPoseGraph(kDir + name + "/groundTruth/poses.txt", GraphFormat::kPoseList, &truth).ok()) {
+    std::printf("%s: cannot read\n", name.c_str());
+    return;
+  }
+  PoseGraph2D bad = g;
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(g.poses.size()) - 1);
+  const Eigen::Matrix3d info = g.links.back().information;  // a loop closure's information
+  for (int k = 0; k < 100; ++k) {
+    int a = pick(rng), b = pick(rng);
+    if (std::abs(a - b) < 2) { --k; continue; }
+    bad.links.emplace_back(a, b, LinkType::kLoopClosure, Pose2D(0.5, 0.0, 0.0), info);
+  }
+  std::printf("== %s: %zu poses, %zu edges + 100 false loop closures ==\n", name.c_str(), g.poses.size(), g.links.size());
+  for (OptimizerBackend b : {OptimizerBackend::kToro, OptimizerBackend::kExact}) {
+    OptimizationResult clean, off, on;
+    const NodeId root = g.poses.rbegin()->first;
+    GraphOptimizer(cfg(b, Objective::kChi2)).optimize(g, root, &clean);
+    GraphOptimizer(cfg(b, Objective::kChi2)).optimize(bad, root, &off);
+    GraphOptimizer(cfg(b, Objective::kChi2, 50.0)).optimize(bad, root, &on);
+    const double ac = absoluteTrajectoryError(clean.poses, truth.poses);
+    const double aon = absoluteTrajectoryError(on.poses, truth.poses);
+    size_t false_rejected = 0;
+    for (const auto& r : on.rejected) false_rejected += r.link.transform.x == 0.5 && r.link.transform.y == 0.0 ? 1 : 0;
+    std::printf("  %-5s ATE clean %.4f m | false loops, no check %.4f m | with check %.4f m (%.2fx clean; %zu rejected, "
+                "%zu of them false; %d runs, %.0f ms)\n", backendName(b), ac,
+                absoluteTrajectoryError(off.poses, truth.poses), aon, aon / ac, on.rejected.size(), false_rejected,
+                on.runs, on.time_ms);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
+  benchFiles();
+  benchLocalMap(quick ? 3 : 21);
+  benchFalseLoops("ring");
+  benchFalseLoops("ringCity");
+  return 0;
+}
