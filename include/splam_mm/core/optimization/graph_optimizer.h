@@ -54,7 +54,7 @@ struct OptimizerConfig {
   /** `optimizer/max_link_chi2`: loop-closure safety threshold on any link's e^T Omega e (0 disables). */
   double max_link_chi2 = 50.0;
   /** `optimizer/rejection_fraction`: per round, candidates above this fraction of the worst go. */
-  double rejection_fraction = 0.9;
+  double rejection_fraction = 0.5;
   /** `optimizer/max_rejection_rounds`: re-optimizations after rejections. */
   int max_rejection_rounds = 50;
 
