@@ -12,14 +12,13 @@ namespace {
 
 Status invalid(const std::string& m) { return Status(StatusCode::kInvalidArgument, m); }
 
-// Points moved to the scan's base frame; false if any point or the laser pose is not finite.
+// The scan's points (already in its base frame, see LaserScan2D); false if any is not finite.
 bool toBase(const LaserScan2D& scan, std::vector<Eigen::Vector2f>* out) {
-  if (!scan.laser_pose.isFinite()) return false;
   out->clear();
   out->reserve(scan.points.size());
   for (const auto& p : scan.points) {
     if (!p.allFinite()) return false;
-    out->push_back(scan.laser_pose.transformPoint(p.cast<double>()).cast<float>());
+    out->push_back(p);
   }
   return true;
 }

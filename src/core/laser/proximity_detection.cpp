@@ -71,7 +71,7 @@ LaserScan2D mergeGroupScans(const std::vector<NodeId>& nodes, NodeId frame, cons
   const Pose2D frame_inv = poses.at(frame).inverse();
   for (NodeId id : kept) {
     const LaserScan2D* s = scans(id);
-    const Pose2D to_frame = frame_inv * poses.at(id) * s->laser_pose;
+    const Pose2D to_frame = frame_inv * poses.at(id);  // points are in the base frame
     for (const auto& p : s->points) merged.points.push_back(to_frame.transformPoint(p.cast<double>()).cast<float>());
     merged.max_range = std::max(merged.max_range, s->max_range);
   }

@@ -119,17 +119,14 @@ TEST(Icp2D, InformationIsSmallAlongACorridor) {
   EXPECT_LT(r.information(0, 0), 1e-3 * r.information(1, 1));
 }
 
-TEST(Icp2D, LaserPoseIsApplied) {
-  // The same scan mounted 0.3 m ahead on both robots: T is unchanged by the mounting.
+TEST(Icp2D, PointsAreTakenInTheBaseFrameWhateverTheLaserPose) {
+  // Scan points are stored in the base frame: the laser mounting must not move them again.
   const LaserScan2D ref = toLaserScan(acesScans()[60]);
   const Pose2D truth(0.2, 0.05, -0.06);
-  const Pose2D mount(0.3, 0.0, 0.0);
-  // A base frame B at `truth`; the laser at B * mount; its points are the reference's base-frame
-  // points seen from there.
-  LaserScan2D mov = movedBy(ref, truth * mount);
-  mov.laser_pose = mount;
-  LaserScan2D ref_mounted = movedBy(ref, mount);
-  ref_mounted.laser_pose = mount;
+  LaserScan2D mov = movedBy(ref, truth);
+  mov.laser_pose = Pose2D(0.3, 0.0, 0.5);
+  LaserScan2D ref_mounted = ref;
+  ref_mounted.laser_pose = Pose2D(-0.2, 0.1, 0.0);
   IcpResult r;
   ASSERT_TRUE(Icp2D().align(ref_mounted, mov, Pose2D(), &r).ok());
   EXPECT_NEAR(r.transform.x, truth.x, 2e-3);

@@ -2,7 +2,7 @@
 //
 // Convention (the link's): align(reference, moving, guess) estimates T = pose of the moving scan's
 // base frame in the reference scan's base frame, i.e. the transform of a link reference -> moving.
-// Each scan's points are first moved to its base frame through its laser_pose.
+// Scan points are in each scan's base frame (LaserScan2D); laser_pose plays no part here.
 //
 // The correspondence distance is annealed from initial_correspondence_distance down to
 // max_correspondence_distance; convergence is tested once it has reached the final value.
