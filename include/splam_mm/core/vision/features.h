@@ -1,0 +1,76 @@
+// FeatureExtractor: keypoints and descriptors of an image (OpenCV), each turned into a VisualWord
+// (word_id -1 until the Vocabulary quantizes it) with its 3D point from the registered depth:
+// P_camera = [(x-cx)d/fx, (y-cy)d/fy, d], then P_base = camera.local_transform * P_camera.
+// Keypoints without valid depth keep has_point = false but still vote for appearance.
+//
+// Bad input never fails the call: an empty/uniform image, mismatched RGB/depth sizes, depth given
+// without valid intrinsics, or an undecodable image give a result without words and a warning.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/common/status.h"
+#include "splam_mm/core/memory/node.h"
+#include "splam_mm/core/vision/image.h"
+
+namespace splam_mm {
+namespace core {
+
+enum class DetectorType { kSift = 0, kOrb, kGfttOrb, kAkaze };
+/** Float descriptors (SIFT; stored one byte per dimension) or packed binary ones (ORB, AKAZE). */
+enum class DescriptorKind { kFloat = 0, kBinary };
+
+const char* detectorTypeName(DetectorType type);
+/** "SIFT", "ORB", "GFTT_ORB" (or "GFTT+ORB"), "AKAZE", case-insensitive. */
+Status parseDetectorType(const std::string& name, DetectorType* type);
+DescriptorKind descriptorKindOf(DetectorType type);
+
+struct FeatureConfig {
+  /** `features/detector` */
+  DetectorType detector = DetectorType::kSift;
+  /** `features/max_features`: the strongest responses are kept. */
+  int max_features = 400;
+  /** `features/mask_from_depth`: detect only where the depth is valid (when depth is given). */
+  bool mask_from_depth = false;
+  /** `features/min_depth`, `features/max_depth` (m): valid depth range of 3D points; 0 = no bound. */
+  double min_depth = 0.0;
+  double max_depth = 0.0;
+  Status validate() const;
+};
+
+struct FeatureResult {
+  std::vector<VisualWord> words;  // word_id = -1, descriptor filled
+  int with_point = 0;             // words with a 3D point
+  std::vector<std::string> warnings;
+};
+
+class FeatureExtractor {
+ public:
+  /** The config must be valid (validate() first); an invalid one falls back to the defaults and
+   *  every extract() reports it as a warning. */
+  explicit FeatureExtractor(const FeatureConfig& config = FeatureConfig());
+  ~FeatureExtractor();
+  FeatureExtractor(const FeatureExtractor&) = delete;
+  FeatureExtractor& operator=(const FeatureExtractor&) = delete;
+
+  /** `depth` and `camera` may be null (appearance only). With depth, the camera must be valid and
+   *  the depth the size of the image. */
+  Status extract(const ImageU8& image, const DepthImage* depth, const CameraModel* camera,
+                 FeatureResult* result);
+  /** Decodes data.rgb_jpeg and data.depth_png (16-bit mm) and extracts with data.camera. */
+  Status extract(const SensorData& data, FeatureResult* result);
+
+  const FeatureConfig& config() const { return config_; }
+  DescriptorKind descriptorKind() const { return descriptorKindOf(config_.detector); }
+
+ private:
+  struct Impl;
+  FeatureConfig config_;
+  std::string config_warning_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace core
+}  // namespace splam_mm

@@ -1,0 +1,84 @@
+// LoopClosureDetector: the appearance-based loop closure detector the engine calls each iteration
+// (DESIGN.md §1 steps 1-3). It owns the Vocabulary (nodes in RAM: STM + WM) and the BayesFilter
+// (hypotheses: WM nodes only, so STM nodes are never candidates). The memory stays the owner of
+// the nodes and tells the detector where each node is:
+//
+//   new node (STM)       addNode(id, &node.words, &batch.new_words)   quantizes, sets word ids
+//   each iteration       detect(id, &result)                          TF-IDF -> adjusted -> Bayes
+//   STM -> WM            enterWorkingMemory(id, linked ids)
+//   LTM -> WM            addRetrievedNode(id, words, linked ids)      (restoreWords() first with
+//                        store.loadWords(vocabulary().missingWords(words)))
+//   new link a-b         addLink(a, b)  (loop closure, merged neighbor, proximity ...)
+//   WM -> LTM / deleted  removeNode(id)
+//
+// result.proposed when the highest loop hypothesis >= H (`loop_closure/threshold`); the engine then
+// verifies it with registerWords3d() (then 2D ICP), adds the link and calls
+// transferLoopClosureWeight(). result.highest_id, proposed or not, is the hypothesis whose LTM
+// neighbors the memory retrieves.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/common/status.h"
+#include "splam_mm/core/memory/node.h"
+#include "splam_mm/core/vision/bayes_filter.h"
+#include "splam_mm/core/vision/likelihood.h"
+#include "splam_mm/core/vision/vocabulary.h"
+
+namespace splam_mm {
+namespace core {
+
+struct LoopClosureConfig {
+  /** H (`loop_closure/threshold`). */
+  double threshold = 0.11;
+  VocabularyConfig vocabulary;
+  BayesFilterConfig bayes;
+  Status validate() const;
+};
+
+struct LoopClosureResult {
+  NodeId highest_id = kNoNode;  // highest loop hypothesis (WM node), accepted or not
+  double highest_value = 0.0;   // its posterior
+  double new_place = 1.0;       // posterior of "new place"
+  bool proposed = false;        // highest_value >= threshold
+  NodeId best_likelihood_id = kNoNode;  // highest raw TF-IDF score, for statistics
+  double best_likelihood = 0.0;
+  size_t wm_size = 0;          // hypotheses
+  size_t vocabulary_size = 0;  // active words
+  std::vector<std::string> warnings;
+};
+
+class LoopClosureDetector {
+ public:
+  explicit LoopClosureDetector(const LoopClosureConfig& config = LoopClosureConfig());
+
+  const LoopClosureConfig& config() const { return config_; }
+  Status addNode(NodeId id, std::vector<VisualWord>* words,
+                 std::vector<WordDescriptor>* new_words = nullptr, QuantizeStats* stats = nullptr);
+  /** Likelihood of `id` (added with addNode) against the WM nodes and Bayes update. A node
+   *  without words updates the filter with a flat likelihood and cannot propose a closure. */
+  Status detect(NodeId id, LoopClosureResult* result);
+  Status enterWorkingMemory(NodeId id, const std::vector<NodeId>& linked);
+  Status addRetrievedNode(NodeId id, const std::vector<VisualWord>& words,
+                          const std::vector<NodeId>& linked);
+  void addLink(NodeId a, NodeId b);
+  void removeNode(NodeId id);
+
+  Vocabulary& vocabulary() { return vocabulary_; }
+  const Vocabulary& vocabulary() const { return vocabulary_; }
+  BayesFilter& filter() { return filter_; }
+  const BayesFilter& filter() const { return filter_; }
+
+ private:
+  LoopClosureConfig config_;
+  Vocabulary vocabulary_;
+  BayesFilter filter_;
+};
+
+/** Weight rule on an accepted loop closure: the new node's weight += the matched node's weight,
+ *  which is reset to 0 (the memory applies it to its nodes and marks both updated). */
+void transferLoopClosureWeight(int32_t* new_node_weight, int32_t* matched_weight);
+
+}  // namespace core
+}  // namespace splam_mm

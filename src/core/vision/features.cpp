@@ -1,0 +1,232 @@
+#include "splam_mm/core/vision/features.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace splam_mm {
+namespace core {
+
+const char* detectorTypeName(DetectorType type) {
+  switch (type) {
+    case DetectorType::kSift: return "SIFT";
+    case DetectorType::kOrb: return "ORB";
+    case DetectorType::kGfttOrb: return "GFTT_ORB";
+    case DetectorType::kAkaze: return "AKAZE";
+  }
+  return "UNKNOWN";
+}
+
+Status parseDetectorType(const std::string& name, DetectorType* type) {
+  std::string n;
+  for (char c : name) n += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  if (n == "SIFT") *type = DetectorType::kSift;
+  else if (n == "ORB") *type = DetectorType::kOrb;
+  else if (n == "GFTT_ORB" || n == "GFTT+ORB" || n == "GFTT/ORB") *type = DetectorType::kGfttOrb;
+  else if (n == "AKAZE") *type = DetectorType::kAkaze;
+  else return Status(StatusCode::kInvalidArgument,
+                     "features/detector: unknown detector '" + name +
+                         "' (SIFT, ORB, GFTT_ORB, AKAZE)");
+  return Status::Ok();
+}
+
+DescriptorKind descriptorKindOf(DetectorType type) {
+  return type == DetectorType::kSift ? DescriptorKind::kFloat : DescriptorKind::kBinary;
+}
+
+Status FeatureConfig::validate() const {
+  if (max_features < 1) {
+    return Status(StatusCode::kInvalidArgument, "features/max_features must be >= 1");
+  }
+  if (!(min_depth >= 0.0) || !(max_depth >= 0.0) || !std::isfinite(min_depth) ||
+      !std::isfinite(max_depth)) {
+    return Status(StatusCode::kInvalidArgument, "features/min_depth and max_depth must be >= 0");
+  }
+  if (max_depth > 0.0 && max_depth <= min_depth) {
+    return Status(StatusCode::kInvalidArgument, "features/max_depth must exceed min_depth");
+  }
+  return Status::Ok();
+}
+
+struct FeatureExtractor::Impl {
+  cv::Ptr<cv::Feature2D> detector;
+  cv::Ptr<cv::Feature2D> descriptor;  // same as detector unless GFTT+ORB
+};
+
+FeatureExtractor::FeatureExtractor(const FeatureConfig& config)
+    : config_(config), impl_(new Impl) {
+  const Status s = config_.validate();
+  if (!s.ok()) {
+    config_warning_ = "invalid feature config (" + s.message() + "), defaults used";
+    config_ = FeatureConfig();
+  }
+  const int n = config_.max_features;
+  switch (config_.detector) {
+    case DetectorType::kSift: impl_->detector = cv::SIFT::create(n); break;
+    case DetectorType::kOrb: impl_->detector = cv::ORB::create(n); break;
+    case DetectorType::kGfttOrb:
+      impl_->detector = cv::GFTTDetector::create(n, 0.01, 7);
+      impl_->descriptor = cv::ORB::create(n);
+      break;
+    case DetectorType::kAkaze: impl_->detector = cv::AKAZE::create(); break;
+  }
+  if (!impl_->descriptor) impl_->descriptor = impl_->detector;
+}
+
+FeatureExtractor::~FeatureExtractor() = default;
+
+namespace {
+
+cv::Mat toGrey(const ImageU8& image) {
+  cv::Mat m(image.height, image.width, CV_8UC(image.channels),
+            const_cast<uint8_t*>(image.data.data()));
+  cv::Mat grey;
+  if (image.channels == 1) grey = m;
+  else if (image.channels == 3) cv::cvtColor(m, grey, cv::COLOR_BGR2GRAY);
+  else cv::cvtColor(m, grey, cv::COLOR_BGRA2GRAY);
+  return grey;
+}
+
+bool depthUsable(float d, const FeatureConfig& c) {
+  return std::isfinite(d) && d > 0.f && d >= c.min_depth && (c.max_depth <= 0.0 || d <= c.max_depth);
+}
+
+/** Depth at a keypoint: the nearest pixel, else the smallest valid value of its 3x3 block. */
+float depthAt(const DepthImage& depth, float x, float y, const FeatureConfig& c) {
+  const int u = static_cast<int>(std::lround(x)), v = static_cast<int>(std::lround(y));
+  auto at = [&](int uu, int vv) {
+    if (uu < 0 || vv < 0 || uu >= depth.width || vv >= depth.height) return 0.f;
+    return depth.meters[static_cast<size_t>(vv) * depth.width + uu];
+  };
+  const float d0 = at(u, v);
+  if (depthUsable(d0, c)) return d0;
+  float best = 0.f;
+  for (int dv = -1; dv <= 1; ++dv) {
+    for (int du = -1; du <= 1; ++du) {
+      const float d = at(u + du, v + dv);
+      if (depthUsable(d, c) && (best == 0.f || d < best)) best = d;
+    }
+  }
+  return best;
+}
+
+void copyDescriptor(const cv::Mat& desc, int row, std::vector<uint8_t>* out) {
+  out->resize(desc.cols);
+  if (desc.type() == CV_8U) {
+    std::copy(desc.ptr<uint8_t>(row), desc.ptr<uint8_t>(row) + desc.cols, out->begin());
+    return;
+  }
+  const float* f = desc.ptr<float>(row);
+  for (int i = 0; i < desc.cols; ++i) {
+    (*out)[i] = static_cast<uint8_t>(std::min(255.f, std::max(0.f, std::round(f[i]))));
+  }
+}
+
+}  // namespace
+
+Status FeatureExtractor::extract(const ImageU8& image, const DepthImage* depth,
+                                 const CameraModel* camera, FeatureResult* result) {
+  if (result == nullptr) return Status(StatusCode::kInvalidArgument, "extract: null result");
+  *result = FeatureResult();
+  if (!config_warning_.empty()) result->warnings.push_back(config_warning_);
+  if (image.empty() || !image.isConsistent()) {
+    result->warnings.push_back("empty or inconsistent image: node without words");
+    return Status::Ok();
+  }
+  const bool with_depth = depth != nullptr && !depth->empty();
+  if (with_depth) {
+    if (!depth->isConsistent()) {
+      result->warnings.push_back("inconsistent depth image: node without words");
+      return Status::Ok();
+    }
+    if (depth->width != image.width || depth->height != image.height) {
+      result->warnings.push_back("depth size " + std::to_string(depth->width) + "x" +
+                                 std::to_string(depth->height) + " differs from image size " +
+                                 std::to_string(image.width) + "x" + std::to_string(image.height) +
+                                 ": node without words");
+      return Status::Ok();
+    }
+    if (camera == nullptr || !camera->isValid() || !std::isfinite(camera->fx) ||
+        !std::isfinite(camera->fy) || !std::isfinite(camera->cx) || !std::isfinite(camera->cy)) {
+      result->warnings.push_back("depth given without valid camera intrinsics: node without words");
+      return Status::Ok();
+    }
+  }
+  cv::Mat grey = toGrey(image);
+  cv::Mat mask;
+  if (with_depth && config_.mask_from_depth) {
+    mask = cv::Mat(image.height, image.width, CV_8U);
+    for (int r = 0; r < image.height; ++r) {
+      for (int c = 0; c < image.width; ++c) {
+        const float d = depth->meters[static_cast<size_t>(r) * depth->width + c];
+        mask.at<uint8_t>(r, c) = depthUsable(d, config_) ? 255 : 0;
+      }
+    }
+  }
+  std::vector<cv::KeyPoint> kps;
+  cv::Mat desc;
+  try {
+    impl_->detector->detect(grey, kps, mask);
+    cv::KeyPointsFilter::retainBest(kps, config_.max_features);
+    if (!kps.empty()) impl_->descriptor->compute(grey, kps, desc);
+  } catch (const cv::Exception& e) {
+    result->warnings.push_back(std::string("feature extraction failed: ") + e.what());
+    return Status::Ok();
+  }
+  if (kps.empty() || desc.rows != static_cast<int>(kps.size())) {
+    result->warnings.push_back("no features found (empty or uniform image): node without words");
+    return Status::Ok();
+  }
+  result->words.resize(kps.size());
+  for (size_t i = 0; i < kps.size(); ++i) {
+    VisualWord& w = result->words[i];
+    const cv::KeyPoint& k = kps[i];
+    w.keypoint.x = k.pt.x;
+    w.keypoint.y = k.pt.y;
+    w.keypoint.size = k.size;
+    w.keypoint.angle = k.angle;
+    w.keypoint.response = k.response;
+    w.keypoint.octave = k.octave;
+    copyDescriptor(desc, static_cast<int>(i), &w.descriptor);
+    if (!with_depth) continue;
+    const float d = depthAt(*depth, k.pt.x, k.pt.y, config_);
+    if (d <= 0.f) continue;
+    const Eigen::Vector3d pc((k.pt.x - camera->cx) * d / camera->fx,
+                             (k.pt.y - camera->cy) * d / camera->fy, d);
+    w.point = (camera->local_transform * pc).cast<float>();
+    w.has_point = w.point.allFinite();
+    if (w.has_point) ++result->with_point;
+  }
+  if (with_depth && result->with_point == 0) {
+    result->warnings.push_back("no valid depth at any feature: words without 3D points");
+  }
+  return Status::Ok();
+}
+
+Status FeatureExtractor::extract(const SensorData& data, FeatureResult* result) {
+  if (result == nullptr) return Status(StatusCode::kInvalidArgument, "extract: null result");
+  ImageU8 image;
+  Status s = decodeImage(data.rgb_jpeg, &image);
+  if (!s.ok()) {
+    *result = FeatureResult();
+    result->warnings.push_back("rgb image: " + s.message() + ": node without words");
+    return Status::Ok();
+  }
+  DepthImage depth;
+  if (!data.depth_png.empty()) {
+    s = decodeDepth(data.depth_png, 1000.0, &depth);
+    if (!s.ok()) {
+      *result = FeatureResult();
+      result->warnings.push_back("depth image: " + s.message() + ": node without words");
+      return Status::Ok();
+    }
+  }
+  return extract(image, depth.empty() ? nullptr : &depth, &data.camera, result);
+}
+
+}  // namespace core
+}  // namespace splam_mm

@@ -1,0 +1,91 @@
+#include "splam_mm/core/vision/loop_closure.h"
+
+#include <cmath>
+
+namespace splam_mm {
+namespace core {
+
+Status LoopClosureConfig::validate() const {
+  if (!(threshold >= 0.0 && threshold <= 1.0)) {
+    return Status(StatusCode::kInvalidArgument, "loop_closure/threshold must be in [0, 1]");
+  }
+  Status s = vocabulary.validate();
+  if (!s.ok()) return s;
+  return bayes.validate();
+}
+
+LoopClosureDetector::LoopClosureDetector(const LoopClosureConfig& config)
+    : config_(config), vocabulary_(config.vocabulary), filter_(config.bayes) {}
+
+Status LoopClosureDetector::addNode(NodeId id, std::vector<VisualWord>* words,
+                                    std::vector<WordDescriptor>* new_words, QuantizeStats* stats) {
+  if (filter_.hasHypothesis(id)) {
+    return Status(StatusCode::kInvalidArgument,
+                  "loop closure: node " + std::to_string(id) + " is already in WM");
+  }
+  return vocabulary_.addNewNode(id, words, new_words, stats);
+}
+
+Status LoopClosureDetector::detect(NodeId id, LoopClosureResult* result) {
+  if (result == nullptr) return Status(StatusCode::kInvalidArgument, "detect: null result");
+  *result = LoopClosureResult();
+  if (!vocabulary_.hasNode(id)) {
+    return Status(StatusCode::kNotFound,
+                  "loop closure: node " + std::to_string(id) + " was not added");
+  }
+  AdjustedLikelihood likelihood;
+  if (vocabulary_.nodeWordCount(id) == 0) {
+    result->warnings.push_back("node " + std::to_string(id) +
+                               " has no words: flat likelihood, no loop closure");
+  } else {
+    const auto raw = tfIdfScores(vocabulary_, id,
+                                 [this](NodeId n) { return filter_.hasHypothesis(n); });
+    likelihood = adjustLikelihood(raw);
+  }
+  Posterior posterior;
+  Status s = filter_.update(likelihood, &posterior);
+  if (!s.ok()) return s;
+  result->highest_id = posterior.best_id;
+  result->highest_value = posterior.best_value;
+  result->new_place = posterior.new_place;
+  result->proposed = posterior.best_id != kNoNode && vocabulary_.nodeWordCount(id) > 0 &&
+                     posterior.best_value >= config_.threshold;
+  result->best_likelihood_id = likelihood.best_raw_id;
+  result->best_likelihood = likelihood.best_raw;
+  result->wm_size = filter_.size();
+  result->vocabulary_size = vocabulary_.wordCount();
+  return Status::Ok();
+}
+
+Status LoopClosureDetector::enterWorkingMemory(NodeId id, const std::vector<NodeId>& linked) {
+  if (!vocabulary_.hasNode(id)) {
+    return Status(StatusCode::kNotFound,
+                  "loop closure: node " + std::to_string(id) + " is not in the vocabulary");
+  }
+  filter_.addHypothesis(id, linked);
+  return Status::Ok();
+}
+
+Status LoopClosureDetector::addRetrievedNode(NodeId id, const std::vector<VisualWord>& words,
+                                             const std::vector<NodeId>& linked) {
+  Status s = vocabulary_.addExistingNode(id, words);
+  if (!s.ok()) return s;
+  filter_.addHypothesis(id, linked);
+  return Status::Ok();
+}
+
+void LoopClosureDetector::addLink(NodeId a, NodeId b) { filter_.addLink(a, b); }
+
+void LoopClosureDetector::removeNode(NodeId id) {
+  filter_.removeHypothesis(id);
+  vocabulary_.removeNode(id);
+}
+
+void transferLoopClosureWeight(int32_t* new_node_weight, int32_t* matched_weight) {
+  if (new_node_weight == nullptr || matched_weight == nullptr) return;
+  *new_node_weight += *matched_weight;
+  *matched_weight = 0;
+}
+
+}  // namespace core
+}  // namespace splam_mm

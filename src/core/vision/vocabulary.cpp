@@ -1,0 +1,314 @@
+#include "splam_mm/core/vision/vocabulary.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <unordered_map>
+
+#include "vision/word_index.h"
+
+namespace splam_mm {
+namespace core {
+
+using vision_internal::Neighbor2;
+using vision_internal::WordIndex;
+
+Status VocabularyConfig::validate() const {
+  if (!(nndr_ratio > 0.0 && nndr_ratio <= 1.0)) {
+    return Status(StatusCode::kInvalidArgument, "vocabulary/nndr_ratio must be in (0, 1]");
+  }
+  if (kd_trees < 1) return Status(StatusCode::kInvalidArgument, "vocabulary/kd_trees must be >= 1");
+  if (search_checks < 1) {
+    return Status(StatusCode::kInvalidArgument, "vocabulary/search_checks must be >= 1");
+  }
+  return Status::Ok();
+}
+
+namespace {
+constexpr WordId kNoWord = -1;
+
+struct Word {
+  std::vector<uint8_t> descriptor;
+  size_t index_id = 0;
+  std::vector<std::pair<NodeId, int>> refs;
+};
+
+struct NodeEntry {
+  std::vector<std::pair<WordId, int>> words;  // distinct, sorted by id
+  size_t total = 0;
+};
+}  // namespace
+
+struct Vocabulary::Impl {
+  VocabularyConfig config;
+  std::unordered_map<WordId, Word> words;
+  std::unordered_map<NodeId, NodeEntry> nodes;
+  std::vector<WordId> index_to_word;
+  std::unique_ptr<WordIndex> index;
+  WordId next_id = 1;
+  int dim = 0;
+  int builds = 0;
+  size_t points_at_build = 0;
+
+  bool usable(const std::vector<uint8_t>& d) const {
+    return !d.empty() && (dim == 0 || static_cast<int>(d.size()) == dim);
+  }
+  void ensureIndex() {
+    if (!index) index = vision_internal::makeWordIndex(config, dim);
+  }
+  void rebuild() {
+    ensureIndex();
+    std::vector<WordId> ids;
+    ids.reserve(words.size());
+    for (const auto& kv : words) ids.push_back(kv.first);
+    std::sort(ids.begin(), ids.end());
+    std::vector<uint8_t> rows(ids.size() * dim);
+    index_to_word = ids;
+    for (size_t i = 0; i < ids.size(); ++i) {
+      Word& w = words[ids[i]];
+      std::copy(w.descriptor.begin(), w.descriptor.end(), rows.begin() + i * dim);
+      w.index_id = i;
+    }
+    index->build(rows.data(), ids.size());
+    points_at_build = ids.size();
+    ++builds;
+  }
+  /** Puts freshly created/restored words into the index: incrementally, or by a rebuild once the
+   *  index has doubled since the last build. Returns true on rebuild. */
+  bool indexWords(const std::vector<WordId>& fresh) {
+    if (fresh.empty()) return false;
+    ensureIndex();
+    const size_t total = index->points() + fresh.size();
+    if (points_at_build == 0 || total >= 2 * points_at_build) {
+      rebuild();
+      return true;
+    }
+    std::vector<uint8_t> rows(fresh.size() * dim);
+    for (size_t i = 0; i < fresh.size(); ++i) {
+      Word& w = words[fresh[i]];
+      std::copy(w.descriptor.begin(), w.descriptor.end(), rows.begin() + i * dim);
+      w.index_id = index->points() + i;
+      index_to_word.push_back(fresh[i]);
+    }
+    index->add(rows.data(), fresh.size());
+    return false;
+  }
+  void reference(NodeId node, const std::vector<WordId>& ids) {
+    NodeEntry entry;
+    std::vector<WordId> sorted;
+    for (WordId id : ids) if (id >= 0) sorted.push_back(id);
+    std::sort(sorted.begin(), sorted.end());
+    for (WordId id : sorted) {
+      if (!entry.words.empty() && entry.words.back().first == id) ++entry.words.back().second;
+      else entry.words.emplace_back(id, 1);
+    }
+    entry.total = sorted.size();
+    for (const auto& wc : entry.words) words[wc.first].refs.emplace_back(node, wc.second);
+    nodes[node] = std::move(entry);
+  }
+  WordId createWord(const std::vector<uint8_t>& descriptor, WordId id) {
+    if (dim == 0) dim = static_cast<int>(descriptor.size());
+    Word w;
+    w.descriptor = descriptor;
+    words.emplace(id, std::move(w));
+    next_id = std::max(next_id, id + 1);
+    return id;
+  }
+  WordId matchOf(const Neighbor2& n) const {
+    if (n.id[0] == Neighbor2::kNone || n.id[0] >= index_to_word.size()) return kNoWord;
+    const bool exact = n.distance[0] == 0.0;
+    const bool has2 = n.id[1] != Neighbor2::kNone;
+    if (!exact && !(has2 && n.distance[0] < config.nndr_ratio * n.distance[1])) return kNoWord;
+    return index_to_word[n.id[0]];
+  }
+};
+
+Vocabulary::Vocabulary(const VocabularyConfig& config) : impl_(new Impl) {
+  impl_->config = config.validate().ok() ? config : VocabularyConfig();
+  impl_->config.kind = config.kind;
+}
+
+Vocabulary::~Vocabulary() = default;
+
+const VocabularyConfig& Vocabulary::config() const { return impl_->config; }
+
+Status Vocabulary::addNewNode(NodeId node, std::vector<VisualWord>* words,
+                              std::vector<WordDescriptor>* new_words, QuantizeStats* stats) {
+  if (words == nullptr) return Status(StatusCode::kInvalidArgument, "addNewNode: null words");
+  Impl& m = *impl_;
+  if (m.nodes.count(node)) {
+    return Status(StatusCode::kInvalidArgument,
+                  "vocabulary: node " + std::to_string(node) + " is already referenced");
+  }
+  QuantizeStats local;
+  std::vector<size_t> valid;
+  for (size_t i = 0; i < words->size(); ++i) {
+    VisualWord& w = (*words)[i];
+    w.word_id = kNoWord;
+    if (m.dim == 0 && !w.descriptor.empty()) m.dim = static_cast<int>(w.descriptor.size());
+    if (m.usable(w.descriptor)) valid.push_back(i);
+    else ++local.skipped;
+  }
+  std::vector<Neighbor2> nn;
+  if (!valid.empty() && m.words.size() >= 1 && m.index) {
+    std::vector<uint8_t> queries(valid.size() * m.dim);
+    for (size_t k = 0; k < valid.size(); ++k) {
+      const auto& d = (*words)[valid[k]].descriptor;
+      std::copy(d.begin(), d.end(), queries.begin() + k * m.dim);
+    }
+    m.index->knn2(queries.data(), valid.size(), &nn);
+  }
+  std::vector<WordId> fresh, ids;
+  for (size_t k = 0; k < valid.size(); ++k) {
+    VisualWord& w = (*words)[valid[k]];
+    const WordId match = k < nn.size() ? m.matchOf(nn[k]) : kNoWord;
+    if (match != kNoWord) {
+      w.word_id = match;
+      ++local.matched;
+    } else {
+      w.word_id = m.createWord(w.descriptor, m.next_id);
+      fresh.push_back(w.word_id);
+      if (new_words) new_words->emplace_back(w.word_id, w.descriptor);
+      ++local.new_words;
+    }
+    ids.push_back(w.word_id);
+  }
+  local.rebuilt = m.indexWords(fresh);
+  m.reference(node, ids);
+  if (stats) *stats = local;
+  return Status::Ok();
+}
+
+std::vector<WordId> Vocabulary::missingWords(const std::vector<VisualWord>& words) const {
+  std::vector<WordId> out;
+  for (const auto& w : words) {
+    if (w.word_id >= 0 && !impl_->words.count(w.word_id)) out.push_back(w.word_id);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+Status Vocabulary::restoreWords(const std::vector<WordDescriptor>& words) {
+  Impl& m = *impl_;
+  std::vector<WordId> fresh;
+  for (const auto& wd : words) {
+    if (wd.first < 0 || m.words.count(wd.first)) continue;
+    if (!m.usable(wd.second)) {
+      m.indexWords(fresh);
+      return Status(StatusCode::kInvalidArgument,
+                    "vocabulary: word " + std::to_string(wd.first) + " has a descriptor of " +
+                        std::to_string(wd.second.size()) + " bytes, expected " +
+                        std::to_string(m.dim));
+    }
+    fresh.push_back(m.createWord(wd.second, wd.first));
+  }
+  m.indexWords(fresh);
+  return Status::Ok();
+}
+
+Status Vocabulary::addExistingNode(NodeId node, const std::vector<VisualWord>& words,
+                                   int* restored_from_node) {
+  Impl& m = *impl_;
+  if (m.nodes.count(node)) {
+    return Status(StatusCode::kInvalidArgument,
+                  "vocabulary: node " + std::to_string(node) + " is already referenced");
+  }
+  std::vector<WordId> fresh, ids;
+  for (const auto& w : words) {
+    if (w.word_id < 0) continue;
+    if (!m.words.count(w.word_id)) {
+      if (!m.usable(w.descriptor)) continue;  // unknown word without descriptor: ignored
+      fresh.push_back(m.createWord(w.descriptor, w.word_id));
+    }
+    ids.push_back(w.word_id);
+  }
+  m.indexWords(fresh);
+  m.reference(node, ids);
+  if (restored_from_node) *restored_from_node = static_cast<int>(fresh.size());
+  return Status::Ok();
+}
+
+size_t Vocabulary::removeNode(NodeId node) {
+  Impl& m = *impl_;
+  auto it = m.nodes.find(node);
+  if (it == m.nodes.end()) return 0;
+  size_t removed = 0;
+  for (const auto& wc : it->second.words) {
+    auto wit = m.words.find(wc.first);
+    if (wit == m.words.end()) continue;
+    auto& refs = wit->second.refs;
+    for (size_t i = 0; i < refs.size(); ++i) {
+      if (refs[i].first == node) {
+        refs[i] = refs.back();
+        refs.pop_back();
+        break;
+      }
+    }
+    if (refs.empty()) {
+      m.index->remove(wit->second.index_id);
+      m.index_to_word[wit->second.index_id] = kNoWord;
+      m.words.erase(wit);
+      ++removed;
+    }
+  }
+  m.nodes.erase(it);
+  return removed;
+}
+
+bool Vocabulary::hasNode(NodeId node) const { return impl_->nodes.count(node) > 0; }
+bool Vocabulary::hasWord(WordId word) const { return impl_->words.count(word) > 0; }
+size_t Vocabulary::wordCount() const { return impl_->words.size(); }
+size_t Vocabulary::nodeCount() const { return impl_->nodes.size(); }
+
+size_t Vocabulary::nodeWordCount(NodeId node) const {
+  auto it = impl_->nodes.find(node);
+  return it == impl_->nodes.end() ? 0 : it->second.total;
+}
+
+const std::vector<std::pair<WordId, int>>* Vocabulary::nodeWords(NodeId node) const {
+  auto it = impl_->nodes.find(node);
+  return it == impl_->nodes.end() ? nullptr : &it->second.words;
+}
+
+const std::vector<std::pair<NodeId, int>>* Vocabulary::references(WordId word) const {
+  auto it = impl_->words.find(word);
+  return it == impl_->words.end() ? nullptr : &it->second.refs;
+}
+
+const std::vector<uint8_t>* Vocabulary::wordDescriptor(WordId word) const {
+  auto it = impl_->words.find(word);
+  return it == impl_->words.end() ? nullptr : &it->second.descriptor;
+}
+
+WordId Vocabulary::nextWordId() const { return impl_->next_id; }
+void Vocabulary::setNextWordId(WordId next) { impl_->next_id = std::max(impl_->next_id, next); }
+int Vocabulary::descriptorBytes() const { return impl_->dim; }
+int Vocabulary::buildCount() const { return impl_->builds; }
+size_t Vocabulary::indexedPoints() const { return impl_->index ? impl_->index->points() : 0; }
+
+size_t Vocabulary::memoryBytes() const {
+  const Impl& m = *impl_;
+  size_t bytes = m.index ? m.index->memoryBytes() : 0;
+  bytes += m.index_to_word.capacity() * sizeof(WordId);
+  for (const auto& kv : m.words) {
+    bytes += 64 + kv.second.descriptor.capacity() + kv.second.refs.capacity() * 16;
+  }
+  for (const auto& kv : m.nodes) bytes += 64 + kv.second.words.capacity() * 8;
+  return bytes;
+}
+
+double similarityRatio(const std::vector<VisualWord>& a, const std::vector<VisualWord>& b) {
+  std::vector<WordId> wa, wb;
+  for (const auto& w : a) if (w.word_id >= 0) wa.push_back(w.word_id);
+  for (const auto& w : b) if (w.word_id >= 0) wb.push_back(w.word_id);
+  if (wa.empty() || wb.empty()) return 0.0;
+  std::sort(wa.begin(), wa.end());
+  std::sort(wb.begin(), wb.end());
+  std::vector<WordId> common;
+  std::set_intersection(wa.begin(), wa.end(), wb.begin(), wb.end(), std::back_inserter(common));
+  return static_cast<double>(common.size()) / static_cast<double>(std::max(wa.size(), wb.size()));
+}
+
+}  // namespace core
+}  // namespace splam_mm
