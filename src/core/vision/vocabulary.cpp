@@ -117,8 +117,16 @@ struct Vocabulary::Impl {
   WordId matchOf(const Neighbor2& n) const {
     if (n.id[0] == Neighbor2::kNone || n.id[0] >= index_to_word.size()) return kNoWord;
     const bool exact = n.distance[0] == 0.0;
-    const bool has2 = n.id[1] != Neighbor2::kNone;
-    if (!exact && !(has2 && n.distance[0] < config.nndr_ratio * n.distance[1])) return kNoWord;
+    double d2 = n.distance[1];
+    bool has2 = n.id[1] != Neighbor2::kNone;
+    if (!has2 && config.kind == DescriptorKind::kBinary &&
+        config.binary_index == BinaryIndexType::kLsh && words.size() >= 2) {
+      // LSH only sees its buckets: a missing second neighbor counts as an unrelated descriptor,
+      // at half the bits.
+      d2 = 4.0 * dim;
+      has2 = true;
+    }
+    if (!exact && !(has2 && n.distance[0] < config.nndr_ratio * d2)) return kNoWord;
     return index_to_word[n.id[0]];
   }
 };

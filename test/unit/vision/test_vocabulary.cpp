@@ -1,0 +1,249 @@
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+
+#include "splam_mm/core/vision/vocabulary.h"
+#include "vision_test_util.h"
+
+using namespace splam_mm::core;
+using vision_test::perturb;
+using vision_test::randomDescriptor;
+using vision_test::wordsFrom;
+
+namespace {
+
+std::vector<std::vector<uint8_t>> randomSet(std::mt19937* rng, int n, int bytes = 128) {
+  std::vector<std::vector<uint8_t>> out;
+  for (int i = 0; i < n; ++i) out.push_back(randomDescriptor(rng, bytes));
+  return out;
+}
+
+std::vector<uint8_t> flipBits(std::vector<uint8_t> d, std::mt19937* rng, int bits) {
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(d.size()) * 8 - 1);
+  for (int i = 0; i < bits; ++i) {
+    const int b = pick(*rng);
+    d[b / 8] ^= static_cast<uint8_t>(1u << (b % 8));
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST(Vocabulary, FirstNodeCreatesOneWordPerDescriptor) {
+  std::mt19937 rng(1);
+  Vocabulary voc;
+  auto words = wordsFrom(randomSet(&rng, 10));
+  std::vector<WordDescriptor> created;
+  QuantizeStats stats;
+  ASSERT_TRUE(voc.addNewNode(1, &words, &created, &stats).ok());
+  EXPECT_EQ(stats.new_words, 10);
+  EXPECT_EQ(stats.matched, 0);
+  std::set<WordId> ids;
+  for (const auto& w : words) ids.insert(w.word_id);
+  EXPECT_EQ(ids.size(), 10u);
+  EXPECT_EQ(voc.wordCount(), 10u);
+  ASSERT_EQ(created.size(), 10u);
+  EXPECT_EQ(created[3].first, words[3].word_id);
+  EXPECT_EQ(created[3].second, words[3].descriptor);
+}
+
+TEST(Vocabulary, NearDescriptorJoinsItsWordAndUnrelatedOneIsNew) {
+  std::mt19937 rng(2);
+  Vocabulary voc;
+  const auto base = randomSet(&rng, 20);
+  auto first = wordsFrom(base);
+  ASSERT_TRUE(voc.addNewNode(1, &first).ok());
+  // Second image: 5 re-observations (small noise) of words 0..4 and 5 unrelated descriptors.
+  std::vector<std::vector<uint8_t>> second;
+  for (int i = 0; i < 5; ++i) second.push_back(perturb(base[i], &rng));
+  for (int i = 0; i < 5; ++i) second.push_back(randomDescriptor(&rng));
+  auto words = wordsFrom(second);
+  QuantizeStats stats;
+  ASSERT_TRUE(voc.addNewNode(2, &words, nullptr, &stats).ok());
+  EXPECT_EQ(stats.matched, 5);
+  EXPECT_EQ(stats.new_words, 5);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(words[i].word_id, first[i].word_id) << i;
+  std::set<WordId> old_ids;
+  for (const auto& w : first) old_ids.insert(w.word_id);
+  for (int i = 5; i < 10; ++i) EXPECT_EQ(old_ids.count(words[i].word_id), 0u) << i;
+  EXPECT_EQ(voc.wordCount(), 25u);
+  // The inverted index knows both nodes reference word 0.
+  const auto* refs = voc.references(first[0].word_id);
+  ASSERT_NE(refs, nullptr);
+  EXPECT_EQ(refs->size(), 2u);
+}
+
+TEST(Vocabulary, AmbiguousDescriptorFailsTheRatioTestAndBecomesNew) {
+  std::mt19937 rng(3);
+  Vocabulary voc;
+  auto a = randomDescriptor(&rng), b = randomDescriptor(&rng);
+  auto first = wordsFrom({a, b});
+  ASSERT_TRUE(voc.addNewNode(1, &first).ok());
+  // The midpoint is (almost) equidistant from a and b: d1 / d2 ~ 1 > 0.8.
+  std::vector<uint8_t> mid(a.size());
+  for (size_t i = 0; i < a.size(); ++i) mid[i] = static_cast<uint8_t>((a[i] + b[i]) / 2);
+  auto words = wordsFrom({mid});
+  QuantizeStats stats;
+  ASSERT_TRUE(voc.addNewNode(2, &words, nullptr, &stats).ok());
+  EXPECT_EQ(stats.new_words, 1);
+  EXPECT_NE(words[0].word_id, first[0].word_id);
+  EXPECT_NE(words[0].word_id, first[1].word_id);
+}
+
+TEST(Vocabulary, IndexIsRebuiltOnlyWhenItHasDoubled) {
+  std::mt19937 rng(4);
+  Vocabulary voc;
+  auto n1 = wordsFrom(randomSet(&rng, 10));
+  ASSERT_TRUE(voc.addNewNode(1, &n1).ok());
+  EXPECT_EQ(voc.buildCount(), 1);  // the first build: 10 points
+  const auto set2 = randomSet(&rng, 5);
+  auto n2 = wordsFrom(set2);
+  QuantizeStats s2;
+  ASSERT_TRUE(voc.addNewNode(2, &n2, nullptr, &s2).ok());
+  EXPECT_FALSE(s2.rebuilt);
+  EXPECT_EQ(voc.buildCount(), 1);  // 15 < 2 x 10: extended
+  EXPECT_EQ(voc.indexedPoints(), 15u);
+  // Words added incrementally are found.
+  std::vector<std::vector<uint8_t>> again;
+  for (const auto& d : set2) again.push_back(perturb(d, &rng));
+  auto n3 = wordsFrom(again);
+  ASSERT_TRUE(voc.addNewNode(3, &n3).ok());
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(n3[i].word_id, n2[i].word_id) << i;
+  EXPECT_EQ(voc.buildCount(), 1);
+  auto n4 = wordsFrom(randomSet(&rng, 4));
+  ASSERT_TRUE(voc.addNewNode(4, &n4).ok());
+  EXPECT_EQ(voc.buildCount(), 1);  // 19 < 20
+  auto n5 = wordsFrom(randomSet(&rng, 1));
+  QuantizeStats s5;
+  ASSERT_TRUE(voc.addNewNode(5, &n5, nullptr, &s5).ok());
+  EXPECT_TRUE(s5.rebuilt);  // 20 = 2 x 10
+  EXPECT_EQ(voc.buildCount(), 2);
+  // After the rebuild every word is still found.
+  auto n6 = wordsFrom({perturb(n1[0].descriptor, &rng), perturb(n5[0].descriptor, &rng)});
+  ASSERT_TRUE(voc.addNewNode(6, &n6).ok());
+  EXPECT_EQ(n6[0].word_id, n1[0].word_id);
+  EXPECT_EQ(n6[1].word_id, n5[0].word_id);
+}
+
+TEST(Vocabulary, TransferRemovesUnsharedWordsAndRetrievalBringsThemBack) {
+  std::mt19937 rng(5);
+  Vocabulary voc;
+  const auto da = randomSet(&rng, 5);
+  auto a = wordsFrom(da);
+  ASSERT_TRUE(voc.addNewNode(1, &a).ok());
+  // Node 2 re-observes words 0 and 1 of node 1, plus 3 of its own.
+  std::vector<std::vector<uint8_t>> db{perturb(da[0], &rng), perturb(da[1], &rng)};
+  for (int i = 0; i < 3; ++i) db.push_back(randomDescriptor(&rng));
+  auto b = wordsFrom(db);
+  ASSERT_TRUE(voc.addNewNode(2, &b).ok());
+  ASSERT_EQ(b[0].word_id, a[0].word_id);
+  ASSERT_EQ(voc.wordCount(), 8u);
+
+  EXPECT_EQ(voc.removeNode(1), 3u);  // words 2, 3, 4 of node 1: nobody else uses them
+  EXPECT_EQ(voc.wordCount(), 5u);
+  EXPECT_TRUE(voc.hasWord(a[0].word_id));
+  EXPECT_FALSE(voc.hasWord(a[3].word_id));
+  EXPECT_FALSE(voc.hasNode(1));
+  // A re-observation of a transferred word cannot match it any more.
+  auto probe = wordsFrom({perturb(da[3], &rng)});
+  ASSERT_TRUE(voc.addNewNode(3, &probe).ok());
+  EXPECT_NE(probe[0].word_id, a[3].word_id);
+  voc.removeNode(3);
+
+  // Retrieval: the store gives back the missing words, the node references them again.
+  const auto missing = voc.missingWords(a);
+  ASSERT_EQ(missing.size(), 3u);
+  std::vector<WordDescriptor> loaded;
+  for (int i = 2; i < 5; ++i) loaded.emplace_back(a[i].word_id, da[i]);
+  ASSERT_TRUE(voc.restoreWords(loaded).ok());
+  ASSERT_TRUE(voc.addExistingNode(1, a).ok());
+  EXPECT_EQ(voc.wordCount(), 8u);
+  EXPECT_TRUE(voc.missingWords(a).empty());
+  auto probe2 = wordsFrom({perturb(da[3], &rng)});
+  ASSERT_TRUE(voc.addNewNode(4, &probe2).ok());
+  EXPECT_EQ(probe2[0].word_id, a[3].word_id);
+}
+
+TEST(Vocabulary, RetrievedNodeWithoutStoredWordsUsesItsOwnDescriptors) {
+  std::mt19937 rng(6);
+  Vocabulary voc;
+  const auto d = randomSet(&rng, 4);
+  auto a = wordsFrom(d);
+  ASSERT_TRUE(voc.addNewNode(1, &a).ok());
+  voc.removeNode(1);
+  EXPECT_EQ(voc.wordCount(), 0u);
+  int restored = 0;
+  ASSERT_TRUE(voc.addExistingNode(1, a, &restored).ok());
+  EXPECT_EQ(restored, 4);
+  EXPECT_EQ(voc.wordCount(), 4u);
+  EXPECT_EQ(voc.nodeWordCount(1), 4u);
+}
+
+TEST(Vocabulary, NewWordIdsKeepIncreasingAfterRemovalsAndRestoredIds) {
+  std::mt19937 rng(7);
+  Vocabulary voc;
+  voc.setNextWordId(100);
+  auto a = wordsFrom(randomSet(&rng, 3));
+  ASSERT_TRUE(voc.addNewNode(1, &a).ok());
+  EXPECT_EQ(a[0].word_id, 100);
+  voc.removeNode(1);
+  ASSERT_TRUE(voc.restoreWords({{500, randomDescriptor(&rng)}}).ok());
+  auto b = wordsFrom(randomSet(&rng, 1));
+  ASSERT_TRUE(voc.addNewNode(2, &b).ok());
+  EXPECT_EQ(b[0].word_id, 501);
+}
+
+TEST(Vocabulary, BadDescriptorsAreSkippedNotFatal) {
+  std::mt19937 rng(8);
+  Vocabulary voc;
+  auto a = wordsFrom({randomDescriptor(&rng), randomDescriptor(&rng, 64), {}});
+  QuantizeStats stats;
+  ASSERT_TRUE(voc.addNewNode(1, &a, nullptr, &stats).ok());
+  EXPECT_EQ(stats.new_words, 1);
+  EXPECT_EQ(stats.skipped, 2);
+  EXPECT_GE(a[0].word_id, 0);
+  EXPECT_EQ(a[1].word_id, -1);
+  EXPECT_EQ(a[2].word_id, -1);
+  EXPECT_FALSE(voc.addNewNode(1, &a).ok());  // node already referenced
+  EXPECT_FALSE(voc.restoreWords({{77, randomDescriptor(&rng, 64)}}).ok());
+}
+
+TEST(Vocabulary, BinaryDescriptorsUseHamming) {
+  for (BinaryIndexType type : {BinaryIndexType::kLinear, BinaryIndexType::kLsh}) {
+    std::mt19937 rng(9);
+    VocabularyConfig config;
+    config.kind = DescriptorKind::kBinary;
+    config.binary_index = type;
+    Vocabulary voc(config);
+    const auto base = randomSet(&rng, 30, 32);
+    auto first = wordsFrom(base);
+    ASSERT_TRUE(voc.addNewNode(1, &first).ok());
+    std::vector<std::vector<uint8_t>> second;
+    for (int i = 0; i < 10; ++i) second.push_back(flipBits(base[i], &rng, 6));
+    second.push_back(randomDescriptor(&rng, 32));
+    auto words = wordsFrom(second);
+    QuantizeStats stats;
+    ASSERT_TRUE(voc.addNewNode(2, &words, nullptr, &stats).ok());
+    // LSH is approximate: most, not necessarily all, re-observations are found.
+    int same = 0;
+    for (int i = 0; i < 10; ++i) same += words[i].word_id == first[i].word_id;
+    if (type == BinaryIndexType::kLinear) EXPECT_EQ(same, 10);
+    else EXPECT_GE(same, 7);
+    EXPECT_GT(words[10].word_id, first.back().word_id);
+  }
+}
+
+TEST(Vocabulary, SimilarityRatioCountsCommonWordsOverTheLargerBag) {
+  auto bag = [](std::vector<WordId> ids) {
+    std::vector<VisualWord> w(ids.size());
+    for (size_t i = 0; i < ids.size(); ++i) w[i].word_id = ids[i];
+    return w;
+  };
+  // {1,1,2,3} and {1,2,2,4,5}: common 1 (once) and 2 (once) = 2; larger bag 5.
+  EXPECT_DOUBLE_EQ(similarityRatio(bag({1, 1, 2, 3}), bag({1, 2, 2, 4, 5})), 0.4);
+  EXPECT_DOUBLE_EQ(similarityRatio(bag({1, 2}), bag({1, 2})), 1.0);
+  EXPECT_DOUBLE_EQ(similarityRatio(bag({1, 2}), bag({3, 4})), 0.0);
+  EXPECT_DOUBLE_EQ(similarityRatio(bag({}), bag({3, 4})), 0.0);
+  EXPECT_DOUBLE_EQ(similarityRatio(bag({-1, -1, 7}), bag({7})), 1.0);  // unquantized ignored
+}
