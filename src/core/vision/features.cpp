@@ -171,7 +171,11 @@ Status FeatureExtractor::extract(const ImageU8& image, const DepthImage* depth,
   cv::Mat desc;
   try {
     impl_->detector->detect(grey, kps, mask);
-    cv::KeyPointsFilter::retainBest(kps, config_.max_features);
+    // retainBest keeps ties at the boundary: sort and cut so that max_features is a hard bound.
+    std::stable_sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+      return a.response > b.response;
+    });
+    if (static_cast<int>(kps.size()) > config_.max_features) kps.resize(config_.max_features);
     if (!kps.empty()) impl_->descriptor->compute(grey, kps, desc);
   } catch (const cv::Exception& e) {
     result->warnings.push_back(std::string("feature extraction failed: ") + e.what());

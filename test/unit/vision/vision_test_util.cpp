@@ -17,19 +17,20 @@ Frame loadRtabmapFrame(const std::string& name) {
   if (!readDepthFile(base + "depth/" + name + ".png", 1000.0, &f.depth).ok()) return f;
   cv::FileStorage fs(base + "calib/" + name + ".yaml", cv::FileStorage::READ);
   if (!fs.isOpened()) return f;
-  cv::Mat k, lt;
-  fs["camera_matrix"] >> k;
-  fs["local_transform"] >> lt;
-  f.camera.fx = k.at<double>(0, 0);
-  f.camera.fy = k.at<double>(1, 1);
-  f.camera.cx = k.at<double>(0, 2);
-  f.camera.cy = k.at<double>(1, 2);
+  // Plain YAML maps (rows, cols, data), not OpenCV matrices.
+  std::vector<double> k, lt;
+  fs["camera_matrix"]["data"] >> k;
+  fs["local_transform"]["data"] >> lt;
+  if (k.size() != 9 || lt.size() != 12) return f;
+  f.camera.fx = k[0];
+  f.camera.fy = k[4];
+  f.camera.cx = k[2];
+  f.camera.cy = k[5];
   f.camera.width = static_cast<int>(fs["image_width"]);
   f.camera.height = static_cast<int>(fs["image_height"]);
-  lt.convertTo(lt, CV_64F);
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) m(r, c) = lt.at<double>(r, c);
+    for (int c = 0; c < 4; ++c) m(r, c) = lt[r * 4 + c];
   f.camera.local_transform = Rigid3::fromMatrix(m);
   f.ok = true;
   return f;
