@@ -1,0 +1,492 @@
+// splam_lcd: runs the appearance-based loop closure detector (with STM/WM/LTM memory management)
+// over a directory of images in sorted file-name order and, with a ground-truth image, measures it.
+//
+//   splam_lcd IMAGE_DIR [--gt GT_IMAGE] [--json] [options]   (--help lists them)
+//
+// Ground truth: pixel (row i, column j) non-zero when image i (1-based, in sorted order, corrupt
+// files included in the count) closes a loop with earlier image j. Node id = image index.
+// Memory: S STM nodes; WM nodes are hypotheses; after an iteration whose detection time (all but
+// feature extraction) exceeds T, WM nodes move to LTM (kept here in RAM) by Heuristic 1; the
+// LTM neighbors of the highest hypothesis are retrieved (at most M per iteration).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <set>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <boost/filesystem.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "splam_mm/core/memory/policies.h"
+#include "splam_mm/core/vision/features.h"
+#include "splam_mm/core/vision/lcd_evaluation.h"
+#include "splam_mm/core/vision/loop_closure.h"
+#include "splam_mm/core/vision/registration.h"
+
+namespace fs = boost::filesystem;
+using namespace splam_mm::core;
+
+namespace {
+
+struct Options {
+  std::string image_dir, gt, depth_dir, intrinsics, verify = "auto", detector = "SIFT";
+  bool json = false, quiet = false;
+  double depth_scale = 1000.0, time_limit = 0.2, threshold = 0.11, similarity = 0.3;
+  int stm_size = 20, max_features = 400, min_inliers = 5, epipolar_min_inliers = 20;
+  int max_retrieved = 2, max_size = 1280;
+};
+
+const char* kUsage =
+    "usage: splam_lcd IMAGE_DIR [--gt GT_IMAGE] [--json] [options]\n"
+    "  --depth-dir DIR        registered depth images, matched by file stem (16-bit or float)\n"
+    "  --depth-scale U        16-bit depth units per metre (default 1000; TUM: 5000)\n"
+    "  --intrinsics SPEC      fx,fy,cx,cy or a calibration YAML (camera_matrix)\n"
+    "  --threshold H          loop closure threshold (default 0.11)\n"
+    "  --time-limit T         s, detection time limit of memory management (0.2; 0 = off)\n"
+    "  --stm-size S           STM nodes (default 20)\n"
+    "  --max-retrieved M      LTM nodes retrieved per iteration (default 2)\n"
+    "  --detector NAME        SIFT (default), ORB, GFTT_ORB, AKAZE\n"
+    "  --max-features N       default 400\n"
+    "  --min-inliers I        3D RANSAC inliers (default 5)\n"
+    "  --epipolar-min-inliers N  without depth (default 20)\n"
+    "  --verify MODE          auto (3D when both nodes have depth, else epipolar), 3d,\n"
+    "                         epipolar, none\n"
+    "  --similarity Y         STM weight rule threshold (default 0.3)\n"
+    "  --max-size PX          images without depth larger than this are downscaled (1280; 0 off)\n"
+    "  --quiet                no per-image lines\n";
+
+bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
+  std::map<std::string, std::string*> strings{{"--gt", &o->gt}, {"--depth-dir", &o->depth_dir},
+      {"--intrinsics", &o->intrinsics}, {"--verify", &o->verify}, {"--detector", &o->detector}};
+  std::map<std::string, double*> doubles{{"--depth-scale", &o->depth_scale},
+      {"--time-limit", &o->time_limit}, {"--threshold", &o->threshold},
+      {"--similarity", &o->similarity}};
+  std::map<std::string, int*> ints{{"--stm-size", &o->stm_size},
+      {"--max-features", &o->max_features}, {"--min-inliers", &o->min_inliers},
+      {"--epipolar-min-inliers", &o->epipolar_min_inliers},
+      {"--max-retrieved", &o->max_retrieved}, {"--max-size", &o->max_size}};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json") { o->json = true; continue; }
+    if (a == "--quiet") { o->quiet = true; continue; }
+    if (a == "--help" || a == "-h") { *err = ""; return false; }
+    if (!a.empty() && a[0] != '-') {
+      if (!o->image_dir.empty()) { *err = "more than one IMAGE_DIR: " + a; return false; }
+      o->image_dir = a;
+      continue;
+    }
+    if (i + 1 >= argc) { *err = "missing value after " + a; return false; }
+    const std::string v = argv[++i];
+    try {
+      if (strings.count(a)) *strings[a] = v;
+      else if (doubles.count(a)) *doubles[a] = std::stod(v);
+      else if (ints.count(a)) *ints[a] = std::stoi(v);
+      else { *err = "unknown option " + a; return false; }
+    } catch (const std::exception&) {
+      *err = "bad value for " + a + ": " + v;
+      return false;
+    }
+  }
+  if (o->image_dir.empty()) { *err = "IMAGE_DIR is required"; return false; }
+  if (o->stm_size < 0 || o->max_retrieved < 0 || o->time_limit < 0 || o->depth_scale <= 0) {
+    *err = "negative --stm-size/--max-retrieved/--time-limit or non-positive --depth-scale";
+    return false;
+  }
+  if (o->verify != "auto" && o->verify != "3d" && o->verify != "epipolar" && o->verify != "none") {
+    *err = "--verify must be auto, 3d, epipolar or none";
+    return false;
+  }
+  return true;
+}
+
+bool isImageFile(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  static const std::set<std::string> exts{".jpg", ".jpeg", ".png", ".bmp", ".pgm", ".ppm",
+                                          ".pnm", ".tif", ".tiff", ".webp"};
+  return exts.count(e) > 0;
+}
+
+std::vector<fs::path> listImages(const std::string& dir) {
+  std::vector<fs::path> out;
+  boost::system::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (fs::is_regular_file(it->path(), ec) && isImageFile(it->path())) out.push_back(it->path());
+  }
+  std::sort(out.begin(), out.end(),
+            [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
+  return out;
+}
+
+bool loadIntrinsics(const std::string& spec, CameraModel* cam, std::string* err) {
+  double v[4];
+  if (std::sscanf(spec.c_str(), "%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3]) == 4) {
+    cam->fx = v[0], cam->fy = v[1], cam->cx = v[2], cam->cy = v[3];
+    return true;
+  }
+  try {
+    cv::FileStorage f(spec, cv::FileStorage::READ);
+    if (!f.isOpened()) { *err = "cannot read intrinsics " + spec; return false; }
+    std::vector<double> k;
+    cv::FileNode n = f["camera_matrix"];
+    if (n.isMap() && !n["data"].empty()) n["data"] >> k;
+    if (k.size() != 9) {
+      cv::Mat m;
+      n >> m;
+      if (m.total() == 9) m.reshape(1, 1).convertTo(k, CV_64F);
+    }
+    if (k.size() != 9) { *err = "no 3x3 camera_matrix in " + spec; return false; }
+    cam->fx = k[0], cam->fy = k[4], cam->cx = k[2], cam->cy = k[5];
+    return true;
+  } catch (const cv::Exception& e) {
+    *err = "cannot parse intrinsics " + spec + ": " + e.what();
+    return false;
+  }
+}
+
+/** The depth file of an image: same stem in the depth folder (any image extension). */
+std::string depthFor(const std::map<std::string, fs::path>& by_stem, const fs::path& image) {
+  auto it = by_stem.find(image.stem().string());
+  return it == by_stem.end() ? std::string() : it->second.string();
+}
+
+void downscale(ImageU8* im, int max_size) {
+  const int longest = std::max(im->width, im->height);
+  if (max_size <= 0 || longest <= max_size) return;
+  const double s = static_cast<double>(max_size) / longest;
+  cv::Mat src(im->height, im->width, CV_8UC(im->channels), im->data.data()), dst;
+  cv::resize(src, dst, cv::Size(), s, s, cv::INTER_AREA);
+  im->width = dst.cols;
+  im->height = dst.rows;
+  im->data.assign(dst.data, dst.data + dst.total() * dst.elemSize());
+}
+
+double msSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+struct Iteration {
+  LcdRecord record;
+  LoopClosureResult result;
+  int words = 0, inliers = 0;
+  size_t wm = 0;
+  double lcd_ms = 0.0;
+  std::vector<std::string> warnings;
+};
+
+/** The detector with a small self-contained memory (STM, WM, LTM in RAM). */
+class Lcd {
+ public:
+  Lcd(const Options& o, const LoopClosureConfig& lc, const FeatureConfig& fc,
+      const RegistrationConfig& rc)
+      : opt_(o), detector_(lc), extractor_(fc), reg_(rc) {}
+
+  Iteration process(NodeId id, const ImageU8& image, const DepthImage* depth,
+                    const CameraModel* camera) {
+    Iteration it;
+    it.record.image = static_cast<int>(id);
+    FeatureResult f;
+    extractor_.extract(image, depth, camera, &f);
+    it.warnings = f.warnings;
+    const auto t = std::chrono::steady_clock::now();
+    std::vector<WordDescriptor> fresh;
+    Status s = detector_.addNode(id, &f.words, &fresh);
+    if (!s.ok()) it.warnings.push_back(s.message());
+    for (auto& w : fresh) store_words_[w.first] = std::move(w.second);
+    words_[id] = std::move(f.words);
+    it.words = static_cast<int>(words_[id].size());
+    weight_[id] = 0;
+    if (previous_ != kNoNode) {
+      if (similarityRatio(words_[id], words_[previous_]) >= opt_.similarity) ++weight_[previous_];
+      link(id, previous_);
+    }
+    s = detector_.detect(id, &it.result);
+    if (!s.ok()) it.warnings.push_back(s.message());
+    for (const auto& w : it.result.warnings) it.warnings.push_back(w);
+    verifyAndAccept(id, &it);
+    stm_.push_back(id);
+    while (static_cast<int>(stm_.size()) > opt_.stm_size) {
+      const NodeId oldest = stm_.front();
+      stm_.pop_front();
+      detector_.enterWorkingMemory(oldest, linksOf(oldest));
+      wm_.insert(oldest);
+    }
+    const std::vector<NodeId> retrieved = retrieve(it.result.highest_id);
+    it.lcd_ms = msSince(t);
+    transfer(it.lcd_ms / 1000.0, retrieved, it.result.highest_id);
+    it.wm = wm_.size();
+    previous_ = id;
+    return it;
+  }
+
+  size_t vocabularySize() const { return detector_.vocabulary().wordCount(); }
+  size_t ltmSize() const { return ltm_.size(); }
+
+ private:
+  void link(NodeId a, NodeId b) {
+    links_[a].insert(b);
+    links_[b].insert(a);
+  }
+  std::vector<NodeId> linksOf(NodeId id) const {
+    auto it = links_.find(id);
+    return it == links_.end() ? std::vector<NodeId>()
+                              : std::vector<NodeId>(it->second.begin(), it->second.end());
+  }
+  int withPoints(NodeId id) const {
+    int n = 0;
+    for (const auto& w : words_.at(id)) n += w.has_point;
+    return n;
+  }
+
+  void verifyAndAccept(NodeId id, Iteration* it) {
+    const NodeId best = it->result.highest_id;
+    if (best == kNoNode) return;
+    it->record.hypothesis_image = static_cast<int>(best);
+    it->record.value = it->result.highest_value;
+    RegistrationResult r;
+    std::string mode = opt_.verify;
+    if (mode == "auto") {
+      mode = withPoints(id) >= reg_.min_inliers && withPoints(best) >= reg_.min_inliers ? "3d"
+                                                                                        : "epipolar";
+    }
+    if (mode == "none") {
+      r.accepted = true;
+    } else if (mode == "3d") {
+      registerWords3d(words_[id], words_[best], reg_, &r);
+    } else {
+      verifyEpipolar(words_[id], words_[best], reg_, &r);
+    }
+    it->inliers = r.inliers;
+    it->record.verified = r.accepted;
+    it->record.accepted = it->result.proposed && r.accepted;
+    if (!it->record.accepted) return;
+    transferLoopClosureWeight(&weight_[id], &weight_[best]);
+    link(id, best);
+    detector_.addLink(id, best);
+  }
+
+  std::vector<NodeId> retrieve(NodeId hypothesis) {
+    auto in_ltm = [this](NodeId n) { return ltm_.count(n) > 0; };
+    auto neighbors = [this](NodeId n) { return linksOf(n); };
+    const std::vector<NodeId> ids = selectNodesToRetrieve(
+        {}, hypothesis, static_cast<size_t>(opt_.max_retrieved), in_ltm, neighbors);
+    for (NodeId n : ids) {
+      std::vector<WordDescriptor> loaded;
+      for (WordId w : detector_.vocabulary().missingWords(words_[n])) {
+        auto sw = store_words_.find(w);
+        if (sw != store_words_.end()) loaded.emplace_back(w, sw->second);
+      }
+      detector_.vocabulary().restoreWords(loaded);
+      detector_.addRetrievedNode(n, words_[n], linksOf(n));
+      ltm_.erase(n);
+      wm_.insert(n);
+    }
+    return ids;
+  }
+
+  void transfer(double seconds, const std::vector<NodeId>& retrieved, NodeId hypothesis) {
+    const size_t count = transferCount(wm_.size(), seconds, opt_.time_limit, retrieved.size());
+    if (count == 0) return;
+    std::set<NodeId> keep(retrieved.begin(), retrieved.end());
+    keep.insert(hypothesis);
+    for (NodeId s : stm_) {
+      for (NodeId n : linksOf(s)) keep.insert(n);  // never nodes linked to STM
+    }
+    std::vector<TransferCandidate> candidates;
+    for (NodeId n : wm_) candidates.push_back({n, weight_[n]});
+    for (NodeId n : selectNodesToTransfer(candidates, keep, count)) {
+      detector_.removeNode(n);
+      wm_.erase(n);
+      ltm_.insert(n);
+    }
+  }
+
+  Options opt_;
+  LoopClosureDetector detector_;
+  FeatureExtractor extractor_;
+  RegistrationConfig reg_;
+  std::deque<NodeId> stm_;
+  std::set<NodeId> wm_, ltm_;
+  std::map<NodeId, std::vector<VisualWord>> words_;
+  std::map<NodeId, int32_t> weight_;
+  std::map<NodeId, std::set<NodeId>> links_;
+  std::unordered_map<WordId, std::vector<uint8_t>> store_words_;  // the LTM word table
+  NodeId previous_ = kNoNode;
+};
+
+struct Setup {
+  LoopClosureConfig lc;
+  FeatureConfig fc;
+  RegistrationConfig rc;
+  CameraModel camera;
+  bool use_depth = false;
+  std::map<std::string, fs::path> depth_by_stem;
+  cv::Mat gt;  // CV_8U, non-zero = loop
+};
+
+bool configure(const Options& o, Setup* s, std::string* err) {
+  Status st = parseDetectorType(o.detector, &s->fc.detector);
+  if (!st.ok()) { *err = st.message(); return false; }
+  s->fc.max_features = o.max_features;
+  s->lc.threshold = o.threshold;
+  s->lc.vocabulary.kind = descriptorKindOf(s->fc.detector);
+  s->rc.min_inliers = o.min_inliers;
+  s->rc.epipolar_min_inliers = o.epipolar_min_inliers;
+  for (Status v : {s->fc.validate(), s->lc.validate(), s->rc.validate()}) {
+    if (!v.ok()) { *err = v.message(); return false; }
+  }
+  if (!o.depth_dir.empty()) {
+    if (o.intrinsics.empty()) {
+      std::fprintf(stderr, "warning: --depth-dir without --intrinsics: depth ignored\n");
+    } else if (!loadIntrinsics(o.intrinsics, &s->camera, err)) {
+      return false;
+    } else {
+      for (const auto& p : listImages(o.depth_dir)) s->depth_by_stem[p.stem().string()] = p;
+      s->use_depth = true;
+      if (s->depth_by_stem.empty()) std::fprintf(stderr, "warning: no depth image in %s\n",
+                                                 o.depth_dir.c_str());
+    }
+  }
+  if (!o.gt.empty()) {
+    cv::Mat g = cv::imread(o.gt, cv::IMREAD_UNCHANGED);
+    if (g.empty()) { *err = "cannot read ground truth image " + o.gt; return false; }
+    if (g.channels() > 1) {
+      std::vector<cv::Mat> ch;
+      cv::split(g, ch);
+      cv::Mat any = ch[0] != 0;
+      for (size_t i = 1; i < ch.size() && i < 3; ++i) any |= ch[i] != 0;
+      g = any;
+    } else {
+      g = g != 0;
+    }
+    s->gt = g;
+  }
+  return true;
+}
+
+std::string jsonNumber(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6g", std::isfinite(v) ? v : 0.0);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  std::string err;
+  if (!parseArgs(argc, argv, &opt, &err)) {
+    if (!err.empty()) std::fprintf(stderr, "splam_lcd: %s\n", err.c_str());
+    std::fprintf(err.empty() ? stdout : stderr, "%s", kUsage);
+    return err.empty() ? 0 : 2;
+  }
+  if (!fs::is_directory(opt.image_dir)) {
+    std::fprintf(stderr, "splam_lcd: %s is not a directory\n", opt.image_dir.c_str());
+    return 2;
+  }
+  Setup setup;
+  if (!configure(opt, &setup, &err)) {
+    std::fprintf(stderr, "splam_lcd: %s\n", err.c_str());
+    return 2;
+  }
+  const std::vector<fs::path> images = listImages(opt.image_dir);
+  const int n = static_cast<int>(images.size());
+  if (!setup.gt.empty() && (setup.gt.rows < n || setup.gt.cols < n)) {
+    std::fprintf(stderr, "warning: ground truth is %dx%d for %d images: missing pixels = no loop\n",
+                 setup.gt.rows, setup.gt.cols, n);
+  }
+  auto gt = [&](int i, int j) {
+    return !setup.gt.empty() && i >= 1 && j >= 1 && i <= setup.gt.rows && j <= setup.gt.cols &&
+           setup.gt.at<uint8_t>(i - 1, j - 1) != 0;
+  };
+  Lcd lcd(opt, setup.lc, setup.fc, setup.rc);
+  std::vector<LcdRecord> records;
+  std::vector<double> total_ms, lcd_ms;
+  size_t wm_max = 0;
+  int skipped = 0;
+  for (int i = 1; i <= n; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string name = images[i - 1].filename().string();
+    ImageU8 image;
+    Status s = readImageFile(images[i - 1].string(), &image);
+    if (!s.ok()) {
+      std::fprintf(stderr, "skipping %s: %s\n", images[i - 1].string().c_str(), s.message().c_str());
+      ++skipped;
+      continue;
+    }
+    DepthImage depth;
+    const DepthImage* dp = nullptr;
+    CameraModel cam = setup.camera;
+    if (setup.use_depth) {
+      const std::string dpath = depthFor(setup.depth_by_stem, images[i - 1]);
+      Status ds = dpath.empty() ? Status(StatusCode::kNotFound, "no depth image")
+                                : readDepthFile(dpath, opt.depth_scale, &depth);
+      if (ds.ok()) dp = &depth;
+      else std::fprintf(stderr, "warning: %s: depth: %s\n", name.c_str(), ds.message().c_str());
+      cam.width = image.width;
+      cam.height = image.height;
+    }
+    if (dp == nullptr) downscale(&image, opt.max_size);
+    const Iteration it = lcd.process(i, image, dp, dp ? &cam : nullptr);
+    total_ms.push_back(msSince(t0));
+    lcd_ms.push_back(it.lcd_ms);
+    wm_max = std::max(wm_max, it.wm);
+    records.push_back(it.record);
+    if (opt.quiet) continue;
+    const int h = it.record.hypothesis_image;
+    std::string tag;
+    if (!setup.gt.empty()) {
+      bool positive = false;
+      for (int j = 1; j < i && !positive; ++j) positive = gt(i, j);
+      if (it.record.accepted) tag = gt(i, h) ? " TP" : " FP";
+      else if (positive) tag = " (missed)";
+    }
+    std::printf("%4d %-24s closure: %-5s highest: %-4s %.4f new %.3f words %3d inliers %3d wm %zu "
+                "%.1f ms%s\n", i, name.c_str(),
+                it.record.accepted ? std::to_string(h).c_str() : "-",
+                h ? std::to_string(h).c_str() : "-", it.record.value, it.result.new_place,
+                it.words, it.inliers, it.wm, total_ms.back(), tag.c_str());
+    for (const auto& w : it.warnings) std::printf("     warning: %s\n", w.c_str());
+  }
+  const LcdMetrics m = evaluateLoopClosures(records, gt, n);
+  const double med = median(total_ms);
+  const double mx = total_ms.empty() ? 0.0 : *std::max_element(total_ms.begin(), total_ms.end());
+  const double lmx = lcd_ms.empty() ? 0.0 : *std::max_element(lcd_ms.begin(), lcd_ms.end());
+  std::printf("images: %d (%d skipped)\n", n, skipped);
+  std::printf("accepted: %d (true positives %d, false positives %d, ground-truth loops %d%s)\n",
+              m.accepted, m.true_positives, m.false_positives, m.positives,
+              setup.gt.empty() ? ", no ground truth" : "");
+  std::printf("precision %.4f, recall %.4f, recall at 100%% precision %.4f (threshold %.4f)\n",
+              m.precision, m.recall, m.recall_at_100_precision, m.threshold_at_100_precision);
+  std::printf("time per image: median %.1f ms, max %.1f ms (detection only: median %.1f, max %.1f)\n",
+              med, mx, median(lcd_ms), lmx);
+  std::printf("WM size: max %zu; LTM %zu nodes; vocabulary %zu words\n", wm_max, lcd.ltmSize(),
+              lcd.vocabularySize());
+  if (opt.json) {
+    std::printf("{\"images\": %d, \"skipped\": %d, \"accepted\": %d, \"true_positives\": %d, "
+                "\"false_positives\": %d, \"ground_truth_loops\": %d, \"has_ground_truth\": %s, "
+                "\"precision\": %s, \"recall\": %s, \"recall_at_100_precision\": %s, "
+                "\"threshold_at_100_precision\": %s, \"threshold\": %s, \"time_ms_median\": %s, "
+                "\"time_ms_max\": %s, \"detection_ms_median\": %s, \"detection_ms_max\": %s, "
+                "\"wm_size_max\": %zu, \"ltm_size\": %zu, \"vocabulary_size\": %zu}\n",
+                n, skipped, m.accepted, m.true_positives, m.false_positives, m.positives,
+                setup.gt.empty() ? "false" : "true", jsonNumber(m.precision).c_str(),
+                jsonNumber(m.recall).c_str(), jsonNumber(m.recall_at_100_precision).c_str(),
+                jsonNumber(m.threshold_at_100_precision).c_str(), jsonNumber(opt.threshold).c_str(),
+                jsonNumber(med).c_str(), jsonNumber(mx).c_str(), jsonNumber(median(lcd_ms)).c_str(),
+                jsonNumber(lmx).c_str(), wm_max, lcd.ltmSize(), lcd.vocabularySize());
+  }
+  return 0;
+}
