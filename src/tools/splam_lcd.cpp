@@ -10,6 +10,7 @@
 // LTM neighbors of the highest hypothesis are retrieved (at most M per iteration).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <deque>
 #include <map>
@@ -382,6 +383,102 @@ std::string jsonNumber(double v) {
   return b;
 }
 
+
+struct Totals {
+  int images = 0, skipped = 0;
+  std::vector<LcdRecord> records;
+  std::vector<double> total_ms, lcd_ms;
+  size_t wm_max = 0;
+};
+
+bool groundTruth(const cv::Mat& gt, int i, int j) {
+  return !gt.empty() && i >= 1 && j >= 1 && i <= gt.rows && j <= gt.cols &&
+         gt.at<uint8_t>(i - 1, j - 1) != 0;
+}
+
+void printLine(const Setup& setup, const std::string& name, const Iteration& it, double ms) {
+  const int i = it.record.image, h = it.record.hypothesis_image;
+  std::string tag;
+  if (!setup.gt.empty()) {
+    bool positive = false;
+    for (int j = 1; j < i && !positive; ++j) positive = groundTruth(setup.gt, i, j);
+    if (it.record.accepted) tag = groundTruth(setup.gt, i, h) ? " TP" : " FP";
+    else if (positive) tag = " (missed)";
+  }
+  std::printf("%4d %-24s closure: %-5s highest: %-4s %.4f new %.3f words %3d inliers %3d wm %zu "
+              "%.1f ms%s\n", i, name.c_str(),
+              it.record.accepted ? std::to_string(h).c_str() : "-",
+              h ? std::to_string(h).c_str() : "-", it.record.value, it.result.new_place, it.words,
+              it.inliers, it.wm, ms, tag.c_str());
+  for (const auto& w : it.warnings) std::printf("     warning: %s\n", w.c_str());
+  std::fflush(stdout);
+}
+
+/** Reads image i (and its depth) and runs one iteration; false when the file is skipped. */
+bool processImage(const Options& opt, const Setup& setup, const fs::path& path, int i, Lcd* lcd,
+                  Totals* totals) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ImageU8 image;
+  Status s = readImageFile(path.string(), &image);
+  if (!s.ok()) {
+    std::fprintf(stderr, "skipping %s: %s\n", path.string().c_str(), s.message().c_str());
+    return false;
+  }
+  DepthImage depth;
+  const DepthImage* dp = nullptr;
+  CameraModel cam = setup.camera;
+  if (setup.use_depth) {
+    const std::string dpath = depthFor(setup.depth_by_stem, path);
+    Status ds = dpath.empty() ? Status(StatusCode::kNotFound, "no depth image")
+                              : readDepthFile(dpath, opt.depth_scale, &depth);
+    if (ds.ok()) dp = &depth;
+    else std::fprintf(stderr, "warning: %s: depth: %s\n", path.string().c_str(),
+                      ds.message().c_str());
+    cam.width = image.width;
+    cam.height = image.height;
+  }
+  if (dp == nullptr) downscale(&image, opt.max_size);
+  const Iteration it = lcd->process(i, image, dp, dp ? &cam : nullptr);
+  totals->total_ms.push_back(msSince(t0));
+  totals->lcd_ms.push_back(it.lcd_ms);
+  totals->wm_max = std::max(totals->wm_max, it.wm);
+  totals->records.push_back(it.record);
+  if (!opt.quiet) printLine(setup, path.filename().string(), it, totals->total_ms.back());
+  return true;
+}
+
+double maxOf(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+
+void printSummary(const Options& opt, const Setup& setup, const Totals& t, const LcdMetrics& m,
+                  const Lcd& lcd) {
+  const double med = median(t.total_ms), mx = maxOf(t.total_ms);
+  std::printf("images: %d (%d skipped)\n", t.images, t.skipped);
+  std::printf("accepted: %d (true positives %d, false positives %d, ground-truth loops %d%s)\n",
+              m.accepted, m.true_positives, m.false_positives, m.positives,
+              setup.gt.empty() ? ", no ground truth" : "");
+  std::printf("precision %.4f, recall %.4f, recall at 100%% precision %.4f (threshold %.4f)\n",
+              m.precision, m.recall, m.recall_at_100_precision, m.threshold_at_100_precision);
+  std::printf("time per image: median %.1f ms, max %.1f ms (detection only: median %.1f, max "
+              "%.1f)\n", med, mx, median(t.lcd_ms), maxOf(t.lcd_ms));
+  std::printf("WM size: max %zu; LTM %zu nodes; vocabulary %zu words\n", t.wm_max, lcd.ltmSize(),
+              lcd.vocabularySize());
+  if (!opt.json) return;
+  std::printf("{\"images\": %d, \"skipped\": %d, \"accepted\": %d, \"true_positives\": %d, "
+              "\"false_positives\": %d, \"ground_truth_loops\": %d, \"has_ground_truth\": %s, "
+              "\"precision\": %s, \"recall\": %s, \"recall_at_100_precision\": %s, "
+              "\"threshold_at_100_precision\": %s, \"threshold\": %s, \"time_ms_median\": %s, "
+              "\"time_ms_max\": %s, \"detection_ms_median\": %s, \"detection_ms_max\": %s, "
+              "\"wm_size_max\": %zu, \"ltm_size\": %zu, \"vocabulary_size\": %zu}\n",
+              t.images, t.skipped, m.accepted, m.true_positives, m.false_positives, m.positives,
+              setup.gt.empty() ? "false" : "true", jsonNumber(m.precision).c_str(),
+              jsonNumber(m.recall).c_str(), jsonNumber(m.recall_at_100_precision).c_str(),
+              jsonNumber(m.threshold_at_100_precision).c_str(), jsonNumber(opt.threshold).c_str(),
+              jsonNumber(med).c_str(), jsonNumber(mx).c_str(), jsonNumber(median(t.lcd_ms)).c_str(),
+              jsonNumber(maxOf(t.lcd_ms)).c_str(), t.wm_max, lcd.ltmSize(), lcd.vocabularySize());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -392,101 +489,26 @@ int main(int argc, char** argv) {
     std::fprintf(err.empty() ? stdout : stderr, "%s", kUsage);
     return err.empty() ? 0 : 2;
   }
-  if (!fs::is_directory(opt.image_dir)) {
-    std::fprintf(stderr, "splam_lcd: %s is not a directory\n", opt.image_dir.c_str());
-    return 2;
-  }
   Setup setup;
-  if (!configure(opt, &setup, &err)) {
+  if (!fs::is_directory(opt.image_dir)) err = opt.image_dir + " is not a directory";
+  if (!err.empty() || !configure(opt, &setup, &err)) {
     std::fprintf(stderr, "splam_lcd: %s\n", err.c_str());
     return 2;
   }
   const std::vector<fs::path> images = listImages(opt.image_dir);
-  const int n = static_cast<int>(images.size());
-  if (!setup.gt.empty() && (setup.gt.rows < n || setup.gt.cols < n)) {
+  Totals totals;
+  totals.images = static_cast<int>(images.size());
+  if (!setup.gt.empty() && (setup.gt.rows < totals.images || setup.gt.cols < totals.images)) {
     std::fprintf(stderr, "warning: ground truth is %dx%d for %d images: missing pixels = no loop\n",
-                 setup.gt.rows, setup.gt.cols, n);
+                 setup.gt.rows, setup.gt.cols, totals.images);
   }
-  auto gt = [&](int i, int j) {
-    return !setup.gt.empty() && i >= 1 && j >= 1 && i <= setup.gt.rows && j <= setup.gt.cols &&
-           setup.gt.at<uint8_t>(i - 1, j - 1) != 0;
-  };
   Lcd lcd(opt, setup.lc, setup.fc, setup.rc);
-  std::vector<LcdRecord> records;
-  std::vector<double> total_ms, lcd_ms;
-  size_t wm_max = 0;
-  int skipped = 0;
-  for (int i = 1; i <= n; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::string name = images[i - 1].filename().string();
-    ImageU8 image;
-    Status s = readImageFile(images[i - 1].string(), &image);
-    if (!s.ok()) {
-      std::fprintf(stderr, "skipping %s: %s\n", images[i - 1].string().c_str(), s.message().c_str());
-      ++skipped;
-      continue;
-    }
-    DepthImage depth;
-    const DepthImage* dp = nullptr;
-    CameraModel cam = setup.camera;
-    if (setup.use_depth) {
-      const std::string dpath = depthFor(setup.depth_by_stem, images[i - 1]);
-      Status ds = dpath.empty() ? Status(StatusCode::kNotFound, "no depth image")
-                                : readDepthFile(dpath, opt.depth_scale, &depth);
-      if (ds.ok()) dp = &depth;
-      else std::fprintf(stderr, "warning: %s: depth: %s\n", name.c_str(), ds.message().c_str());
-      cam.width = image.width;
-      cam.height = image.height;
-    }
-    if (dp == nullptr) downscale(&image, opt.max_size);
-    const Iteration it = lcd.process(i, image, dp, dp ? &cam : nullptr);
-    total_ms.push_back(msSince(t0));
-    lcd_ms.push_back(it.lcd_ms);
-    wm_max = std::max(wm_max, it.wm);
-    records.push_back(it.record);
-    if (opt.quiet) continue;
-    const int h = it.record.hypothesis_image;
-    std::string tag;
-    if (!setup.gt.empty()) {
-      bool positive = false;
-      for (int j = 1; j < i && !positive; ++j) positive = gt(i, j);
-      if (it.record.accepted) tag = gt(i, h) ? " TP" : " FP";
-      else if (positive) tag = " (missed)";
-    }
-    std::printf("%4d %-24s closure: %-5s highest: %-4s %.4f new %.3f words %3d inliers %3d wm %zu "
-                "%.1f ms%s\n", i, name.c_str(),
-                it.record.accepted ? std::to_string(h).c_str() : "-",
-                h ? std::to_string(h).c_str() : "-", it.record.value, it.result.new_place,
-                it.words, it.inliers, it.wm, total_ms.back(), tag.c_str());
-    for (const auto& w : it.warnings) std::printf("     warning: %s\n", w.c_str());
+  for (int i = 1; i <= totals.images; ++i) {
+    if (!processImage(opt, setup, images[i - 1], i, &lcd, &totals)) ++totals.skipped;
   }
-  const LcdMetrics m = evaluateLoopClosures(records, gt, n);
-  const double med = median(total_ms);
-  const double mx = total_ms.empty() ? 0.0 : *std::max_element(total_ms.begin(), total_ms.end());
-  const double lmx = lcd_ms.empty() ? 0.0 : *std::max_element(lcd_ms.begin(), lcd_ms.end());
-  std::printf("images: %d (%d skipped)\n", n, skipped);
-  std::printf("accepted: %d (true positives %d, false positives %d, ground-truth loops %d%s)\n",
-              m.accepted, m.true_positives, m.false_positives, m.positives,
-              setup.gt.empty() ? ", no ground truth" : "");
-  std::printf("precision %.4f, recall %.4f, recall at 100%% precision %.4f (threshold %.4f)\n",
-              m.precision, m.recall, m.recall_at_100_precision, m.threshold_at_100_precision);
-  std::printf("time per image: median %.1f ms, max %.1f ms (detection only: median %.1f, max %.1f)\n",
-              med, mx, median(lcd_ms), lmx);
-  std::printf("WM size: max %zu; LTM %zu nodes; vocabulary %zu words\n", wm_max, lcd.ltmSize(),
-              lcd.vocabularySize());
-  if (opt.json) {
-    std::printf("{\"images\": %d, \"skipped\": %d, \"accepted\": %d, \"true_positives\": %d, "
-                "\"false_positives\": %d, \"ground_truth_loops\": %d, \"has_ground_truth\": %s, "
-                "\"precision\": %s, \"recall\": %s, \"recall_at_100_precision\": %s, "
-                "\"threshold_at_100_precision\": %s, \"threshold\": %s, \"time_ms_median\": %s, "
-                "\"time_ms_max\": %s, \"detection_ms_median\": %s, \"detection_ms_max\": %s, "
-                "\"wm_size_max\": %zu, \"ltm_size\": %zu, \"vocabulary_size\": %zu}\n",
-                n, skipped, m.accepted, m.true_positives, m.false_positives, m.positives,
-                setup.gt.empty() ? "false" : "true", jsonNumber(m.precision).c_str(),
-                jsonNumber(m.recall).c_str(), jsonNumber(m.recall_at_100_precision).c_str(),
-                jsonNumber(m.threshold_at_100_precision).c_str(), jsonNumber(opt.threshold).c_str(),
-                jsonNumber(med).c_str(), jsonNumber(mx).c_str(), jsonNumber(median(lcd_ms)).c_str(),
-                jsonNumber(lmx).c_str(), wm_max, lcd.ltmSize(), lcd.vocabularySize());
-  }
+  const LcdMetrics m = evaluateLoopClosures(
+      totals.records, [&](int i, int j) { return groundTruth(setup.gt, i, j); }, totals.images);
+  std::fflush(stderr);
+  printSummary(opt, setup, totals, m, lcd);
   return 0;
 }

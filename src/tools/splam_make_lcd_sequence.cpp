@@ -36,9 +36,8 @@ cv::Mat expose(const cv::Mat& in, double gain, double gamma, double bias) {
   cv::Mat f;
   in.convertTo(f, CV_32F, 1.0 / 255.0);
   cv::pow(f, gamma, f);
-  f = f * gain + bias / 255.0;
   cv::Mat out;
-  f.convertTo(out, CV_8U, 255.0);
+  f.convertTo(out, CV_8U, 255.0 * gain, bias);
   return out;
 }
 
