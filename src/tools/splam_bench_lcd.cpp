@@ -1,0 +1,130 @@
+// splam_bench_lcd: time of one loop closure detection step (quantization of a new node's 400
+// descriptors + TF-IDF likelihood + Bayes posterior) against a WM of 1,000 / 5,000 / 20,000 nodes
+// of 400 words each, and memory per WM node. Synthetic, seeded descriptors (SIFT-like, 128 bytes).
+//
+//   splam_bench_lcd [--sizes 1000,5000,20000] [--queries 100] [--seed 1]
+//
+// World: node k sees the 400 consecutive words [100 k, 100 k + 400) of a word list, so consecutive
+// nodes overlap by 3/4 like the views of a moving robot, and the vocabulary holds ~100 words per
+// node. A query revisits a random node: 300 of its words (with noise) and 100 new descriptors.
+// The query node is removed after each timed step (not timed) so that WM keeps its size.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "splam_mm/core/vision/loop_closure.h"
+
+using namespace splam_mm::core;
+
+namespace {
+
+constexpr int kWords = 400, kStride = 100, kDim = 128;
+
+double rssMb() {
+  std::ifstream f("/proc/self/statm");
+  long pages = 0, resident = 0;
+  f >> pages >> resident;
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+std::vector<uint8_t> randomDescriptor(std::mt19937* rng) {
+  std::uniform_int_distribution<int> u(0, 255);
+  std::vector<uint8_t> d(kDim);
+  for (auto& v : d) v = static_cast<uint8_t>(u(*rng));
+  return d;
+}
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+void bench(int n_nodes, int queries, uint32_t seed) {
+  std::mt19937 rng(seed);
+  const double rss0 = rssMb();
+  LoopClosureDetector detector;
+  const int n_word_ids = kStride * (n_nodes - 1) + kWords;
+  auto t0 = std::chrono::steady_clock::now();
+  {
+    std::vector<WordDescriptor> all;
+    all.reserve(n_word_ids);
+    for (int w = 0; w < n_word_ids; ++w) all.emplace_back(w + 1, randomDescriptor(&rng));
+    detector.vocabulary().restoreWords(all);
+  }
+  for (int k = 0; k < n_nodes; ++k) {
+    std::vector<VisualWord> words(kWords);
+    for (int i = 0; i < kWords; ++i) words[i].word_id = kStride * k + i + 1;
+    detector.addRetrievedNode(k + 1, words, k > 0 ? std::vector<NodeId>{k} : std::vector<NodeId>{});
+  }
+  const double fill_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double rss1 = rssMb();
+  std::uniform_int_distribution<int> pick(1, n_nodes), noise(-3, 3);
+  std::vector<double> ms, quantize_ms;
+  int revisit_found = 0;
+  for (int q = 0; q < queries; ++q) {
+    const NodeId target = pick(rng);
+    std::vector<VisualWord> words(kWords);
+    for (int i = 0; i < kWords; ++i) {
+      if (i < 300) {
+        words[i].descriptor = *detector.vocabulary().wordDescriptor(kStride * (target - 1) + i + 1);
+        for (auto& b : words[i].descriptor) b = static_cast<uint8_t>(std::clamp(b + noise(rng), 0, 255));
+      } else {
+        words[i].descriptor = randomDescriptor(&rng);
+      }
+    }
+    const NodeId id = n_nodes + 1 + q;
+    const auto t = std::chrono::steady_clock::now();
+    LoopClosureResult r;
+    detector.addNode(id, &words);
+    const auto tq = std::chrono::steady_clock::now();
+    detector.detect(id, &r);
+    const auto td = std::chrono::steady_clock::now();
+    ms.push_back(std::chrono::duration<double, std::milli>(td - t).count());
+    quantize_ms.push_back(std::chrono::duration<double, std::milli>(tq - t).count());
+    revisit_found += std::abs(r.best_likelihood_id - target) <= 3;
+    detector.removeNode(id);
+  }
+  std::printf("WM %6d nodes x %d words: vocabulary %8zu words, step median %7.2f ms, p99 %7.2f ms, "
+              "max %7.2f ms (quantization median %.2f, p99 %.2f) | memory per WM node: %.1f KB measured (RSS), %.1f KB estimated | "
+              "fill %.1f s | best likelihood on the revisited node (+-3) %d/%d\n",
+              n_nodes, kWords, detector.vocabulary().wordCount(), percentile(ms, 0.5),
+              percentile(ms, 0.99), percentile(ms, 1.0), percentile(quantize_ms, 0.5),
+              percentile(quantize_ms, 0.99), (rss1 - rss0) * 1024.0 / n_nodes,
+              detector.vocabulary().memoryBytes() / 1024.0 / n_nodes, fill_s, revisit_found,
+              queries);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> sizes{1000, 5000, 20000};
+  int queries = 100;
+  uint32_t seed = 1;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i], v = argv[i + 1];
+    if (a == "--queries") queries = std::max(1, std::stoi(v));
+    else if (a == "--seed") seed = static_cast<uint32_t>(std::stoul(v));
+    else if (a == "--sizes") {
+      sizes.clear();
+      std::stringstream ss(v);
+      for (std::string tok; std::getline(ss, tok, ',');) sizes.push_back(std::stoi(tok));
+    } else {
+      std::fprintf(stderr, "usage: splam_bench_lcd [--sizes 1000,5000,20000] [--queries N] "
+                           "[--seed S]\n");
+      return 2;
+    }
+  }
+  std::printf("splam_bench_lcd: quantization + TF-IDF likelihood + Bayes posterior per new node "
+              "(%d queries, seed %u)\n", queries, seed);
+  for (int n : sizes) bench(n, queries, seed);
+  return 0;
+}
