@@ -1,19 +1,22 @@
 // splam_make_lcd_sequence: builds a loop closure sequence with ground truth from the real frames of
 // SPLAM_DATA_DIR/rgbd_frames (read in place), for splam_lcd. Seeded, so the output is reproducible.
 //
-//   splam_make_lcd_sequence OUT_DIR [--seed N] [--grid G]
+//   splam_make_lcd_sequence OUT_DIR [--seed N] [--grid G] [--frames F]
 //
 // Places: a GxG grid of non-overlapping tiles of rtabmap_gtest_rgbd/rgb/17.jpg and of
-// tum_fr1xyz/rgb/1305031102.211214.png (2 G^2 places). Passes, in this order:
-//   1. every tile as is (PNG);
-//   2. every tile mirrored left-right: new places whose statistics match (hard negatives);
-//   3. every place revisited: window shifted and scaled around the tile, exposure changed (JPEG,
-//      various output sizes);
-//   4. every place revisited again with stronger changes (gain, gamma, blur, noise, some grey,
-//      BMP), ground truth = its pass 1 and pass 3 images;
+// tum_fr1xyz/rgb/1305031102.211214.png (2 G^2 places). Each visit of a place is F consecutive
+// frames whose window drifts a little, as a slowly moving camera. Passes, in this order:
+//   1. first visit of every place (PNG);
+//   2. the frames of pass 1 mirrored left-right: new places with the same statistics (hard
+//      negatives, never loops);
+//   3. every place revisited: window shifted and scaled around the tile, exposure changed per visit
+//      (JPEG, various output sizes); ground truth = the frames of its first visit;
+//   4. every place revisited again with stronger changes (gain, gamma, blur, noise, every third
+//      place grey, BMP or JPEG); ground truth = the frames of its passes 1 and 3;
 //   and a last, corrupt file (skipped by splam_lcd, still counted in the ground truth's indices).
 // Writes OUT_DIR/images/ and OUT_DIR/gt.png (pixel (i, j) = 255 when image i closes a loop with
-// earlier image j, 1-based).
+// earlier image j, 1-based). Use an STM of at least 2 nodes so that frames of one visit are not
+// candidates of each other.
 #include <cstdio>
 #include <fstream>
 #include <random>
@@ -41,27 +44,49 @@ cv::Mat expose(const cv::Mat& in, double gain, double gamma, double bias) {
   return out;
 }
 
-cv::Mat revisit(const cv::Mat& frame, const cv::Rect& tile, bool strong, std::mt19937* rng) {
+struct Visit {
+  double shift_x = 0, shift_y = 0, scale = 1, out_scale = 1, gain = 1, gamma = 1, bias = 0;
+  bool strong = false;
+};
+
+Visit drawVisit(int pass, std::mt19937* rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const double shift = strong ? 0.2 : 0.12, scale = strong ? 0.2 : 0.12;
-  const double s = 1.0 + scale * u(*rng);
-  const int w = static_cast<int>(tile.width * s), h = static_cast<int>(tile.height * s);
-  int x = tile.x + static_cast<int>(shift * tile.width * u(*rng)) - (w - tile.width) / 2;
-  int y = tile.y + static_cast<int>(shift * tile.height * u(*rng)) - (h - tile.height) / 2;
+  Visit v;
+  if (pass == 1) return v;
+  v.strong = pass == 4;
+  const double shift = v.strong ? 0.2 : 0.12, scale = v.strong ? 0.2 : 0.12;
+  v.shift_x = shift * u(*rng);
+  v.shift_y = shift * u(*rng);
+  v.scale = 1.0 + scale * u(*rng);
+  v.out_scale = 0.8 + 0.25 * (u(*rng) + 1.0);  // output 0.8..1.3 x
+  v.gain = v.strong ? (u(*rng) > 0 ? 1.5 : 0.55) : 1.0 + 0.25 * u(*rng);
+  v.gamma = v.strong ? (u(*rng) > 0 ? 1.4 : 0.7) : 1.0 + 0.15 * u(*rng);
+  v.bias = v.strong ? 10.0 * u(*rng) : 0.0;
+  return v;
+}
+
+/** Frame k of a visit: the window drifts by 4% of the tile per frame; small exposure jitter. */
+cv::Mat visitFrame(const cv::Mat& frame, const cv::Rect& tile, const Visit& v, int k, int frames,
+                   std::mt19937* rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double drift = 0.04 * (k - (frames - 1) / 2.0);
+  const int w = std::min(frame.cols, static_cast<int>(tile.width * v.scale));
+  const int h = std::min(frame.rows, static_cast<int>(tile.height * v.scale));
+  int x = tile.x + static_cast<int>((v.shift_x + drift) * tile.width) - (w - tile.width) / 2;
+  int y = tile.y + static_cast<int>(v.shift_y * tile.height) - (h - tile.height) / 2;
   x = std::max(0, std::min(frame.cols - w, x));
   y = std::max(0, std::min(frame.rows - h, y));
-  cv::Mat crop = frame(cv::Rect(x, y, std::min(w, frame.cols), std::min(h, frame.rows))).clone();
-  const double out_scale = 0.8 + 0.5 * (u(*rng) + 1.0) / 2.0;  // output 0.8..1.3 x
-  cv::resize(crop, crop, cv::Size(), out_scale, out_scale, cv::INTER_AREA);
-  const double gain = strong ? (u(*rng) > 0 ? 1.5 : 0.55) : 1.0 + 0.25 * u(*rng);
-  const double gamma = strong ? (u(*rng) > 0 ? 1.4 : 0.7) : 1.0 + 0.15 * u(*rng);
-  cv::Mat out = expose(crop, gain, gamma, strong ? 10.0 * u(*rng) : 0.0);
-  if (strong) {
+  cv::Mat crop = frame(cv::Rect(x, y, w, h)).clone();
+  if (v.out_scale != 1.0) cv::resize(crop, crop, cv::Size(), v.out_scale, v.out_scale, cv::INTER_AREA);
+  cv::Mat out = expose(crop, v.gain * (1.0 + 0.05 * u(*rng)), v.gamma, v.bias);
+  if (v.strong) {
     cv::GaussianBlur(out, out, cv::Size(0, 0), 1.0);
-    cv::Mat noise(out.size(), out.type());
+    cv::Mat noise(out.size(), CV_16SC(out.channels()));
     cv::theRNG().state = (*rng)();
     cv::randn(noise, cv::Scalar::all(0), cv::Scalar::all(5));
-    cv::add(out, noise, out, cv::noArray(), out.type());
+    out.convertTo(out, CV_16S);
+    out += noise;
+    out.convertTo(out, CV_8U);
   }
   return out;
 }
@@ -70,15 +95,18 @@ cv::Mat revisit(const cv::Mat& frame, const cv::Rect& tile, bool strong, std::mt
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: splam_make_lcd_sequence OUT_DIR [--seed N] [--grid G]\n");
+    std::fprintf(stderr, "usage: splam_make_lcd_sequence OUT_DIR [--seed N] [--grid G] "
+                         "[--frames F]\n");
     return 2;
   }
   const std::string out = argv[1];
   unsigned seed = 1;
-  int grid = 3;
+  int grid = 3, n_frames = 3;
   for (int i = 2; i + 1 < argc; i += 2) {
-    if (std::string(argv[i]) == "--seed") seed = static_cast<unsigned>(std::stoul(argv[i + 1]));
-    if (std::string(argv[i]) == "--grid") grid = std::max(1, std::stoi(argv[i + 1]));
+    const std::string a = argv[i];
+    if (a == "--seed") seed = static_cast<unsigned>(std::stoul(argv[i + 1]));
+    if (a == "--grid") grid = std::max(1, std::stoi(argv[i + 1]));
+    if (a == "--frames") n_frames = std::max(1, std::stoi(argv[i + 1]));
   }
   const std::string data = std::string(SPLAM_DATA_DIR) + "/rgbd_frames/";
   const std::vector<cv::Mat> frames{cv::imread(data + "rtabmap_gtest_rgbd/rgb/17.jpg"),
@@ -96,45 +124,52 @@ int main(int argc, char** argv) {
       for (int c = 0; c < grid; ++c) places.push_back({f, cv::Rect(c * w, r * h, w, h)});
   }
   const int n_places = static_cast<int>(places.size());
-  const int total = 4 * n_places + 1;
+  const int total = 4 * n_places * n_frames + 1;
   boost::filesystem::create_directories(out + "/images");
   cv::Mat gt = cv::Mat::zeros(total, total, CV_8U);
   std::mt19937 rng(seed);
   int index = 0;
-  auto save = [&](const cv::Mat& im, const std::string& what, const std::string& ext) {
-    ++index;
-    char name[256];
-    std::snprintf(name, sizeof name, "%s/images/%04d_%s.%s", out.c_str(), index, what.c_str(),
-                  ext.c_str());
+  auto save = [&](const cv::Mat& im, const std::string& what, int k, const std::string& ext) {
+    char name[512];
+    std::snprintf(name, sizeof name, "%s/images/%04d_%s_%d.%s", out.c_str(), ++index, what.c_str(),
+                  k, ext.c_str());
     cv::imwrite(name, im, {cv::IMWRITE_JPEG_QUALITY, 90});
     return index;
   };
-  std::vector<int> first(n_places), third(n_places);
-  for (int p = 0; p < n_places; ++p) {
-    first[p] = save(frames[places[p].frame](places[p].tile), "place" + std::to_string(p), "png");
+  // visits[pass][place] = image indices of that visit
+  std::vector<std::vector<std::vector<int>>> visits(5, std::vector<std::vector<int>>(n_places));
+  std::vector<std::vector<cv::Mat>> first(n_places);
+  const char* names[] = {"", "place", "mirror", "revisit", "strong"};
+  for (int pass = 1; pass <= 4; ++pass) {
+    for (int p = 0; p < n_places; ++p) {
+      const Visit v = drawVisit(pass, &rng);
+      const std::string what = names[pass] + std::to_string(p);
+      for (int k = 0; k < n_frames; ++k) {
+        cv::Mat m;
+        if (pass == 2) {
+          cv::flip(first[p][k], m, 1);
+        } else {
+          m = visitFrame(frames[places[p].frame], places[p].tile, v, k, n_frames, &rng);
+          if (pass == 1) first[p].push_back(m);
+          if (pass == 4 && p % 3 == 0) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
+        }
+        const char* ext = pass <= 2 ? "png" : pass == 3 || p % 2 == 0 ? "jpg" : "bmp";
+        const int i = save(m, what, k, ext);
+        visits[pass][p].push_back(i);
+        const std::vector<int> earlier_passes = pass == 3 ? std::vector<int>{1}
+                                                : pass == 4 ? std::vector<int>{1, 3}
+                                                            : std::vector<int>{};
+        for (int e : earlier_passes) {
+          for (int j : visits[e][p]) gt.at<uint8_t>(i - 1, j - 1) = 255;
+        }
+      }
+    }
   }
-  for (int p = 0; p < n_places; ++p) {
-    cv::Mat m;
-    cv::flip(frames[places[p].frame](places[p].tile), m, 1);
-    save(m, "mirror" + std::to_string(p), "png");
-  }
-  for (int p = 0; p < n_places; ++p) {
-    third[p] = save(revisit(frames[places[p].frame], places[p].tile, false, &rng),
-                    "revisit" + std::to_string(p), "jpg");
-    gt.at<uint8_t>(third[p] - 1, first[p] - 1) = 255;
-  }
-  for (int p = 0; p < n_places; ++p) {
-    cv::Mat m = revisit(frames[places[p].frame], places[p].tile, true, &rng);
-    if (p % 3 == 0) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
-    const int i = save(m, "strong" + std::to_string(p), p % 2 ? "bmp" : "jpg");
-    gt.at<uint8_t>(i - 1, first[p] - 1) = 255;
-    gt.at<uint8_t>(i - 1, third[p] - 1) = 255;
-  }
-  ++index;
-  char corrupt[256];
-  std::snprintf(corrupt, sizeof corrupt, "%s/images/%04d_corrupt.jpg", out.c_str(), index);
+  char corrupt[512];
+  std::snprintf(corrupt, sizeof corrupt, "%s/images/%04d_corrupt.jpg", out.c_str(), ++index);
   std::ofstream(corrupt) << "\xFF\xD8\xFF not really a JPEG";
   cv::imwrite(out + "/gt.png", gt);
-  std::printf("%d images (%d places, 1 corrupt) and gt.png in %s\n", index, n_places, out.c_str());
+  std::printf("%d images (%d places x %d frames x 4 passes, 1 corrupt) and gt.png in %s\n",
+              index, n_places, n_frames, out.c_str());
   return 0;
 }

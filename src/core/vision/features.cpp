@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <tuple>
 
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
@@ -66,7 +67,9 @@ FeatureExtractor::FeatureExtractor(const FeatureConfig& config)
   }
   const int n = config_.max_features;
   switch (config_.detector) {
-    case DetectorType::kSift: impl_->detector = cv::SIFT::create(n); break;
+    // SIFT keeps every keypoint and extract() cuts to max_features: SIFT's own cut (nth_element
+    // over keypoints gathered by parallel workers) breaks ties differently from run to run.
+    case DetectorType::kSift: impl_->detector = cv::SIFT::create(0); break;
     case DetectorType::kOrb: impl_->detector = cv::ORB::create(n); break;
     case DetectorType::kGfttOrb:
       impl_->detector = cv::GFTTDetector::create(n, 0.01, 7);
@@ -171,9 +174,11 @@ Status FeatureExtractor::extract(const ImageU8& image, const DepthImage* depth,
   cv::Mat desc;
   try {
     impl_->detector->detect(grey, kps, mask);
-    // retainBest keeps ties at the boundary: sort and cut so that max_features is a hard bound.
-    std::stable_sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
-      return a.response > b.response;
+    // A total order (OpenCV's parallel detectors return keypoints in a varying order), so that
+    // the words and their ids are reproducible; then cut: retainBest would keep boundary ties.
+    std::sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+      return std::tie(b.response, a.pt.y, a.pt.x, a.size, a.angle, a.octave) <
+             std::tie(a.response, b.pt.y, b.pt.x, b.size, b.angle, b.octave);
     });
     if (static_cast<int>(kps.size()) > config_.max_features) kps.resize(config_.max_features);
     if (!kps.empty()) impl_->descriptor->compute(grey, kps, desc);

@@ -46,7 +46,12 @@ Status LoopClosureDetector::detect(NodeId id, LoopClosureResult* result) {
   Status s = filter_.update(likelihood, &posterior);
   if (!s.ok()) return s;
   result->highest_id = posterior.best_id;
-  result->highest_value = posterior.best_value;
+  result->highest_posterior = posterior.best_value;
+  if (posterior.best_id != kNoNode) {
+    result->highest_value = config_.hypothesis_value == HypothesisValue::kLoopSum
+                                ? 1.0 - posterior.new_place
+                                : posterior.best_value;
+  }
   result->new_place = posterior.new_place;
   result->proposed = posterior.best_id != kNoNode && vocabulary_.nodeWordCount(id) > 0 &&
                      posterior.best_value >= config_.threshold;

@@ -83,7 +83,9 @@ TEST(LoopClosureDetector, RevisitIsProposedAndNewPlacesAreNot) {
     run.step(41 + k, world.image(place), stm);
     const auto& r = run.results.back();
     if (r.proposed) (r.highest_id == place + 1 ? proposed_right : proposed_wrong)++;
-    if (k >= 2) EXPECT_NEAR(static_cast<double>(r.highest_id), place + 1, 1.0) << k;
+    if (k >= 2) {
+      EXPECT_NEAR(static_cast<double>(r.highest_id), place + 1, 1.0) << k;
+    }
   }
   EXPECT_EQ(proposed_wrong, 0);
   EXPECT_GE(proposed_right, 5);

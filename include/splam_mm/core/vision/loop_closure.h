@@ -29,9 +29,16 @@
 namespace splam_mm {
 namespace core {
 
+/** What is compared with H. RTAB-Map's choice (kLoopSum): the sum of the loop hypotheses'
+ *  posteriors, 1 - P(new place), attributed to the highest hypothesis; with the default transition
+ *  model, unseen images keep it near 0.1, just under H = 0.11. kHighest: the highest posterior. */
+enum class HypothesisValue { kLoopSum = 0, kHighest };
+
 struct LoopClosureConfig {
   /** H (`loop_closure/threshold`). */
   double threshold = 0.11;
+  /** `loop_closure/hypothesis_value`: "sum" (default) or "highest". */
+  HypothesisValue hypothesis_value = HypothesisValue::kLoopSum;
   VocabularyConfig vocabulary;
   BayesFilterConfig bayes;
   Status validate() const;
@@ -39,7 +46,8 @@ struct LoopClosureConfig {
 
 struct LoopClosureResult {
   NodeId highest_id = kNoNode;  // highest loop hypothesis (WM node), accepted or not
-  double highest_value = 0.0;   // its posterior
+  double highest_value = 0.0;   // the value compared with H (see HypothesisValue)
+  double highest_posterior = 0.0;  // posterior of highest_id alone
   double new_place = 1.0;       // posterior of "new place"
   bool proposed = false;        // highest_value >= threshold
   NodeId best_likelihood_id = kNoNode;  // highest raw TF-IDF score, for statistics

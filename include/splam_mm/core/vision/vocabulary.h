@@ -9,6 +9,11 @@
 // New words are added to the index incrementally; the index is rebuilt from the active words only
 // when the number of points in it has doubled since the last build.
 //
+// Determinism: Debian's FLANN 1.9.2 shuffles points with std::random_device while building its
+// randomized KD-trees, so approximate neighbors (hence a few ambiguous quantizations) can differ
+// from run to run; `seed` only fixes FLANN's rand()-based choices. Exact binary search (kLinear)
+// is fully deterministic.
+//
 // Memory management: removeNode() (transfer to LTM) drops the node's references; a word that no
 // RAM node references any more leaves the active vocabulary (it stays in LTM, where
 // WriteBatch::new_words put it). Retrieval: missingWords() tells which words to loadWords() from
@@ -41,7 +46,7 @@ struct VocabularyConfig {
   BinaryIndexType binary_index = BinaryIndexType::kLinear;
   /** `vocabulary/kd_trees`, `vocabulary/search_checks`: FLANN randomized KD-tree parameters. */
   int kd_trees = 4;
-  int search_checks = 64;
+  int search_checks = 32;
   /** Seed of FLANN's tree randomization (re-applied before every build). */
   uint32_t seed = 1;
   Status validate() const;
