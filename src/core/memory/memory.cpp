@@ -54,15 +54,11 @@ AddNodeResult Memory::addNode(Node node, const Eigen::Matrix3d& neighbor_informa
   }
   Node* prev = previous_in_session_ != kNoNode && inRam(previous_in_session_)
                    ? &nodes_.at(previous_in_session_) : nullptr;
-  Pose2D delta;
-  if (prev) {
-    delta = prev->pose.inverse() * node.pose;
-    if (delta.norm() <= config_.min_translation + 1e-9 &&
-        std::abs(delta.theta) <= config_.min_rotation + 1e-9) {
-      r.reason = "odometry did not change since the previous node";
-      return r;
-    }
+  if (!isMoving(node.pose)) {
+    r.reason = "odometry did not change since the previous node";
+    return r;
   }
+  const Pose2D delta = prev ? prev->pose.inverse() * node.pose : Pose2D();
   node.id = ++last_id_;
   node.map_id = map_id_;
   node.weight = 0;
@@ -92,6 +88,14 @@ AddNodeResult Memory::addNode(Node node, const Eigen::Matrix3d& neighbor_informa
   previous_in_session_ = id;
   while (stm_.size() > static_cast<size_t>(config_.stm_size)) moveOldestStmToWm(&r);
   return r;
+}
+
+bool Memory::isMoving(const Pose2D& odom) const {
+  const Node* prev = node(previous_in_session_);
+  if (!prev) return true;
+  const Pose2D delta = prev->pose.inverse() * odom;
+  return delta.norm() > config_.min_translation + 1e-9 ||
+         std::abs(delta.theta) > config_.min_rotation + 1e-9;
 }
 
 void Memory::moveOldestStmToWm(AddNodeResult* result) {

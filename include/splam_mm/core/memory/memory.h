@@ -102,6 +102,14 @@ class Memory {
   /** Vocabulary words to persist with the next commit (the appearance module owns the words). */
   void queueWords(std::vector<std::pair<WordId, std::vector<uint8_t>>> words);
 
+  /** False when `odom` is within min_translation / min_rotation of the previous node of the
+   *  session: addNode() would discard it (check before extracting features). */
+  bool isMoving(const Pose2D& odom) const;
+  /** The id addNode() will give to the next node. */
+  NodeId nextNodeId() const { return last_id_ + 1; }
+  /** The newest node of the current session (kNoNode before its first node). */
+  NodeId previousInSession() const { return previous_in_session_; }
+
   // ---- queries ----
   const Node* node(NodeId id) const;  // RAM (STM + WM) only
   bool inStm(NodeId id) const;

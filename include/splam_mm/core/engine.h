@@ -1,0 +1,131 @@
+// Engine: the per-iteration pipeline of SPLAM-MM (DESIGN.md §1 steps 1-8), ROS-free.
+// One process(frame) call per acquisition. Not thread-safe: one processing thread owns it (the Slam
+// nodelet runs it on its own worker thread, never in a subscriber callback).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/common/status.h"
+#include "splam_mm/core/geometry/trajectory.h"
+#include "splam_mm/core/laser/icp2d.h"
+#include "splam_mm/core/laser/occupancy_grid.h"
+#include "splam_mm/core/laser/proximity_detection.h"
+#include "splam_mm/core/memory/memory.h"
+#include "splam_mm/core/optimization/graph_optimizer.h"
+#include "splam_mm/core/vision/features.h"
+#include "splam_mm/core/vision/image.h"
+#include "splam_mm/core/vision/loop_closure.h"
+#include "splam_mm/core/vision/registration.h"
+
+namespace splam_mm {
+namespace core {
+
+struct EngineConfig {
+  /** A (`acquisition_period`, s): frames closer than this to the last processed one are dropped. */
+  double acquisition_period = 1.0;
+  /** `laser/enabled`: ICP refinement of links and proximity detection. */
+  bool use_laser = true;
+  /** `vision/enabled`: features, appearance loop closure, visual registration. */
+  bool use_vision = true;
+  /** `loop_closure/icp_refinement`: refine visual loop closures by ICP when both nodes have scans;
+   *  a closure whose ICP is not accepted is rejected. */
+  bool refine_loop_closures = true;
+  /** `odometry/linear_variance` (m^2) and `odometry/angular_variance` (rad^2) of a neighbor link
+   *  before ICP refinement. */
+  double odometry_linear_variance = 0.01;
+  double odometry_angular_variance = 0.005;
+  MemoryConfig memory;
+  IcpConfig icp;
+  ProximityConfig proximity;
+  OptimizerConfig optimizer;
+  LoopClosureConfig loop_closure;
+  FeatureConfig features;
+  RegistrationConfig registration;
+  OccupancyGridConfig grid;
+  Status validate() const;
+};
+
+/** One acquisition: odometry plus any of a laser scan and an RGB(-D) image. */
+struct Frame {
+  double stamp = 0.0;  // s
+  Pose2D odom;         // base pose in the session's odom frame (m, rad)
+  LaserScan2D scan;    // base-frame points; empty when there is no scan
+  ImageU8 rgb;         // empty when there is no image
+  DepthImage depth;    // registered to rgb; may be empty
+  CameraModel camera;  // needed with depth
+};
+
+struct EngineStatistics {
+  bool processed = false;
+  std::string dropped_reason;  // why the frame made no node
+  int64_t iteration = 0;
+  NodeId node_id = kNoNode;
+  std::map<std::string, double> time_ms;  // per module, and "total"
+  size_t stm_size = 0, wm_size = 0, ltm_size = 0, local_map_size = 0;
+  NodeId loop_closure_id = kNoNode;     // accepted closure (kNoNode if none)
+  NodeId highest_hypothesis = kNoNode;
+  double highest_value = 0.0;
+  int loop_inliers = 0;
+  std::string loop_rejection;           // why a proposed closure was refused
+  int proximity_links = 0;
+  int rejected_links = 0;               // removed by the optimizer's loop-closure safety check
+  int retrieved = 0, transferred = 0;
+  bool neighbor_refined = false;        // ICP accepted on the neighbor link
+  Pose2D map_to_odom;
+  Status store_status;
+  std::vector<std::string> warnings;
+};
+
+class Engine {
+ public:
+  Engine(const EngineConfig& config, std::shared_ptr<LongTermStore> store);
+  ~Engine();
+  /** Validates the config and opens the memory (continuing the store as a new session). */
+  Status init(double stamp);
+  EngineStatistics process(const Frame& frame);
+  /** New session: new map id; the caller resets odometry. */
+  MapId newSession(double stamp);
+  Status labelCurrentNode(const std::string& label);
+  void setPlannedPath(const std::vector<PathNode>& upcoming, const Pose2D& robot);
+
+  const Memory& memory() const { return *memory_; }
+  const EngineConfig& config() const { return config_; }
+  Pose2D mapToOdom() const { return map_to_odom_; }
+  /** Optimized map-frame poses of the RAM nodes. */
+  const std::map<NodeId, Pose2D>& poses() const { return poses_; }
+  /** Optimizes the global map (WM + LTM) and returns it with map-frame poses. */
+  Status globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const;
+  /** The occupancy grid of the local map (or of the global map, slower). */
+  Status occupancyGrid(bool global, OccupancyGrid* grid) const;
+
+ private:
+  struct Vision;  // features, vocabulary, Bayes filter (engine_vision.cpp)
+  bool prepareNode(const Frame& frame, Node* node, EngineStatistics* st);
+  void onNodeAdded(const AddNodeResult& added, EngineStatistics* st);
+  void refineNeighborLink(NodeId id, EngineStatistics* st);
+  void detectLoopClosure(NodeId id, EngineStatistics* st);
+  bool verifyVisual(NodeId from, NodeId to, LinkType type, Link* link, std::string* why) const;
+  void retrieve(EngineStatistics* st);
+  void detectProximity(NodeId id, EngineStatistics* st);
+  void optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* st);
+  void onTransferred(const std::vector<NodeId>& ids);
+  void guessPose(NodeId id);
+  IterationStatistics toStored(const EngineStatistics& st, double stamp) const;
+
+  EngineConfig config_;
+  std::shared_ptr<LongTermStore> store_;
+  std::unique_ptr<Memory> memory_;
+  std::unique_ptr<Vision> vision_;
+  Icp2D icp_;
+  GraphOptimizer optimizer_;
+  std::map<NodeId, Pose2D> poses_;  // optimized, map frame (RAM nodes)
+  Pose2D map_to_odom_;
+  double last_stamp_ = -1e300;
+  int64_t iteration_ = 0;
+};
+
+}  // namespace core
+}  // namespace splam_mm

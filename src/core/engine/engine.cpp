@@ -1,0 +1,242 @@
+#include "splam_mm/core/engine.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "engine_vision.h"
+
+namespace splam_mm {
+namespace core {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+}  // namespace
+
+Status EngineConfig::validate() const {
+  if (!(std::isfinite(acquisition_period) && acquisition_period >= 0.0)) {
+    return Status(StatusCode::kInvalidArgument, "parameter acquisition_period must be >= 0 (s)");
+  }
+  if (!(odometry_linear_variance > 0.0 && odometry_angular_variance > 0.0)) {
+    return Status(StatusCode::kInvalidArgument, "odometry variances must be > 0");
+  }
+  for (const Status& s : {memory.validate(), icp.validate(), proximity.validate(), optimizer.validate(),
+                          loop_closure.validate(), features.validate(), registration.validate(),
+                          grid.validate()}) {
+    if (!s.ok()) return s;
+  }
+  return Status::Ok();
+}
+
+Engine::Engine(const EngineConfig& config, std::shared_ptr<LongTermStore> store)
+    : config_(config), store_(std::move(store)), icp_(config.icp), optimizer_(config.optimizer) {}
+
+Engine::~Engine() = default;
+
+Status Engine::init(double stamp) {
+  Status s = config_.validate();
+  if (!s.ok()) return s;
+  memory_.reset(new Memory(config_.memory, store_));
+  memory_->setSimilarityFunction(
+      [](const Node& a, const Node& b) { return similarityRatio(a.words, b.words); });
+  if (!(s = memory_->init(stamp)).ok()) return s;
+  if (config_.use_vision) vision_.reset(new Vision(config_));
+  // The working memory of the last run came back: its words and hypotheses too.
+  std::vector<NodeId> restored(memory_->wm().begin(), memory_->wm().end());
+  for (NodeId id : restored) {
+    guessPose(id);
+    if (!vision_) continue;
+    const Node* n = memory_->node(id);
+    std::vector<WordDescriptor> words;
+    if (store_) store_->loadWords(vision_->detector.vocabulary().missingWords(n->words), &words);
+    vision_->detector.vocabulary().restoreWords(words);
+    std::vector<NodeId> linked;
+    for (const auto& kv : n->links) linked.push_back(kv.first);
+    vision_->detector.addRetrievedNode(id, n->words, linked);
+  }
+  return Status::Ok();
+}
+
+MapId Engine::newSession(double stamp) {
+  const std::deque<NodeId> stm = memory_->stm();
+  const MapId id = memory_->newSession(stamp);
+  if (vision_) {
+    for (NodeId n : stm) {
+      if (!memory_->inRam(n)) continue;
+      std::vector<NodeId> linked;
+      for (const auto& kv : memory_->node(n)->links) linked.push_back(kv.first);
+      vision_->detector.enterWorkingMemory(n, linked);
+    }
+  }
+  last_stamp_ = -1e300;
+  return id;
+}
+
+Status Engine::labelCurrentNode(const std::string& label) {
+  const NodeId id = memory_->previousInSession();
+  if (id == kNoNode) return Status(StatusCode::kNotFound, "no node yet in this session");
+  return memory_->setLabel(id, label);
+}
+
+void Engine::setPlannedPath(const std::vector<PathNode>& upcoming, const Pose2D& robot) {
+  memory_->setPlannedPath(upcoming, robot);
+}
+
+bool Engine::prepareNode(const Frame& f, Node* node, EngineStatistics* st) {
+  node->pose = f.odom;
+  node->stamp = f.stamp;
+  node->data.scan.laser_pose = f.scan.laser_pose;
+  node->data.scan.max_range = f.scan.max_range;
+  size_t bad = 0;
+  for (const auto& p : f.scan.points) {
+    if (p.allFinite()) node->data.scan.points.push_back(p); else ++bad;
+  }
+  if (bad) st->warnings.push_back(std::to_string(bad) + " non-finite scan points dropped");
+  if (!vision_ || f.rgb.empty()) return true;
+  node->data.camera = f.camera;
+  const bool depth_ok = !f.depth.empty() && f.camera.isValid() && f.depth.width == f.rgb.width &&
+                        f.depth.height == f.rgb.height;
+  if (!f.depth.empty() && !depth_ok) {
+    st->warnings.push_back("depth ignored: size differs from the image or camera_info is missing");
+  }
+  FeatureResult fr;
+  const auto t = Clock::now();
+  Status s = vision_->features.extract(f.rgb, depth_ok ? &f.depth : nullptr,
+                                       depth_ok ? &f.camera : nullptr, &fr);
+  st->time_ms["features"] = msSince(t);
+  if (!s.ok()) st->warnings.push_back("features: " + s.message());
+  for (const auto& w : fr.warnings) st->warnings.push_back("features: " + w);
+  node->words = std::move(fr.words);
+  if (!encodeJpeg(f.rgb, &node->data.rgb_jpeg)) st->warnings.push_back("image could not be encoded");
+  if (depth_ok && !encodeDepthPngMm(f.depth, &node->data.depth_png).ok()) {
+    st->warnings.push_back("depth could not be encoded");
+  }
+  return true;
+}
+
+void Engine::onNodeAdded(const AddNodeResult& added, EngineStatistics* st) {
+  (void)st;
+  if (!vision_) return;
+  for (NodeId id : added.moved_to_wm) {
+    if (!memory_->inRam(id)) continue;  // merged away by graph reduction
+    std::vector<NodeId> linked;
+    for (const auto& kv : memory_->node(id)->links) linked.push_back(kv.first);
+    vision_->detector.enterWorkingMemory(id, linked);
+  }
+  for (NodeId id : added.reduced) vision_->detector.removeNode(id);
+}
+
+void Engine::refineNeighborLink(NodeId id, EngineStatistics* st) {
+  const Node* n = memory_->node(id);
+  if (!config_.use_laser || !n || n->data.scan.empty()) return;
+  for (const auto& kv : n->links) {
+    if (kv.second.type != LinkType::kNeighbor || kv.first > id) continue;
+    const Node* prev = memory_->node(kv.first);
+    if (!prev || prev->data.scan.empty()) return;
+    const Link guess = kv.second.inverse();  // prev -> new
+    IcpResult r;
+    const auto t = Clock::now();
+    Status s = icp_.align(prev->data.scan, n->data.scan, guess.transform, &r);
+    st->time_ms["icp_neighbor"] = msSince(t);
+    if (s.ok() && r.accepted) {
+      st->neighbor_refined =
+          memory_->addLink(Link(prev->id, id, LinkType::kNeighbor, r.transform, r.information)).ok();
+    }
+    return;
+  }
+}
+
+EngineStatistics Engine::process(const Frame& f) {
+  EngineStatistics st;
+  const auto t0 = Clock::now();
+  if (!memory_) {
+    st.dropped_reason = "engine not initialized";
+    return st;
+  }
+  if (!f.odom.isFinite() || !std::isfinite(f.stamp)) {
+    st.dropped_reason = "odometry or stamp not finite";
+    return st;
+  }
+  if (f.stamp < last_stamp_) {
+    st.warnings.push_back("time went backwards: frame processed, rate limit restarted");
+  } else if (f.stamp - last_stamp_ < config_.acquisition_period - 1e-9) {
+    st.dropped_reason = "faster than the acquisition period";
+    return st;
+  }
+  if (!memory_->isMoving(f.odom)) {
+    st.dropped_reason = "odometry did not change since the previous node";
+    return st;
+  }
+  last_stamp_ = f.stamp;
+  Node node;
+  prepareNode(f, &node, &st);
+  const NodeId id = memory_->nextNodeId();
+  if (vision_) {
+    std::vector<WordDescriptor> new_words;
+    vision_->detector.addNode(id, &node.words, &new_words);
+    memory_->queueWords(std::move(new_words));
+  }
+  Eigen::Matrix3d odom_info = Eigen::Matrix3d::Zero();
+  odom_info.diagonal() << 1.0 / config_.odometry_linear_variance, 1.0 / config_.odometry_linear_variance,
+      1.0 / config_.odometry_angular_variance;
+  const AddNodeResult added = memory_->addNode(std::move(node), odom_info);
+  if (!added.added) {
+    if (vision_) vision_->detector.removeNode(id);
+    st.dropped_reason = added.reason;
+    return st;
+  }
+  st.processed = true;
+  st.iteration = ++iteration_;
+  st.node_id = id;
+  onNodeAdded(added, &st);
+  refineNeighborLink(id, &st);
+  guessPose(id);
+  detectLoopClosure(id, &st);
+  retrieve(&st);
+  detectProximity(id, &st);
+  optimizeLocalMap(id, f.odom, &st);
+  st.stm_size = memory_->stm().size();
+  st.wm_size = memory_->wm().size();
+  st.ltm_size = memory_->ltmSize();
+  st.time_ms["total"] = msSince(t0);
+  const IterationStatistics stored = toStored(st, f.stamp);
+  const auto tm = Clock::now();
+  const IterationResult ir = memory_->endIteration(st.time_ms["total"] / 1000.0, &stored);
+  st.time_ms["memory"] = msSince(tm);
+  st.store_status = ir.store_status;
+  st.transferred = static_cast<int>(ir.transferred.size());
+  onTransferred(ir.transferred);
+  st.time_ms["total"] = msSince(t0);
+  st.wm_size = memory_->wm().size();
+  st.ltm_size = memory_->ltmSize();
+  return st;
+}
+
+IterationStatistics Engine::toStored(const EngineStatistics& st, double stamp) const {
+  IterationStatistics s;
+  s.iteration = st.iteration;
+  s.node_id = st.node_id;
+  s.stamp = stamp;
+  for (const auto& kv : st.time_ms) s.values["time_ms/" + kv.first] = kv.second;
+  s.values["stm_size"] = static_cast<double>(st.stm_size);
+  s.values["wm_size"] = static_cast<double>(st.wm_size);
+  s.values["ltm_size"] = static_cast<double>(st.ltm_size);
+  s.values["local_map_size"] = static_cast<double>(st.local_map_size);
+  s.values["loop_closure_id"] = static_cast<double>(st.loop_closure_id);
+  s.values["highest_hypothesis"] = static_cast<double>(st.highest_hypothesis);
+  s.values["highest_value"] = st.highest_value;
+  s.values["loop_inliers"] = st.loop_inliers;
+  s.values["proximity_links"] = st.proximity_links;
+  s.values["rejected_links"] = st.rejected_links;
+  s.values["retrieved"] = st.retrieved;
+  s.values["map_to_odom/x"] = st.map_to_odom.x;
+  s.values["map_to_odom/y"] = st.map_to_odom.y;
+  s.values["map_to_odom/theta"] = st.map_to_odom.theta;
+  return s;
+}
+
+}  // namespace core
+}  // namespace splam_mm

@@ -1,0 +1,152 @@
+// Engine: proximity detection (step 5), local optimization (step 6), maps (step 8).
+#include <algorithm>
+#include <chrono>
+
+#include "engine_vision.h"
+
+namespace splam_mm {
+namespace core {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+}  // namespace
+
+void Engine::guessPose(NodeId id) {
+  const Node* n = memory_->node(id);
+  if (!n || poses_.count(id)) return;
+  for (const auto& kv : n->links) {  // through a neighbor whose map pose is known
+    auto p = poses_.find(kv.first);
+    if (p != poses_.end()) {
+      poses_[id] = p->second * kv.second.inverse().transform;
+      return;
+    }
+  }
+  poses_[id] = map_to_odom_ * n->pose;  // a new map: its odometry frame, through the correction
+}
+
+void Engine::detectProximity(NodeId id, EngineStatistics* st) {
+  const Node* n = memory_->node(id);
+  if (!config_.use_laser || !n || n->data.scan.empty()) return;
+  const auto t = Clock::now();
+  const GraphSnapshot local = memory_->localMap();
+  ProximityInput in;
+  in.new_id = id;
+  in.new_pose = poses_.at(id);
+  in.new_scan = n->data.scan;
+  for (const auto& kv : local.nodes) {
+    auto p = poses_.find(kv.first);
+    if (p != poses_.end()) in.poses[kv.first] = p->second;
+  }
+  in.links = local.links;
+  in.stm.insert(memory_->stm().begin(), memory_->stm().end());
+  const ScanProvider scans = [this](NodeId k) -> const LaserScan2D* {
+    const Node* m = memory_->node(k);
+    return m && !m->data.scan.empty() ? &m->data.scan : nullptr;
+  };
+  VisualRegistration visual;
+  if (vision_) {
+    visual = [this](NodeId from, NodeId to, Link* link) {  // a link from the new node
+      std::string why;
+      return verifyVisual(from, to, LinkType::kVisualProximity, link, &why);
+    };
+  }
+  ProximityResult pr;
+  Status s = core::detectProximity(in, config_.proximity, scans, visual, &pr);
+  if (!s.ok()) st->warnings.push_back("proximity: " + s.message());
+  for (const Link& l : pr.links) {
+    if (memory_->addLink(l).ok()) {
+      ++st->proximity_links;
+      if (vision_) vision_->detector.addLink(l.from, l.to);
+    }
+  }
+  st->time_ms["proximity"] = msSince(t);
+}
+
+void Engine::optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* st) {
+  const auto t = Clock::now();
+  const GraphSnapshot local = memory_->localMap();
+  st->local_map_size = local.nodes.size();
+  PoseGraph2D g;
+  for (const auto& kv : local.nodes) {
+    guessPose(kv.first);
+    g.poses[kv.first] = poses_.at(kv.first);
+  }
+  for (const Link& l : local.links) {
+    if (l.type != LinkType::kTemporary) g.links.push_back(l);
+  }
+  OptimizationResult r;
+  Status s = optimizer_.optimize(g, id, &r);
+  if (s.ok()) {
+    for (const auto& kv : r.poses) poses_[kv.first] = kv.second;
+    for (const RejectedLink& rl : r.rejected) {
+      if (memory_->removeLink(rl.link.from, rl.link.to)) ++st->rejected_links;
+      if (st->loop_closure_id != kNoNode &&
+          (rl.link.from == st->loop_closure_id || rl.link.to == st->loop_closure_id)) {
+        st->loop_rejection = "removed by the optimizer's safety check";
+        st->loop_closure_id = kNoNode;
+      }
+    }
+  } else {
+    st->warnings.push_back("optimization: " + s.message());
+  }
+  map_to_odom_ = poses_.at(id) * odom.inverse();
+  st->map_to_odom = map_to_odom_;
+  st->time_ms["optimization"] = msSince(t);
+}
+
+Status Engine::globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const {
+  Status s = memory_->globalMap(graph);
+  if (!s.ok() || graph->nodes.empty()) return s;
+  PoseGraph2D g = PoseGraph2D::fromSnapshot(*graph);
+  for (auto& kv : g.poses) {
+    auto p = poses_.find(kv.first);
+    if (p != poses_.end()) kv.second = p->second;
+  }
+  g.links.erase(std::remove_if(g.links.begin(), g.links.end(),
+                               [](const Link& l) { return l.type == LinkType::kTemporary; }),
+                g.links.end());
+  OptimizerConfig cfg = config_.optimizer;
+  cfg.toro_init = TreeInitialization::kSpanningTree;  // LTM nodes have no current estimate
+  cfg.max_link_chi2 = 0.0;                            // the local map already applied the check
+  OptimizationResult r;
+  const NodeId root = graph->nodes.rbegin()->first;
+  s = GraphOptimizer(cfg).optimize(g, root, &r);
+  if (!s.ok()) return s;
+  *poses = r.poses;
+  return Status::Ok();
+}
+
+Status Engine::occupancyGrid(bool global, OccupancyGrid* grid) const {
+  std::vector<PlacedScan> placed;
+  std::vector<Node> loaded;
+  std::map<NodeId, Pose2D> global_poses;
+  if (global) {
+    GraphSnapshot g;
+    Status s = globalMap(&g, &global_poses);
+    if (!s.ok()) return s;
+    std::vector<NodeId> ltm;
+    for (const auto& kv : g.nodes) {
+      if (!memory_->inRam(kv.first)) ltm.push_back(kv.first);
+    }
+    if (!ltm.empty() && !(s = memory_->loadFromLtm(ltm, true, &loaded)).ok()) return s;
+  }
+  const std::map<NodeId, Pose2D>& poses = global ? global_poses : poses_;
+  const GraphSnapshot local = memory_->localMap();
+  for (const auto& kv : local.nodes) {
+    const Node* n = memory_->node(kv.first);
+    auto p = poses.find(kv.first);
+    if (n && p != poses.end() && !n->data.scan.empty()) placed.push_back({p->second, &n->data.scan});
+  }
+  for (const Node& n : loaded) {
+    auto p = poses.find(n.id);
+    if (p != poses.end() && !n.data.scan.empty()) placed.push_back({p->second, &n.data.scan});
+  }
+  return buildOccupancyGrid(placed, config_.grid, grid);
+}
+
+}  // namespace core
+}  // namespace splam_mm

@@ -1,0 +1,259 @@
+// splam_replay: runs the SLAM engine without a ROS master on recorded data.
+//
+//   splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N] [--laser-only]
+//                [--time-limit SECONDS] [--period SECONDS] [--db OUT.db] [--scan-topic T]
+//                [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]
+//
+// The ground truth of a CARMEN log is its own (corrected) poses when --odom-noise is used. The
+// default noise model is documented in the README (OdometryNoiseModel).
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/LaserScan.h>
+
+#include "splam_mm/core/engine.h"
+#include "splam_mm/core/laser/carmen_log.h"
+#include "splam_mm/core/laser/icp_odometry.h"
+#include "splam_mm/core/laser/mines_log.h"
+#include "splam_mm/core/memory/sqlite_store.h"
+
+using namespace splam_mm::core;
+
+namespace {
+
+struct Options {
+  std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
+  std::string trajectory, odom_trajectory, grid;
+  bool odom_noise = false, laser_only = false, json = false;
+  uint32_t seed = 1;
+  double time_limit = 0.2, period = -1;
+  size_t max_frames = 0;
+};
+
+struct Input {
+  std::vector<Frame> frames;
+  std::vector<Pose2D> truth;  // per frame; empty when there is none
+};
+
+int usage(const char* why) {
+  if (why) std::fprintf(stderr, "splam_replay: %s\n", why);
+  std::fprintf(stderr,
+               "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
+               "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
+               "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n");
+  return 2;
+}
+
+bool parse(int argc, char** argv, Options* o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    auto value = [&]() { return std::string(argv[++i]); };
+    if (a == "--odom-noise") o->odom_noise = true;
+    else if (a == "--laser-only") o->laser_only = true;
+    else if (a == "--json") o->json = true;
+    else if (!has_value) return false;
+    else if (a == "--bag") o->bag = value();
+    else if (a == "--carmen") o->carmen = value();
+    else if (a == "--mines") o->mines = value();
+    else if (a == "--db") o->db = value();
+    else if (a == "--scan-topic") o->scan_topic = value();
+    else if (a == "--trajectory") o->trajectory = value();
+    else if (a == "--odom-trajectory") o->odom_trajectory = value();
+    else if (a == "--grid") o->grid = value();
+    else if (a == "--seed") o->seed = static_cast<uint32_t>(std::stoul(value()));
+    else if (a == "--time-limit") o->time_limit = std::stod(value());
+    else if (a == "--period") o->period = std::stod(value());
+    else if (a == "--max-frames") o->max_frames = std::stoul(value());
+    else return false;
+  }
+  return (!o->bag.empty()) + (!o->carmen.empty()) + (!o->mines.empty()) == 1;
+}
+
+Status loadCarmen(const Options& o, Input* in) {
+  std::vector<CarmenScan> scans;
+  Status s = readCarmenLog(o.carmen, &scans);
+  if (!s.ok()) return s;
+  for (const CarmenScan& c : scans) {
+    Frame f;
+    f.stamp = c.stamp;
+    f.odom = c.odom;
+    f.scan = toLaserScan(c);
+    in->frames.push_back(std::move(f));
+    in->truth.push_back(c.pose);
+  }
+  return Status::Ok();
+}
+
+Status loadMines(const Options& o, Input* in) {
+  std::vector<MinesRecord> records;
+  Status s = readMinesLog(o.mines, MinesKinematics(), &records);
+  for (MinesRecord& r : records) {
+    Frame f;
+    f.stamp = r.stamp;
+    f.odom = r.odom;
+    f.scan = std::move(r.scan);
+    in->frames.push_back(std::move(f));
+  }
+  return s;
+}
+
+Status loadBag(const Options& o, Input* in) {
+  try {
+    rosbag::Bag bag(o.bag, rosbag::bagmode::Read);
+    rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{o.scan_topic}));
+    IcpOdometry odometry;  // the bag has no odometry: ICP odometry
+    for (const rosbag::MessageInstance& m : view) {
+      sensor_msgs::LaserScan::ConstPtr msg = m.instantiate<sensor_msgs::LaserScan>();
+      if (!msg) continue;
+      Frame f;
+      f.stamp = msg->header.stamp.toSec();
+      f.scan.max_range = msg->range_max;
+      for (size_t i = 0; i < msg->ranges.size(); ++i) {
+        const float r = msg->ranges[i];
+        if (!std::isfinite(r) || r < msg->range_min || r >= msg->range_max) continue;
+        const double a = msg->angle_min + i * msg->angle_increment;
+        f.scan.points.emplace_back(r * std::cos(a), r * std::sin(a));
+      }
+      f.odom = odometry.update(f.scan, f.stamp);
+      in->frames.push_back(std::move(f));
+    }
+    if (in->frames.empty()) {
+      return Status(StatusCode::kNotFound, "no sensor_msgs/LaserScan on " + o.scan_topic + " in " + o.bag);
+    }
+  } catch (const std::exception& e) {
+    return Status(StatusCode::kIoError, std::string("cannot read bag: ") + e.what());
+  }
+  return Status::Ok();
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+void progress(size_t i, size_t n, double elapsed_s, bool tty) {
+  if (n == 0) return;
+  const double rate = i / std::max(1e-6, elapsed_s);
+  if (tty) {
+    const int width = 30, done = static_cast<int>(width * i / n);
+    std::fprintf(stderr, "\r[%s%s] %5.1f%%  %.1f it/s  ETA %.0f s ", std::string(done, '#').c_str(),
+                 std::string(width - done, ' ').c_str(), 100.0 * i / n, rate, (n - i) / std::max(rate, 1e-6));
+  } else if (i % 100 == 0 || i == n) {
+    std::fprintf(stderr, "%zu/%zu frames (%.1f it/s)\n", i, n, rate);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  try {
+    if (!parse(argc, argv, &o)) return usage("give exactly one of --bag, --carmen, --mines");
+  } catch (const std::exception&) {
+    return usage("bad number in the options");
+  }
+  Input in;
+  Status s = !o.carmen.empty() ? loadCarmen(o, &in) : !o.mines.empty() ? loadMines(o, &in) : loadBag(o, &in);
+  if (!s.ok()) return std::fprintf(stderr, "splam_replay: %s\n", s.toString().c_str()), 1;
+  if (o.max_frames && in.frames.size() > o.max_frames) in.frames.resize(o.max_frames);
+  if (!o.odom_noise) in.truth.clear();  // corrected odometry is its own truth: nothing to score
+  if (o.odom_noise) {
+    OdometryNoise noise(OdometryNoiseModel(), o.seed);
+    for (Frame& f : in.frames) f.odom = noise.apply(f.odom);
+  }
+  EngineConfig cfg;
+  cfg.memory.time_limit = o.time_limit;
+  if (o.period >= 0) cfg.acquisition_period = o.period;
+  cfg.use_vision = false;  // these log formats carry no images (--laser-only is implied)
+  (void)o.laser_only;
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());
+  std::shared_ptr<SqliteStore> store(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());
+  if (!store) return std::fprintf(stderr, "splam_replay: %s\n", s.toString().c_str()), 1;
+  Engine engine(cfg, store);
+  if (!(s = engine.init(in.frames.empty() ? 0.0 : in.frames.front().stamp)).ok()) {
+    return std::fprintf(stderr, "splam_replay: %s\n", s.toString().c_str()), 1;
+  }
+  std::map<NodeId, size_t> frame_of;
+  std::vector<double> times;
+  size_t wm_max = 0, loops = 0, proximity = 0, rejected = 0, store_errors = 0;
+  const bool tty = isatty(2);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (size_t i = 0; i < in.frames.size(); ++i) {
+    const EngineStatistics st = engine.process(in.frames[i]);
+    progress(i + 1, in.frames.size(),
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), tty);
+    if (!st.processed) continue;
+    frame_of[st.node_id] = i;
+    times.push_back(st.time_ms.at("total"));
+    wm_max = std::max(wm_max, st.wm_size);
+    loops += st.loop_closure_id != kNoNode;
+    proximity += st.proximity_links;
+    rejected += st.rejected_links;
+    store_errors += !st.store_status.ok();
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  GraphSnapshot graph;
+  std::map<NodeId, Pose2D> poses;
+  if (!(s = engine.globalMap(&graph, &poses)).ok()) {
+    std::fprintf(stderr, "splam_replay: global map: %s\n", s.toString().c_str());
+  }
+  std::vector<Pose2D> est, odo, gt;
+  std::vector<StampedPose> est_tum, odo_tum;
+  for (const auto& kv : frame_of) {
+    auto p = poses.find(kv.first);
+    if (p == poses.end()) continue;  // not in the newest node's map
+    const Frame& f = in.frames[kv.second];
+    est.push_back(p->second);
+    odo.push_back(f.odom);
+    est_tum.push_back({f.stamp, p->second});
+    odo_tum.push_back({f.stamp, f.odom});
+    if (!in.truth.empty()) gt.push_back(in.truth[kv.second]);
+  }
+  if (!o.trajectory.empty()) writeTumFile(o.trajectory, est_tum);
+  if (!o.odom_trajectory.empty()) writeTumFile(o.odom_trajectory, odo_tum);
+  if (!o.grid.empty()) {
+    OccupancyGrid grid;
+    s = engine.occupancyGrid(true, &grid);
+    if (s.ok()) s = writeMapServerFiles(grid, o.grid);
+    if (!s.ok()) std::fprintf(stderr, "splam_replay: grid: %s\n", s.toString().c_str());
+  }
+  const double med = quantile(times, 0.5), p99 = quantile(times, 0.99);
+  std::printf("frames %zu, iterations %zu, nodes %zu (%zu in the final map), loop closures %zu, "
+              "proximity links %zu, rejected links %zu, store errors %zu\n",
+              in.frames.size(), times.size(), engine.memory().totalNodes(), est.size(), loops, proximity,
+              rejected, store_errors);
+  std::printf("iteration time: median %.1f ms, p99 %.1f ms (T = %.0f ms); WM max %zu, LTM %zu\n", med, p99,
+              o.time_limit * 1000, wm_max, engine.memory().ltmSize());
+  char extra[512] = "";
+  if (!gt.empty()) {
+    const RelativeError re = relativePoseError(est, gt), ro = relativePoseError(odo, gt);
+    const double ate = absoluteTrajectoryError(est, gt), oate = absoluteTrajectoryError(odo, gt);
+    std::printf("optimized: ATE %.3f m, RPE %.3f +- %.3f m, %.2f +- %.2f deg (%zu pairs)\n", ate, re.trans_mean,
+                re.trans_std, re.rot_mean, re.rot_std, re.pairs);
+    std::printf("odometry:  ATE %.3f m, RPE %.3f +- %.3f m, %.2f +- %.2f deg\n", oate, ro.trans_mean,
+                ro.trans_std, ro.rot_mean, ro.rot_std);
+    std::snprintf(extra, sizeof(extra),
+                  ", \"ate_m\": %.4f, \"rpe_trans_m_mean\": %.4f, \"rpe_rot_deg_mean\": %.3f, "
+                  "\"odom_ate_m\": %.4f, \"odom_rpe_trans_m_mean\": %.4f",
+                  ate, re.trans_mean, re.rot_mean, oate, ro.trans_mean);
+  }
+  std::printf("database: %s\n", o.db.c_str());
+  if (o.json) {
+    std::printf("{\"iterations\": %zu, \"nodes\": %zu, \"loop_closures\": %zu, \"proximity_links\": %zu, "
+                "\"rejected_links\": %zu, \"time_ms_median\": %.2f, \"time_ms_p99\": %.2f, \"wm_size_max\": %zu, "
+                "\"ltm_size\": %zu%s}\n",
+                times.size(), engine.memory().totalNodes(), loops, proximity, rejected, med, p99, wm_max,
+                engine.memory().ltmSize(), extra);
+  }
+  return store_errors ? 1 : 0;
+}
