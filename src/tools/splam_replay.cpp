@@ -34,7 +34,8 @@ struct Options {
   std::string trajectory, odom_trajectory, grid;
   bool odom_noise = false, laser_only = false, json = false;
   uint32_t seed = 1;
-  double time_limit = 0.2, period = -1;
+  double time_limit = 0.2, period = -1, max_link_chi2 = -1;
+  std::string backend;
   size_t max_frames = 0;
 };
 
@@ -48,6 +49,7 @@ int usage(const char* why) {
   std::fprintf(stderr,
                "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
                "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
+               "       [--backend toro|exact] [--max-link-chi2 X]\n"
                "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n");
   return 2;
 }
@@ -72,6 +74,8 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--seed") o->seed = static_cast<uint32_t>(std::stoul(value()));
     else if (a == "--time-limit") o->time_limit = std::stod(value());
     else if (a == "--period") o->period = std::stod(value());
+    else if (a == "--max-link-chi2") o->max_link_chi2 = std::stod(value());
+    else if (a == "--backend") o->backend = value();
     else if (a == "--max-frames") o->max_frames = std::stoul(value());
     else return false;
   }
@@ -174,6 +178,8 @@ int main(int argc, char** argv) {
   EngineConfig cfg;
   cfg.memory.time_limit = o.time_limit;
   if (o.period >= 0) cfg.acquisition_period = o.period;
+  if (o.max_link_chi2 >= 0) cfg.optimizer.max_link_chi2 = o.max_link_chi2;
+  if (!o.backend.empty() && !parseBackend(o.backend, &cfg.optimizer.backend)) return usage("--backend toro|exact");
   cfg.use_vision = false;  // these log formats carry no images (--laser-only is implied)
   (void)o.laser_only;
   for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());
@@ -185,7 +191,7 @@ int main(int argc, char** argv) {
   }
   std::map<NodeId, size_t> frame_of;
   std::vector<double> times;
-  size_t wm_max = 0, loops = 0, proximity = 0, rejected = 0, store_errors = 0;
+  size_t wm_max = 0, loops = 0, proximity = 0, rejected = 0, store_errors = 0, refined = 0;
   const bool tty = isatty(2);
   const auto t0 = std::chrono::steady_clock::now();
   for (size_t i = 0; i < in.frames.size(); ++i) {
@@ -200,6 +206,7 @@ int main(int argc, char** argv) {
     proximity += st.proximity_links;
     rejected += st.rejected_links;
     store_errors += !st.store_status.ok();
+    refined += st.neighbor_refined;
   }
   if (tty) std::fprintf(stderr, "\n");
   GraphSnapshot graph;
@@ -232,6 +239,7 @@ int main(int argc, char** argv) {
               "proximity links %zu, rejected links %zu, store errors %zu\n",
               in.frames.size(), times.size(), engine.memory().totalNodes(), est.size(), loops, proximity,
               rejected, store_errors);
+  std::printf("neighbor links refined by ICP: %zu of %zu\n", refined, times.empty() ? 0 : times.size() - 1);
   std::printf("iteration time: median %.1f ms, p99 %.1f ms (T = %.0f ms); WM max %zu, LTM %zu\n", med, p99,
               o.time_limit * 1000, wm_max, engine.memory().ltmSize());
   char extra[512] = "";

@@ -1,0 +1,109 @@
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "splam_mm/core/engine.h"
+#include "splam_mm/core/laser/carmen_log.h"
+#include "splam_mm/core/memory/sqlite_store.h"
+
+namespace splam_mm {
+namespace core {
+namespace {
+
+EngineConfig laserOnly() {
+  EngineConfig c;
+  c.use_vision = false;
+  c.acquisition_period = 0.0;
+  return c;
+}
+
+Frame frameAt(double stamp, const Pose2D& odom) {
+  Frame f;
+  f.stamp = stamp;
+  f.odom = odom;
+  return f;
+}
+
+TEST(Engine, DropsFramesAsSpecified) {
+  EngineConfig c = laserOnly();
+  c.acquisition_period = 1.0;
+  Engine e(c, nullptr);
+  ASSERT_TRUE(e.init(0.0).ok());
+  EXPECT_TRUE(e.process(frameAt(0.0, Pose2D(0, 0, 0))).processed);
+  EXPECT_EQ(e.process(frameAt(0.5, Pose2D(1, 0, 0))).dropped_reason, "faster than the acquisition period");
+  EXPECT_FALSE(e.process(frameAt(2.0, Pose2D(0, 0, 0))).processed);  // not moving
+  EXPECT_FALSE(e.process(frameAt(3.0, Pose2D(NAN, 0, 0))).processed);
+  const EngineStatistics st = e.process(frameAt(4.0, Pose2D(1, 0, 0)));
+  EXPECT_TRUE(st.processed);
+  const EngineStatistics back = e.process(frameAt(1.0, Pose2D(2, 0, 0)));  // time went backwards
+  EXPECT_TRUE(back.processed);
+  ASSERT_FALSE(back.warnings.empty());
+  EXPECT_NE(back.warnings[0].find("backwards"), std::string::npos);
+  EXPECT_EQ(e.memory().totalNodes(), 3u);
+}
+
+TEST(Engine, RejectsAnInvalidConfiguration) {
+  EngineConfig c = laserOnly();
+  c.acquisition_period = -1.0;
+  EXPECT_EQ(Engine(c, nullptr).init(0.0).code(), StatusCode::kInvalidArgument);
+  c = laserOnly();
+  c.memory.stm_size = 0;
+  EXPECT_FALSE(Engine(c, nullptr).init(0.0).ok());
+}
+
+TEST(Engine, LaserOnlyOnARealSegmentBeatsNoisyOdometry) {
+  std::vector<CarmenScan> scans;
+  ASSERT_TRUE(readCarmenLog(std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz", &scans).ok());
+  scans.resize(std::min<size_t>(scans.size(), 150));
+  const std::string db = "/tmp/splam_engine_test_" + std::to_string(::getpid()) + ".db";
+  Status s;
+  std::shared_ptr<SqliteStore> store(SqliteStore::open(db, SqliteStoreOptions(), &s).release());
+  ASSERT_TRUE(store) << s.toString();
+  Engine e(laserOnly(), store);
+  ASSERT_TRUE(e.init(0.0).ok());
+  OdometryNoise noise(OdometryNoiseModel(), 3);
+  std::map<NodeId, std::pair<Pose2D, Pose2D>> truth_and_odom;
+  int refined = 0;
+  for (const CarmenScan& c : scans) {
+    Frame f = frameAt(c.stamp, noise.apply(c.odom));
+    f.scan = toLaserScan(c);
+    const EngineStatistics st = e.process(f);
+    if (!st.processed) continue;
+    EXPECT_TRUE(st.store_status.ok()) << st.store_status.toString();
+    refined += st.neighbor_refined;
+    truth_and_odom[st.node_id] = {c.pose, f.odom};
+  }
+  ASSERT_GT(truth_and_odom.size(), 100u);
+  EXPECT_GT(refined, 90);  // ICP refines most consecutive links on this log
+  GraphSnapshot g;
+  std::map<NodeId, Pose2D> poses;
+  ASSERT_TRUE(e.globalMap(&g, &poses).ok());
+  std::vector<Pose2D> est, odo, gt;
+  for (const auto& kv : truth_and_odom) {
+    ASSERT_EQ(poses.count(kv.first), 1u);
+    est.push_back(poses.at(kv.first));
+    gt.push_back(kv.second.first);
+    odo.push_back(kv.second.second);
+  }
+  const double ate = absoluteTrajectoryError(est, gt), odom_ate = absoluteTrajectoryError(odo, gt);
+  EXPECT_LT(ate, 0.5 * odom_ate) << "optimized " << ate << " m vs odometry " << odom_ate << " m";
+  StoreSummary sum;
+  ASSERT_TRUE(store->summary(&sum).ok());
+  EXPECT_EQ(static_cast<size_t>(sum.nodes), truth_and_odom.size());
+  std::vector<IterationStatistics> stats;
+  ASSERT_TRUE(store->loadStatistics(&stats).ok());
+  EXPECT_EQ(stats.size(), truth_and_odom.size());  // every iteration's statistics are saved
+  EXPECT_GT(stats.back().values.at("time_ms/total"), 0.0);
+  OccupancyGrid grid;
+  ASSERT_TRUE(e.occupancyGrid(false, &grid).ok());
+  EXPECT_GT(std::count(grid.cells.begin(), grid.cells.end(), OccupancyGrid::kOccupied), 100);
+  store.reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+}
+
+}  // namespace
+}  // namespace core
+}  // namespace splam_mm
