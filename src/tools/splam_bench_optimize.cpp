@@ -48,6 +48,7 @@ void benchFiles() {
     std::printf("%s: %zu poses %zu edges, best chi2 %.3f, f* %.4g\n", f.name, g.poses.size(), g.links.size(),
                 f.chi2_best, f.fstar);
     const std::pair<OptimizerBackend, Objective> runs[] = {{OptimizerBackend::kToro, Objective::kChi2},
+        {OptimizerBackend::kToro, Objective::kChi2NodeFrame},
         {OptimizerBackend::kExact, Objective::kChi2}, {OptimizerBackend::kExact, Objective::kChi2NodeFrame},
         {OptimizerBackend::kExact, Objective::kIsotropic}};
     for (const auto& run : runs) {

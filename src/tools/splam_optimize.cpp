@@ -90,8 +90,8 @@ int parseArgs(int argc, char** argv, Args* a) {
     }
   }
   if (a->input.empty()) return usage("missing INPUT");
-  if (a->config.backend == OptimizerBackend::kToro && a->config.objective != Objective::kChi2) {
-    return usage("--objective other than chi2 needs --backend exact");
+  if (a->config.backend == OptimizerBackend::kToro && a->config.objective == Objective::kIsotropic) {
+    return usage("--objective isotropic needs --backend exact");
   }
   return 0;
 }

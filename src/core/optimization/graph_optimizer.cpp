@@ -29,8 +29,8 @@ Status OptimizerConfig::validate() const {
     return bad("optimizer/rejection_fraction must be in (0, 1]");
   }
   if (max_rejection_rounds < 0) return bad("optimizer/max_rejection_rounds must be >= 0");
-  if (backend == OptimizerBackend::kToro && objective != Objective::kChi2) {
-    return bad("optimizer/objective other than chi2 needs optimizer/backend exact");
+  if (backend == OptimizerBackend::kToro && objective == Objective::kIsotropic) {
+    return bad("optimizer/objective isotropic needs optimizer/backend exact");
   }
   return Status::Ok();
 }

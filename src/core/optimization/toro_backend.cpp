@@ -1,9 +1,19 @@
 // TORO-style back end: tree parameterization + SGD (Grisetti, Stachniss, Grzonka, Burgard 2007),
 // the 2D variant: each node's parameter is its pose minus its parent's pose (global differences),
 // so a node's pose is the sum of the parameters from the root down to it. A constraint's residual
-// (in the global frame, information rotated into it) is distributed along its tree path in
-// proportion to the inverse preconditioner, with learning rate 1/(gamma * iteration) and each
-// correction clamped to the residual.
+// r = X_i * Z_ij - X_j (global frame) is weighted by the information rotated into the global frame
+// consistently with the objective (by theta_i for chi2_node_frame, TORO's own convention; by
+// theta_i + theta_ij for chi2, the g2o convention), and distributed along its tree path in
+// proportion to the inverse preconditioner M^-1 (diagonal of sum J^T Omega J over the paths), with
+// learning rate 1/(gamma * iteration) and the total correction clamped to the residual.
+//
+// One deliberate difference from TORO 2D: TORO scales each constraint's step by |path| / sum(M^-1)
+// along its path, a per-constraint weight, so its fixed point minimizes a reweighted objective
+// (measured on intel_sesync_1728: chi2 stalls near 55-58 for any iteration count, optimum 44.4).
+// Here that factor is one constant per dimension (its mean over the constraints), which keeps the
+// step sizes of TORO but makes every node's stationary point sum_e J_e^T Omega_e r_e = 0, i.e. the
+// optimum of the true objective (up to the rotation-translation coupling the global-difference
+// parameterization ignores).
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -78,7 +88,9 @@ EdgePath pathOf(const Tree& t, const Problem& p, int e) {
   return path;
 }
 
-Eigen::Matrix3d globalInformation(const Link& link, double theta) {
+// Information in the global frame, rotated by the heading the objective expresses it in.
+Eigen::Matrix3d globalInformation(const Link& link, double theta_i, Objective objective) {
+  const double theta = objective == Objective::kChi2 ? theta_i + link.transform.theta : theta_i;
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   r.topLeftCorner<2, 2>() << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
   return r * link.information * r.transpose();
@@ -109,7 +121,8 @@ class SubtreeShifts {
 
 class Toro {
  public:
-  Toro(const Problem& p, const std::vector<Pose2D>& init) : p_(p), tree_(buildTree(p)), shifts_(init.size()) {
+  Toro(const Problem& p, const std::vector<Pose2D>& init, Objective objective)
+      : p_(p), objective_(objective), tree_(buildTree(p)), shifts_(init.size()) {
     const int n = static_cast<int>(init.size());
     base_.resize(n);
     for (int i = 0; i < n; ++i) base_[i] = vec(init[i]);
@@ -128,13 +141,11 @@ class Toro {
       const Pose2D xi(vi(0), vi(1), vi(2));
       const Pose2D pred = xi * e.link->transform;
       const Vec3 r(pred.x - vj(0), pred.y - vj(1), normalizeAngle(pred.theta - vj(2)));
-      const Vec3 d = 2.0 * globalInformation(*e.link, xi.theta) * r;
-      Vec3 tw = Vec3::Zero();
-      for (int u : path.side_i) tw += m_[u].cwiseInverse();
-      for (int u : path.side_j) tw += m_[u].cwiseInverse();
-      Vec3 beta;
+      const Vec3 d = 2.0 * globalInformation(*e.link, xi.theta, objective_) * r;
+      const Vec3 tw = inverseSum(path);
+      Vec3 beta;  // total correction along the path; node u takes the share M_u^-1 / tw
       for (int k = 0; k < 3; ++k) {
-        beta(k) = path.length() * d(k) / (gamma_(k) * iteration);
+        beta(k) = scale_(k) * tw(k) * d(k) / (gamma_(k) * iteration);
         if (std::abs(beta(k)) > std::abs(r(k))) beta(k) = r(k);
       }
       for (int u : path.side_i) shift(u, -beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
@@ -154,6 +165,12 @@ class Toro {
  private:
   Vec3 pose(int u) const { return base_[u] + shifts_.at(first_[u]); }
   void shift(int u, const Vec3& d) { shifts_.addRange(first_[u], last_[u], d); }
+  Vec3 inverseSum(const EdgePath& path) const {
+    Vec3 tw = Vec3::Zero();
+    for (int u : path.side_i) tw += m_[u].cwiseInverse();
+    for (int u : path.side_j) tw += m_[u].cwiseInverse();
+    return tw;
+  }
 
   // DFS numbering: the subtree of u is [first_[u], last_[u]].
   void numberSubtrees() {
@@ -186,7 +203,7 @@ class Toro {
     m_.assign(base_.size(), Vec3::Zero());
     for (const EdgePath& path : paths_) {
       const Problem::Edge& e = p_.edges[path.edge];
-      const Vec3 w = globalInformation(*e.link, base_[e.i](2)).diagonal();
+      const Vec3 w = globalInformation(*e.link, base_[e.i](2), objective_).diagonal();
       for (int u : path.side_i) m_[u] += w;
       for (int u : path.side_j) m_[u] += w;
       if (path.length() > 0) gamma_ = gamma_.cwiseMin(w);
@@ -195,14 +212,24 @@ class Toro {
     for (int k = 0; k < 3; ++k) {
       if (gamma_(k) == inf || gamma_(k) <= 0.0) gamma_(k) = 1e-12;
     }
+    // TORO's per-constraint |path| / tw, replaced by its mean (see the header).
+    Vec3 sum = Vec3::Zero();
+    int count = 0;
+    for (const EdgePath& path : paths_) {
+      if (path.length() == 0) continue;
+      sum += Vec3::Constant(path.length()).cwiseQuotient(inverseSum(path));
+      ++count;
+    }
+    scale_ = count > 0 ? Vec3(sum / count) : Vec3::Ones();
   }
 
   const Problem& p_;
+  const Objective objective_;
   Tree tree_;
   SubtreeShifts shifts_;
   std::vector<Vec3> base_, m_;
   std::vector<int> first_, last_;
-  Vec3 gamma_;
+  Vec3 gamma_, scale_;
   std::vector<EdgePath> paths_;
 };
 
@@ -223,7 +250,7 @@ std::vector<Pose2D> spanningTreePoses(const Problem& problem) {
 Status runToro(const Problem& problem, const OptimizerConfig& config, BackendResult* result) {
   const std::vector<Pose2D> init =
       config.toro_init == TreeInitialization::kSpanningTree ? spanningTreePoses(problem) : problem.poses;
-  Toro toro(problem, init);
+  Toro toro(problem, init, config.objective);
   for (int it = 1; it <= config.iterations; ++it) toro.iterate(it);
   result->poses = toro.poses();
   result->iterations = config.iterations;

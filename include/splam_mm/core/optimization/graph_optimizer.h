@@ -3,7 +3,8 @@
 // Back ends (`optimizer/backend`):
 //  - toro: tree parameterization + stochastic gradient descent (Grisetti et al. 2007, 2D variant:
 //    incremental global differences along a BFS spanning tree, per-dimension preconditioner,
-//    learning rate 1/(gamma * iteration), corrections clamped to the residual).
+//    learning rate 1/(gamma * iteration), corrections clamped to the residual; objective chi2 or
+//    chi2_node_frame, TORO's own; see toro_backend.cpp for the one change to TORO's step).
 //  - exact: sparse Levenberg-Marquardt (Eigen SimplicialLDLT, fixed sparsity pattern), started
 //    from a global-quality initialization: chordal relaxation of the rotations, then linear
 //    least squares for the translations (input poses are not used by it).
@@ -43,7 +44,7 @@ enum class TreeInitialization {
 struct OptimizerConfig {
   /** `optimizer/backend`: toro | exact. */
   OptimizerBackend backend = OptimizerBackend::kToro;
-  /** `optimizer/objective`: chi2 (g2o) or isotropic (SE-Sync); toro always minimizes chi2. */
+  /** `optimizer/objective`: chi2 (g2o), chi2_node_frame or isotropic (SE-Sync, exact only). */
   Objective objective = Objective::kChi2;
   /** `optimizer/iterations`: SGD passes (toro) or maximum LM iterations (exact). */
   int iterations = 100;
