@@ -1,5 +1,5 @@
 // Optimizer benchmark (issue 4). Run from anywhere; reads ../shared/data/pose_graphs in place.
-//   splam_bench_optimize [--quick]
+//   splam_bench_optimize [--quick] [--only files|local|loops]
 // 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
 //    odometry where there is none): each back end / objective, final chi2 (g2o), chi2_node_frame,
 //    SE-Sync cost, time; against best known chi2 (44.419, 3533.8, 512.06: minima of the node-frame
@@ -33,6 +33,8 @@ OptimizerConfig cfg(OptimizerBackend b, Objective o, double reject = 0.0) {
   c.backend = b;
   c.objective = o;
   c.max_link_chi2 = reject;
+  if (getenv("PHI")) c.robust_phi = atof(getenv("PHI"));
+  if (getenv("ITS")) c.iterations = atoi(getenv("ITS"));
   return c;
 }
 
@@ -142,19 +144,27 @@ void benchFalseLoops(const std::string& name) {
     size_t false_rejected = 0;
     for (const auto& r : on.rejected) false_rejected += r.link.transform.x == 0.5 && r.link.transform.y == 0.0 ? 1 : 0;
     std::printf("  %-5s ATE clean %.4f m | false loops, no check %.4f m | with check %.4f m (%.2fx clean; %zu rejected, "
-                "%zu of them false; %d runs, %.0f ms)\n", backendName(b), ac,
+                "%zu of them false; %d runs, %d it, %.0f ms; chi2 %.1f dof %zu)\n", backendName(b), ac,
                 absoluteTrajectoryError(off.poses, truth.poses), aon, aon / ac, on.rejected.size(), false_rejected,
-                on.runs, on.time_ms);
+                on.runs, on.iterations, on.time_ms, on.final_chi2, 3 * (on.kept_links.size() - on.optimized.size() + 1));
   }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
-  benchFiles();
-  benchLocalMap(quick ? 3 : 21);
-  benchFalseLoops("ring");
-  benchFalseLoops("ringCity");
+  bool quick = false;
+  std::string only;  // files | local | loops
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick") quick = true;
+    else if (a == "--only" && i + 1 < argc) only = argv[++i];
+  }
+  if (only.empty() || only == "files") benchFiles();
+  if (only.empty() || only == "local") benchLocalMap(quick ? 3 : 21);
+  if (only.empty() || only == "loops") {
+    benchFalseLoops("ring");
+    benchFalseLoops("ringCity");
+  }
   return 0;
 }

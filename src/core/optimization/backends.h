@@ -16,9 +16,22 @@ struct Problem {
   struct Edge {
     int i = 0, j = 0;          // indices of link.from / link.to
     const Link* link = nullptr;
+    bool robust = false;       // under the DCS kernel (robust stage of the safety check)
   };
   std::vector<Edge> edges;
+  /** DCS Phi (> 0: robust edges use the kernel and the back end starts from `poses`). */
+  double robust_phi = 0.0;
 };
+
+/** Dynamic Covariance Scaling (Agarwal et al. 2013) as a kernel on a link's chi2 c:
+ *  s = min(1, 2 Phi / (Phi + c)); weight s^2 = rho'(c); rho(c) = c for c <= Phi, else
+ *  Phi (3c - Phi) / (Phi + c) (bounded by 3 Phi: an outlier's pull vanishes). */
+inline double dcsWeight(double c, double phi) {
+  if (c <= phi) return 1.0;
+  const double s = 2.0 * phi / (phi + c);
+  return s * s;
+}
+inline double dcsCost(double c, double phi) { return c <= phi ? c : phi * (3.0 * c - phi) / (phi + c); }
 
 struct BackendResult {
   std::vector<Pose2D> poses;

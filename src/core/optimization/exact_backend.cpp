@@ -153,9 +153,12 @@ class NormalEquations {
     for (size_t k = 0; k < p_.edges.size(); ++k) {
       const auto& e = p_.edges[k];
       const EdgeLinearization lin = linearizeEdge(*e.link, poses[e.i], poses[e.j], objective);
-      cost += lin.cost();
+      const double c = lin.cost();
+      const bool robust = e.robust && p_.robust_phi > 0.0;
+      cost += robust ? dcsCost(c, p_.robust_phi) : c;
+      const double w = robust ? dcsWeight(c, p_.robust_phi) : 1.0;  // IRLS weight rho'(c)
       const int a = var_[e.i], b = var_[e.j];
-      const Eigen::Matrix3d wi = lin.omega * lin.jacobian_i, wj = lin.omega * lin.jacobian_j;
+      const Eigen::Matrix3d wi = w * lin.omega * lin.jacobian_i, wj = w * lin.omega * lin.jacobian_j;
       if (a >= 0) {
         addDiag(a, lin.jacobian_i.transpose() * wi);
         g_.segment<3>(3 * a) += wi.transpose() * lin.error;
@@ -214,16 +217,19 @@ std::vector<Pose2D> applyStep(const std::vector<Pose2D>& poses, const std::vecto
 }
 
 double totalCost(const Problem& p, const std::vector<Pose2D>& poses, Objective objective) {
-  double c = 0.0;
-  for (const auto& e : p.edges) c += edgeCost(*e.link, poses[e.i], poses[e.j], objective);
-  return c;
+  double sum = 0.0;
+  for (const auto& e : p.edges) {
+    const double c = edgeCost(*e.link, poses[e.i], poses[e.j], objective);
+    sum += e.robust && p.robust_phi > 0.0 ? dcsCost(c, p.robust_phi) : c;
+  }
+  return sum;
 }
 
 }  // namespace
 
 Status runExact(const Problem& problem, const OptimizerConfig& config, BackendResult* result) {
-  std::vector<Pose2D> poses;
-  if (!chordalInitialization(problem, config.objective, &poses)) {
+  std::vector<Pose2D> poses = problem.poses;  // the robust stage starts from the given guess
+  if (problem.robust_phi <= 0.0 && !chordalInitialization(problem, config.objective, &poses)) {
     return Status(StatusCode::kInternal, "chordal initialization failed (singular system)");
   }
   result->iterations = 0;

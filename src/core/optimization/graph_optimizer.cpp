@@ -29,6 +29,7 @@ Status OptimizerConfig::validate() const {
     return bad("optimizer/rejection_fraction must be in (0, 1]");
   }
   if (max_rejection_rounds < 0) return bad("optimizer/max_rejection_rounds must be >= 0");
+  if (!(robust_phi >= 0.0)) return bad("optimizer/robust_phi must be >= 0 (0 disables)");
   if (backend == OptimizerBackend::kToro && objective == Objective::kIsotropic) {
     return bad("optimizer/objective isotropic needs optimizer/backend exact");
   }
@@ -75,6 +76,50 @@ optimization::Problem buildProblem(const PoseGraph2D& g, NodeId root, const std:
 
 }  // namespace
 
+namespace {
+
+Status runBackend(const optimization::Problem& problem, const OptimizerConfig& config, optimization::BackendResult* br) {
+  return config.backend == OptimizerBackend::kToro ? optimization::runToro(problem, config, br)
+                                                   : optimization::runExact(problem, config, br);
+}
+
+// Robust stage of the safety check: loop links under the DCS kernel, sparse LM from the given
+// poses (whatever the back end); links
+// whose chi2 at its solution exceeds max_link_chi2 are removed from `active`. Sets *exact when the
+// kernel was inactive at the solution (every loop link's chi2 <= Phi, nothing removed): the
+// solution is then the plain optimum of the exact back end and needs no second run; toro runs
+// anyway, so that its result is its own).
+Status robustStage(const PoseGraph2D& graph, NodeId root, const OptimizerConfig& config,
+                   std::vector<const Link*>* active, OptimizationResult* out, optimization::BackendResult* br,
+                   bool* exact) {
+  optimization::Problem problem = buildProblem(graph, root, *active);
+  bool any = false;
+  for (auto& e : problem.edges) any |= (e.robust = isCheckedLink(e.link->type));
+  *exact = false;
+  if (!any) return Status::Ok();
+  problem.robust_phi = config.robust_phi;
+  // Always sparse LM: SGD steps scaled by tiny DCS weights (every loop link is far off at the start)
+  // never recover under a 1/iteration learning rate (measured: ringCity ATE 8-15x clean with toro).
+  OptimizerConfig robust = config;
+  robust.backend = OptimizerBackend::kExact;
+  const Status st = runBackend(problem, robust, br);
+  if (!st.ok()) return st;
+  ++out->runs;
+  bool kernel_active = false;
+  for (const auto& e : problem.edges) {
+    if (!e.robust) continue;
+    const double c = edgeCost(*e.link, br->poses[e.i], br->poses[e.j], Objective::kChi2);
+    kernel_active |= edgeCost(*e.link, br->poses[e.i], br->poses[e.j], config.objective) > config.robust_phi;
+    if (c <= config.max_link_chi2) continue;
+    out->rejected.push_back({*e.link, c});
+    active->erase(std::find(active->begin(), active->end(), e.link));
+  }
+  *exact = !kernel_active && out->rejected.empty() && config.backend == OptimizerBackend::kExact;
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, OptimizationResult* result) const {
   const auto t0 = std::chrono::steady_clock::now();
   Status st = config_.validate();
@@ -91,21 +136,27 @@ Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, Optimizat
     if (graph.poses.count(l.from) && graph.poses.count(l.to)) active.push_back(&l);
     else ++out.ignored_links;
   }
-  bool first = true;
   optimization::BackendResult br;
-  optimization::Problem problem;
-  for (int round = 0;; ++round) {
-    problem = buildProblem(graph, root, active);
-    if (first) {
-      for (const auto& e : problem.edges) out.initial_chi2 += edgeCost(*e.link, problem.poses[e.i], problem.poses[e.j], Objective::kChi2);
-      first = false;
-    }
-    st = config_.backend == OptimizerBackend::kToro ? optimization::runToro(problem, config_, &br)
-                                                    : optimization::runExact(problem, config_, &br);
+  optimization::Problem problem = buildProblem(graph, root, active);
+  for (const auto& e : problem.edges) out.initial_chi2 += edgeCost(*e.link, problem.poses[e.i], problem.poses[e.j], Objective::kChi2);
+  const bool check = config_.max_link_chi2 > 0.0;
+  bool done = false;
+  if (check && config_.robust_phi > 0.0) {
+    st = robustStage(graph, root, config_, &active, &out, &br, &done);
+    if (!st.ok()) return st;
+    if (!out.rejected.empty()) problem = buildProblem(graph, root, active);
+  }
+  // The per-link test below re-checks the exact optimum; toro's SGD result is not converged enough
+  // for it (ring: chi2 748 vs 11 at the optimum, true loops would go), so after the robust stage
+  // toro runs once on the kept links.
+  const bool retest = config_.backend == OptimizerBackend::kExact || config_.robust_phi <= 0.0;
+  for (int round = 0; !done; ++round) {
+    if (round > 0) problem = buildProblem(graph, root, active);
+    st = runBackend(problem, config_, &br);
     if (!st.ok()) return st;
     ++out.runs;
-    if (config_.max_link_chi2 <= 0.0 || round >= config_.max_rejection_rounds) break;
-    // Any link far beyond its information triggers; the worst loop links are the suspects.
+    if (!check || !retest || round >= config_.max_rejection_rounds) break;
+    // Global test: any link far beyond its information triggers; the worst loop links are the suspects.
     double worst_any = 0.0, worst = 0.0;
     std::vector<std::pair<double, const Link*>> costs;
     for (const auto& e : problem.edges) {

@@ -141,7 +141,10 @@ class Toro {
       const Pose2D xi(vi(0), vi(1), vi(2));
       const Pose2D pred = xi * e.link->transform;
       const Vec3 r(pred.x - vj(0), pred.y - vj(1), normalizeAngle(pred.theta - vj(2)));
-      const Vec3 d = 2.0 * globalInformation(*e.link, xi.theta, objective_) * r;
+      Vec3 d = 2.0 * globalInformation(*e.link, xi.theta, objective_) * r;
+      if (e.robust && p_.robust_phi > 0.0) {  // DCS: scale by rho'(chi2) at the current poses
+        d *= dcsWeight(edgeCost(*e.link, xi, Pose2D(vj(0), vj(1), vj(2)), objective_), p_.robust_phi);
+      }
       const Vec3 tw = inverseSum(path);
       Vec3 beta;  // total correction along the path; node u takes the share M_u^-1 / tw
       for (int k = 0; k < 3; ++k) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "splam_mm/core/optimization/graph_optimizer.h"
 #include "splam_mm/core/optimization/pose_graph_io.h"
@@ -165,4 +166,47 @@ TEST(GraphOptimizer, ExactBackEndReachesThePublishedOptimaOnIntel) {
   c.objective = Objective::kChi2NodeFrame;
   ASSERT_TRUE(GraphOptimizer(c).optimize(g, 1727, &r).ok());
   EXPECT_NEAR(chi2NodeFrame(PoseGraph2D{r.poses, g.links}), 44.419, 0.001 * 44.419);  // best known
+}
+
+TEST(GraphOptimizer, RobustStageDropsOnlyTheFalseLoopClosures) {
+  // The square loop with 1% odometry bias, three more true loop closures across the square (their
+  // transforms from the unbiased geometry) and three false ones claiming that nodes on opposite
+  // sides are 0.5 m apart.
+  const PoseGraph2D clean_start = squareLoop(0.0, 0.0, 6);
+  PoseGraph2D g = squareLoop(0.01, 0.0, 6);
+  const Eigen::Matrix3d info = Eigen::Vector3d(100, 100, 400).asDiagonal();
+  for (const auto& ab : std::vector<std::pair<int, int>>{{2, 10}, {4, 12}, {6, 14}}) {
+    const Pose2D z = clean_start.poses.at(ab.first).inverse() * clean_start.poses.at(ab.second);
+    g.links.emplace_back(ab.first, ab.second, LinkType::kProximity, z, info);
+  }
+  const std::set<std::pair<NodeId, NodeId>> false_links{{3, 9}, {5, 13}, {7, 15}};
+  for (const auto& ab : false_links) g.links.emplace_back(ab.first, ab.second, LinkType::kLoopClosure, Pose2D(0.5, 0, 0), info);
+  for (OptimizerBackend b : {OptimizerBackend::kToro, OptimizerBackend::kExact}) {
+    OptimizationResult r;
+    ASSERT_TRUE(GraphOptimizer(configFor(b)).optimize(g, 16, &r).ok());
+    std::set<std::pair<NodeId, NodeId>> rejected;
+    for (const auto& rej : r.rejected) rejected.insert({rej.link.from, rej.link.to});
+    EXPECT_EQ(rejected, false_links) << backendName(b);
+    EXPECT_EQ(r.kept_links.size(), g.links.size() - 3) << backendName(b);
+    // The map keeps its shape: the far corner within a few cm of the truth relative to the root.
+    const Pose2D rel = r.poses.at(16).inverse() * r.poses.at(9);
+    const Pose2D rel_truth = clean_start.poses.at(16).inverse() * clean_start.poses.at(9);
+    EXPECT_LT(translationDistance(rel, rel_truth), 0.1) << backendName(b);
+  }
+}
+
+TEST(GraphOptimizer, ToroMinimizesEitherChi2ButNotTheIsotropicCost) {
+  OptimizerConfig c;
+  c.objective = Objective::kChi2NodeFrame;
+  EXPECT_TRUE(c.validate().ok());
+  c.robust_phi = -1.0;
+  EXPECT_FALSE(c.validate().ok());
+  // Isotropic information: both chi2 conventions coincide, and so do the toro results.
+  const PoseGraph2D g = squareLoop(0.02, 0.05, 7);
+  OptimizationResult a, b;
+  OptimizerConfig ca = configFor(OptimizerBackend::kToro), cb = ca;
+  cb.objective = Objective::kChi2NodeFrame;
+  ASSERT_TRUE(GraphOptimizer(ca).optimize(g, 16, &a).ok());
+  ASSERT_TRUE(GraphOptimizer(cb).optimize(g, 16, &b).ok());
+  for (const auto& kv : a.poses) EXPECT_LT(translationDistance(kv.second, b.poses.at(kv.first)), 1e-9);
 }

@@ -56,6 +56,8 @@ struct OptimizerConfig {
   double max_link_chi2 = 50.0;
   /** `optimizer/rejection_fraction`: per round, candidates above this fraction of the worst go. */
   double rejection_fraction = 0.5;
+  /** `optimizer/robust_phi`: DCS Phi of the robust stage of the safety check (0 disables it). */
+  double robust_phi = 10.0;
   /** `optimizer/max_rejection_rounds`: re-optimizations after rejections. */
   int max_rejection_rounds = 50;
 
