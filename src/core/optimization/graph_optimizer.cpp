@@ -84,37 +84,83 @@ Status runBackend(const optimization::Problem& problem, const OptimizerConfig& c
 }
 
 // Robust stage of the safety check: loop links under the DCS kernel, sparse LM from the given
-// poses (whatever the back end); links
-// whose chi2 at its solution exceeds max_link_chi2 are removed from `active`. Sets *exact when the
-// kernel was inactive at the solution (every loop link's chi2 <= Phi, nothing removed): the
-// solution is then the plain optimum of the exact back end and needs no second run; toro runs
-// anyway, so that its result is its own).
+// poses whatever the back end (SGD steps scaled by tiny DCS weights, every loop link being far
+// off at the start, never recover under a 1/iteration learning rate: measured ringCity ATE 8-15x
+// the clean one with toro); loop links whose chi2 at its solution exceeds max_link_chi2 go.
 Status robustStage(const PoseGraph2D& graph, NodeId root, const OptimizerConfig& config,
-                   std::vector<const Link*>* active, OptimizationResult* out, optimization::BackendResult* br,
-                   bool* exact) {
+                   std::vector<const Link*>* active, OptimizationResult* out) {
   optimization::Problem problem = buildProblem(graph, root, *active);
-  bool any = false;
-  for (auto& e : problem.edges) any |= (e.robust = isCheckedLink(e.link->type));
-  *exact = false;
-  if (!any) return Status::Ok();
+  for (auto& e : problem.edges) e.robust = isCheckedLink(e.link->type);
   problem.robust_phi = config.robust_phi;
-  // Always sparse LM: SGD steps scaled by tiny DCS weights (every loop link is far off at the start)
-  // never recover under a 1/iteration learning rate (measured: ringCity ATE 8-15x clean with toro).
   OptimizerConfig robust = config;
   robust.backend = OptimizerBackend::kExact;
-  const Status st = runBackend(problem, robust, br);
+  optimization::BackendResult br;
+  const Status st = runBackend(problem, robust, &br);
   if (!st.ok()) return st;
   ++out->runs;
-  bool kernel_active = false;
   for (const auto& e : problem.edges) {
     if (!e.robust) continue;
-    const double c = edgeCost(*e.link, br->poses[e.i], br->poses[e.j], Objective::kChi2);
-    kernel_active |= edgeCost(*e.link, br->poses[e.i], br->poses[e.j], config.objective) > config.robust_phi;
+    const double c = edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2);
     if (c <= config.max_link_chi2) continue;
     out->rejected.push_back({*e.link, c});
     active->erase(std::find(active->begin(), active->end(), e.link));
   }
-  *exact = !kernel_active && out->rejected.empty() && config.backend == OptimizerBackend::kExact;
+  return Status::Ok();
+}
+
+double worstLinkChi2(const optimization::Problem& problem, const optimization::BackendResult& br) {
+  double worst = 0.0;
+  for (const auto& e : problem.edges) {
+    worst = std::max(worst, edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2));
+  }
+  return worst;
+}
+
+// Per-link test of a solution: true when a link's chi2 exceeds max_link_chi2; then the loop links
+// whose chi2 is at least rejection_fraction times the worst of them are removed from `active`.
+bool rejectWorst(const optimization::Problem& problem, const optimization::BackendResult& br,
+                 const OptimizerConfig& config, std::vector<const Link*>* active, OptimizationResult* out) {
+  double worst_any = 0.0, worst = 0.0;
+  std::vector<std::pair<double, const Link*>> costs;
+  for (const auto& e : problem.edges) {
+    const double c = edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2);
+    worst_any = std::max(worst_any, c);
+    if (!isCheckedLink(e.link->type)) continue;
+    costs.push_back({c, e.link});
+    worst = std::max(worst, c);
+  }
+  if (worst_any <= config.max_link_chi2 || costs.empty()) return false;
+  for (const auto& c : costs) {
+    if (c.first < config.rejection_fraction * worst) continue;
+    out->rejected.push_back({*c.second, c.first});
+    active->erase(std::find(active->begin(), active->end(), c.second));
+  }
+  return true;
+}
+
+// Triggered when the plain solution has a link beyond max_link_chi2: the robust stage, a run on
+// the kept links, then (exact back end, or no robust stage) rounds of rejectWorst until no link
+// exceeds the threshold. toro's SGD result is not converged enough for the per-link re-test
+// (ring: chi2 748 vs 11 at the optimum; true loops would go), so it runs once after the robust stage.
+Status safetyCheck(const PoseGraph2D& graph, NodeId root, const OptimizerConfig& config,
+                   std::vector<const Link*>* active, optimization::Problem* problem,
+                   optimization::BackendResult* br, OptimizationResult* out) {
+  bool rerun = true;
+  if (config.robust_phi > 0.0) {
+    const Status st = robustStage(graph, root, config, active, out);
+    if (!st.ok()) return st;
+    if (config.backend == OptimizerBackend::kToro && out->rejected.empty()) return Status::Ok();
+  } else {
+    rerun = rejectWorst(*problem, *br, config, active, out);
+  }
+  const bool retest = config.backend == OptimizerBackend::kExact || config.robust_phi <= 0.0;
+  for (int round = 0; rerun && round < config.max_rejection_rounds; ++round) {
+    *problem = buildProblem(graph, root, *active);
+    const Status st = runBackend(*problem, config, br);
+    if (!st.ok()) return st;
+    ++out->runs;
+    rerun = retest && rejectWorst(*problem, *br, config, active, out);
+  }
   return Status::Ok();
 }
 
@@ -136,43 +182,18 @@ Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, Optimizat
     if (graph.poses.count(l.from) && graph.poses.count(l.to)) active.push_back(&l);
     else ++out.ignored_links;
   }
-  optimization::BackendResult br;
   optimization::Problem problem = buildProblem(graph, root, active);
-  for (const auto& e : problem.edges) out.initial_chi2 += edgeCost(*e.link, problem.poses[e.i], problem.poses[e.j], Objective::kChi2);
-  const bool check = config_.max_link_chi2 > 0.0;
-  bool done = false;
-  if (check && config_.robust_phi > 0.0) {
-    st = robustStage(graph, root, config_, &active, &out, &br, &done);
-    if (!st.ok()) return st;
-    if (!out.rejected.empty()) problem = buildProblem(graph, root, active);
+  for (const auto& e : problem.edges) {
+    out.initial_chi2 += edgeCost(*e.link, problem.poses[e.i], problem.poses[e.j], Objective::kChi2);
   }
-  // The per-link test below re-checks the exact optimum; toro's SGD result is not converged enough
-  // for it (ring: chi2 748 vs 11 at the optimum, true loops would go), so after the robust stage
-  // toro runs once on the kept links.
-  const bool retest = config_.backend == OptimizerBackend::kExact || config_.robust_phi <= 0.0;
-  for (int round = 0; !done; ++round) {
-    if (round > 0) problem = buildProblem(graph, root, active);
-    st = runBackend(problem, config_, &br);
+  optimization::BackendResult br;
+  st = runBackend(problem, config_, &br);
+  if (!st.ok()) return st;
+  out.runs = 1;
+  if (config_.max_link_chi2 > 0.0 && config_.max_rejection_rounds > 0 &&
+      worstLinkChi2(problem, br) > config_.max_link_chi2) {
+    st = safetyCheck(graph, root, config_, &active, &problem, &br, &out);
     if (!st.ok()) return st;
-    ++out.runs;
-    if (!check || !retest || round >= config_.max_rejection_rounds) break;
-    // Global test: any link far beyond its information triggers; the worst loop links are the suspects.
-    double worst_any = 0.0, worst = 0.0;
-    std::vector<std::pair<double, const Link*>> costs;
-    for (const auto& e : problem.edges) {
-      const double c = edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2);
-      worst_any = std::max(worst_any, c);
-      if (!isCheckedLink(e.link->type)) continue;
-      costs.push_back({c, e.link});
-      worst = std::max(worst, c);
-    }
-    if (worst_any <= config_.max_link_chi2 || costs.empty()) break;
-    const double cut = config_.rejection_fraction * worst;
-    for (const auto& c : costs) {
-      if (c.first < cut) continue;
-      out.rejected.push_back({*c.second, c.first});
-      active.erase(std::find(active.begin(), active.end(), c.second));
-    }
   }
   out.iterations = br.iterations;
   PoseGraph2D final_graph;
