@@ -113,9 +113,7 @@ int main(int argc, char** argv) {
   const Icp2D icp;
   const Pose2D perturbation(0.10, -0.07, 0.05);
   Stats consecutive, self, unrelated;
-  const int only = getenv("ICP_PAIR") ? atoi(getenv("ICP_PAIR")) : -1;
   for (size_t i = 0; i + 1 < scans.size(); ++i) {
-    if (only >= 0 && int(i) != only) continue;
     const Pose2D truth = scans[i].pose.inverse() * scans[i + 1].pose;
     run(icp, toLaserScan(scans[i]), toLaserScan(scans[i + 1]), truth * perturbation, truth, &consecutive, verbose,
         static_cast<int>(i));

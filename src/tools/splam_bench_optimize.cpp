@@ -33,8 +33,6 @@ OptimizerConfig cfg(OptimizerBackend b, Objective o, double reject = 0.0) {
   c.backend = b;
   c.objective = o;
   c.max_link_chi2 = reject;
-  if (getenv("PHI")) c.robust_phi = atof(getenv("PHI"));
-  if (getenv("ITS")) c.iterations = atoi(getenv("ITS"));
   return c;
 }
 

@@ -1,0 +1,16 @@
+# Laser registration and proximity detection (DESIGN.md §1 steps 2, 3, 5).
+# The same defaults live in splam_mm::core::IcpConfig and ProximityConfig; this file repeats them for users.
+icp:
+  correspondence_ratio: 0.3             # C: minimum matched / moving points to accept a registration
+  max_correspondence_distance: 0.1      # m: final matching distance, also the one of the ratio
+  initial_correspondence_distance: 1.0  # m: first iteration's matching distance, annealed down to the final one
+  iterations: 50                        # maximum ICP iterations
+  epsilon: 1.0e-4                       # convergence when the last update is below this (m and rad)
+  min_points: 20                        # scans with fewer valid points are an error
+  max_translation: 1.0                  # m: larger corrections of the initial guess are rejected (0 disables)
+  max_rotation: 0.8                     # rad: idem for the rotation (0 disables)
+  normal_neighbors: 5                   # reference neighbours used to fit each point's line
+  min_sigma: 0.01                       # m: floor of the residual standard deviation in the information matrix
+proximity:
+  radius: 4.0                           # R (m): local-map nodes within this distance are candidates (STM excluded)
+  close_radius: 0.5                     # L (m): a group counts only if its nearest node is this close; merged scans keep one node per L cluster

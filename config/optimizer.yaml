@@ -1,0 +1,13 @@
+# Graph optimization of the local map (DESIGN.md §1 step 6).
+# The same defaults live in splam_mm::core::OptimizerConfig; this file repeats them for users.
+optimizer:
+  backend: toro               # toro (tree parameterization + SGD) | exact (chordal init + sparse Levenberg-Marquardt)
+  objective: chi2             # chi2 (g2o) | chi2_node_frame (translation error in node i's frame, TORO's own) | isotropic (SE-Sync; exact only)
+  iterations: 100             # SGD passes (toro) or maximum LM iterations (exact)
+  epsilon: 1.0e-10            # exact: stop when the relative cost decrease is below this
+  toro_init: given            # toro initial guess: given (the input poses) | tree (links composed along the BFS tree from the root)
+  # Loop-closure safety check (only when the plain solution has a link beyond max_link_chi2):
+  max_link_chi2: 50.0         # a link whose e^T Omega e exceeds this triggers the check; loop links above it are rejected (0 disables)
+  robust_phi: 10.0            # DCS Phi of the robust stage (sparse LM, loop links under Dynamic Covariance Scaling); 0 = only the iterative rejection
+  rejection_fraction: 0.5     # iterative rejection: per round, loop links above this fraction of the worst go
+  max_rejection_rounds: 50    # maximum re-optimizations after rejections
