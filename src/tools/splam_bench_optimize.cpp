@@ -51,13 +51,16 @@ void benchFiles() {
         {OptimizerBackend::kToro, Objective::kChi2NodeFrame},
         {OptimizerBackend::kExact, Objective::kChi2}, {OptimizerBackend::kExact, Objective::kChi2NodeFrame},
         {OptimizerBackend::kExact, Objective::kIsotropic}};
-    for (const auto& run : runs) {
+    for (int k = 0; k < 6; ++k) {
+      const auto& run = runs[k < 5 ? k : 1];
       OptimizationResult r;
-      if (!GraphOptimizer(cfg(run.first, run.second)).optimize(g, g.poses.rbegin()->first, &r).ok()) continue;
+      OptimizerConfig c = cfg(run.first, run.second);
+      c.toro_constant_step = k == 5;  // last line: toro chi2_node_frame with the constant step
+      if (!GraphOptimizer(c).optimize(g, g.poses.rbegin()->first, &r).ok()) continue;
       const PoseGraph2D out{r.poses, g.links};
       const double cn = chi2NodeFrame(out), cs = sesyncCost(out);
-      std::printf("  %-5s %-15s it %3d time %8.1f ms | chi2 %12.4f chi2_node_frame %12.4f (%+.3f%% vs best) | "
-                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), objectiveName(run.second), r.iterations,
+      std::printf("  %-5s%s %-15s it %3d time %8.1f ms | chi2 %12.4f chi2_node_frame %12.4f (%+.3f%% vs best) | "
+                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), k == 5 ? "(c)" : "   ", objectiveName(run.second), r.iterations,
                   r.time_ms, chi2(out), cn, 100 * (cn - f.chi2_best) / f.chi2_best, cs, 100 * (cs - f.fstar) / f.fstar);
     }
   }

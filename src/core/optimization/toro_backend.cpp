@@ -7,13 +7,14 @@
 // proportion to the inverse preconditioner M^-1 (diagonal of sum J^T Omega J over the paths), with
 // learning rate 1/(gamma * iteration) and the total correction clamped to the residual.
 //
-// One deliberate difference from TORO 2D: TORO scales each constraint's step by |path| / sum(M^-1)
-// along its path, a per-constraint weight, so its fixed point minimizes a reweighted objective
-// (measured on intel_sesync_1728: chi2 stalls near 55-58 for any iteration count, optimum 44.4).
-// Here that factor is one constant per dimension (its mean over the constraints), which keeps the
-// step sizes of TORO but makes every node's stationary point sum_e J_e^T Omega_e r_e = 0, i.e. the
-// optimum of the true objective (up to the rotation-translation coupling the global-difference
-// parameterization ignores).
+// Option `toro_constant_step` (off by default): TORO scales each constraint's step by
+// |path| / sum(M^-1) along its path, a per-constraint weight, so its fixed point minimizes a
+// reweighted objective (intel_sesync_1728: chi2 stalls near 55-58 for any iteration count,
+// optimum 44.4). With the option that factor is one constant per dimension (its mean over the
+// constraints), so every node's stationary point is sum_e J_e^T Omega_e r_e = 0, the optimum of the
+// true objective (up to the rotation-translation coupling the parameterization ignores). Measured:
+// Intel 58.2 -> 47.8 at 100 iterations, but City10000 997 -> 3.1e5 and the 1,000-node local map
+// 790 -> 2336: the constant over-steps short-path constraints, hence off by default.
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -121,8 +122,8 @@ class SubtreeShifts {
 
 class Toro {
  public:
-  Toro(const Problem& p, const std::vector<Pose2D>& init, Objective objective)
-      : p_(p), objective_(objective), tree_(buildTree(p)), shifts_(init.size()) {
+  Toro(const Problem& p, const std::vector<Pose2D>& init, Objective objective, bool constant_step)
+      : p_(p), objective_(objective), constant_step_(constant_step), tree_(buildTree(p)), shifts_(init.size()) {
     const int n = static_cast<int>(init.size());
     base_.resize(n);
     for (int i = 0; i < n; ++i) base_[i] = vec(init[i]);
@@ -148,7 +149,8 @@ class Toro {
       const Vec3 tw = inverseSum(path);
       Vec3 beta;  // total correction along the path; node u takes the share M_u^-1 / tw
       for (int k = 0; k < 3; ++k) {
-        beta(k) = scale_(k) * tw(k) * d(k) / (gamma_(k) * iteration);
+        const double factor = constant_step_ ? scale_(k) * tw(k) : path.length();  // TORO: |path|
+        beta(k) = factor * d(k) / (gamma_(k) * iteration);
         if (std::abs(beta(k)) > std::abs(r(k))) beta(k) = r(k);
       }
       for (int u : path.side_i) shift(u, -beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
@@ -228,6 +230,7 @@ class Toro {
 
   const Problem& p_;
   const Objective objective_;
+  const bool constant_step_;
   Tree tree_;
   SubtreeShifts shifts_;
   std::vector<Vec3> base_, m_;
@@ -253,7 +256,7 @@ std::vector<Pose2D> spanningTreePoses(const Problem& problem) {
 Status runToro(const Problem& problem, const OptimizerConfig& config, BackendResult* result) {
   const std::vector<Pose2D> init =
       config.toro_init == TreeInitialization::kSpanningTree ? spanningTreePoses(problem) : problem.poses;
-  Toro toro(problem, init, config.objective);
+  Toro toro(problem, init, config.objective, config.toro_constant_step);
   for (int it = 1; it <= config.iterations; ++it) toro.iterate(it);
   result->poses = toro.poses();
   result->iterations = config.iterations;

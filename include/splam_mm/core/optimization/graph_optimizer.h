@@ -52,6 +52,9 @@ struct OptimizerConfig {
   double epsilon = 1e-10;
   /** `optimizer/toro_init`: initial guess of the toro back end. */
   TreeInitialization toro_init = TreeInitialization::kGiven;
+  /** `optimizer/toro_constant_step`: one step factor per dimension instead of TORO's per-constraint
+   *  |path| / sum(M^-1) (unbiased fixed point; better on Intel, worse on City10000). */
+  bool toro_constant_step = false;
   /** `optimizer/max_link_chi2`: loop-closure safety threshold on any link's e^T Omega e (0 disables). */
   double max_link_chi2 = 50.0;
   /** `optimizer/rejection_fraction`: per round, candidates above this fraction of the worst go. */
