@@ -1,5 +1,5 @@
 // Optimizer benchmark (issue 4). Run from anywhere; reads ../shared/data/pose_graphs in place.
-//   splam_bench_optimize [--quick]
+//   splam_bench_optimize [--quick] [--only files|local|loops]
 // 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
 //    odometry where there is none): each back end / objective, final chi2 (g2o), chi2_node_frame,
 //    SE-Sync cost, time; against best known chi2 (44.419, 3533.8, 512.06: minima of the node-frame
@@ -48,15 +48,19 @@ void benchFiles() {
     std::printf("%s: %zu poses %zu edges, best chi2 %.3f, f* %.4g\n", f.name, g.poses.size(), g.links.size(),
                 f.chi2_best, f.fstar);
     const std::pair<OptimizerBackend, Objective> runs[] = {{OptimizerBackend::kToro, Objective::kChi2},
+        {OptimizerBackend::kToro, Objective::kChi2NodeFrame},
         {OptimizerBackend::kExact, Objective::kChi2}, {OptimizerBackend::kExact, Objective::kChi2NodeFrame},
         {OptimizerBackend::kExact, Objective::kIsotropic}};
-    for (const auto& run : runs) {
+    for (int k = 0; k < 6; ++k) {
+      const auto& run = runs[k < 5 ? k : 1];
       OptimizationResult r;
-      if (!GraphOptimizer(cfg(run.first, run.second)).optimize(g, g.poses.rbegin()->first, &r).ok()) continue;
+      OptimizerConfig c = cfg(run.first, run.second);
+      c.toro_constant_step = k == 5;  // last line: toro chi2_node_frame with the constant step
+      if (!GraphOptimizer(c).optimize(g, g.poses.rbegin()->first, &r).ok()) continue;
       const PoseGraph2D out{r.poses, g.links};
       const double cn = chi2NodeFrame(out), cs = sesyncCost(out);
-      std::printf("  %-5s %-15s it %3d time %8.1f ms | chi2 %12.4f chi2_node_frame %12.4f (%+.3f%% vs best) | "
-                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), objectiveName(run.second), r.iterations,
+      std::printf("  %-5s%s %-15s it %3d time %8.1f ms | chi2 %12.4f chi2_node_frame %12.4f (%+.3f%% vs best) | "
+                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), k == 5 ? "(c)" : "   ", objectiveName(run.second), r.iterations,
                   r.time_ms, chi2(out), cn, 100 * (cn - f.chi2_best) / f.chi2_best, cs, 100 * (cs - f.fstar) / f.fstar);
     }
   }
@@ -141,19 +145,27 @@ void benchFalseLoops(const std::string& name) {
     size_t false_rejected = 0;
     for (const auto& r : on.rejected) false_rejected += r.link.transform.x == 0.5 && r.link.transform.y == 0.0 ? 1 : 0;
     std::printf("  %-5s ATE clean %.4f m | false loops, no check %.4f m | with check %.4f m (%.2fx clean; %zu rejected, "
-                "%zu of them false; %d runs, %.0f ms)\n", backendName(b), ac,
+                "%zu of them false; %d runs, %d it, %.0f ms; chi2 %.1f dof %zu)\n", backendName(b), ac,
                 absoluteTrajectoryError(off.poses, truth.poses), aon, aon / ac, on.rejected.size(), false_rejected,
-                on.runs, on.time_ms);
+                on.runs, on.iterations, on.time_ms, on.final_chi2, 3 * (on.kept_links.size() - on.optimized.size() + 1));
   }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
-  benchFiles();
-  benchLocalMap(quick ? 3 : 21);
-  benchFalseLoops("ring");
-  benchFalseLoops("ringCity");
+  bool quick = false;
+  std::string only;  // files | local | loops
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick") quick = true;
+    else if (a == "--only" && i + 1 < argc) only = argv[++i];
+  }
+  if (only.empty() || only == "files") benchFiles();
+  if (only.empty() || only == "local") benchLocalMap(quick ? 3 : 21);
+  if (only.empty() || only == "loops") {
+    benchFalseLoops("ring");
+    benchFalseLoops("ringCity");
+  }
   return 0;
 }

@@ -29,8 +29,9 @@ Status OptimizerConfig::validate() const {
     return bad("optimizer/rejection_fraction must be in (0, 1]");
   }
   if (max_rejection_rounds < 0) return bad("optimizer/max_rejection_rounds must be >= 0");
-  if (backend == OptimizerBackend::kToro && objective != Objective::kChi2) {
-    return bad("optimizer/objective other than chi2 needs optimizer/backend exact");
+  if (!(robust_phi >= 0.0)) return bad("optimizer/robust_phi must be >= 0 (0 disables)");
+  if (backend == OptimizerBackend::kToro && objective == Objective::kIsotropic) {
+    return bad("optimizer/objective isotropic needs optimizer/backend exact");
   }
   return Status::Ok();
 }
@@ -75,6 +76,96 @@ optimization::Problem buildProblem(const PoseGraph2D& g, NodeId root, const std:
 
 }  // namespace
 
+namespace {
+
+Status runBackend(const optimization::Problem& problem, const OptimizerConfig& config, optimization::BackendResult* br) {
+  return config.backend == OptimizerBackend::kToro ? optimization::runToro(problem, config, br)
+                                                   : optimization::runExact(problem, config, br);
+}
+
+// Robust stage of the safety check: loop links under the DCS kernel, sparse LM from the given
+// poses whatever the back end (SGD steps scaled by tiny DCS weights, every loop link being far
+// off at the start, never recover under a 1/iteration learning rate: measured ringCity ATE 8-15x
+// the clean one with toro); loop links whose chi2 at its solution exceeds max_link_chi2 go.
+Status robustStage(const PoseGraph2D& graph, NodeId root, const OptimizerConfig& config,
+                   std::vector<const Link*>* active, OptimizationResult* out) {
+  optimization::Problem problem = buildProblem(graph, root, *active);
+  for (auto& e : problem.edges) e.robust = isCheckedLink(e.link->type);
+  problem.robust_phi = config.robust_phi;
+  OptimizerConfig robust = config;
+  robust.backend = OptimizerBackend::kExact;
+  optimization::BackendResult br;
+  const Status st = runBackend(problem, robust, &br);
+  if (!st.ok()) return st;
+  ++out->runs;
+  for (const auto& e : problem.edges) {
+    if (!e.robust) continue;
+    const double c = edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2);
+    if (c <= config.max_link_chi2) continue;
+    out->rejected.push_back({*e.link, c});
+    active->erase(std::find(active->begin(), active->end(), e.link));
+  }
+  return Status::Ok();
+}
+
+double worstLinkChi2(const optimization::Problem& problem, const optimization::BackendResult& br) {
+  double worst = 0.0;
+  for (const auto& e : problem.edges) {
+    worst = std::max(worst, edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2));
+  }
+  return worst;
+}
+
+// Per-link test of a solution: true when a link's chi2 exceeds max_link_chi2; then the loop links
+// whose chi2 is at least rejection_fraction times the worst of them are removed from `active`.
+bool rejectWorst(const optimization::Problem& problem, const optimization::BackendResult& br,
+                 const OptimizerConfig& config, std::vector<const Link*>* active, OptimizationResult* out) {
+  double worst_any = 0.0, worst = 0.0;
+  std::vector<std::pair<double, const Link*>> costs;
+  for (const auto& e : problem.edges) {
+    const double c = edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2);
+    worst_any = std::max(worst_any, c);
+    if (!isCheckedLink(e.link->type)) continue;
+    costs.push_back({c, e.link});
+    worst = std::max(worst, c);
+  }
+  if (worst_any <= config.max_link_chi2 || costs.empty()) return false;
+  for (const auto& c : costs) {
+    if (c.first < config.rejection_fraction * worst) continue;
+    out->rejected.push_back({*c.second, c.first});
+    active->erase(std::find(active->begin(), active->end(), c.second));
+  }
+  return true;
+}
+
+// Triggered when the plain solution has a link beyond max_link_chi2: the robust stage, a run on
+// the kept links, then (exact back end, or no robust stage) rounds of rejectWorst until no link
+// exceeds the threshold. toro's SGD result is not converged enough for the per-link re-test
+// (ring: chi2 748 vs 11 at the optimum; true loops would go), so it runs once after the robust stage.
+Status safetyCheck(const PoseGraph2D& graph, NodeId root, const OptimizerConfig& config,
+                   std::vector<const Link*>* active, optimization::Problem* problem,
+                   optimization::BackendResult* br, OptimizationResult* out) {
+  bool rerun = true;
+  if (config.robust_phi > 0.0) {
+    const Status st = robustStage(graph, root, config, active, out);
+    if (!st.ok()) return st;
+    if (config.backend == OptimizerBackend::kToro && out->rejected.empty()) return Status::Ok();
+  } else {
+    rerun = rejectWorst(*problem, *br, config, active, out);
+  }
+  const bool retest = config.backend == OptimizerBackend::kExact || config.robust_phi <= 0.0;
+  for (int round = 0; rerun && round < config.max_rejection_rounds; ++round) {
+    *problem = buildProblem(graph, root, *active);
+    const Status st = runBackend(*problem, config, br);
+    if (!st.ok()) return st;
+    ++out->runs;
+    rerun = retest && rejectWorst(*problem, *br, config, active, out);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, OptimizationResult* result) const {
   const auto t0 = std::chrono::steady_clock::now();
   Status st = config_.validate();
@@ -91,37 +182,18 @@ Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, Optimizat
     if (graph.poses.count(l.from) && graph.poses.count(l.to)) active.push_back(&l);
     else ++out.ignored_links;
   }
-  bool first = true;
+  optimization::Problem problem = buildProblem(graph, root, active);
+  for (const auto& e : problem.edges) {
+    out.initial_chi2 += edgeCost(*e.link, problem.poses[e.i], problem.poses[e.j], Objective::kChi2);
+  }
   optimization::BackendResult br;
-  optimization::Problem problem;
-  for (int round = 0;; ++round) {
-    problem = buildProblem(graph, root, active);
-    if (first) {
-      for (const auto& e : problem.edges) out.initial_chi2 += edgeCost(*e.link, problem.poses[e.i], problem.poses[e.j], Objective::kChi2);
-      first = false;
-    }
-    st = config_.backend == OptimizerBackend::kToro ? optimization::runToro(problem, config_, &br)
-                                                    : optimization::runExact(problem, config_, &br);
+  st = runBackend(problem, config_, &br);
+  if (!st.ok()) return st;
+  out.runs = 1;
+  if (config_.max_link_chi2 > 0.0 && config_.max_rejection_rounds > 0 &&
+      worstLinkChi2(problem, br) > config_.max_link_chi2) {
+    st = safetyCheck(graph, root, config_, &active, &problem, &br, &out);
     if (!st.ok()) return st;
-    ++out.runs;
-    if (config_.max_link_chi2 <= 0.0 || round >= config_.max_rejection_rounds) break;
-    // Any link far beyond its information triggers; the worst loop links are the suspects.
-    double worst_any = 0.0, worst = 0.0;
-    std::vector<std::pair<double, const Link*>> costs;
-    for (const auto& e : problem.edges) {
-      const double c = edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2);
-      worst_any = std::max(worst_any, c);
-      if (!isCheckedLink(e.link->type)) continue;
-      costs.push_back({c, e.link});
-      worst = std::max(worst, c);
-    }
-    if (worst_any <= config_.max_link_chi2 || costs.empty()) break;
-    const double cut = config_.rejection_fraction * worst;
-    for (const auto& c : costs) {
-      if (c.first < cut) continue;
-      out.rejected.push_back({*c.second, c.first});
-      active.erase(std::find(active.begin(), active.end(), c.second));
-    }
   }
   out.iterations = br.iterations;
   PoseGraph2D final_graph;
