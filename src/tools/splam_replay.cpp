@@ -170,6 +170,13 @@ int main(int argc, char** argv) {
   Status s = !o.carmen.empty() ? loadCarmen(o, &in) : !o.mines.empty() ? loadMines(o, &in) : loadBag(o, &in);
   if (!s.ok()) return std::fprintf(stderr, "splam_replay: %s\n", s.toString().c_str()), 1;
   if (o.max_frames && in.frames.size() > o.max_frames) in.frames.resize(o.max_frames);
+  size_t repeated = 0;  // some logs print stamps with too few digits: they never increase
+  for (size_t i = 1; i < in.frames.size(); ++i) repeated += in.frames[i].stamp <= in.frames[i - 1].stamp;
+  if (o.period < 0 && repeated * 2 > in.frames.size()) {
+    std::fprintf(stderr, "splam_replay: %zu of %zu stamps do not increase; every frame is processed "
+                         "(acquisition period 0)\n", repeated, in.frames.size());
+    o.period = 0.0;
+  }
   if (!o.odom_noise) in.truth.clear();  // corrected odometry is its own truth: nothing to score
   if (o.odom_noise) {
     OdometryNoise noise(OdometryNoiseModel(), o.seed);
