@@ -1,4 +1,7 @@
-<!-- Nodelet plugins of splam_mm (DESIGN.md §4). The plugin library splam_mm_ros is built from
-     src/nodelets and src/bridge; classes are declared here as they are added. -->
+<!-- Nodelet plugins of splam_mm (DESIGN.md §4), built into lib/libsplam_mm_ros. -->
 <library path="lib/libsplam_mm_ros">
+  <class name="splam_mm/Slam" type="splam_mm::nodelets::SlamNodelet" base_class_type="nodelet::Nodelet">
+    <description>Graph SLAM with STM/WM/LTM memory management (SPLAM-MM): laser scans and odometry
+      from tf in; tf map->odom, grid_map, local_graph, info and services out.</description>
+  </class>
 </library>

@@ -1,0 +1,73 @@
+#include "splam_mm/bridge/params.h"
+
+namespace splam_mm {
+namespace bridge {
+
+void readParam(const ros::NodeHandle& nh, const std::string& name, float* value) {
+  double v = *value;
+  nh.param(name, v, v);
+  *value = static_cast<float>(v);
+}
+
+namespace {
+
+void readMemory(const ros::NodeHandle& nh, core::MemoryConfig* m) {
+  readParam(nh, "memory/stm_size", &m->stm_size);
+  readParam(nh, "memory/time_limit", &m->time_limit);
+  readParam(nh, "memory/max_retrieved", &m->max_retrieved);
+  readParam(nh, "memory/path_immunization_ratio", &m->path_immunization_ratio);
+  readParam(nh, "memory/similarity_threshold", &m->similarity_threshold);
+  readParam(nh, "memory/graph_reduction", &m->graph_reduction);
+  readParam(nh, "memory/min_translation", &m->min_translation);
+  readParam(nh, "memory/min_rotation", &m->min_rotation);
+}
+
+void readLaser(const ros::NodeHandle& nh, core::EngineConfig* c) {
+  readParam(nh, "laser/enabled", &c->use_laser);
+  readParam(nh, "icp/correspondence_ratio", &c->icp.correspondence_ratio);
+  readParam(nh, "icp/max_correspondence_distance", &c->icp.max_correspondence_distance);
+  readParam(nh, "icp/initial_correspondence_distance", &c->icp.initial_correspondence_distance);
+  readParam(nh, "icp/iterations", &c->icp.max_iterations);
+  readParam(nh, "proximity/radius", &c->proximity.radius);
+  readParam(nh, "proximity/close_radius", &c->proximity.close_radius);
+  c->proximity.icp = c->icp;
+  c->memory.proximity_radius = c->proximity.radius;  // R is also Heuristic 2's radius
+  readParam(nh, "grid/resolution", &c->grid.resolution);
+}
+
+core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfig* c) {
+  readParam(nh, "vision/enabled", &c->use_vision);
+  std::string detector = core::detectorTypeName(c->features.detector);
+  readParam(nh, "features/detector", &detector);
+  core::Status s = core::parseDetectorType(detector, &c->features.detector);
+  if (!s.ok()) return s;
+  readParam(nh, "features/max_features", &c->features.max_features);
+  readParam(nh, "loop_closure/threshold", &c->loop_closure.threshold);
+  readParam(nh, "loop_closure/icp_refinement", &c->refine_loop_closures);
+  readParam(nh, "registration/min_inliers", &c->registration.min_inliers);
+  std::string backend = core::backendName(c->optimizer.backend);
+  readParam(nh, "optimizer/backend", &backend);
+  if (!core::parseBackend(backend, &c->optimizer.backend)) {
+    return core::Status(core::StatusCode::kInvalidArgument,
+                        "parameter optimizer/backend must be toro or exact, not '" + backend + "'");
+  }
+  readParam(nh, "optimizer/iterations", &c->optimizer.iterations);
+  readParam(nh, "optimizer/max_link_chi2", &c->optimizer.max_link_chi2);
+  return core::Status::Ok();
+}
+
+}  // namespace
+
+core::Status readEngineConfig(const ros::NodeHandle& nh, core::EngineConfig* c) {
+  readParam(nh, "acquisition_period", &c->acquisition_period);
+  readParam(nh, "odometry/linear_variance", &c->odometry_linear_variance);
+  readParam(nh, "odometry/angular_variance", &c->odometry_angular_variance);
+  readMemory(nh, &c->memory);
+  readLaser(nh, c);
+  core::Status s = readVisionAndOptimizer(nh, c);
+  if (!s.ok()) return s;
+  return c->validate();
+}
+
+}  // namespace bridge
+}  // namespace splam_mm

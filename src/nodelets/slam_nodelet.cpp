@@ -1,0 +1,280 @@
+#include "slam_nodelet.h"
+
+#include <pluginlib/class_list_macros.hpp>
+
+#include <nav_msgs/OccupancyGrid.h>
+#include <splam_mm/Info.h>
+#include <splam_mm/MapGraph.h>
+#include <tf2/exceptions.h>
+
+#include "splam_mm/bridge/graph_conversions.h"
+#include "splam_mm/bridge/msg_conversions.h"
+#include "splam_mm/bridge/params.h"
+
+namespace splam_mm {
+namespace nodelets {
+
+SlamNodelet::~SlamNodelet() {
+  stop_ = true;
+  mailbox_cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+void SlamNodelet::onInit() {
+  ros::NodeHandle& nh = getNodeHandle();
+  ros::NodeHandle& pnh = getPrivateNodeHandle();
+  pnh.param("map_frame", map_frame_, map_frame_);
+  pnh.param("odom_frame", odom_frame_, odom_frame_);
+  pnh.param("base_frame", base_frame_, base_frame_);
+  pnh.param("tf_rate", tf_rate_, tf_rate_);
+  pnh.param("tf_tolerance", tf_tolerance_, tf_tolerance_);
+  pnh.param("database_path", database_path_, std::string("splam_mm.db"));
+  config_.use_vision = false;  // this nodelet subscribes the laser; RGB-D subscription comes next
+  const core::Status s = bridge::readEngineConfig(pnh, &config_);
+  if (!s.ok()) {
+    NODELET_ERROR("splam_mm/Slam: %s; the nodelet stays idle", s.message().c_str());
+    return;
+  }
+  if (!openEngine()) return;
+  tf_buffer_.reset(new tf2_ros::Buffer());
+  tf_listener_.reset(new tf2_ros::TransformListener(*tf_buffer_));
+  grid_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("grid_map", 1, true);
+  graph_pub_ = nh.advertise<MapGraph>("local_graph", 1, true);
+  info_pub_ = nh.advertise<Info>("info", 10);
+  get_map_srv_ = nh.advertiseService("get_map", &SlamNodelet::getMap, this);
+  new_session_srv_ = nh.advertiseService("new_session", &SlamNodelet::newSession, this);
+  label_srv_ = nh.advertiseService("label_current_node", &SlamNodelet::labelNode, this);
+  pause_srv_ = nh.advertiseService("set_paused", &SlamNodelet::setPaused, this);
+  save_srv_ = nh.advertiseService("save_database", &SlamNodelet::saveDatabase, this);
+  worker_ = std::thread([this] { work(); });
+  tf_timer_ = nh.createTimer(ros::Duration(1.0 / std::max(1.0, tf_rate_)), &SlamNodelet::publishTf, this);
+  scan_sub_ = nh.subscribe("scan", 5, &SlamNodelet::onScan, this);
+  NODELET_INFO("splam_mm/Slam: database %s, T = %.3f s, A = %.3f s", database_path_.c_str(),
+               config_.memory.time_limit, config_.acquisition_period);
+}
+
+bool SlamNodelet::openEngine() {
+  core::Status s;
+  store_.reset(core::SqliteStore::open(database_path_, core::SqliteStoreOptions(), &s).release());
+  if (!store_) {
+    NODELET_ERROR("splam_mm/Slam: %s; the nodelet stays idle", s.toString().c_str());
+    return false;
+  }
+  engine_.reset(new core::Engine(config_, store_));
+  if (!(s = engine_->init(ros::Time::now().toSec())).ok()) {
+    NODELET_ERROR("splam_mm/Slam: %s; the nodelet stays idle", s.toString().c_str());
+    engine_.reset();
+    return false;
+  }
+  return true;
+}
+
+void SlamNodelet::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+  if (paused_ || closed_) return;
+  const double stamp = msg->header.stamp.toSec();
+  if (stamp >= last_accepted_stamp_ && stamp - last_accepted_stamp_ < config_.acquisition_period - 1e-9) return;
+  geometry_msgs::TransformStamped odom, laser;
+  try {
+    odom = tf_buffer_->lookupTransform(odom_frame_, base_frame_, msg->header.stamp, ros::Duration(tf_tolerance_));
+    laser = tf_buffer_->lookupTransform(base_frame_, msg->header.frame_id, msg->header.stamp,
+                                        ros::Duration(tf_tolerance_));
+  } catch (const tf2::TransformException& e) {
+    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan skipped, no tf at its time: %s", e.what());
+    return;
+  }
+  std::unique_ptr<core::Frame> f(new core::Frame());
+  f->stamp = stamp;
+  f->odom = bridge::fromTransform(odom.transform);
+  size_t invalid = 0;
+  f->scan = bridge::fromMsg(*msg, bridge::fromTransform(laser.transform), &invalid);
+  if (f->scan.empty()) {
+    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan with no valid range (%zu invalid)", invalid);
+  }
+  last_accepted_stamp_ = stamp;
+  {
+    std::lock_guard<std::mutex> lock(mailbox_mutex_);
+    mailbox_ = std::move(f);  // replaces a frame the worker has not taken yet
+    mailbox_stamp_ = msg->header.stamp;
+  }
+  mailbox_cv_.notify_one();
+}
+
+void SlamNodelet::work() {
+  while (!stop_) {
+    std::unique_ptr<core::Frame> frame;
+    ros::Time stamp;
+    {
+      std::unique_lock<std::mutex> lock(mailbox_mutex_);
+      mailbox_cv_.wait(lock, [this] { return stop_ || mailbox_; });
+      if (stop_) return;
+      frame = std::move(mailbox_);
+      stamp = mailbox_stamp_;
+    }
+    core::EngineStatistics st;
+    {
+      std::lock_guard<std::mutex> lock(engine_mutex_);
+      if (!engine_) continue;
+      st = engine_->process(*frame);
+    }
+    for (const std::string& w : st.warnings) NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: %s", w.c_str());
+    if (!st.store_status.ok()) {
+      NODELET_ERROR_THROTTLE(5.0, "splam_mm/Slam: database: %s (nodes stay in memory)",
+                             st.store_status.message().c_str());
+    }
+    if (!st.processed) continue;
+    {
+      std::lock_guard<std::mutex> lock(correction_mutex_);
+      map_to_odom_ = st.map_to_odom;
+    }
+    publishOutputs(st, stamp);
+  }
+}
+
+void SlamNodelet::publishOutputs(const core::EngineStatistics& st, const ros::Time& stamp) {
+  Info info;
+  info.header.stamp = stamp;
+  info.header.frame_id = map_frame_;
+  info.iteration = st.iteration;
+  info.node_id = st.node_id;
+  info.stm_size = static_cast<int32_t>(st.stm_size);
+  info.wm_size = static_cast<int32_t>(st.wm_size);
+  info.ltm_size = static_cast<int32_t>(st.ltm_size);
+  info.local_map_size = static_cast<int32_t>(st.local_map_size);
+  info.loop_closure_id = st.loop_closure_id;
+  info.highest_hypothesis = st.highest_hypothesis;
+  info.highest_value = st.highest_value;
+  info.loop_rejection = st.loop_rejection;
+  info.proximity_links = st.proximity_links;
+  info.rejected_links = st.rejected_links;
+  info.retrieved = st.retrieved;
+  info.transferred = st.transferred;
+  info.time_total = st.time_ms.count("total") ? st.time_ms.at("total") / 1000.0 : 0.0;
+  info.time_limit = config_.memory.time_limit;
+  for (const auto& kv : st.time_ms) {
+    info.time_names.push_back(kv.first);
+    info.time_values.push_back(kv.second / 1000.0);
+  }
+  info.map_to_odom.x = st.map_to_odom.x;
+  info.map_to_odom.y = st.map_to_odom.y;
+  info.map_to_odom.theta = st.map_to_odom.theta;
+  info_pub_.publish(info);
+  // Lazy: the grid and the graph are assembled only while someone listens (latched for late ones).
+  const bool want_grid = grid_pub_.getNumSubscribers() > 0;
+  const bool want_graph = graph_pub_.getNumSubscribers() > 0;
+  if (!want_grid && !want_graph) return;
+  std::lock_guard<std::mutex> lock(engine_mutex_);
+  if (!engine_) return;
+  if (want_grid) {
+    core::OccupancyGrid grid;
+    const core::Status s = engine_->occupancyGrid(false, &grid);
+    if (s.ok()) {
+      nav_msgs::OccupancyGrid msg;
+      bridge::toMsg(grid, &msg);
+      msg.header.stamp = stamp;
+      msg.header.frame_id = map_frame_;
+      msg.info.map_load_time = stamp;
+      grid_pub_.publish(msg);
+    } else {
+      NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: grid: %s", s.message().c_str());
+    }
+  }
+  if (want_graph) {
+    const core::Memory& m = engine_->memory();
+    std::map<core::NodeId, bridge::MemoryPlace> place;
+    for (const auto& kv : m.nodes()) {
+      place[kv.first] = m.inStm(kv.first) ? bridge::MemoryPlace::kStm : bridge::MemoryPlace::kWm;
+    }
+    MapGraph msg = bridge::toMsg(m.localMap(), engine_->poses(), place, st.node_id, map_frame_);
+    msg.header.stamp = stamp;
+    graph_pub_.publish(msg);
+  }
+}
+
+void SlamNodelet::publishTf(const ros::TimerEvent&) {
+  geometry_msgs::TransformStamped t;
+  {
+    std::lock_guard<std::mutex> lock(correction_mutex_);
+    t.transform = bridge::toTransform(map_to_odom_);
+  }
+  // Stamped slightly ahead, as map -> odom changes slowly (the convention of gmapping/amcl).
+  t.header.stamp = ros::Time::now() + ros::Duration(1.0 / std::max(1.0, tf_rate_));
+  t.header.frame_id = map_frame_;
+  t.child_frame_id = odom_frame_;
+  tf_broadcaster_.sendTransform(t);
+}
+
+bool SlamNodelet::getMap(GetMap::Request& req, GetMap::Response& res) {
+  std::lock_guard<std::mutex> lock(engine_mutex_);
+  if (!engine_) {
+    res.status = 1;
+    res.message = "the SLAM engine is not running";
+    return true;
+  }
+  const core::Memory& m = engine_->memory();
+  std::map<core::NodeId, bridge::MemoryPlace> place;
+  for (const auto& kv : m.nodes()) {
+    place[kv.first] = m.inStm(kv.first) ? bridge::MemoryPlace::kStm : bridge::MemoryPlace::kWm;
+  }
+  core::GraphSnapshot graph;
+  std::map<core::NodeId, core::Pose2D> poses;
+  core::Status s;
+  if (req.global) {
+    s = engine_->globalMap(&graph, &poses);
+  } else {
+    graph = m.localMap();
+    poses = engine_->poses();
+  }
+  if (!req.optimized) poses.clear();
+  res.status = s.ok() ? 0 : static_cast<int32_t>(s.code());
+  res.message = s.ok() ? std::to_string(graph.nodes.size()) + " nodes" : s.message();
+  res.graph = bridge::toMsg(graph, poses, place, m.previousInSession(), map_frame_);
+  res.graph.header.stamp = ros::Time::now();
+  return true;
+}
+
+bool SlamNodelet::newSession(NewSession::Request&, NewSession::Response& res) {
+  std::lock_guard<std::mutex> lock(engine_mutex_);
+  if (!engine_) return res.status = 1, res.message = "the SLAM engine is not running", true;
+  res.map_id = engine_->newSession(ros::Time::now().toSec());
+  last_accepted_stamp_ = -1e300;
+  res.status = 0;
+  res.message = "new session with map id " + std::to_string(res.map_id);
+  return true;
+}
+
+bool SlamNodelet::labelNode(LabelNode::Request& req, LabelNode::Response& res) {
+  std::lock_guard<std::mutex> lock(engine_mutex_);
+  if (!engine_) return res.status = 1, res.message = "the SLAM engine is not running", true;
+  const core::Status s = engine_->labelCurrentNode(req.label);
+  res.node_id = engine_->memory().previousInSession();
+  res.status = s.ok() ? 0 : static_cast<int32_t>(s.code());
+  res.message = s.ok() ? "node " + std::to_string(res.node_id) + " labeled '" + req.label + "'" : s.message();
+  return true;
+}
+
+bool SlamNodelet::setPaused(SetPaused::Request& req, SetPaused::Response& res) {
+  paused_ = req.paused;
+  res.status = 0;
+  res.message = req.paused ? "paused" : "resumed";
+  return true;
+}
+
+bool SlamNodelet::saveDatabase(SaveDatabase::Request& req, SaveDatabase::Response& res) {
+  std::lock_guard<std::mutex> lock(engine_mutex_);
+  if (!store_) return res.status = 1, res.message = "no database is open", true;
+  const core::Status s = store_->checkpoint();
+  res.status = s.ok() ? 0 : static_cast<int32_t>(s.code());
+  res.message = s.ok() ? "database " + database_path_ + " written" : s.message();
+  if (s.ok() && req.close) {
+    closed_ = true;
+    engine_.reset();
+    store_.reset();
+    res.message += " and closed";
+  }
+  return true;
+}
+
+}  // namespace nodelets
+}  // namespace splam_mm
+
+PLUGINLIB_EXPORT_CLASS(splam_mm::nodelets::SlamNodelet, nodelet::Nodelet)

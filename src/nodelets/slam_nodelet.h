@@ -1,0 +1,86 @@
+// splam_mm/Slam: the SPLAM-MM engine as a nodelet (thin: conversions, the core, publication).
+//
+// Threading (written down, as DESIGN.md §3 asks):
+//  - subscriber callbacks (the manager's pool) only convert a scan and look up tf, then leave the
+//    frame in a one-slot mailbox: a frame arriving while the engine is busy replaces the waiting
+//    one (frames are dropped, never queued without bound);
+//  - one worker thread of this nodelet runs Engine::process (ICP, optimization, SQLite I/O) and
+//    publishes the iteration's outputs;
+//  - a timer republishes tf map -> odom at tf_rate from the latest correction;
+//  - service callbacks take the engine lock, so they wait at most for the iteration in progress.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include <nodelet/nodelet.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <splam_mm/GetMap.h>
+#include <splam_mm/LabelNode.h>
+#include <splam_mm/NewSession.h>
+#include <splam_mm/SaveDatabase.h>
+#include <splam_mm/SetPaused.h>
+
+#include "splam_mm/core/engine.h"
+#include "splam_mm/core/memory/sqlite_store.h"
+
+namespace splam_mm {
+namespace nodelets {
+
+class SlamNodelet : public nodelet::Nodelet {
+ public:
+  ~SlamNodelet() override;
+
+ private:
+  void onInit() override;
+  bool openEngine();
+  void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void work();
+  void publishOutputs(const core::EngineStatistics& st, const ros::Time& stamp);
+  void publishTf(const ros::TimerEvent&);
+  bool getMap(GetMap::Request& req, GetMap::Response& res);
+  bool newSession(NewSession::Request& req, NewSession::Response& res);
+  bool labelNode(LabelNode::Request& req, LabelNode::Response& res);
+  bool setPaused(SetPaused::Request& req, SetPaused::Response& res);
+  bool saveDatabase(SaveDatabase::Request& req, SaveDatabase::Response& res);
+
+  std::string map_frame_ = "map", odom_frame_ = "odom", base_frame_ = "base_link";
+  std::string database_path_;
+  double tf_rate_ = 20.0, tf_tolerance_ = 0.1;
+  core::EngineConfig config_;
+
+  std::shared_ptr<core::SqliteStore> store_;
+  std::unique_ptr<core::Engine> engine_;
+  std::mutex engine_mutex_;  // engine_ and store_
+
+  std::mutex mailbox_mutex_;
+  std::condition_variable mailbox_cv_;
+  std::unique_ptr<core::Frame> mailbox_;
+  ros::Time mailbox_stamp_;
+  double last_accepted_stamp_ = -1e300;
+  std::atomic<bool> stop_{false}, paused_{false}, closed_{false};
+  std::thread worker_;
+
+  std::mutex correction_mutex_;
+  core::Pose2D map_to_odom_;
+
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  ros::Subscriber scan_sub_;
+  ros::Publisher grid_pub_, graph_pub_, info_pub_;
+  ros::ServiceServer get_map_srv_, new_session_srv_, label_srv_, pause_srv_, save_srv_;
+  ros::Timer tf_timer_;
+};
+
+}  // namespace nodelets
+}  // namespace splam_mm
