@@ -33,6 +33,9 @@ foreach(lib pcl_common pcl_kdtree pcl_search pcl_registration pcl_features pcl_f
   list(APPEND SPLAM_PCL_LIBRARIES ${${lib}_FILE})
 endforeach()
 
+# ---- simulator world files (src/core/sim): YAML parsing with yaml-cpp (Debian libyaml-cpp-dev) ----
+find_package(yaml-cpp REQUIRED)
+
 # ---- messages and services (the ROS interface, DESIGN.md §4) ----
 file(GLOB SPLAM_MSGS RELATIVE ${PROJECT_SOURCE_DIR}/msg CONFIGURE_DEPENDS msg/*.msg)
 file(GLOB SPLAM_SRVS RELATIVE ${PROJECT_SOURCE_DIR}/srv CONFIGURE_DEPENDS srv/*.srv)
@@ -63,6 +66,7 @@ target_include_directories(splam_mm_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${Op
 target_compile_definitions(splam_mm_core PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(splam_mm_core PRIVATE ${OpenCV_LIBS} ${SPLAM_PCL_LIBRARIES} SQLite::SQLite3
   ${FLANN_LIBRARIES} ${OCTOMAP_LIBRARIES} Boost::system Boost::filesystem pthread)
+target_link_libraries(splam_mm_core PRIVATE yaml-cpp)  # simulator world loader
 set_target_properties(splam_mm_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- ROS adapters: bridge conversions and nodelets (one plugin library) ----

@@ -43,6 +43,7 @@
   <depend>sqlite3</depend>
   <depend>octomap</depend>
   <depend>boost</depend>
+  <depend>yaml-cpp</depend>
   <exec_depend>message_runtime</exec_depend>
 
   <test_depend>rostest</test_depend>

@@ -1,0 +1,257 @@
+#include "splam_mm/core/sim/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace splam_mm {
+namespace core {
+namespace sim {
+namespace {
+
+constexpr double kEps = 1e-9;
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+/** Diffuse lighting of a vertical surface with horizontal normal n from a fixed light. */
+float shadeFor(const Eigen::Vector2d& n) {
+  const Eigen::Vector2d light(0.6, 0.8);
+  return static_cast<float>(0.78 + 0.22 * std::abs(n.normalized().dot(light)));
+}
+
+Scene::Segment makeSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double bottom, double top,
+                           int texture) {
+  Scene::Segment s;
+  s.a = a;
+  s.e = b - a;
+  s.length = s.e.norm();
+  s.bottom = static_cast<float>(bottom);
+  s.top = static_cast<float>(top);
+  s.texture = texture;
+  s.shade = shadeFor(Eigen::Vector2d(-s.e.y(), s.e.x()));
+  return s;
+}
+
+void hitSegment(const Scene::Segment& s, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
+                std::vector<RayHit>* hits) {
+  const double den = cross(d, s.e);
+  if (std::abs(den) < kEps) return;
+  const Eigen::Vector2d ao = s.a - o;
+  const double z = cross(ao, s.e) / den;
+  if (z <= kEps || z > max_z) return;
+  const double t = cross(ao, d) / den;
+  if (t < 0.0 || t > 1.0) return;
+  RayHit h;
+  h.z_in = h.z_out = z;
+  h.bottom = s.bottom;
+  h.top = s.top;
+  h.texture = s.texture;
+  h.u = t * s.length;
+  h.shade = s.shade;
+  h.poster_begin = s.poster_begin;
+  h.poster_end = s.poster_end;
+  hits->push_back(h);
+}
+
+void hitBox(const Scene::Box& b, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
+            std::vector<RayHit>* hits) {
+  // Ray in the box frame, then the slab test.
+  const Eigen::Vector2d q = o - b.c;
+  const double ox = b.cos_yaw * q.x() + b.sin_yaw * q.y(), oy = -b.sin_yaw * q.x() + b.cos_yaw * q.y();
+  const double dx = b.cos_yaw * d.x() + b.sin_yaw * d.y(), dy = -b.sin_yaw * d.x() + b.cos_yaw * d.y();
+  double t_in = -std::numeric_limits<double>::infinity(), t_out = std::numeric_limits<double>::infinity();
+  int axis = 0;
+  const double o2[2] = {ox, oy}, d2[2] = {dx, dy}, h2[2] = {b.hx, b.hy};
+  for (int k = 0; k < 2; ++k) {
+    if (std::abs(d2[k]) < kEps) {
+      if (std::abs(o2[k]) > h2[k]) return;
+      continue;
+    }
+    double t0 = (-h2[k] - o2[k]) / d2[k], t1 = (h2[k] - o2[k]) / d2[k];
+    if (t0 > t1) std::swap(t0, t1);
+    if (t0 > t_in) {
+      t_in = t0;
+      axis = k;
+    }
+    t_out = std::min(t_out, t1);
+  }
+  if (t_in > t_out || t_in <= kEps || t_in > max_z) return;
+  RayHit h;
+  h.z_in = t_in;
+  h.z_out = t_out;
+  h.top = b.top;
+  h.texture = b.texture;
+  h.solid = true;
+  const double px = ox + t_in * dx, py = oy + t_in * dy;
+  h.u = axis == 0 ? py + b.hy : px + b.hx;
+  const Eigen::Vector2d n_local = axis == 0 ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1);
+  h.shade = shadeFor(Eigen::Vector2d(b.cos_yaw * n_local.x() - b.sin_yaw * n_local.y(),
+                                     b.sin_yaw * n_local.x() + b.cos_yaw * n_local.y()));
+  hits->push_back(h);
+}
+
+void hitCylinder(const Scene::Cylinder& c, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
+                 std::vector<RayHit>* hits) {
+  const Eigen::Vector2d q = o - c.c;
+  const double a = d.squaredNorm(), b = q.dot(d), cc = q.squaredNorm() - c.r * c.r;
+  const double disc = b * b - a * cc;
+  if (disc <= 0.0) return;
+  const double sq = std::sqrt(disc);
+  const double t_in = (-b - sq) / a, t_out = (-b + sq) / a;
+  if (t_in <= kEps || t_in > max_z) return;
+  RayHit h;
+  h.z_in = t_in;
+  h.z_out = t_out;
+  h.bottom = c.bottom;
+  h.top = c.top;
+  h.texture = c.texture;
+  h.solid = true;
+  const Eigen::Vector2d p = q + t_in * d;
+  h.u = c.r * (std::atan2(p.y(), p.x()) - c.yaw + M_PI);
+  h.shade = shadeFor(p);
+  hits->push_back(h);
+}
+
+double pointSegmentDistance(const Eigen::Vector2d& p, const Scene::Segment& s) {
+  const double t = std::clamp((p - s.a).dot(s.e) / std::max(kEps, s.e.squaredNorm()), 0.0, 1.0);
+  return (s.a + t * s.e - p).norm();
+}
+
+double pointBoxDistance(const Eigen::Vector2d& p, const Scene::Box& b) {
+  const Eigen::Vector2d q = p - b.c;
+  const double x = std::abs(b.cos_yaw * q.x() + b.sin_yaw * q.y()) - b.hx;
+  const double y = std::abs(-b.sin_yaw * q.x() + b.cos_yaw * q.y()) - b.hy;
+  const double outside = Eigen::Vector2d(std::max(x, 0.0), std::max(y, 0.0)).norm();
+  return outside + std::min(std::max(x, y), 0.0);
+}
+
+}  // namespace
+
+Status Scene::build(const World& world, TextureLibrary* textures) {
+  world_ = &world;
+  textures_ = textures;
+  static_segments_.clear();
+  boxes_.clear();
+  static_cylinders_.clear();
+  posters_.clear();
+  floor_texture_ = textures->id(world.floor_texture);
+  ceiling_texture_ = textures->id(world.ceiling_texture);
+  ceiling_height_ = world.ceiling_height;
+  if (floor_texture_ < 0 || ceiling_texture_ < 0)
+    return Status(StatusCode::kInvalidArgument, world.source + ": floor or ceiling texture not built");
+  for (const Wall& w : world.walls) {
+    Segment s = makeSegment(w.from, w.to, w.bottom, w.top, textures->id(w.texture));
+    s.poster_begin = static_cast<int>(posters_.size());
+    for (const Poster& p : w.posters) {
+      ScenePoster sp;
+      sp.texture = textures->id(p.texture);
+      const Texture& t = textures->get(sp.texture);
+      const double pw = p.width > 0 ? p.width : t.width_m, ph = p.height > 0 ? p.height : t.height_m;
+      sp.u0 = p.at;
+      sp.u1 = p.at + pw;
+      sp.v0 = p.bottom;
+      sp.v1 = p.bottom + ph;
+      sp.scale_u = t.width_m / pw;
+      sp.scale_v = t.height_m / ph;
+      posters_.push_back(sp);
+    }
+    s.poster_end = static_cast<int>(posters_.size());
+    static_segments_.push_back(s);
+  }
+  door_textures_.clear();
+  for (const Door& d : world.doors) {
+    door_textures_.push_back(textures->id(d.texture));
+    if (d.height < world.wall_height)  // lintel above the door
+      static_segments_.push_back(makeSegment(d.hinge, d.end, d.height, world.wall_height,
+                                             textures->id(world.wall_texture)));
+  }
+  for (const Obstacle& o : world.obstacles) {
+    if (o.radius > 0.0) {
+      Cylinder c;
+      c.c = o.center;
+      c.r = o.radius;
+      c.top = static_cast<float>(o.height);
+      c.texture = textures->id(o.texture);
+      static_cylinders_.push_back(c);
+    } else {
+      Box b;
+      b.c = o.center;
+      b.cos_yaw = std::cos(o.yaw);
+      b.sin_yaw = std::sin(o.yaw);
+      b.hx = 0.5 * o.size_x;
+      b.hy = 0.5 * o.size_y;
+      b.top = static_cast<float>(o.height);
+      b.texture = textures->id(o.texture);
+      boxes_.push_back(b);
+    }
+  }
+  person_textures_.clear();
+  for (const Person& p : world.people) {
+    Texture t = makePersonTexture(p);
+    t.name = "person:" + p.name;
+    person_textures_.push_back(textures->add(std::move(t)));
+  }
+  update(0.0, std::vector<bool>());
+  return Status::Ok();
+}
+
+void Scene::update(double t, const std::vector<bool>& door_open) {
+  if (!world_) return;
+  dynamic_segments_.clear();
+  for (size_t i = 0; i < world_->doors.size(); ++i) {
+    const Door& d = world_->doors[i];
+    const bool open = i < door_open.size() ? door_open[i] : World::scheduledOpen(d, t);
+    dynamic_segments_.push_back(makeSegment(d.hinge, World::doorEnd(d, open), 0.0, d.height, door_textures_[i]));
+  }
+  people_.clear();
+  for (size_t i = 0; i < world_->people.size(); ++i) {
+    const Person& p = world_->people[i];
+    Cylinder c;
+    c.c = World::personPosition(p, t, &c.yaw);
+    c.r = p.radius;
+    c.top = static_cast<float>(p.height);
+    c.texture = person_textures_[i];
+    c.person = true;
+    people_.push_back(c);
+  }
+}
+
+void Scene::castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
+                    std::vector<RayHit>* hits) const {
+  hits->clear();
+  for (const Segment& s : static_segments_) hitSegment(s, o, d, max_z, hits);
+  for (const Segment& s : dynamic_segments_) hitSegment(s, o, d, max_z, hits);
+  for (const Box& b : boxes_) hitBox(b, o, d, max_z, hits);
+  for (const Cylinder& c : static_cylinders_) hitCylinder(c, o, d, max_z, hits);
+  for (const Cylinder& c : people_) hitCylinder(c, o, d, max_z, hits);
+  std::sort(hits->begin(), hits->end(), [](const RayHit& a, const RayHit& b) { return a.z_in < b.z_in; });
+}
+
+double Scene::rangeAtHeight(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double height,
+                            double max_range) const {
+  thread_local std::vector<RayHit> hits;
+  castRay(o, d, max_range, &hits);
+  for (const RayHit& h : hits) {
+    if (h.bottom <= height && height < h.top) return h.z_in;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+double Scene::clearance(const Eigen::Vector2d& p, double max_height, bool with_people) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto* list : {&static_segments_, &dynamic_segments_}) {
+    for (const Segment& s : *list) {
+      if (s.bottom < max_height) best = std::min(best, pointSegmentDistance(p, s));
+    }
+  }
+  for (const Box& b : boxes_) best = std::min(best, pointBoxDistance(p, b));
+  for (const Cylinder& c : static_cylinders_) best = std::min(best, (p - c.c).norm() - c.r);
+  if (with_people) {
+    for (const Cylinder& c : people_) best = std::min(best, (p - c.c).norm() - c.r);
+  }
+  return best;
+}
+
+}  // namespace sim
+}  // namespace core
+}  // namespace splam_mm
