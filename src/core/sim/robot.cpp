@@ -13,6 +13,8 @@ Status bad(const std::string& field, const std::string& what) {
   return Status(StatusCode::kInvalidArgument, field + ": " + what);
 }
 
+constexpr double kContactRelease = 0.05;  // m
+
 bool positive(double v) { return std::isfinite(v) && v > 0.0; }
 bool nonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 
@@ -92,7 +94,9 @@ void DiffDrive::step(double dt, double t, const Scene& scene, double* ds, double
     v_ = w_ = 0.0;
     return;
   }
-  in_contact_ = after < r;
+  // Contact ends once the robot is clearly off the obstacle (hysteresis: creeping forward after a
+  // stop is the same collision).
+  if (after > r + kContactRelease) in_contact_ = false;
   pose_ = next;
   *ds = d;
   *dth = a;
