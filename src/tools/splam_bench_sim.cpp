@@ -1,0 +1,123 @@
+// splam_bench_sim: time per frame of the simulator's sensors (RGB-D render, laser scan, physics
+// step) on one core, along the office world's mapping route. Prints figures; not a test.
+// Usage: splam_bench_sim [--world FILE] [--frames N] [--width W --height H] [--save DIR]
+//   --save DIR writes the first rendered frame (rgb.png, depth.png) and a top view (top.png).
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "splam_mm/core/sim/route.h"
+#include "splam_mm/core/sim/simulator.h"
+#include "splam_mm/core/sim/world_loader.h"
+
+using namespace splam_mm::core;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+std::string defaultWorld() {
+  std::string f = __FILE__;  // <repo>/src/tools/splam_bench_sim.cpp
+  return f.substr(0, f.rfind("/src/tools/")) + "/config/worlds/office.yaml";
+}
+
+/** A top view of the world (10 px/m): walls black, doors brown, obstacles grey, people red. */
+void saveTopView(const sim::Simulator& s, const std::string& path) {
+  const sim::World& w = s.world();
+  const double ppm = 10.0;
+  const cv::Point2d lo(w.min_corner.x() - 1, w.min_corner.y() - 1);
+  const int W = static_cast<int>((w.max_corner.x() - lo.x + 1) * ppm), H = static_cast<int>((w.max_corner.y() - lo.y + 1) * ppm);
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto px = [&](const Eigen::Vector2d& p) { return cv::Point(int((p.x() - lo.x) * ppm), H - 1 - int((p.y() - lo.y) * ppm)); };
+  for (const auto& wall : w.walls) cv::line(img, px(wall.from), px(wall.to), cv::Scalar(0, 0, 0), 2);
+  for (size_t i = 0; i < w.doors.size(); ++i)
+    cv::line(img, px(w.doors[i].hinge), px(sim::World::doorEnd(w.doors[i], s.doorOpen(i))), cv::Scalar(40, 80, 160), 2);
+  for (const auto& o : w.obstacles) cv::circle(img, px(o.center), int(std::max(2.0, 0.4 * ppm)), cv::Scalar(150, 150, 150), cv::FILLED);
+  for (const auto& p : w.people) cv::circle(img, px(sim::World::personPosition(p, s.time())), 3, cv::Scalar(0, 0, 255), cv::FILLED);
+  for (const auto& r : w.routes) {
+    for (size_t i = 0; i + 1 < r.second.size(); ++i)
+      cv::line(img, px(r.second[i].translation()), px(r.second[i + 1].translation()), cv::Scalar(0, 160, 0), 1);
+  }
+  cv::imwrite(path, img);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string world_file = defaultWorld(), save_dir;
+  int frames = 300;
+  sim::SimulatorConfig config;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--world") world_file = argv[i + 1];
+    else if (a == "--frames") frames = std::atoi(argv[i + 1]);
+    else if (a == "--width") config.camera.width = std::atoi(argv[i + 1]);
+    else if (a == "--height") config.camera.height = std::atoi(argv[i + 1]);
+    else if (a == "--save") save_dir = argv[i + 1];
+    else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
+  }
+  sim::World world;
+  Status s = sim::loadWorldFile(world_file, &world);
+  if (!s.ok()) { std::fprintf(stderr, "%s\n", s.toString().c_str()); return 1; }
+  sim::Simulator simulator;
+  std::vector<std::string> warnings;
+  const auto t_init = Clock::now();
+  s = simulator.init(world, config, &warnings);
+  if (!s.ok()) { std::fprintf(stderr, "%s\n", s.toString().c_str()); return 1; }
+  std::printf("world %s: %zu walls, %zu doors, %zu obstacles, %zu people; init (textures) %.0f ms\n",
+              world_file.c_str(), world.walls.size(), world.doors.size(), world.obstacles.size(),
+              world.people.size(), ms(t_init, Clock::now()));
+  for (const auto& w : warnings) std::printf("warning: %s\n", w.c_str());
+  sim::RouteFollower route(world.routes.count("mapping") ? world.routes.at("mapping") : std::vector<Pose2D>(),
+                           sim::RouteConfig());
+  sim::RgbdImage img;
+  sim::LaserScanData scan;
+  double t_render = 0, t_laser = 0, t_step = 0;
+  int n_render = 0, n_laser = 0, n_step = 0;
+  while (n_render < frames) {
+    double v = 0, w = 0;
+    route.command(simulator.groundTruth(), &v, &w);
+    simulator.setCommand(v, w);
+    const auto a = Clock::now();
+    const sim::StepEvents e = simulator.step();
+    t_step += ms(a, Clock::now());
+    ++n_step;
+    // Measure every sensor every 5th step regardless of its rate, to sample many poses quickly.
+    if (n_step % 5 != 0 && !e.camera) continue;
+    const auto b = Clock::now();
+    simulator.renderCamera(&img);
+    const auto c = Clock::now();
+    simulator.scan(&scan);
+    const auto d = Clock::now();
+    t_render += ms(b, c);
+    t_laser += ms(c, d);
+    ++n_render;
+    ++n_laser;
+    if (n_render == 1 && !save_dir.empty()) {
+      cv::Mat rgb(img.height, img.width, CV_8UC3, img.rgb.data()), bgr;
+      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+      cv::imwrite(save_dir + "/rgb.png", bgr);
+      cv::imwrite(save_dir + "/depth.png", cv::Mat(img.height, img.width, CV_16UC1, img.depth_mm.data()));
+      saveTopView(simulator, save_dir + "/top.png");
+    }
+  }
+  const double per_frame = t_render / n_render + t_laser / n_laser;
+  std::printf("camera %dx%d: render %.2f ms/frame (RGB + depth)\n", config.camera.width, config.camera.height,
+              t_render / n_render);
+  std::printf("laser %d beams: %.3f ms/scan\n", config.laser.beams, t_laser / n_laser);
+  std::printf("physics step: %.4f ms\n", t_step / n_step);
+  std::printf("render + laser: %.2f ms/frame = %.1f frames/s on one core (target >= 30)\n", per_frame,
+              1000.0 / per_frame);
+  std::printf("route progress: waypoint %zu of %zu, sim time %.1f s, collisions %d\n", route.index(),
+              route.size(), simulator.time(), simulator.collisions());
+  return 0;
+}
