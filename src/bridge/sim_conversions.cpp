@@ -71,13 +71,13 @@ core::Status readSimulatorConfig(const ros::NodeHandle& pnh, core::sim::Simulato
 }
 
 core::Status readRouteConfig(const ros::NodeHandle& pnh, core::sim::RouteConfig* c) {
-  param(pnh, "route/reach_radius", &c->reach_radius);
-  param(pnh, "route/linear_speed", &c->linear_speed);
-  param(pnh, "route/angular_speed", &c->angular_speed);
-  param(pnh, "route/heading_gain", &c->heading_gain);
-  param(pnh, "route/turn_in_place_angle", &c->turn_in_place_angle);
-  param(pnh, "route/loop", &c->loop);
-  param(pnh, "route/final_heading", &c->final_heading);
+  param(pnh, "route_follower/reach_radius", &c->reach_radius);
+  param(pnh, "route_follower/linear_speed", &c->linear_speed);
+  param(pnh, "route_follower/angular_speed", &c->angular_speed);
+  param(pnh, "route_follower/heading_gain", &c->heading_gain);
+  param(pnh, "route_follower/turn_in_place_angle", &c->turn_in_place_angle);
+  param(pnh, "route_follower/loop", &c->loop);
+  param(pnh, "route_follower/final_heading", &c->final_heading);
   return c->validate();
 }
 
