@@ -4,4 +4,8 @@
     <description>Graph SLAM with STM/WM/LTM memory management (SPLAM-MM): laser scans and odometry
       from tf in; tf map->odom, grid_map, local_graph, info and services out.</description>
   </class>
+  <class name="splam_mm/Simulator" type="splam_mm::nodelets::SimulatorNodelet" base_class_type="nodelet::Nodelet">
+    <description>The built-in robot and office world (DESIGN.md §6): cmd_vel in; odom, tf, scan,
+      rgb/image, depth/image, rgb/camera_info, ground_truth, /clock out.</description>
+  </class>
 </library>
