@@ -82,13 +82,16 @@ bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
       o->image_dir = a;
       continue;
     }
+    if (!strings.count(a) && !doubles.count(a) && !ints.count(a)) {
+      *err = "unknown option " + a;
+      return false;
+    }
     if (i + 1 >= argc) { *err = "missing value after " + a; return false; }
     const std::string v = argv[++i];
     try {
       if (strings.count(a)) *strings[a] = v;
       else if (doubles.count(a)) *doubles[a] = std::stod(v);
-      else if (ints.count(a)) *ints[a] = std::stoi(v);
-      else { *err = "unknown option " + a; return false; }
+      else *ints[a] = std::stoi(v);
     } catch (const std::exception&) {
       *err = "bad value for " + a + ": " + v;
       return false;

@@ -42,6 +42,7 @@ Status LoopClosureDetector::detect(NodeId id, LoopClosureResult* result) {
                                  [this](NodeId n) { return filter_.hasHypothesis(n); });
     likelihood = adjustLikelihood(raw);
   }
+  for (NodeId n : wordless_) likelihood.values[n] = 0.0;
   Posterior posterior;
   Status s = filter_.update(likelihood, &posterior);
   if (!s.ok()) return s;
@@ -68,7 +69,13 @@ Status LoopClosureDetector::enterWorkingMemory(NodeId id, const std::vector<Node
                   "loop closure: node " + std::to_string(id) + " is not in the vocabulary");
   }
   filter_.addHypothesis(id, linked);
+  noteWords(id);
   return Status::Ok();
+}
+
+void LoopClosureDetector::noteWords(NodeId id) {
+  if (vocabulary_.nodeWordCount(id) == 0) wordless_.insert(id);
+  else wordless_.erase(id);
 }
 
 Status LoopClosureDetector::addRetrievedNode(NodeId id, const std::vector<VisualWord>& words,
@@ -76,6 +83,7 @@ Status LoopClosureDetector::addRetrievedNode(NodeId id, const std::vector<Visual
   Status s = vocabulary_.addExistingNode(id, words);
   if (!s.ok()) return s;
   filter_.addHypothesis(id, linked);
+  noteWords(id);
   return Status::Ok();
 }
 
@@ -84,6 +92,7 @@ void LoopClosureDetector::addLink(NodeId a, NodeId b) { filter_.addLink(a, b); }
 void LoopClosureDetector::removeNode(NodeId id) {
   filter_.removeHypothesis(id);
   vocabulary_.removeNode(id);
+  wordless_.erase(id);
 }
 
 void transferLoopClosureWeight(int32_t* new_node_weight, int32_t* matched_weight) {

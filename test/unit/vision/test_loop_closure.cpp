@@ -144,6 +144,15 @@ TEST(LoopClosureDetector, NodeWithoutWordsCannotProposeAClosure) {
   run.step(26, {}, 1);
   EXPECT_FALSE(run.results.back().proposed);
   EXPECT_FALSE(run.results.back().warnings.empty());
+  // Once in WM, the word-less node is never the highest hypothesis (likelihood 0), even when the
+  // following images are unlike anything.
+  for (int k = 0; k < 4; ++k) {
+    std::vector<VisualWord> unseen(50);
+    for (auto& w : unseen) w.descriptor = randomDescriptor(&world.rng);
+    run.step(27 + k, unseen, 1);
+    EXPECT_NE(run.results.back().highest_id, 26);
+    EXPECT_DOUBLE_EQ(run.detector.filter().probability(26), 0.0);
+  }
 }
 
 TEST(LoopClosureDetector, WeightRuleOnAcceptedClosure) {

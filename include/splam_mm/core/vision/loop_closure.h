@@ -17,6 +17,7 @@
 // neighbors the memory retrieves.
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -65,7 +66,8 @@ class LoopClosureDetector {
   Status addNode(NodeId id, std::vector<VisualWord>* words,
                  std::vector<WordDescriptor>* new_words = nullptr, QuantizeStats* stats = nullptr);
   /** Likelihood of `id` (added with addNode) against the WM nodes and Bayes update. A node
-   *  without words updates the filter with a flat likelihood and cannot propose a closure. */
+   *  without words updates the filter with a flat likelihood and cannot propose a closure; WM
+   *  nodes without words stay hypotheses (the spread goes through them) with likelihood 0. */
   Status detect(NodeId id, LoopClosureResult* result);
   Status enterWorkingMemory(NodeId id, const std::vector<NodeId>& linked);
   Status addRetrievedNode(NodeId id, const std::vector<VisualWord>& words,
@@ -79,8 +81,11 @@ class LoopClosureDetector {
   const BayesFilter& filter() const { return filter_; }
 
  private:
+  void noteWords(NodeId id);
+
   LoopClosureConfig config_;
   Vocabulary vocabulary_;
+  std::set<NodeId> wordless_;  // WM nodes without words: likelihood 0, never the loop
   BayesFilter filter_;
 };
 
