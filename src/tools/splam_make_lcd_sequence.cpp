@@ -19,6 +19,7 @@
 // candidates of each other.
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -91,6 +92,43 @@ cv::Mat visitFrame(const cv::Mat& frame, const cv::Rect& tile, const Visit& v, i
   return out;
 }
 
+using SaveFn = std::function<int(const cv::Mat&, const std::string&, int, const std::string&)>;
+
+/** The four passes over the places (see the top of the file); fills the ground truth. */
+void writePasses(const std::vector<cv::Mat>& frames, const std::vector<Place>& places,
+                 int n_frames, unsigned seed, const SaveFn& save, cv::Mat* gt) {
+  const int n_places = static_cast<int>(places.size());
+  std::mt19937 rng(seed);
+  // visits[pass][place] = image indices of that visit
+  std::vector<std::vector<std::vector<int>>> visits(5, std::vector<std::vector<int>>(n_places));
+  std::vector<std::vector<cv::Mat>> first(n_places);
+  const char* names[] = {"", "place", "mirror", "revisit", "strong"};
+  for (int pass = 1; pass <= 4; ++pass) {
+    const std::vector<int> earlier = pass == 3   ? std::vector<int>{1}
+                                     : pass == 4 ? std::vector<int>{1, 3}
+                                                 : std::vector<int>{};
+    for (int p = 0; p < n_places; ++p) {
+      const Visit v = drawVisit(pass, &rng);
+      for (int k = 0; k < n_frames; ++k) {
+        cv::Mat m;
+        if (pass == 2) {
+          cv::flip(first[p][k], m, 1);
+        } else {
+          m = visitFrame(frames[places[p].frame], places[p].tile, v, k, n_frames, &rng);
+          if (pass == 1) first[p].push_back(m);
+          if (pass == 4 && p % 3 == 0) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
+        }
+        const char* ext = pass <= 2 ? "png" : pass == 3 || p % 2 == 0 ? "jpg" : "bmp";
+        const int i = save(m, names[pass] + std::to_string(p), k, ext);
+        visits[pass][p].push_back(i);
+        for (int e : earlier) {
+          for (int j : visits[e][p]) gt->at<uint8_t>(i - 1, j - 1) = 255;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -127,7 +165,6 @@ int main(int argc, char** argv) {
   const int total = 4 * n_places * n_frames + 1;
   boost::filesystem::create_directories(out + "/images");
   cv::Mat gt = cv::Mat::zeros(total, total, CV_8U);
-  std::mt19937 rng(seed);
   int index = 0;
   auto save = [&](const cv::Mat& im, const std::string& what, int k, const std::string& ext) {
     char name[512];
@@ -136,35 +173,7 @@ int main(int argc, char** argv) {
     cv::imwrite(name, im, {cv::IMWRITE_JPEG_QUALITY, 90});
     return index;
   };
-  // visits[pass][place] = image indices of that visit
-  std::vector<std::vector<std::vector<int>>> visits(5, std::vector<std::vector<int>>(n_places));
-  std::vector<std::vector<cv::Mat>> first(n_places);
-  const char* names[] = {"", "place", "mirror", "revisit", "strong"};
-  for (int pass = 1; pass <= 4; ++pass) {
-    for (int p = 0; p < n_places; ++p) {
-      const Visit v = drawVisit(pass, &rng);
-      const std::string what = names[pass] + std::to_string(p);
-      for (int k = 0; k < n_frames; ++k) {
-        cv::Mat m;
-        if (pass == 2) {
-          cv::flip(first[p][k], m, 1);
-        } else {
-          m = visitFrame(frames[places[p].frame], places[p].tile, v, k, n_frames, &rng);
-          if (pass == 1) first[p].push_back(m);
-          if (pass == 4 && p % 3 == 0) cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
-        }
-        const char* ext = pass <= 2 ? "png" : pass == 3 || p % 2 == 0 ? "jpg" : "bmp";
-        const int i = save(m, what, k, ext);
-        visits[pass][p].push_back(i);
-        const std::vector<int> earlier_passes = pass == 3 ? std::vector<int>{1}
-                                                : pass == 4 ? std::vector<int>{1, 3}
-                                                            : std::vector<int>{};
-        for (int e : earlier_passes) {
-          for (int j : visits[e][p]) gt.at<uint8_t>(i - 1, j - 1) = 255;
-        }
-      }
-    }
-  }
+  writePasses(frames, places, n_frames, seed, save, &gt);
   char corrupt[512];
   std::snprintf(corrupt, sizeof corrupt, "%s/images/%04d_corrupt.jpg", out.c_str(), ++index);
   std::ofstream(corrupt) << "\xFF\xD8\xFF not really a JPEG";

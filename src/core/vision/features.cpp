@@ -56,6 +56,9 @@ Status FeatureConfig::validate() const {
 struct FeatureExtractor::Impl {
   cv::Ptr<cv::Feature2D> detector;
   cv::Ptr<cv::Feature2D> descriptor;  // same as detector unless GFTT+ORB
+  /** Keypoints (at most max_features, strongest first) and descriptors; false with a warning. */
+  bool detect(const cv::Mat& grey, const cv::Mat& mask, int max_features,
+              std::vector<cv::KeyPoint>* kps, cv::Mat* desc, FeatureResult* result);
 };
 
 FeatureExtractor::FeatureExtractor(const FeatureConfig& config)
@@ -131,86 +134,108 @@ void copyDescriptor(const cv::Mat& desc, int row, std::vector<uint8_t>* out) {
 
 }  // namespace
 
+namespace {
+
+/** Checks the inputs; false (with a warning) when the node must stay without words. */
+bool inputsUsable(const ImageU8& image, const DepthImage* depth, const CameraModel* camera,
+                  FeatureResult* result) {
+  if (image.empty() || !image.isConsistent()) {
+    result->warnings.push_back("empty or inconsistent image: node without words");
+    return false;
+  }
+  if (depth == nullptr || depth->empty()) return true;
+  if (!depth->isConsistent()) {
+    result->warnings.push_back("inconsistent depth image: node without words");
+    return false;
+  }
+  if (depth->width != image.width || depth->height != image.height) {
+    result->warnings.push_back("depth size " + std::to_string(depth->width) + "x" +
+                               std::to_string(depth->height) + " differs from image size " +
+                               std::to_string(image.width) + "x" + std::to_string(image.height) +
+                               ": node without words");
+    return false;
+  }
+  if (camera == nullptr || !camera->isValid() || !std::isfinite(camera->fx) ||
+      !std::isfinite(camera->fy) || !std::isfinite(camera->cx) || !std::isfinite(camera->cy)) {
+    result->warnings.push_back("depth given without valid camera intrinsics: node without words");
+    return false;
+  }
+  return true;
+}
+
+cv::Mat depthMask(const DepthImage& depth, const FeatureConfig& config) {
+  cv::Mat mask(depth.height, depth.width, CV_8U);
+  for (int r = 0; r < depth.height; ++r) {
+    for (int c = 0; c < depth.width; ++c) {
+      const float d = depth.meters[static_cast<size_t>(r) * depth.width + c];
+      mask.at<uint8_t>(r, c) = depthUsable(d, config) ? 255 : 0;
+    }
+  }
+  return mask;
+}
+
+void fillWord(const cv::KeyPoint& k, const cv::Mat& desc, int row, const DepthImage* depth,
+              const CameraModel* camera, const FeatureConfig& config, VisualWord* w) {
+  w->keypoint.x = k.pt.x;
+  w->keypoint.y = k.pt.y;
+  w->keypoint.size = k.size;
+  w->keypoint.angle = k.angle;
+  w->keypoint.response = k.response;
+  w->keypoint.octave = k.octave;
+  copyDescriptor(desc, row, &w->descriptor);
+  if (depth == nullptr) return;
+  const float d = depthAt(*depth, k.pt.x, k.pt.y, config);
+  if (d <= 0.f) return;
+  const Eigen::Vector3d pc((k.pt.x - camera->cx) * d / camera->fx,
+                           (k.pt.y - camera->cy) * d / camera->fy, d);
+  w->point = (camera->local_transform * pc).cast<float>();
+  w->has_point = w->point.allFinite();
+}
+
+}  // namespace
+
+bool FeatureExtractor::Impl::detect(const cv::Mat& grey, const cv::Mat& mask, int max_features,
+                                    std::vector<cv::KeyPoint>* kps, cv::Mat* desc,
+                                    FeatureResult* result) {
+  try {
+    detector->detect(grey, *kps, mask);
+    // A total order (OpenCV's parallel detectors return keypoints in a varying order), so that
+    // the words and their ids are reproducible; then cut: retainBest would keep boundary ties.
+    std::sort(kps->begin(), kps->end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+      return std::tie(b.response, a.pt.y, a.pt.x, a.size, a.angle, a.octave) <
+             std::tie(a.response, b.pt.y, b.pt.x, b.size, b.angle, b.octave);
+    });
+    if (static_cast<int>(kps->size()) > max_features) kps->resize(max_features);
+    if (!kps->empty()) descriptor->compute(grey, *kps, *desc);
+  } catch (const cv::Exception& e) {
+    result->warnings.push_back(std::string("feature extraction failed: ") + e.what());
+    return false;
+  }
+  if (kps->empty() || desc->rows != static_cast<int>(kps->size())) {
+    result->warnings.push_back("no features found (empty or uniform image): node without words");
+    return false;
+  }
+  return true;
+}
+
 Status FeatureExtractor::extract(const ImageU8& image, const DepthImage* depth,
                                  const CameraModel* camera, FeatureResult* result) {
   if (result == nullptr) return Status(StatusCode::kInvalidArgument, "extract: null result");
   *result = FeatureResult();
   if (!config_warning_.empty()) result->warnings.push_back(config_warning_);
-  if (image.empty() || !image.isConsistent()) {
-    result->warnings.push_back("empty or inconsistent image: node without words");
-    return Status::Ok();
-  }
-  const bool with_depth = depth != nullptr && !depth->empty();
-  if (with_depth) {
-    if (!depth->isConsistent()) {
-      result->warnings.push_back("inconsistent depth image: node without words");
-      return Status::Ok();
-    }
-    if (depth->width != image.width || depth->height != image.height) {
-      result->warnings.push_back("depth size " + std::to_string(depth->width) + "x" +
-                                 std::to_string(depth->height) + " differs from image size " +
-                                 std::to_string(image.width) + "x" + std::to_string(image.height) +
-                                 ": node without words");
-      return Status::Ok();
-    }
-    if (camera == nullptr || !camera->isValid() || !std::isfinite(camera->fx) ||
-        !std::isfinite(camera->fy) || !std::isfinite(camera->cx) || !std::isfinite(camera->cy)) {
-      result->warnings.push_back("depth given without valid camera intrinsics: node without words");
-      return Status::Ok();
-    }
-  }
-  cv::Mat grey = toGrey(image);
-  cv::Mat mask;
-  if (with_depth && config_.mask_from_depth) {
-    mask = cv::Mat(image.height, image.width, CV_8U);
-    for (int r = 0; r < image.height; ++r) {
-      for (int c = 0; c < image.width; ++c) {
-        const float d = depth->meters[static_cast<size_t>(r) * depth->width + c];
-        mask.at<uint8_t>(r, c) = depthUsable(d, config_) ? 255 : 0;
-      }
-    }
-  }
+  if (!inputsUsable(image, depth, camera, result)) return Status::Ok();
+  const DepthImage* dp = depth != nullptr && !depth->empty() ? depth : nullptr;
+  const cv::Mat grey = toGrey(image);
+  const cv::Mat mask = dp && config_.mask_from_depth ? depthMask(*dp, config_) : cv::Mat();
   std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
-  try {
-    impl_->detector->detect(grey, kps, mask);
-    // A total order (OpenCV's parallel detectors return keypoints in a varying order), so that
-    // the words and their ids are reproducible; then cut: retainBest would keep boundary ties.
-    std::sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
-      return std::tie(b.response, a.pt.y, a.pt.x, a.size, a.angle, a.octave) <
-             std::tie(a.response, b.pt.y, b.pt.x, b.size, b.angle, b.octave);
-    });
-    if (static_cast<int>(kps.size()) > config_.max_features) kps.resize(config_.max_features);
-    if (!kps.empty()) impl_->descriptor->compute(grey, kps, desc);
-  } catch (const cv::Exception& e) {
-    result->warnings.push_back(std::string("feature extraction failed: ") + e.what());
-    return Status::Ok();
-  }
-  if (kps.empty() || desc.rows != static_cast<int>(kps.size())) {
-    result->warnings.push_back("no features found (empty or uniform image): node without words");
-    return Status::Ok();
-  }
+  if (!impl_->detect(grey, mask, config_.max_features, &kps, &desc, result)) return Status::Ok();
   result->words.resize(kps.size());
   for (size_t i = 0; i < kps.size(); ++i) {
-    VisualWord& w = result->words[i];
-    const cv::KeyPoint& k = kps[i];
-    w.keypoint.x = k.pt.x;
-    w.keypoint.y = k.pt.y;
-    w.keypoint.size = k.size;
-    w.keypoint.angle = k.angle;
-    w.keypoint.response = k.response;
-    w.keypoint.octave = k.octave;
-    copyDescriptor(desc, static_cast<int>(i), &w.descriptor);
-    if (!with_depth) continue;
-    const float d = depthAt(*depth, k.pt.x, k.pt.y, config_);
-    if (d <= 0.f) continue;
-    const Eigen::Vector3d pc((k.pt.x - camera->cx) * d / camera->fx,
-                             (k.pt.y - camera->cy) * d / camera->fy, d);
-    w.point = (camera->local_transform * pc).cast<float>();
-    w.has_point = w.point.allFinite();
-    if (w.has_point) ++result->with_point;
+    fillWord(kps[i], desc, static_cast<int>(i), dp, camera, config_, &result->words[i]);
+    if (result->words[i].has_point) ++result->with_point;
   }
-  if (with_depth && result->with_point == 0) {
+  if (dp && result->with_point == 0) {
     result->warnings.push_back("no valid depth at any feature: words without 3D points");
   }
   return Status::Ok();

@@ -90,6 +90,39 @@ bool degenerate(const Points& p, int a, int b, int c) {
   return !(area > 1e-6);  // 2 x triangle area (m^2): collinear or repeated points
 }
 
+/** Seeded RANSAC over 3-point samples, then refits on the inliers until they stop changing. */
+std::vector<int> ransac(const Points& src, const Points& dst, const RegistrationConfig& config,
+                        Eigen::Matrix4d* best_t) {
+  std::mt19937 rng(config.seed);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(src.size()) - 1);
+  std::vector<int> best;
+  double best_err = 0.0;
+  for (int it = 0; it < config.iterations && best.size() < src.size(); ++it) {
+    const int a = pick(rng), b = pick(rng), c = pick(rng);
+    if (a == b || b == c || a == c || degenerate(src, a, b, c) || degenerate(dst, a, b, c)) continue;
+    const Eigen::Matrix4d t = fit(src, dst, {a, b, c});
+    if (!t.allFinite()) continue;
+    double err = 0.0;
+    std::vector<int> in = inliersOf(src, dst, t, config.inlier_distance, &err);
+    if (in.size() > best.size() || (in.size() == best.size() && err < best_err)) {
+      best = std::move(in);
+      best_err = err;
+      *best_t = t;
+    }
+  }
+  for (int refine = 0; refine < 5 && best.size() >= 3; ++refine) {
+    const Eigen::Matrix4d t = fit(src, dst, best);
+    double err = 0.0;
+    std::vector<int> in = inliersOf(src, dst, t, config.inlier_distance, &err);
+    if (!t.allFinite() || in.size() < best.size()) break;
+    const bool same = in == best;
+    best = std::move(in);
+    *best_t = t;
+    if (same) break;
+  }
+  return best;
+}
+
 void fillCovariance(const Points& src, const Points& dst, const Eigen::Matrix4d& t,
                     const std::vector<int>& inliers, RegistrationResult* r) {
   const Eigen::Matrix3d rot = t.block<3, 3>(0, 0);
@@ -136,35 +169,8 @@ Status registerWords3d(const std::vector<VisualWord>& from, const std::vector<Vi
     src.push_back(to[p.second].point.cast<double>());
     dst.push_back(from[p.first].point.cast<double>());
   }
-  std::mt19937 rng(config.seed);
-  std::uniform_int_distribution<int> pick(0, static_cast<int>(src.size()) - 1);
-  std::vector<int> best;
-  double best_err = 0.0;
   Eigen::Matrix4d best_t = Eigen::Matrix4d::Identity();
-  for (int it = 0; it < config.iterations; ++it) {
-    const int a = pick(rng), b = pick(rng), c = pick(rng);
-    if (a == b || b == c || a == c || degenerate(src, a, b, c) || degenerate(dst, a, b, c)) continue;
-    const Eigen::Matrix4d t = fit(src, dst, {a, b, c});
-    if (!t.allFinite()) continue;
-    double err = 0.0;
-    std::vector<int> in = inliersOf(src, dst, t, config.inlier_distance, &err);
-    if (in.size() > best.size() || (in.size() == best.size() && err < best_err)) {
-      best = std::move(in);
-      best_err = err;
-      best_t = t;
-    }
-    if (best.size() == src.size()) break;
-  }
-  for (int refine = 0; refine < 5 && best.size() >= 3; ++refine) {
-    const Eigen::Matrix4d t = fit(src, dst, best);
-    double err = 0.0;
-    std::vector<int> in = inliersOf(src, dst, t, config.inlier_distance, &err);
-    if (!t.allFinite() || in.size() < best.size()) break;
-    const bool same = in == best;
-    best = std::move(in);
-    best_t = t;
-    if (same) break;
-  }
+  const std::vector<int> best = ransac(src, dst, config, &best_t);
   result->inliers = static_cast<int>(best.size());
   if (result->inliers < config.min_inliers) {
     result->reason = "too few inliers (" + std::to_string(result->inliers) + " < " +
