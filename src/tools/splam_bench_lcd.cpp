@@ -10,6 +10,7 @@
 // The query node is removed after each timed step (not timed) so that WM keeps its size.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <random>
@@ -40,6 +41,13 @@ std::vector<uint8_t> randomDescriptor(std::mt19937* rng) {
   return d;
 }
 
+/** CPU time of this thread (ms): robust to other processes sharing the cores. */
+double cpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
+}
+
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
@@ -67,7 +75,7 @@ void bench(int n_nodes, int queries, uint32_t seed) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double rss1 = rssMb();
   std::uniform_int_distribution<int> pick(1, n_nodes), noise(-3, 3);
-  std::vector<double> ms, quantize_ms;
+  std::vector<double> ms, quantize_ms, cpu_ms;
   int revisit_found = 0;
   for (int q = 0; q < queries; ++q) {
     const NodeId target = pick(rng);
@@ -81,6 +89,7 @@ void bench(int n_nodes, int queries, uint32_t seed) {
       }
     }
     const NodeId id = n_nodes + 1 + q;
+    const double c0 = cpuMs();
     const auto t = std::chrono::steady_clock::now();
     LoopClosureResult r;
     detector.addNode(id, &words);
@@ -89,15 +98,16 @@ void bench(int n_nodes, int queries, uint32_t seed) {
     const auto td = std::chrono::steady_clock::now();
     ms.push_back(std::chrono::duration<double, std::milli>(td - t).count());
     quantize_ms.push_back(std::chrono::duration<double, std::milli>(tq - t).count());
+    cpu_ms.push_back(cpuMs() - c0);
     revisit_found += std::abs(r.best_likelihood_id - target) <= 3;
     detector.removeNode(id);
   }
-  std::printf("WM %6d nodes x %d words: vocabulary %8zu words, step median %7.2f ms, p99 %7.2f ms, "
-              "max %7.2f ms (quantization median %.2f, p99 %.2f) | memory per WM node: %.1f KB measured (RSS), %.1f KB estimated | "
+  std::printf("WM %5d nodes x %d words: vocabulary %8zu words, step median %7.2f ms, p99 %7.2f ms, "
+              "max %7.2f ms (quantization median %.2f, p99 %.2f; CPU time median %.2f, p99 %.2f) | memory per WM node: %.1f KB measured (RSS), %.1f KB estimated | "
               "fill %.1f s | best likelihood on the revisited node (+-3) %d/%d\n",
               n_nodes, kWords, detector.vocabulary().wordCount(), percentile(ms, 0.5),
               percentile(ms, 0.99), percentile(ms, 1.0), percentile(quantize_ms, 0.5),
-              percentile(quantize_ms, 0.99), (rss1 - rss0) * 1024.0 / n_nodes,
+              percentile(quantize_ms, 0.99), percentile(cpu_ms, 0.5), percentile(cpu_ms, 0.99), (rss1 - rss0) * 1024.0 / n_nodes,
               detector.vocabulary().memoryBytes() / 1024.0 / n_nodes, fill_s, revisit_found,
               queries);
   std::fflush(stdout);
