@@ -13,6 +13,7 @@
 #include <ctime>
 #include <cstdio>
 #include <fstream>
+#include <malloc.h>
 #include <random>
 #include <sstream>
 #include <string>
@@ -27,7 +28,9 @@ namespace {
 
 constexpr int kWords = 400, kStride = 100, kDim = 128;
 
+/** Resident memory (MB) after giving freed heap back to the system (glibc keeps it otherwise). */
 double rssMb() {
+  malloc_trim(0);
   std::ifstream f("/proc/self/statm");
   long pages = 0, resident = 0;
   f >> pages >> resident;
@@ -82,7 +85,7 @@ void bench(int n_nodes, int queries, uint32_t seed) {
     std::vector<VisualWord> words(kWords);
     for (int i = 0; i < kWords; ++i) {
       if (i < 300) {
-        words[i].descriptor = *detector.vocabulary().wordDescriptor(kStride * (target - 1) + i + 1);
+        words[i].descriptor = detector.vocabulary().wordDescriptor(kStride * (target - 1) + i + 1);
         for (auto& b : words[i].descriptor) b = static_cast<uint8_t>(std::clamp(b + noise(rng), 0, 255));
       } else {
         words[i].descriptor = randomDescriptor(&rng);

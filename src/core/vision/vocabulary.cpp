@@ -27,9 +27,11 @@ Status VocabularyConfig::validate() const {
 namespace {
 constexpr WordId kNoWord = -1;
 
+constexpr size_t kNotIndexed = static_cast<size_t>(-1);
+
+/** An active word; its descriptor lives in the index (one copy), or in `pending` until indexed. */
 struct Word {
-  std::vector<uint8_t> descriptor;
-  size_t index_id = 0;
+  size_t index_id = kNotIndexed;
   std::vector<std::pair<NodeId, int>> refs;
 };
 
@@ -45,6 +47,7 @@ struct Vocabulary::Impl {
   std::unordered_map<NodeId, NodeEntry> nodes;
   std::vector<WordId> index_to_word;
   std::unique_ptr<WordIndex> index;
+  std::vector<WordDescriptor> pending;  // created since the last indexWords()
   WordId next_id = 1;
   int dim = 0;
   int builds = 0;
@@ -56,42 +59,54 @@ struct Vocabulary::Impl {
   void ensureIndex() {
     if (!index) index = vision_internal::makeWordIndex(config, dim);
   }
+  const uint8_t* descriptorOf(WordId id, const Word& w) const {
+    if (w.index_id != kNotIndexed && index) return index->row(w.index_id);
+    for (const auto& p : pending) {
+      if (p.first == id) return p.second.data();
+    }
+    return nullptr;
+  }
   void rebuild() {
     ensureIndex();
     std::vector<WordId> ids;
     ids.reserve(words.size());
     for (const auto& kv : words) ids.push_back(kv.first);
     std::sort(ids.begin(), ids.end());
+    std::unordered_map<WordId, const uint8_t*> fresh;
+    for (const auto& p : pending) fresh[p.first] = p.second.data();
     std::vector<uint8_t> rows(ids.size() * dim);
-    index_to_word = ids;
     for (size_t i = 0; i < ids.size(); ++i) {
-      Word& w = words[ids[i]];
-      std::copy(w.descriptor.begin(), w.descriptor.end(), rows.begin() + i * dim);
-      w.index_id = i;
+      const Word& w = words[ids[i]];
+      const uint8_t* d = w.index_id != kNotIndexed ? index->row(w.index_id) : fresh[ids[i]];
+      std::copy(d, d + dim, rows.begin() + i * dim);
     }
-    index->build(rows.data(), ids.size());
+    index->build(rows.data(), ids.size());  // the old rows are dropped only now
+    for (size_t i = 0; i < ids.size(); ++i) words[ids[i]].index_id = i;
+    index_to_word = ids;
     points_at_build = ids.size();
     ++builds;
   }
-  /** Puts freshly created/restored words into the index: incrementally, or by a rebuild once the
-   *  index has doubled since the last build. Returns true on rebuild. */
-  bool indexWords(const std::vector<WordId>& fresh) {
-    if (fresh.empty()) return false;
+  /** Puts the pending words into the index: incrementally, or by a rebuild once the index has
+   *  doubled since the last build. Returns true on rebuild. */
+  bool indexWords() {
+    if (pending.empty()) return false;
     ensureIndex();
-    const size_t total = index->points() + fresh.size();
+    const size_t total = index->points() + pending.size();
+    bool rebuilt = false;
     if (points_at_build == 0 || total >= 2 * points_at_build) {
       rebuild();
-      return true;
+      rebuilt = true;
+    } else {
+      std::vector<uint8_t> rows(pending.size() * dim);
+      for (size_t i = 0; i < pending.size(); ++i) {
+        std::copy(pending[i].second.begin(), pending[i].second.end(), rows.begin() + i * dim);
+        words[pending[i].first].index_id = index->points() + i;
+        index_to_word.push_back(pending[i].first);
+      }
+      index->add(rows.data(), pending.size());
     }
-    std::vector<uint8_t> rows(fresh.size() * dim);
-    for (size_t i = 0; i < fresh.size(); ++i) {
-      Word& w = words[fresh[i]];
-      std::copy(w.descriptor.begin(), w.descriptor.end(), rows.begin() + i * dim);
-      w.index_id = index->points() + i;
-      index_to_word.push_back(fresh[i]);
-    }
-    index->add(rows.data(), fresh.size());
-    return false;
+    pending.clear();
+    return rebuilt;
   }
   void reference(NodeId node, const std::vector<WordId>& ids) {
     NodeEntry entry;
@@ -108,9 +123,8 @@ struct Vocabulary::Impl {
   }
   WordId createWord(const std::vector<uint8_t>& descriptor, WordId id) {
     if (dim == 0) dim = static_cast<int>(descriptor.size());
-    Word w;
-    w.descriptor = descriptor;
-    words.emplace(id, std::move(w));
+    words.emplace(id, Word());
+    pending.emplace_back(id, descriptor);
     next_id = std::max(next_id, id + 1);
     return id;
   }
@@ -166,7 +180,7 @@ Status Vocabulary::addNewNode(NodeId node, std::vector<VisualWord>* words,
     }
     m.index->knn2(queries.data(), valid.size(), &nn);
   }
-  std::vector<WordId> fresh, ids;
+  std::vector<WordId> ids;
   for (size_t k = 0; k < valid.size(); ++k) {
     VisualWord& w = (*words)[valid[k]];
     const WordId match = k < nn.size() ? m.matchOf(nn[k]) : kNoWord;
@@ -175,13 +189,12 @@ Status Vocabulary::addNewNode(NodeId node, std::vector<VisualWord>* words,
       ++local.matched;
     } else {
       w.word_id = m.createWord(w.descriptor, m.next_id);
-      fresh.push_back(w.word_id);
       if (new_words) new_words->emplace_back(w.word_id, w.descriptor);
       ++local.new_words;
     }
     ids.push_back(w.word_id);
   }
-  local.rebuilt = m.indexWords(fresh);
+  local.rebuilt = m.indexWords();
   m.reference(node, ids);
   if (stats) *stats = local;
   return Status::Ok();
@@ -199,19 +212,18 @@ std::vector<WordId> Vocabulary::missingWords(const std::vector<VisualWord>& word
 
 Status Vocabulary::restoreWords(const std::vector<WordDescriptor>& words) {
   Impl& m = *impl_;
-  std::vector<WordId> fresh;
   for (const auto& wd : words) {
     if (wd.first < 0 || m.words.count(wd.first)) continue;
     if (!m.usable(wd.second)) {
-      m.indexWords(fresh);
+      m.indexWords();
       return Status(StatusCode::kInvalidArgument,
                     "vocabulary: word " + std::to_string(wd.first) + " has a descriptor of " +
                         std::to_string(wd.second.size()) + " bytes, expected " +
                         std::to_string(m.dim));
     }
-    fresh.push_back(m.createWord(wd.second, wd.first));
+    m.createWord(wd.second, wd.first);
   }
-  m.indexWords(fresh);
+  m.indexWords();
   return Status::Ok();
 }
 
@@ -231,7 +243,7 @@ Status Vocabulary::addExistingNode(NodeId node, const std::vector<VisualWord>& w
     }
     ids.push_back(w.word_id);
   }
-  m.indexWords(fresh);
+  m.indexWords();
   m.reference(node, ids);
   if (restored_from_node) *restored_from_node = static_cast<int>(fresh.size());
   return Status::Ok();
@@ -254,8 +266,10 @@ size_t Vocabulary::removeNode(NodeId node) {
       }
     }
     if (refs.empty()) {
-      m.index->remove(wit->second.index_id);
-      m.index_to_word[wit->second.index_id] = kNoWord;
+      if (wit->second.index_id != kNotIndexed) {
+        m.index->remove(wit->second.index_id);
+        m.index_to_word[wit->second.index_id] = kNoWord;
+      }
       m.words.erase(wit);
       ++removed;
     }
@@ -284,9 +298,11 @@ const std::vector<std::pair<NodeId, int>>* Vocabulary::references(WordId word) c
   return it == impl_->words.end() ? nullptr : &it->second.refs;
 }
 
-const std::vector<uint8_t>* Vocabulary::wordDescriptor(WordId word) const {
+std::vector<uint8_t> Vocabulary::wordDescriptor(WordId word) const {
   auto it = impl_->words.find(word);
-  return it == impl_->words.end() ? nullptr : &it->second.descriptor;
+  if (it == impl_->words.end()) return {};
+  const uint8_t* d = impl_->descriptorOf(word, it->second);
+  return d ? std::vector<uint8_t>(d, d + impl_->dim) : std::vector<uint8_t>();
 }
 
 WordId Vocabulary::nextWordId() const { return impl_->next_id; }
@@ -300,7 +316,7 @@ size_t Vocabulary::memoryBytes() const {
   size_t bytes = m.index ? m.index->memoryBytes() : 0;
   bytes += m.index_to_word.capacity() * sizeof(WordId);
   for (const auto& kv : m.words) {
-    bytes += 64 + kv.second.descriptor.capacity() + kv.second.refs.capacity() * 16;
+    bytes += 64 + kv.second.refs.capacity() * 16;
   }
   for (const auto& kv : m.nodes) bytes += 64 + kv.second.words.capacity() * 8;
   return bytes;

@@ -16,12 +16,14 @@ class FlannWordIndex : public WordIndex {
  public:
   using Result = typename Distance::ResultType;
   FlannWordIndex(const flann::IndexParams& params, int dim, int checks, uint32_t seed,
-                 bool squared)
-      : params_(params), dim_(dim), checks_(checks), seed_(seed), squared_(squared) {}
+                 bool squared, int trees)
+      : params_(params), dim_(dim), checks_(checks), seed_(seed), squared_(squared),
+        trees_(trees) {}
 
   void build(const uint8_t* data, size_t rows) override {
     index_.reset();
     blocks_.clear();
+    rows_.clear();
     points_ = 0;
     if (rows == 0) return;
     uint8_t* block = copyBlock(data, rows);
@@ -68,17 +70,21 @@ class FlannWordIndex : public WordIndex {
   }
 
   size_t points() const override { return points_; }
+  const uint8_t* row(size_t id) const override { return id < rows_.size() ? rows_[id] : nullptr; }
 
   size_t memoryBytes() const override {
-    // Descriptor copies plus FLANN's per-point bookkeeping (tree nodes, pointers, ids): an estimate.
-    return points_ * (dim_ + 4 * sizeof(void*) + 2 * sizeof(size_t));
+    // Descriptor rows, FLANN's per-point bookkeeping (pointers, ids) and about two 40-byte tree
+    // nodes per point and tree: an estimate.
+    return points_ * (dim_ + 5 * sizeof(void*) + 2 * sizeof(size_t) + trees_ * 2 * 40);
   }
 
  private:
   uint8_t* copyBlock(const uint8_t* data, size_t rows) {
     blocks_.emplace_back(new uint8_t[rows * dim_]);
-    std::memcpy(blocks_.back().get(), data, rows * dim_);
-    return blocks_.back().get();
+    uint8_t* block = blocks_.back().get();
+    std::memcpy(block, data, rows * dim_);
+    for (size_t i = 0; i < rows; ++i) rows_.push_back(block + i * dim_);
+    return block;
   }
 
   flann::IndexParams params_;
@@ -86,8 +92,10 @@ class FlannWordIndex : public WordIndex {
   int checks_;
   uint32_t seed_;
   bool squared_;
+  int trees_;
   std::unique_ptr<flann::Index<Distance>> index_;
   std::vector<std::unique_ptr<uint8_t[]>> blocks_;
+  std::vector<const uint8_t*> rows_;  // by id
   size_t points_ = 0;
 };
 
@@ -96,14 +104,15 @@ class FlannWordIndex : public WordIndex {
 std::unique_ptr<WordIndex> makeWordIndex(const VocabularyConfig& config, int dim) {
   if (config.kind == DescriptorKind::kFloat) {
     return std::unique_ptr<WordIndex>(new FlannWordIndex<flann::L2<uint8_t>>(
-        flann::KDTreeIndexParams(config.kd_trees), dim, config.search_checks, config.seed, true));
+        flann::KDTreeIndexParams(config.kd_trees), dim, config.search_checks, config.seed, true,
+        config.kd_trees));
   }
   if (config.binary_index == BinaryIndexType::kLsh) {
     return std::unique_ptr<WordIndex>(new FlannWordIndex<flann::Hamming<uint8_t>>(
-        flann::LshIndexParams(12, 20, 2), dim, config.search_checks, config.seed, false));
+        flann::LshIndexParams(12, 20, 2), dim, config.search_checks, config.seed, false, 0));
   }
   return std::unique_ptr<WordIndex>(new FlannWordIndex<flann::Hamming<uint8_t>>(
-      flann::LinearIndexParams(), dim, flann::FLANN_CHECKS_UNLIMITED, config.seed, false));
+      flann::LinearIndexParams(), dim, flann::FLANN_CHECKS_UNLIMITED, config.seed, false, 0));
 }
 
 }  // namespace vision_internal

@@ -30,6 +30,8 @@ class WordIndex {
   virtual void remove(size_t id) = 0;
   /** Two nearest (not removed) points of each query. */
   virtual void knn2(const uint8_t* queries, size_t rows, std::vector<Neighbor2>* out) const = 0;
+  /** The stored row of a point (removed ones included until the next build); null if unknown. */
+  virtual const uint8_t* row(size_t id) const = 0;
   /** Points inserted since the last build, removed ones included. */
   virtual size_t points() const = 0;
   virtual size_t memoryBytes() const = 0;

@@ -124,6 +124,11 @@ TEST(Vocabulary, IndexIsRebuiltOnlyWhenItHasDoubled) {
   ASSERT_TRUE(voc.addNewNode(6, &n6).ok());
   EXPECT_EQ(n6[0].word_id, n1[0].word_id);
   EXPECT_EQ(n6[1].word_id, n5[0].word_id);
+  // Each word keeps the descriptor that created it, across incremental adds and the rebuild.
+  EXPECT_EQ(voc.wordDescriptor(n1[3].word_id), n1[3].descriptor);
+  EXPECT_EQ(voc.wordDescriptor(n2[4].word_id), set2[4]);
+  EXPECT_EQ(voc.wordDescriptor(n5[0].word_id), n5[0].descriptor);
+  EXPECT_TRUE(voc.wordDescriptor(12345).empty());
 }
 
 TEST(Vocabulary, TransferRemovesUnsharedWordsAndRetrievalBringsThemBack) {
@@ -160,6 +165,7 @@ TEST(Vocabulary, TransferRemovesUnsharedWordsAndRetrievalBringsThemBack) {
   ASSERT_TRUE(voc.addExistingNode(1, a).ok());
   EXPECT_EQ(voc.wordCount(), 8u);
   EXPECT_TRUE(voc.missingWords(a).empty());
+  EXPECT_EQ(voc.wordDescriptor(a[4].word_id), da[4]);
   auto probe2 = wordsFrom({perturb(da[3], &rng)});
   ASSERT_TRUE(voc.addNewNode(4, &probe2).ok());
   EXPECT_EQ(probe2[0].word_id, a[3].word_id);

@@ -97,8 +97,9 @@ class Vocabulary {
   const std::vector<std::pair<WordId, int>>* nodeWords(NodeId node) const;
   /** Inverted index: the nodes referencing `word` with the count in each; null if not active. */
   const std::vector<std::pair<NodeId, int>>* references(WordId word) const;
-  /** The word's own descriptor (the first descriptor that created it); null if not active. */
-  const std::vector<uint8_t>* wordDescriptor(WordId word) const;
+  /** The word's own descriptor (the first descriptor that created it); empty if not active.
+   *  Kept once, in the index. */
+  std::vector<uint8_t> wordDescriptor(WordId word) const;
 
   /** Next id given to a new word; set it past the store's words when reopening a database. */
   WordId nextWordId() const;
