@@ -8,16 +8,16 @@
 // nodes overlap by 3/4 like the views of a moving robot, and the vocabulary holds ~100 words per
 // node. A query revisits a random node: 300 of its words (with noise) and 100 new descriptors.
 // The query node is removed after each timed step (not timed) so that WM keeps its size.
+#include <malloc.h>
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
-#include <malloc.h>
 #include <random>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "splam_mm/core/vision/loop_closure.h"
@@ -86,7 +86,8 @@ void bench(int n_nodes, int queries, uint32_t seed) {
     for (int i = 0; i < kWords; ++i) {
       if (i < 300) {
         words[i].descriptor = detector.vocabulary().wordDescriptor(kStride * (target - 1) + i + 1);
-        for (auto& b : words[i].descriptor) b = static_cast<uint8_t>(std::clamp(b + noise(rng), 0, 255));
+        for (auto& b : words[i].descriptor)
+          b = static_cast<uint8_t>(std::clamp(b + noise(rng), 0, 255));
       } else {
         words[i].descriptor = randomDescriptor(&rng);
       }
@@ -105,14 +106,15 @@ void bench(int n_nodes, int queries, uint32_t seed) {
     revisit_found += std::abs(r.best_likelihood_id - target) <= 3;
     detector.removeNode(id);
   }
-  std::printf("WM %5d nodes x %d words: vocabulary %8zu words, step median %7.2f ms, p99 %7.2f ms, "
-              "max %7.2f ms (quantization median %.2f, p99 %.2f; CPU time median %.2f, p99 %.2f) | memory per WM node: %.1f KB measured (RSS), %.1f KB estimated | "
-              "fill %.1f s | best likelihood on the revisited node (+-3) %d/%d\n",
-              n_nodes, kWords, detector.vocabulary().wordCount(), percentile(ms, 0.5),
-              percentile(ms, 0.99), percentile(ms, 1.0), percentile(quantize_ms, 0.5),
-              percentile(quantize_ms, 0.99), percentile(cpu_ms, 0.5), percentile(cpu_ms, 0.99), (rss1 - rss0) * 1024.0 / n_nodes,
-              detector.vocabulary().memoryBytes() / 1024.0 / n_nodes, fill_s, revisit_found,
-              queries);
+  std::printf(
+      "WM %5d nodes x %d words: vocabulary %8zu words, step median %7.2f ms, p99 %7.2f ms, "
+      "max %7.2f ms (quantization median %.2f, p99 %.2f; CPU time median %.2f, p99 %.2f) | memory "
+      "per WM node: %.1f KB measured (RSS), %.1f KB estimated | "
+      "fill %.1f s | best likelihood on the revisited node (+-3) %d/%d\n",
+      n_nodes, kWords, detector.vocabulary().wordCount(), percentile(ms, 0.5), percentile(ms, 0.99),
+      percentile(ms, 1.0), percentile(quantize_ms, 0.5), percentile(quantize_ms, 0.99),
+      percentile(cpu_ms, 0.5), percentile(cpu_ms, 0.99), (rss1 - rss0) * 1024.0 / n_nodes,
+      detector.vocabulary().memoryBytes() / 1024.0 / n_nodes, fill_s, revisit_found, queries);
   std::fflush(stdout);
 }
 
@@ -124,20 +126,25 @@ int main(int argc, char** argv) {
   uint32_t seed = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--queries") queries = std::max(1, std::stoi(v));
-    else if (a == "--seed") seed = static_cast<uint32_t>(std::stoul(v));
+    if (a == "--queries")
+      queries = std::max(1, std::stoi(v));
+    else if (a == "--seed")
+      seed = static_cast<uint32_t>(std::stoul(v));
     else if (a == "--sizes") {
       sizes.clear();
       std::stringstream ss(v);
       for (std::string tok; std::getline(ss, tok, ',');) sizes.push_back(std::stoi(tok));
     } else {
-      std::fprintf(stderr, "usage: splam_bench_lcd [--sizes 1000,5000,20000] [--queries N] "
-                           "[--seed S]\n");
+      std::fprintf(stderr,
+                   "usage: splam_bench_lcd [--sizes 1000,5000,20000] [--queries N] "
+                   "[--seed S]\n");
       return 2;
     }
   }
-  std::printf("splam_bench_lcd: quantization + TF-IDF likelihood + Bayes posterior per new node "
-              "(%d queries, seed %u)\n", queries, seed);
+  std::printf(
+      "splam_bench_lcd: quantization + TF-IDF likelihood + Bayes posterior per new node "
+      "(%d queries, seed %u)\n",
+      queries, seed);
   for (int n : sizes) bench(n, queries, seed);
   return 0;
 }

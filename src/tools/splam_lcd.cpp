@@ -19,18 +19,17 @@
 #include <unordered_map>
 #include <vector>
 
-#include <boost/filesystem.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "splam_mm/core/memory/policies.h"
 #include "splam_mm/core/vision/features.h"
+#include "splam_mm/core/vision/image_files.h"
 #include "splam_mm/core/vision/lcd_evaluation.h"
 #include "splam_mm/core/vision/loop_closure.h"
 #include "splam_mm/core/vision/registration.h"
 
-namespace fs = boost::filesystem;
 using namespace splam_mm::core;
 
 namespace {
@@ -63,22 +62,38 @@ const char* kUsage =
     "  --quiet                no per-image lines\n";
 
 bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
-  std::map<std::string, std::string*> strings{{"--gt", &o->gt}, {"--depth-dir", &o->depth_dir},
-      {"--intrinsics", &o->intrinsics}, {"--verify", &o->verify}, {"--detector", &o->detector}};
+  std::map<std::string, std::string*> strings{{"--gt", &o->gt},
+                                              {"--depth-dir", &o->depth_dir},
+                                              {"--intrinsics", &o->intrinsics},
+                                              {"--verify", &o->verify},
+                                              {"--detector", &o->detector}};
   std::map<std::string, double*> doubles{{"--depth-scale", &o->depth_scale},
-      {"--time-limit", &o->time_limit}, {"--threshold", &o->threshold},
-      {"--similarity", &o->similarity}};
-  std::map<std::string, int*> ints{{"--stm-size", &o->stm_size},
-      {"--max-features", &o->max_features}, {"--min-inliers", &o->min_inliers},
-      {"--epipolar-min-inliers", &o->epipolar_min_inliers},
+                                         {"--time-limit", &o->time_limit},
+                                         {"--threshold", &o->threshold},
+                                         {"--similarity", &o->similarity}};
+  std::map<std::string, int*> ints{
+      {"--stm-size", &o->stm_size},           {"--max-features", &o->max_features},
+      {"--min-inliers", &o->min_inliers},     {"--epipolar-min-inliers", &o->epipolar_min_inliers},
       {"--max-retrieved", &o->max_retrieved}, {"--max-size", &o->max_size}};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--json") { o->json = true; continue; }
-    if (a == "--quiet") { o->quiet = true; continue; }
-    if (a == "--help" || a == "-h") { *err = ""; return false; }
+    if (a == "--json") {
+      o->json = true;
+      continue;
+    }
+    if (a == "--quiet") {
+      o->quiet = true;
+      continue;
+    }
+    if (a == "--help" || a == "-h") {
+      *err = "";
+      return false;
+    }
     if (!a.empty() && a[0] != '-') {
-      if (!o->image_dir.empty()) { *err = "more than one IMAGE_DIR: " + a; return false; }
+      if (!o->image_dir.empty()) {
+        *err = "more than one IMAGE_DIR: " + a;
+        return false;
+      }
       o->image_dir = a;
       continue;
     }
@@ -86,18 +101,27 @@ bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
       *err = "unknown option " + a;
       return false;
     }
-    if (i + 1 >= argc) { *err = "missing value after " + a; return false; }
+    if (i + 1 >= argc) {
+      *err = "missing value after " + a;
+      return false;
+    }
     const std::string v = argv[++i];
     try {
-      if (strings.count(a)) *strings[a] = v;
-      else if (doubles.count(a)) *doubles[a] = std::stod(v);
-      else *ints[a] = std::stoi(v);
+      if (strings.count(a))
+        *strings[a] = v;
+      else if (doubles.count(a))
+        *doubles[a] = std::stod(v);
+      else
+        *ints[a] = std::stoi(v);
     } catch (const std::exception&) {
       *err = "bad value for " + a + ": " + v;
       return false;
     }
   }
-  if (o->image_dir.empty()) { *err = "IMAGE_DIR is required"; return false; }
+  if (o->image_dir.empty()) {
+    *err = "IMAGE_DIR is required";
+    return false;
+  }
   if (o->stm_size < 0 || o->max_retrieved < 0 || o->time_limit < 0 || o->depth_scale <= 0) {
     *err = "negative --stm-size/--max-retrieved/--time-limit or non-positive --depth-scale";
     return false;
@@ -109,66 +133,10 @@ bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
   return true;
 }
 
-bool isImageFile(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
-  static const std::set<std::string> exts{".jpg", ".jpeg", ".png", ".bmp", ".pgm", ".ppm",
-                                          ".pnm", ".tif", ".tiff", ".webp"};
-  return exts.count(e) > 0;
-}
-
-std::vector<fs::path> listImages(const std::string& dir) {
-  std::vector<fs::path> out;
-  boost::system::error_code ec;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    if (fs::is_regular_file(it->path(), ec) && isImageFile(it->path())) out.push_back(it->path());
-  }
-  std::sort(out.begin(), out.end(),
-            [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
-  return out;
-}
-
-bool loadIntrinsics(const std::string& spec, CameraModel* cam, std::string* err) {
-  double v[4];
-  if (std::sscanf(spec.c_str(), "%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3]) == 4) {
-    cam->fx = v[0], cam->fy = v[1], cam->cx = v[2], cam->cy = v[3];
-    return true;
-  }
-  try {
-    cv::FileStorage f(spec, cv::FileStorage::READ);
-    if (!f.isOpened()) { *err = "cannot read intrinsics " + spec; return false; }
-    std::vector<double> k;
-    cv::FileNode n = f["camera_matrix"];
-    if (n.isMap() && !n["data"].empty()) n["data"] >> k;
-    if (k.size() != 9) {
-      cv::Mat m;
-      n >> m;
-      if (m.total() == 9) m.reshape(1, 1).convertTo(k, CV_64F);
-    }
-    if (k.size() != 9) { *err = "no 3x3 camera_matrix in " + spec; return false; }
-    cam->fx = k[0], cam->fy = k[4], cam->cx = k[2], cam->cy = k[5];
-    return true;
-  } catch (const cv::Exception& e) {
-    *err = "cannot parse intrinsics " + spec + ": " + e.what();
-    return false;
-  }
-}
-
 /** The depth file of an image: same stem in the depth folder (any image extension). */
-std::string depthFor(const std::map<std::string, fs::path>& by_stem, const fs::path& image) {
-  auto it = by_stem.find(image.stem().string());
-  return it == by_stem.end() ? std::string() : it->second.string();
-}
-
-void downscale(ImageU8* im, int max_size) {
-  const int longest = std::max(im->width, im->height);
-  if (max_size <= 0 || longest <= max_size) return;
-  const double s = static_cast<double>(max_size) / longest;
-  cv::Mat src(im->height, im->width, CV_8UC(im->channels), im->data.data()), dst;
-  cv::resize(src, dst, cv::Size(), s, s, cv::INTER_AREA);
-  im->width = dst.cols;
-  im->height = dst.rows;
-  im->data.assign(dst.data, dst.data + dst.total() * dst.elemSize());
+std::string depthFor(const std::map<std::string, std::string>& by_stem, const std::string& image) {
+  auto it = by_stem.find(fileStem(image));
+  return it == by_stem.end() ? std::string() : it->second;
 }
 
 double msSince(std::chrono::steady_clock::time_point t) {
@@ -262,8 +230,9 @@ class Lcd {
     RegistrationResult r;
     std::string mode = opt_.verify;
     if (mode == "auto") {
-      mode = withPoints(id) >= reg_.min_inliers && withPoints(best) >= reg_.min_inliers ? "3d"
-                                                                                        : "epipolar";
+      mode = withPoints(id) >= reg_.min_inliers && withPoints(best) >= reg_.min_inliers
+                 ? "3d"
+                 : "epipolar";
     }
     if (mode == "none") {
       r.accepted = true;
@@ -336,48 +305,67 @@ struct Setup {
   RegistrationConfig rc;
   CameraModel camera;
   bool use_depth = false;
-  std::map<std::string, fs::path> depth_by_stem;
+  std::map<std::string, std::string> depth_by_stem;
   cv::Mat gt;  // CV_8U, non-zero = loop
 };
 
+/** The ground-truth image as CV_8U, non-zero = loop (any channel). */
+bool loadGroundTruth(const std::string& path, cv::Mat* gt, std::string* err) {
+  cv::Mat g = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (g.empty()) {
+    *err = "cannot read ground truth image " + path;
+    return false;
+  }
+  if (g.channels() > 1) {
+    std::vector<cv::Mat> ch;
+    cv::split(g, ch);
+    cv::Mat any = ch[0] != 0;
+    for (size_t i = 1; i < ch.size() && i < 3; ++i) any |= ch[i] != 0;
+    g = any;
+  } else {
+    g = g != 0;
+  }
+  *gt = g;
+  return true;
+}
+
 bool configure(const Options& o, Setup* s, std::string* err) {
   Status st = parseDetectorType(o.detector, &s->fc.detector);
-  if (!st.ok()) { *err = st.message(); return false; }
+  if (!st.ok()) {
+    *err = st.message();
+    return false;
+  }
   s->fc.max_features = o.max_features;
   s->lc.threshold = o.threshold;
   s->lc.vocabulary.kind = descriptorKindOf(s->fc.detector);
   s->rc.min_inliers = o.min_inliers;
   s->rc.epipolar_min_inliers = o.epipolar_min_inliers;
   for (Status v : {s->fc.validate(), s->lc.validate(), s->rc.validate()}) {
-    if (!v.ok()) { *err = v.message(); return false; }
+    if (!v.ok()) {
+      *err = v.message();
+      return false;
+    }
   }
   if (!o.depth_dir.empty()) {
     if (o.intrinsics.empty()) {
       std::fprintf(stderr, "warning: --depth-dir without --intrinsics: depth ignored\n");
-    } else if (!loadIntrinsics(o.intrinsics, &s->camera, err)) {
+    } else if (!(st = parseIntrinsics(o.intrinsics, &s->camera)).ok()) {
+      *err = st.message();
       return false;
     } else {
-      for (const auto& p : listImages(o.depth_dir)) s->depth_by_stem[p.stem().string()] = p;
+      std::vector<std::string> depths;
+      st = listImageFiles(o.depth_dir, &depths);
+      if (!st.ok()) {
+        *err = st.message();
+        return false;
+      }
+      for (const auto& p : depths) s->depth_by_stem[fileStem(p)] = p;
       s->use_depth = true;
-      if (s->depth_by_stem.empty()) std::fprintf(stderr, "warning: no depth image in %s\n",
-                                                 o.depth_dir.c_str());
+      if (s->depth_by_stem.empty())
+        std::fprintf(stderr, "warning: no depth image in %s\n", o.depth_dir.c_str());
     }
   }
-  if (!o.gt.empty()) {
-    cv::Mat g = cv::imread(o.gt, cv::IMREAD_UNCHANGED);
-    if (g.empty()) { *err = "cannot read ground truth image " + o.gt; return false; }
-    if (g.channels() > 1) {
-      std::vector<cv::Mat> ch;
-      cv::split(g, ch);
-      cv::Mat any = ch[0] != 0;
-      for (size_t i = 1; i < ch.size() && i < 3; ++i) any |= ch[i] != 0;
-      g = any;
-    } else {
-      g = g != 0;
-    }
-    s->gt = g;
-  }
-  return true;
+  return o.gt.empty() || loadGroundTruth(o.gt, &s->gt, err);
 }
 
 std::string jsonNumber(double v) {
@@ -385,7 +373,6 @@ std::string jsonNumber(double v) {
   std::snprintf(b, sizeof b, "%.6g", std::isfinite(v) ? v : 0.0);
   return b;
 }
-
 
 struct Totals {
   int images = 0, skipped = 0;
@@ -405,26 +392,29 @@ void printLine(const Setup& setup, const std::string& name, const Iteration& it,
   if (!setup.gt.empty()) {
     bool positive = false;
     for (int j = 1; j < i && !positive; ++j) positive = groundTruth(setup.gt, i, j);
-    if (it.record.accepted) tag = groundTruth(setup.gt, i, h) ? " TP" : " FP";
-    else if (positive) tag = " (missed)";
+    if (it.record.accepted)
+      tag = groundTruth(setup.gt, i, h) ? " TP" : " FP";
+    else if (positive)
+      tag = " (missed)";
   }
-  std::printf("%4d %-24s closure: %-5s highest: %-4s %.4f new %.3f words %3d inliers %3d wm %zu "
-              "%.1f ms%s\n", i, name.c_str(),
-              it.record.accepted ? std::to_string(h).c_str() : "-",
-              h ? std::to_string(h).c_str() : "-", it.record.value, it.result.new_place, it.words,
-              it.inliers, it.wm, ms, tag.c_str());
+  std::printf(
+      "%4d %-24s closure: %-5s highest: %-4s %.4f new %.3f words %3d inliers %3d wm %zu "
+      "%.1f ms%s\n",
+      i, name.c_str(), it.record.accepted ? std::to_string(h).c_str() : "-",
+      h ? std::to_string(h).c_str() : "-", it.record.value, it.result.new_place, it.words,
+      it.inliers, it.wm, ms, tag.c_str());
   for (const auto& w : it.warnings) std::printf("     warning: %s\n", w.c_str());
   std::fflush(stdout);
 }
 
 /** Reads image i (and its depth) and runs one iteration; false when the file is skipped. */
-bool processImage(const Options& opt, const Setup& setup, const fs::path& path, int i, Lcd* lcd,
+bool processImage(const Options& opt, const Setup& setup, const std::string& path, int i, Lcd* lcd,
                   Totals* totals) {
   const auto t0 = std::chrono::steady_clock::now();
   ImageU8 image;
-  Status s = readImageFile(path.string(), &image);
+  Status s = readImageFile(path, &image);
   if (!s.ok()) {
-    std::fprintf(stderr, "skipping %s: %s\n", path.string().c_str(), s.message().c_str());
+    std::fprintf(stderr, "skipping %s: %s\n", path.c_str(), s.message().c_str());
     return false;
   }
   DepthImage depth;
@@ -434,19 +424,20 @@ bool processImage(const Options& opt, const Setup& setup, const fs::path& path, 
     const std::string dpath = depthFor(setup.depth_by_stem, path);
     Status ds = dpath.empty() ? Status(StatusCode::kNotFound, "no depth image")
                               : readDepthFile(dpath, opt.depth_scale, &depth);
-    if (ds.ok()) dp = &depth;
-    else std::fprintf(stderr, "warning: %s: depth: %s\n", path.string().c_str(),
-                      ds.message().c_str());
+    if (ds.ok())
+      dp = &depth;
+    else
+      std::fprintf(stderr, "warning: %s: depth: %s\n", path.c_str(), ds.message().c_str());
     cam.width = image.width;
     cam.height = image.height;
   }
-  if (dp == nullptr) downscale(&image, opt.max_size);
+  if (dp == nullptr) limitImageSize(&image, opt.max_size);
   const Iteration it = lcd->process(i, image, dp, dp ? &cam : nullptr);
   totals->total_ms.push_back(msSince(t0));
   totals->lcd_ms.push_back(it.lcd_ms);
   totals->wm_max = std::max(totals->wm_max, it.wm);
   totals->records.push_back(it.record);
-  if (!opt.quiet) printLine(setup, path.filename().string(), it, totals->total_ms.back());
+  if (!opt.quiet) printLine(setup, fileName(path), it, totals->total_ms.back());
   return true;
 }
 
@@ -463,23 +454,26 @@ void printSummary(const Options& opt, const Setup& setup, const Totals& t, const
               setup.gt.empty() ? ", no ground truth" : "");
   std::printf("precision %.4f, recall %.4f, recall at 100%% precision %.4f (threshold %.4f)\n",
               m.precision, m.recall, m.recall_at_100_precision, m.threshold_at_100_precision);
-  std::printf("time per image: median %.1f ms, max %.1f ms (detection only: median %.1f, max "
-              "%.1f)\n", med, mx, median(t.lcd_ms), maxOf(t.lcd_ms));
+  std::printf(
+      "time per image: median %.1f ms, max %.1f ms (detection only: median %.1f, max "
+      "%.1f)\n",
+      med, mx, median(t.lcd_ms), maxOf(t.lcd_ms));
   std::printf("WM size: max %zu; LTM %zu nodes; vocabulary %zu words\n", t.wm_max, lcd.ltmSize(),
               lcd.vocabularySize());
   if (!opt.json) return;
-  std::printf("{\"images\": %d, \"skipped\": %d, \"accepted\": %d, \"true_positives\": %d, "
-              "\"false_positives\": %d, \"ground_truth_loops\": %d, \"has_ground_truth\": %s, "
-              "\"precision\": %s, \"recall\": %s, \"recall_at_100_precision\": %s, "
-              "\"threshold_at_100_precision\": %s, \"threshold\": %s, \"time_ms_median\": %s, "
-              "\"time_ms_max\": %s, \"detection_ms_median\": %s, \"detection_ms_max\": %s, "
-              "\"wm_size_max\": %zu, \"ltm_size\": %zu, \"vocabulary_size\": %zu}\n",
-              t.images, t.skipped, m.accepted, m.true_positives, m.false_positives, m.positives,
-              setup.gt.empty() ? "false" : "true", jsonNumber(m.precision).c_str(),
-              jsonNumber(m.recall).c_str(), jsonNumber(m.recall_at_100_precision).c_str(),
-              jsonNumber(m.threshold_at_100_precision).c_str(), jsonNumber(opt.threshold).c_str(),
-              jsonNumber(med).c_str(), jsonNumber(mx).c_str(), jsonNumber(median(t.lcd_ms)).c_str(),
-              jsonNumber(maxOf(t.lcd_ms)).c_str(), t.wm_max, lcd.ltmSize(), lcd.vocabularySize());
+  std::printf(
+      "{\"images\": %d, \"skipped\": %d, \"accepted\": %d, \"true_positives\": %d, "
+      "\"false_positives\": %d, \"ground_truth_loops\": %d, \"has_ground_truth\": %s, "
+      "\"precision\": %s, \"recall\": %s, \"recall_at_100_precision\": %s, "
+      "\"threshold_at_100_precision\": %s, \"threshold\": %s, \"time_ms_median\": %s, "
+      "\"time_ms_max\": %s, \"detection_ms_median\": %s, \"detection_ms_max\": %s, "
+      "\"wm_size_max\": %zu, \"ltm_size\": %zu, \"vocabulary_size\": %zu}\n",
+      t.images, t.skipped, m.accepted, m.true_positives, m.false_positives, m.positives,
+      setup.gt.empty() ? "false" : "true", jsonNumber(m.precision).c_str(),
+      jsonNumber(m.recall).c_str(), jsonNumber(m.recall_at_100_precision).c_str(),
+      jsonNumber(m.threshold_at_100_precision).c_str(), jsonNumber(opt.threshold).c_str(),
+      jsonNumber(med).c_str(), jsonNumber(mx).c_str(), jsonNumber(median(t.lcd_ms)).c_str(),
+      jsonNumber(maxOf(t.lcd_ms)).c_str(), t.wm_max, lcd.ltmSize(), lcd.vocabularySize());
 }
 
 }  // namespace
@@ -493,12 +487,13 @@ int main(int argc, char** argv) {
     return err.empty() ? 0 : 2;
   }
   Setup setup;
-  if (!fs::is_directory(opt.image_dir)) err = opt.image_dir + " is not a directory";
+  std::vector<std::string> images;
+  Status listed = listImageFiles(opt.image_dir, &images);
+  if (!listed.ok()) err = listed.message();
   if (!err.empty() || !configure(opt, &setup, &err)) {
     std::fprintf(stderr, "splam_lcd: %s\n", err.c_str());
     return 2;
   }
-  const std::vector<fs::path> images = listImages(opt.image_dir);
   Totals totals;
   totals.images = static_cast<int>(images.size());
   if (!setup.gt.empty() && (setup.gt.rows < totals.images || setup.gt.cols < totals.images)) {

@@ -78,7 +78,8 @@ cv::Mat visitFrame(const cv::Mat& frame, const cv::Rect& tile, const Visit& v, i
   x = std::max(0, std::min(frame.cols - w, x));
   y = std::max(0, std::min(frame.rows - h, y));
   cv::Mat crop = frame(cv::Rect(x, y, w, h)).clone();
-  if (v.out_scale != 1.0) cv::resize(crop, crop, cv::Size(), v.out_scale, v.out_scale, cv::INTER_AREA);
+  if (v.out_scale != 1.0)
+    cv::resize(crop, crop, cv::Size(), v.out_scale, v.out_scale, cv::INTER_AREA);
   cv::Mat out = expose(crop, v.gain * (1.0 + 0.05 * u(*rng)), v.gamma, v.bias);
   if (v.strong) {
     cv::GaussianBlur(out, out, cv::Size(0, 0), 1.0);
@@ -95,8 +96,8 @@ cv::Mat visitFrame(const cv::Mat& frame, const cv::Rect& tile, const Visit& v, i
 using SaveFn = std::function<int(const cv::Mat&, const std::string&, int, const std::string&)>;
 
 /** The four passes over the places (see the top of the file); fills the ground truth. */
-void writePasses(const std::vector<cv::Mat>& frames, const std::vector<Place>& places,
-                 int n_frames, unsigned seed, const SaveFn& save, cv::Mat* gt) {
+void writePasses(const std::vector<cv::Mat>& frames, const std::vector<Place>& places, int n_frames,
+                 unsigned seed, const SaveFn& save, cv::Mat* gt) {
   const int n_places = static_cast<int>(places.size());
   std::mt19937 rng(seed);
   // visits[pass][place] = image indices of that visit
@@ -133,8 +134,9 @@ void writePasses(const std::vector<cv::Mat>& frames, const std::vector<Place>& p
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: splam_make_lcd_sequence OUT_DIR [--seed N] [--grid G] "
-                         "[--frames F]\n");
+    std::fprintf(stderr,
+                 "usage: splam_make_lcd_sequence OUT_DIR [--seed N] [--grid G] "
+                 "[--frames F]\n");
     return 2;
   }
   const std::string out = argv[1];
@@ -178,7 +180,7 @@ int main(int argc, char** argv) {
   std::snprintf(corrupt, sizeof corrupt, "%s/images/%04d_corrupt.jpg", out.c_str(), ++index);
   std::ofstream(corrupt) << "\xFF\xD8\xFF not really a JPEG";
   cv::imwrite(out + "/gt.png", gt);
-  std::printf("%d images (%d places x %d frames x 4 passes, 1 corrupt) and gt.png in %s\n",
-              index, n_places, n_frames, out.c_str());
+  std::printf("%d images (%d places x %d frames x 4 passes, 1 corrupt) and gt.png in %s\n", index,
+              n_places, n_frames, out.c_str());
   return 0;
 }

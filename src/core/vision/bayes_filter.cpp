@@ -162,8 +162,9 @@ Status BayesFilter::update(const AdjustedLikelihood& likelihood, Posterior* post
     total += kv.second;
   }
   if (!(total > 0.0) || !std::isfinite(total)) {
-    return Status(StatusCode::kInvalidArgument, "bayes filter: likelihood gives a zero or "
-                                                "non-finite posterior");
+    return Status(StatusCode::kInvalidArgument,
+                  "bayes filter: likelihood gives a zero or "
+                  "non-finite posterior");
   }
   p.new_place /= total;
   for (auto& kv : p.values) {

@@ -14,10 +14,14 @@ namespace core {
 
 const char* detectorTypeName(DetectorType type) {
   switch (type) {
-    case DetectorType::kSift: return "SIFT";
-    case DetectorType::kOrb: return "ORB";
-    case DetectorType::kGfttOrb: return "GFTT_ORB";
-    case DetectorType::kAkaze: return "AKAZE";
+    case DetectorType::kSift:
+      return "SIFT";
+    case DetectorType::kOrb:
+      return "ORB";
+    case DetectorType::kGfttOrb:
+      return "GFTT_ORB";
+    case DetectorType::kAkaze:
+      return "AKAZE";
   }
   return "UNKNOWN";
 }
@@ -25,13 +29,17 @@ const char* detectorTypeName(DetectorType type) {
 Status parseDetectorType(const std::string& name, DetectorType* type) {
   std::string n;
   for (char c : name) n += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  if (n == "SIFT") *type = DetectorType::kSift;
-  else if (n == "ORB") *type = DetectorType::kOrb;
-  else if (n == "GFTT_ORB" || n == "GFTT+ORB" || n == "GFTT/ORB") *type = DetectorType::kGfttOrb;
-  else if (n == "AKAZE") *type = DetectorType::kAkaze;
-  else return Status(StatusCode::kInvalidArgument,
-                     "features/detector: unknown detector '" + name +
-                         "' (SIFT, ORB, GFTT_ORB, AKAZE)");
+  if (n == "SIFT")
+    *type = DetectorType::kSift;
+  else if (n == "ORB")
+    *type = DetectorType::kOrb;
+  else if (n == "GFTT_ORB" || n == "GFTT+ORB" || n == "GFTT/ORB")
+    *type = DetectorType::kGfttOrb;
+  else if (n == "AKAZE")
+    *type = DetectorType::kAkaze;
+  else
+    return Status(StatusCode::kInvalidArgument, "features/detector: unknown detector '" + name +
+                                                    "' (SIFT, ORB, GFTT_ORB, AKAZE)");
   return Status::Ok();
 }
 
@@ -61,8 +69,7 @@ struct FeatureExtractor::Impl {
               std::vector<cv::KeyPoint>* kps, cv::Mat* desc, FeatureResult* result);
 };
 
-FeatureExtractor::FeatureExtractor(const FeatureConfig& config)
-    : config_(config), impl_(new Impl) {
+FeatureExtractor::FeatureExtractor(const FeatureConfig& config) : config_(config), impl_(new Impl) {
   const Status s = config_.validate();
   if (!s.ok()) {
     config_warning_ = "invalid feature config (" + s.message() + "), defaults used";
@@ -72,13 +79,19 @@ FeatureExtractor::FeatureExtractor(const FeatureConfig& config)
   switch (config_.detector) {
     // SIFT keeps every keypoint and extract() cuts to max_features: SIFT's own cut (nth_element
     // over keypoints gathered by parallel workers) breaks ties differently from run to run.
-    case DetectorType::kSift: impl_->detector = cv::SIFT::create(0); break;
-    case DetectorType::kOrb: impl_->detector = cv::ORB::create(n); break;
+    case DetectorType::kSift:
+      impl_->detector = cv::SIFT::create(0);
+      break;
+    case DetectorType::kOrb:
+      impl_->detector = cv::ORB::create(n);
+      break;
     case DetectorType::kGfttOrb:
       impl_->detector = cv::GFTTDetector::create(n, 0.01, 7);
       impl_->descriptor = cv::ORB::create(n);
       break;
-    case DetectorType::kAkaze: impl_->detector = cv::AKAZE::create(); break;
+    case DetectorType::kAkaze:
+      impl_->detector = cv::AKAZE::create();
+      break;
   }
   if (!impl_->descriptor) impl_->descriptor = impl_->detector;
 }
@@ -91,14 +104,18 @@ cv::Mat toGrey(const ImageU8& image) {
   cv::Mat m(image.height, image.width, CV_8UC(image.channels),
             const_cast<uint8_t*>(image.data.data()));
   cv::Mat grey;
-  if (image.channels == 1) grey = m;
-  else if (image.channels == 3) cv::cvtColor(m, grey, cv::COLOR_BGR2GRAY);
-  else cv::cvtColor(m, grey, cv::COLOR_BGRA2GRAY);
+  if (image.channels == 1)
+    grey = m;
+  else if (image.channels == 3)
+    cv::cvtColor(m, grey, cv::COLOR_BGR2GRAY);
+  else
+    cv::cvtColor(m, grey, cv::COLOR_BGRA2GRAY);
   return grey;
 }
 
 bool depthUsable(float d, const FeatureConfig& c) {
-  return std::isfinite(d) && d > 0.f && d >= c.min_depth && (c.max_depth <= 0.0 || d <= c.max_depth);
+  return std::isfinite(d) && d > 0.f && d >= c.min_depth &&
+         (c.max_depth <= 0.0 || d <= c.max_depth);
 }
 
 /** Depth at a keypoint: the nearest pixel, else the smallest valid value of its 3x3 block. */

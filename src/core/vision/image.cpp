@@ -25,9 +25,9 @@ namespace {
 cv::Mat decodeAny(const std::vector<uint8_t>& bytes, int flags) {
   if (bytes.empty()) return cv::Mat();
   try {
-    return cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U,
-                                const_cast<uint8_t*>(bytes.data())),
-                        flags);
+    return cv::imdecode(
+        cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<uint8_t*>(bytes.data())),
+        flags);
   } catch (const cv::Exception&) {
     return cv::Mat();
   }
@@ -92,8 +92,10 @@ Status decodeDepth(const std::vector<uint8_t>& bytes, double units_per_meter, De
 }
 
 Status encodeDepthPngMm(const DepthImage& depth, std::vector<uint8_t>* bytes) {
-  if (bytes == nullptr) return Status(StatusCode::kInvalidArgument, "encodeDepthPngMm: null output");
-  if (!depth.isConsistent()) return Status(StatusCode::kInvalidArgument, "inconsistent depth image");
+  if (bytes == nullptr)
+    return Status(StatusCode::kInvalidArgument, "encodeDepthPngMm: null output");
+  if (!depth.isConsistent())
+    return Status(StatusCode::kInvalidArgument, "inconsistent depth image");
   cv::Mat mm(depth.height, depth.width, CV_16U);
   for (int r = 0; r < depth.height; ++r) {
     for (int c = 0; c < depth.width; ++c) {
@@ -102,7 +104,8 @@ Status encodeDepthPngMm(const DepthImage& depth, std::vector<uint8_t>* bytes) {
       mm.at<uint16_t>(r, c) = static_cast<uint16_t>(std::min(v, 65535.0));
     }
   }
-  if (!cv::imencode(".png", mm, *bytes)) return Status(StatusCode::kInternal, "PNG encoding failed");
+  if (!cv::imencode(".png", mm, *bytes))
+    return Status(StatusCode::kInternal, "PNG encoding failed");
   return Status::Ok();
 }
 

@@ -17,7 +17,8 @@ LcdMetrics evaluateLoopClosures(const std::vector<LcdRecord>& records,
     }
   }
   auto correct = [&](const LcdRecord& r) {
-    return r.hypothesis_image > 0 && r.hypothesis_image < r.image && gt(r.image, r.hypothesis_image);
+    return r.hypothesis_image > 0 && r.hypothesis_image < r.image &&
+           gt(r.image, r.hypothesis_image);
   };
   std::vector<const LcdRecord*> sweep;
   for (const auto& r : records) {
@@ -36,8 +37,10 @@ LcdMetrics evaluateLoopClosures(const std::vector<LcdRecord>& records,
     const double threshold = sweep[k]->value;
     bool false_positive = false;
     for (; k < sweep.size() && sweep[k]->value == threshold; ++k) {
-      if (correct(*sweep[k])) ++tp;
-      else false_positive = true;
+      if (correct(*sweep[k]))
+        ++tp;
+      else
+        false_positive = true;
     }
     if (false_positive) break;  // lower thresholds keep this false positive
     if (m.positives > 0) {

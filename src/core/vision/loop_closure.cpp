@@ -38,8 +38,8 @@ Status LoopClosureDetector::detect(NodeId id, LoopClosureResult* result) {
     result->warnings.push_back("node " + std::to_string(id) +
                                " has no words: flat likelihood, no loop closure");
   } else {
-    const auto raw = tfIdfScores(vocabulary_, id,
-                                 [this](NodeId n) { return filter_.hasHypothesis(n); });
+    const auto raw =
+        tfIdfScores(vocabulary_, id, [this](NodeId n) { return filter_.hasHypothesis(n); });
     likelihood = adjustLikelihood(raw);
   }
   for (NodeId n : wordless_) likelihood.values[n] = 0.0;
@@ -74,8 +74,10 @@ Status LoopClosureDetector::enterWorkingMemory(NodeId id, const std::vector<Node
 }
 
 void LoopClosureDetector::noteWords(NodeId id) {
-  if (vocabulary_.nodeWordCount(id) == 0) wordless_.insert(id);
-  else wordless_.erase(id);
+  if (vocabulary_.nodeWordCount(id) == 0)
+    wordless_.insert(id);
+  else
+    wordless_.erase(id);
 }
 
 Status LoopClosureDetector::addRetrievedNode(NodeId id, const std::vector<VisualWord>& words,

@@ -99,7 +99,8 @@ std::vector<int> ransac(const Points& src, const Points& dst, const Registration
   double best_err = 0.0;
   for (int it = 0; it < config.iterations && best.size() < src.size(); ++it) {
     const int a = pick(rng), b = pick(rng), c = pick(rng);
-    if (a == b || b == c || a == c || degenerate(src, a, b, c) || degenerate(dst, a, b, c)) continue;
+    if (a == b || b == c || a == c || degenerate(src, a, b, c) || degenerate(dst, a, b, c))
+      continue;
     const Eigen::Matrix4d t = fit(src, dst, {a, b, c});
     if (!t.allFinite()) continue;
     double err = 0.0;

@@ -111,11 +111,14 @@ struct Vocabulary::Impl {
   void reference(NodeId node, const std::vector<WordId>& ids) {
     NodeEntry entry;
     std::vector<WordId> sorted;
-    for (WordId id : ids) if (id >= 0) sorted.push_back(id);
+    for (WordId id : ids)
+      if (id >= 0) sorted.push_back(id);
     std::sort(sorted.begin(), sorted.end());
     for (WordId id : sorted) {
-      if (!entry.words.empty() && entry.words.back().first == id) ++entry.words.back().second;
-      else entry.words.emplace_back(id, 1);
+      if (!entry.words.empty() && entry.words.back().first == id)
+        ++entry.words.back().second;
+      else
+        entry.words.emplace_back(id, 1);
     }
     entry.total = sorted.size();
     for (const auto& wc : entry.words) words[wc.first].refs.emplace_back(node, wc.second);
@@ -168,8 +171,10 @@ Status Vocabulary::addNewNode(NodeId node, std::vector<VisualWord>* words,
     VisualWord& w = (*words)[i];
     w.word_id = kNoWord;
     if (m.dim == 0 && !w.descriptor.empty()) m.dim = static_cast<int>(w.descriptor.size());
-    if (m.usable(w.descriptor)) valid.push_back(i);
-    else ++local.skipped;
+    if (m.usable(w.descriptor))
+      valid.push_back(i);
+    else
+      ++local.skipped;
   }
   std::vector<Neighbor2> nn;
   if (!valid.empty() && m.words.size() >= 1 && m.index) {
@@ -216,10 +221,10 @@ Status Vocabulary::restoreWords(const std::vector<WordDescriptor>& words) {
     if (wd.first < 0 || m.words.count(wd.first)) continue;
     if (!m.usable(wd.second)) {
       m.indexWords();
-      return Status(StatusCode::kInvalidArgument,
-                    "vocabulary: word " + std::to_string(wd.first) + " has a descriptor of " +
-                        std::to_string(wd.second.size()) + " bytes, expected " +
-                        std::to_string(m.dim));
+      return Status(StatusCode::kInvalidArgument, "vocabulary: word " + std::to_string(wd.first) +
+                                                      " has a descriptor of " +
+                                                      std::to_string(wd.second.size()) +
+                                                      " bytes, expected " + std::to_string(m.dim));
     }
     m.createWord(wd.second, wd.first);
   }
@@ -324,8 +329,10 @@ size_t Vocabulary::memoryBytes() const {
 
 double similarityRatio(const std::vector<VisualWord>& a, const std::vector<VisualWord>& b) {
   std::vector<WordId> wa, wb;
-  for (const auto& w : a) if (w.word_id >= 0) wa.push_back(w.word_id);
-  for (const auto& w : b) if (w.word_id >= 0) wb.push_back(w.word_id);
+  for (const auto& w : a)
+    if (w.word_id >= 0) wa.push_back(w.word_id);
+  for (const auto& w : b)
+    if (w.word_id >= 0) wb.push_back(w.word_id);
   if (wa.empty() || wb.empty()) return 0.0;
   std::sort(wa.begin(), wa.end());
   std::sort(wb.begin(), wb.end());

@@ -15,9 +15,13 @@ template <typename Distance>
 class FlannWordIndex : public WordIndex {
  public:
   using Result = typename Distance::ResultType;
-  FlannWordIndex(const flann::IndexParams& params, int dim, int checks, uint32_t seed,
-                 bool squared, int trees)
-      : params_(params), dim_(dim), checks_(checks), seed_(seed), squared_(squared),
+  FlannWordIndex(const flann::IndexParams& params, int dim, int checks, uint32_t seed, bool squared,
+                 int trees)
+      : params_(params),
+        dim_(dim),
+        checks_(checks),
+        seed_(seed),
+        squared_(squared),
         trees_(trees) {}
 
   void build(const uint8_t* data, size_t rows) override {

@@ -48,8 +48,8 @@ TEST(Features, RealFrameGivesAtMostMaxFeaturesWith3DPointsFromDepth) {
     const int v = static_cast<int>(std::lround(w.keypoint.y));
     const float d = f.depth.meters[static_cast<size_t>(v) * f.depth.width + u];
     if (!(d > 0.f)) continue;  // taken from a neighbouring pixel
-    const Eigen::Vector3d pc((w.keypoint.x - 319.5) * d / 525.0,
-                             (w.keypoint.y - 239.5) * d / 525.0, d);
+    const Eigen::Vector3d pc((w.keypoint.x - 319.5) * d / 525.0, (w.keypoint.y - 239.5) * d / 525.0,
+                             d);
     const Eigen::Vector3d expected = f.camera.local_transform * pc;
     EXPECT_LT((expected - w.point.cast<double>()).norm(), 1e-4);
     // The camera looks forward (x of the base frame) from 0.43 m above the floor.
@@ -170,8 +170,9 @@ TEST(Features, SensorDataRoundTripThroughEncodedImages) {
   const Frame f = vision_test::loadRtabmapFrame("154");
   ASSERT_TRUE(f.ok);
   SensorData data;
-  ASSERT_TRUE(readFileBytes(vision_test::dataDir() + "rtabmap_gtest_rgbd/rgb/154.jpg",
-                            &data.rgb_jpeg).ok());
+  ASSERT_TRUE(
+      readFileBytes(vision_test::dataDir() + "rtabmap_gtest_rgbd/rgb/154.jpg", &data.rgb_jpeg)
+          .ok());
   ASSERT_TRUE(encodeDepthPngMm(f.depth, &data.depth_png).ok());
   data.camera = f.camera;
   FeatureExtractor fx;

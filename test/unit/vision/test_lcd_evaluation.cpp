@@ -12,10 +12,10 @@ TEST(LcdEvaluation, PrecisionRecallAndSweepOnHandMadeRecords) {
   auto gt = [&](int i, int j) { return loops.count({i, j}) > 0; };
   std::vector<LcdRecord> r(8);
   for (int i = 0; i < 8; ++i) r[i].image = i + 1;
-  r[4] = {5, 1, 0.50, true, true};   // true positive
-  r[5] = {6, 2, 0.30, true, true};   // true positive
-  r[6] = {7, 1, 0.20, true, true};   // false positive (wrong image)
-  r[7] = {8, 4, 0.10, true, false};  // right but below H: not accepted
+  r[4] = {5, 1, 0.50, true, true};    // true positive
+  r[5] = {6, 2, 0.30, true, true};    // true positive
+  r[6] = {7, 1, 0.20, true, true};    // false positive (wrong image)
+  r[7] = {8, 4, 0.10, true, false};   // right but below H: not accepted
   r[2] = {3, 1, 0.05, false, false};  // not verified: never counted
   const LcdMetrics m = evaluateLoopClosures(r, gt, 8);
   EXPECT_EQ(m.positives, 4);
@@ -32,7 +32,8 @@ TEST(LcdEvaluation, PrecisionRecallAndSweepOnHandMadeRecords) {
 TEST(LcdEvaluation, NoGroundTruthLoopsAndNothingAccepted) {
   std::vector<LcdRecord> r(3);
   for (int i = 0; i < 3; ++i) r[i].image = i + 1;
-  const LcdMetrics m = evaluateLoopClosures(r, [](int, int) { return false; }, 3);
+  const LcdMetrics m = evaluateLoopClosures(
+      r, [](int, int) { return false; }, 3);
   EXPECT_EQ(m.positives, 0);
   EXPECT_EQ(m.accepted, 0);
   EXPECT_DOUBLE_EQ(m.precision, 1.0);
@@ -42,8 +43,8 @@ TEST(LcdEvaluation, NoGroundTruthLoopsAndNothingAccepted) {
 
 TEST(LcdEvaluation, TiedValuesWithAFalsePositiveCountTogether) {
   auto gt = [](int i, int j) { return i == 3 && j == 1; };
-  std::vector<LcdRecord> r{{1, 0, 0, false, false}, {2, 1, 0.4, true, true},
-                           {3, 1, 0.4, true, true}};
+  std::vector<LcdRecord> r{
+      {1, 0, 0, false, false}, {2, 1, 0.4, true, true}, {3, 1, 0.4, true, true}};
   const LcdMetrics m = evaluateLoopClosures(r, gt, 3);
   EXPECT_EQ(m.positives, 1);
   EXPECT_DOUBLE_EQ(m.recall_at_100_precision, 0.0);  // 0.4 accepts the false one too

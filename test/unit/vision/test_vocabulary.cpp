@@ -234,8 +234,10 @@ TEST(Vocabulary, BinaryDescriptorsUseHamming) {
     // LSH is approximate: most, not necessarily all, re-observations are found.
     int same = 0;
     for (int i = 0; i < 10; ++i) same += words[i].word_id == first[i].word_id;
-    if (type == BinaryIndexType::kLinear) EXPECT_EQ(same, 10);
-    else EXPECT_GE(same, 7);
+    if (type == BinaryIndexType::kLinear)
+      EXPECT_EQ(same, 10);
+    else
+      EXPECT_GE(same, 7);
     EXPECT_GT(words[10].word_id, first.back().word_id);
   }
 }

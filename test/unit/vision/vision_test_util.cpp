@@ -40,8 +40,7 @@ Frame loadTumFrame(const std::string& rgb_stamp, bool with_depth) {
   Frame f;
   const std::string base = dataDir() + "tum_fr1xyz/";
   if (!readImageFile(base + "rgb/" + rgb_stamp + ".png", &f.image).ok()) return f;
-  if (with_depth &&
-      !readDepthFile(base + "depth/1305031102.226738.png", 5000.0, &f.depth).ok()) {
+  if (with_depth && !readDepthFile(base + "depth/1305031102.226738.png", 5000.0, &f.depth).ok()) {
     return f;
   }
   f.camera.fx = 517.3;
@@ -61,7 +60,8 @@ Frame cropFrame(const Frame& f, int x, int y, int w, int h) {
   out.image.data.assign(static_cast<size_t>(w) * h * f.image.channels, 0);
   const int ch = f.image.channels;
   for (int r = 0; r < h; ++r) {
-    const uint8_t* src = f.image.data.data() + (static_cast<size_t>(r + y) * f.image.width + x) * ch;
+    const uint8_t* src =
+        f.image.data.data() + (static_cast<size_t>(r + y) * f.image.width + x) * ch;
     std::copy(src, src + static_cast<size_t>(w) * ch,
               out.image.data.begin() + static_cast<size_t>(r) * w * ch);
   }

@@ -34,7 +34,8 @@ struct FeatureConfig {
   int max_features = 400;
   /** `features/mask_from_depth`: detect only where the depth is valid (when depth is given). */
   bool mask_from_depth = false;
-  /** `features/min_depth`, `features/max_depth` (m): valid depth range of 3D points; 0 = no bound. */
+  /** `features/min_depth`, `features/max_depth` (m): valid depth range of 3D points; 0 = no bound.
+   */
   double min_depth = 0.0;
   double max_depth = 0.0;
   Status validate() const;

@@ -1,5 +1,6 @@
 // Evaluation of a loop closure detector on an image sequence against a ground-truth matrix
-// (gt(i, j) true when image i closes a loop with earlier image j, 1-based), as splam_lcd reports it.
+// (gt(i, j) true when image i closes a loop with earlier image j, 1-based), as splam_lcd reports
+// it.
 #pragma once
 
 #include <functional>

@@ -46,11 +46,11 @@ struct LoopClosureConfig {
 };
 
 struct LoopClosureResult {
-  NodeId highest_id = kNoNode;  // highest loop hypothesis (WM node), accepted or not
-  double highest_value = 0.0;   // the value compared with H (see HypothesisValue)
-  double highest_posterior = 0.0;  // posterior of highest_id alone
-  double new_place = 1.0;       // posterior of "new place"
-  bool proposed = false;        // highest_value >= threshold
+  NodeId highest_id = kNoNode;          // highest loop hypothesis (WM node), accepted or not
+  double highest_value = 0.0;           // the value compared with H (see HypothesisValue)
+  double highest_posterior = 0.0;       // posterior of highest_id alone
+  double new_place = 1.0;               // posterior of "new place"
+  bool proposed = false;                // highest_value >= threshold
   NodeId best_likelihood_id = kNoNode;  // highest raw TF-IDF score, for statistics
   double best_likelihood = 0.0;
   size_t wm_size = 0;          // hypotheses

@@ -2,9 +2,10 @@
 //
 // registerWords3d: correspondences are the words present exactly once in each node and with a 3D
 // point in both; RANSAC (seeded) over 3-point samples with a closed-form rigid fit (Umeyama, no
-// scale), refit on the inliers; accepted with >= min_inliers inliers (I, `registration/min_inliers`).
-// The transform is the pose of `to` in the frame of `from` (both base frames), the convention of
-// Link::transform: p_from = T * p_to. Its covariance comes from the inlier residuals.
+// scale), refit on the inliers; accepted with >= min_inliers inliers (I,
+// `registration/min_inliers`). The transform is the pose of `to` in the frame of `from` (both base
+// frames), the convention of Link::transform: p_from = T * p_to. Its covariance comes from the
+// inlier residuals.
 //
 // Seam for 2D ICP refinement (laser issue): take result.transform.toPose2D() as the initial guess
 // of the scan matcher between the two nodes' scans; if ICP succeeds, replace the planar transform
