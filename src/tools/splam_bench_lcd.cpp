@@ -8,14 +8,16 @@
 // nodes overlap by 3/4 like the views of a moving robot, and the vocabulary holds ~100 words per
 // node. A query revisits a random node: 300 of its words (with noise) and 100 new descriptors.
 // The query node is removed after each timed step (not timed) so that WM keeps its size.
+#include <malloc.h>
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "splam_mm/core/vision/loop_closure.h"
@@ -26,7 +28,9 @@ namespace {
 
 constexpr int kWords = 400, kStride = 100, kDim = 128;
 
+/** Resident memory (MB) after giving freed heap back to the system (glibc keeps it otherwise). */
 double rssMb() {
+  malloc_trim(0);
   std::ifstream f("/proc/self/statm");
   long pages = 0, resident = 0;
   f >> pages >> resident;
@@ -38,6 +42,13 @@ std::vector<uint8_t> randomDescriptor(std::mt19937* rng) {
   std::vector<uint8_t> d(kDim);
   for (auto& v : d) v = static_cast<uint8_t>(u(*rng));
   return d;
+}
+
+/** CPU time of this thread (ms): robust to other processes sharing the cores. */
+double cpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -67,20 +78,22 @@ void bench(int n_nodes, int queries, uint32_t seed) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double rss1 = rssMb();
   std::uniform_int_distribution<int> pick(1, n_nodes), noise(-3, 3);
-  std::vector<double> ms, quantize_ms;
+  std::vector<double> ms, quantize_ms, cpu_ms;
   int revisit_found = 0;
   for (int q = 0; q < queries; ++q) {
     const NodeId target = pick(rng);
     std::vector<VisualWord> words(kWords);
     for (int i = 0; i < kWords; ++i) {
       if (i < 300) {
-        words[i].descriptor = *detector.vocabulary().wordDescriptor(kStride * (target - 1) + i + 1);
-        for (auto& b : words[i].descriptor) b = static_cast<uint8_t>(std::clamp(b + noise(rng), 0, 255));
+        words[i].descriptor = detector.vocabulary().wordDescriptor(kStride * (target - 1) + i + 1);
+        for (auto& b : words[i].descriptor)
+          b = static_cast<uint8_t>(std::clamp(b + noise(rng), 0, 255));
       } else {
         words[i].descriptor = randomDescriptor(&rng);
       }
     }
     const NodeId id = n_nodes + 1 + q;
+    const double c0 = cpuMs();
     const auto t = std::chrono::steady_clock::now();
     LoopClosureResult r;
     detector.addNode(id, &words);
@@ -89,17 +102,19 @@ void bench(int n_nodes, int queries, uint32_t seed) {
     const auto td = std::chrono::steady_clock::now();
     ms.push_back(std::chrono::duration<double, std::milli>(td - t).count());
     quantize_ms.push_back(std::chrono::duration<double, std::milli>(tq - t).count());
+    cpu_ms.push_back(cpuMs() - c0);
     revisit_found += std::abs(r.best_likelihood_id - target) <= 3;
     detector.removeNode(id);
   }
-  std::printf("WM %6d nodes x %d words: vocabulary %8zu words, step median %7.2f ms, p99 %7.2f ms, "
-              "max %7.2f ms (quantization median %.2f, p99 %.2f) | memory per WM node: %.1f KB measured (RSS), %.1f KB estimated | "
-              "fill %.1f s | best likelihood on the revisited node (+-3) %d/%d\n",
-              n_nodes, kWords, detector.vocabulary().wordCount(), percentile(ms, 0.5),
-              percentile(ms, 0.99), percentile(ms, 1.0), percentile(quantize_ms, 0.5),
-              percentile(quantize_ms, 0.99), (rss1 - rss0) * 1024.0 / n_nodes,
-              detector.vocabulary().memoryBytes() / 1024.0 / n_nodes, fill_s, revisit_found,
-              queries);
+  std::printf(
+      "WM %5d nodes x %d words: vocabulary %8zu words, step median %7.2f ms, p99 %7.2f ms, "
+      "max %7.2f ms (quantization median %.2f, p99 %.2f; CPU time median %.2f, p99 %.2f) | memory "
+      "per WM node: %.1f KB measured (RSS), %.1f KB estimated | "
+      "fill %.1f s | best likelihood on the revisited node (+-3) %d/%d\n",
+      n_nodes, kWords, detector.vocabulary().wordCount(), percentile(ms, 0.5), percentile(ms, 0.99),
+      percentile(ms, 1.0), percentile(quantize_ms, 0.5), percentile(quantize_ms, 0.99),
+      percentile(cpu_ms, 0.5), percentile(cpu_ms, 0.99), (rss1 - rss0) * 1024.0 / n_nodes,
+      detector.vocabulary().memoryBytes() / 1024.0 / n_nodes, fill_s, revisit_found, queries);
   std::fflush(stdout);
 }
 
@@ -111,20 +126,25 @@ int main(int argc, char** argv) {
   uint32_t seed = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--queries") queries = std::max(1, std::stoi(v));
-    else if (a == "--seed") seed = static_cast<uint32_t>(std::stoul(v));
+    if (a == "--queries")
+      queries = std::max(1, std::stoi(v));
+    else if (a == "--seed")
+      seed = static_cast<uint32_t>(std::stoul(v));
     else if (a == "--sizes") {
       sizes.clear();
       std::stringstream ss(v);
       for (std::string tok; std::getline(ss, tok, ',');) sizes.push_back(std::stoi(tok));
     } else {
-      std::fprintf(stderr, "usage: splam_bench_lcd [--sizes 1000,5000,20000] [--queries N] "
-                           "[--seed S]\n");
+      std::fprintf(stderr,
+                   "usage: splam_bench_lcd [--sizes 1000,5000,20000] [--queries N] "
+                   "[--seed S]\n");
       return 2;
     }
   }
-  std::printf("splam_bench_lcd: quantization + TF-IDF likelihood + Bayes posterior per new node "
-              "(%d queries, seed %u)\n", queries, seed);
+  std::printf(
+      "splam_bench_lcd: quantization + TF-IDF likelihood + Bayes posterior per new node "
+      "(%d queries, seed %u)\n",
+      queries, seed);
   for (int n : sizes) bench(n, queries, seed);
   return 0;
 }

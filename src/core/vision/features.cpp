@@ -14,10 +14,14 @@ namespace core {
 
 const char* detectorTypeName(DetectorType type) {
   switch (type) {
-    case DetectorType::kSift: return "SIFT";
-    case DetectorType::kOrb: return "ORB";
-    case DetectorType::kGfttOrb: return "GFTT_ORB";
-    case DetectorType::kAkaze: return "AKAZE";
+    case DetectorType::kSift:
+      return "SIFT";
+    case DetectorType::kOrb:
+      return "ORB";
+    case DetectorType::kGfttOrb:
+      return "GFTT_ORB";
+    case DetectorType::kAkaze:
+      return "AKAZE";
   }
   return "UNKNOWN";
 }
@@ -25,13 +29,17 @@ const char* detectorTypeName(DetectorType type) {
 Status parseDetectorType(const std::string& name, DetectorType* type) {
   std::string n;
   for (char c : name) n += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  if (n == "SIFT") *type = DetectorType::kSift;
-  else if (n == "ORB") *type = DetectorType::kOrb;
-  else if (n == "GFTT_ORB" || n == "GFTT+ORB" || n == "GFTT/ORB") *type = DetectorType::kGfttOrb;
-  else if (n == "AKAZE") *type = DetectorType::kAkaze;
-  else return Status(StatusCode::kInvalidArgument,
-                     "features/detector: unknown detector '" + name +
-                         "' (SIFT, ORB, GFTT_ORB, AKAZE)");
+  if (n == "SIFT")
+    *type = DetectorType::kSift;
+  else if (n == "ORB")
+    *type = DetectorType::kOrb;
+  else if (n == "GFTT_ORB" || n == "GFTT+ORB" || n == "GFTT/ORB")
+    *type = DetectorType::kGfttOrb;
+  else if (n == "AKAZE")
+    *type = DetectorType::kAkaze;
+  else
+    return Status(StatusCode::kInvalidArgument, "features/detector: unknown detector '" + name +
+                                                    "' (SIFT, ORB, GFTT_ORB, AKAZE)");
   return Status::Ok();
 }
 
@@ -56,10 +64,12 @@ Status FeatureConfig::validate() const {
 struct FeatureExtractor::Impl {
   cv::Ptr<cv::Feature2D> detector;
   cv::Ptr<cv::Feature2D> descriptor;  // same as detector unless GFTT+ORB
+  /** Keypoints (at most max_features, strongest first) and descriptors; false with a warning. */
+  bool detect(const cv::Mat& grey, const cv::Mat& mask, int max_features,
+              std::vector<cv::KeyPoint>* kps, cv::Mat* desc, FeatureResult* result);
 };
 
-FeatureExtractor::FeatureExtractor(const FeatureConfig& config)
-    : config_(config), impl_(new Impl) {
+FeatureExtractor::FeatureExtractor(const FeatureConfig& config) : config_(config), impl_(new Impl) {
   const Status s = config_.validate();
   if (!s.ok()) {
     config_warning_ = "invalid feature config (" + s.message() + "), defaults used";
@@ -69,13 +79,19 @@ FeatureExtractor::FeatureExtractor(const FeatureConfig& config)
   switch (config_.detector) {
     // SIFT keeps every keypoint and extract() cuts to max_features: SIFT's own cut (nth_element
     // over keypoints gathered by parallel workers) breaks ties differently from run to run.
-    case DetectorType::kSift: impl_->detector = cv::SIFT::create(0); break;
-    case DetectorType::kOrb: impl_->detector = cv::ORB::create(n); break;
+    case DetectorType::kSift:
+      impl_->detector = cv::SIFT::create(0);
+      break;
+    case DetectorType::kOrb:
+      impl_->detector = cv::ORB::create(n);
+      break;
     case DetectorType::kGfttOrb:
       impl_->detector = cv::GFTTDetector::create(n, 0.01, 7);
       impl_->descriptor = cv::ORB::create(n);
       break;
-    case DetectorType::kAkaze: impl_->detector = cv::AKAZE::create(); break;
+    case DetectorType::kAkaze:
+      impl_->detector = cv::AKAZE::create();
+      break;
   }
   if (!impl_->descriptor) impl_->descriptor = impl_->detector;
 }
@@ -88,14 +104,18 @@ cv::Mat toGrey(const ImageU8& image) {
   cv::Mat m(image.height, image.width, CV_8UC(image.channels),
             const_cast<uint8_t*>(image.data.data()));
   cv::Mat grey;
-  if (image.channels == 1) grey = m;
-  else if (image.channels == 3) cv::cvtColor(m, grey, cv::COLOR_BGR2GRAY);
-  else cv::cvtColor(m, grey, cv::COLOR_BGRA2GRAY);
+  if (image.channels == 1)
+    grey = m;
+  else if (image.channels == 3)
+    cv::cvtColor(m, grey, cv::COLOR_BGR2GRAY);
+  else
+    cv::cvtColor(m, grey, cv::COLOR_BGRA2GRAY);
   return grey;
 }
 
 bool depthUsable(float d, const FeatureConfig& c) {
-  return std::isfinite(d) && d > 0.f && d >= c.min_depth && (c.max_depth <= 0.0 || d <= c.max_depth);
+  return std::isfinite(d) && d > 0.f && d >= c.min_depth &&
+         (c.max_depth <= 0.0 || d <= c.max_depth);
 }
 
 /** Depth at a keypoint: the nearest pixel, else the smallest valid value of its 3x3 block. */
@@ -131,86 +151,108 @@ void copyDescriptor(const cv::Mat& desc, int row, std::vector<uint8_t>* out) {
 
 }  // namespace
 
+namespace {
+
+/** Checks the inputs; false (with a warning) when the node must stay without words. */
+bool inputsUsable(const ImageU8& image, const DepthImage* depth, const CameraModel* camera,
+                  FeatureResult* result) {
+  if (image.empty() || !image.isConsistent()) {
+    result->warnings.push_back("empty or inconsistent image: node without words");
+    return false;
+  }
+  if (depth == nullptr || depth->empty()) return true;
+  if (!depth->isConsistent()) {
+    result->warnings.push_back("inconsistent depth image: node without words");
+    return false;
+  }
+  if (depth->width != image.width || depth->height != image.height) {
+    result->warnings.push_back("depth size " + std::to_string(depth->width) + "x" +
+                               std::to_string(depth->height) + " differs from image size " +
+                               std::to_string(image.width) + "x" + std::to_string(image.height) +
+                               ": node without words");
+    return false;
+  }
+  if (camera == nullptr || !camera->isValid() || !std::isfinite(camera->fx) ||
+      !std::isfinite(camera->fy) || !std::isfinite(camera->cx) || !std::isfinite(camera->cy)) {
+    result->warnings.push_back("depth given without valid camera intrinsics: node without words");
+    return false;
+  }
+  return true;
+}
+
+cv::Mat depthMask(const DepthImage& depth, const FeatureConfig& config) {
+  cv::Mat mask(depth.height, depth.width, CV_8U);
+  for (int r = 0; r < depth.height; ++r) {
+    for (int c = 0; c < depth.width; ++c) {
+      const float d = depth.meters[static_cast<size_t>(r) * depth.width + c];
+      mask.at<uint8_t>(r, c) = depthUsable(d, config) ? 255 : 0;
+    }
+  }
+  return mask;
+}
+
+void fillWord(const cv::KeyPoint& k, const cv::Mat& desc, int row, const DepthImage* depth,
+              const CameraModel* camera, const FeatureConfig& config, VisualWord* w) {
+  w->keypoint.x = k.pt.x;
+  w->keypoint.y = k.pt.y;
+  w->keypoint.size = k.size;
+  w->keypoint.angle = k.angle;
+  w->keypoint.response = k.response;
+  w->keypoint.octave = k.octave;
+  copyDescriptor(desc, row, &w->descriptor);
+  if (depth == nullptr) return;
+  const float d = depthAt(*depth, k.pt.x, k.pt.y, config);
+  if (d <= 0.f) return;
+  const Eigen::Vector3d pc((k.pt.x - camera->cx) * d / camera->fx,
+                           (k.pt.y - camera->cy) * d / camera->fy, d);
+  w->point = (camera->local_transform * pc).cast<float>();
+  w->has_point = w->point.allFinite();
+}
+
+}  // namespace
+
+bool FeatureExtractor::Impl::detect(const cv::Mat& grey, const cv::Mat& mask, int max_features,
+                                    std::vector<cv::KeyPoint>* kps, cv::Mat* desc,
+                                    FeatureResult* result) {
+  try {
+    detector->detect(grey, *kps, mask);
+    // A total order (OpenCV's parallel detectors return keypoints in a varying order), so that
+    // the words and their ids are reproducible; then cut: retainBest would keep boundary ties.
+    std::sort(kps->begin(), kps->end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+      return std::tie(b.response, a.pt.y, a.pt.x, a.size, a.angle, a.octave) <
+             std::tie(a.response, b.pt.y, b.pt.x, b.size, b.angle, b.octave);
+    });
+    if (static_cast<int>(kps->size()) > max_features) kps->resize(max_features);
+    if (!kps->empty()) descriptor->compute(grey, *kps, *desc);
+  } catch (const cv::Exception& e) {
+    result->warnings.push_back(std::string("feature extraction failed: ") + e.what());
+    return false;
+  }
+  if (kps->empty() || desc->rows != static_cast<int>(kps->size())) {
+    result->warnings.push_back("no features found (empty or uniform image): node without words");
+    return false;
+  }
+  return true;
+}
+
 Status FeatureExtractor::extract(const ImageU8& image, const DepthImage* depth,
                                  const CameraModel* camera, FeatureResult* result) {
   if (result == nullptr) return Status(StatusCode::kInvalidArgument, "extract: null result");
   *result = FeatureResult();
   if (!config_warning_.empty()) result->warnings.push_back(config_warning_);
-  if (image.empty() || !image.isConsistent()) {
-    result->warnings.push_back("empty or inconsistent image: node without words");
-    return Status::Ok();
-  }
-  const bool with_depth = depth != nullptr && !depth->empty();
-  if (with_depth) {
-    if (!depth->isConsistent()) {
-      result->warnings.push_back("inconsistent depth image: node without words");
-      return Status::Ok();
-    }
-    if (depth->width != image.width || depth->height != image.height) {
-      result->warnings.push_back("depth size " + std::to_string(depth->width) + "x" +
-                                 std::to_string(depth->height) + " differs from image size " +
-                                 std::to_string(image.width) + "x" + std::to_string(image.height) +
-                                 ": node without words");
-      return Status::Ok();
-    }
-    if (camera == nullptr || !camera->isValid() || !std::isfinite(camera->fx) ||
-        !std::isfinite(camera->fy) || !std::isfinite(camera->cx) || !std::isfinite(camera->cy)) {
-      result->warnings.push_back("depth given without valid camera intrinsics: node without words");
-      return Status::Ok();
-    }
-  }
-  cv::Mat grey = toGrey(image);
-  cv::Mat mask;
-  if (with_depth && config_.mask_from_depth) {
-    mask = cv::Mat(image.height, image.width, CV_8U);
-    for (int r = 0; r < image.height; ++r) {
-      for (int c = 0; c < image.width; ++c) {
-        const float d = depth->meters[static_cast<size_t>(r) * depth->width + c];
-        mask.at<uint8_t>(r, c) = depthUsable(d, config_) ? 255 : 0;
-      }
-    }
-  }
+  if (!inputsUsable(image, depth, camera, result)) return Status::Ok();
+  const DepthImage* dp = depth != nullptr && !depth->empty() ? depth : nullptr;
+  const cv::Mat grey = toGrey(image);
+  const cv::Mat mask = dp && config_.mask_from_depth ? depthMask(*dp, config_) : cv::Mat();
   std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
-  try {
-    impl_->detector->detect(grey, kps, mask);
-    // A total order (OpenCV's parallel detectors return keypoints in a varying order), so that
-    // the words and their ids are reproducible; then cut: retainBest would keep boundary ties.
-    std::sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
-      return std::tie(b.response, a.pt.y, a.pt.x, a.size, a.angle, a.octave) <
-             std::tie(a.response, b.pt.y, b.pt.x, b.size, b.angle, b.octave);
-    });
-    if (static_cast<int>(kps.size()) > config_.max_features) kps.resize(config_.max_features);
-    if (!kps.empty()) impl_->descriptor->compute(grey, kps, desc);
-  } catch (const cv::Exception& e) {
-    result->warnings.push_back(std::string("feature extraction failed: ") + e.what());
-    return Status::Ok();
-  }
-  if (kps.empty() || desc.rows != static_cast<int>(kps.size())) {
-    result->warnings.push_back("no features found (empty or uniform image): node without words");
-    return Status::Ok();
-  }
+  if (!impl_->detect(grey, mask, config_.max_features, &kps, &desc, result)) return Status::Ok();
   result->words.resize(kps.size());
   for (size_t i = 0; i < kps.size(); ++i) {
-    VisualWord& w = result->words[i];
-    const cv::KeyPoint& k = kps[i];
-    w.keypoint.x = k.pt.x;
-    w.keypoint.y = k.pt.y;
-    w.keypoint.size = k.size;
-    w.keypoint.angle = k.angle;
-    w.keypoint.response = k.response;
-    w.keypoint.octave = k.octave;
-    copyDescriptor(desc, static_cast<int>(i), &w.descriptor);
-    if (!with_depth) continue;
-    const float d = depthAt(*depth, k.pt.x, k.pt.y, config_);
-    if (d <= 0.f) continue;
-    const Eigen::Vector3d pc((k.pt.x - camera->cx) * d / camera->fx,
-                             (k.pt.y - camera->cy) * d / camera->fy, d);
-    w.point = (camera->local_transform * pc).cast<float>();
-    w.has_point = w.point.allFinite();
-    if (w.has_point) ++result->with_point;
+    fillWord(kps[i], desc, static_cast<int>(i), dp, camera, config_, &result->words[i]);
+    if (result->words[i].has_point) ++result->with_point;
   }
-  if (with_depth && result->with_point == 0) {
+  if (dp && result->with_point == 0) {
     result->warnings.push_back("no valid depth at any feature: words without 3D points");
   }
   return Status::Ok();

@@ -17,6 +17,7 @@
 // neighbors the memory retrieves.
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -45,11 +46,11 @@ struct LoopClosureConfig {
 };
 
 struct LoopClosureResult {
-  NodeId highest_id = kNoNode;  // highest loop hypothesis (WM node), accepted or not
-  double highest_value = 0.0;   // the value compared with H (see HypothesisValue)
-  double highest_posterior = 0.0;  // posterior of highest_id alone
-  double new_place = 1.0;       // posterior of "new place"
-  bool proposed = false;        // highest_value >= threshold
+  NodeId highest_id = kNoNode;          // highest loop hypothesis (WM node), accepted or not
+  double highest_value = 0.0;           // the value compared with H (see HypothesisValue)
+  double highest_posterior = 0.0;       // posterior of highest_id alone
+  double new_place = 1.0;               // posterior of "new place"
+  bool proposed = false;                // highest_value >= threshold
   NodeId best_likelihood_id = kNoNode;  // highest raw TF-IDF score, for statistics
   double best_likelihood = 0.0;
   size_t wm_size = 0;          // hypotheses
@@ -65,7 +66,8 @@ class LoopClosureDetector {
   Status addNode(NodeId id, std::vector<VisualWord>* words,
                  std::vector<WordDescriptor>* new_words = nullptr, QuantizeStats* stats = nullptr);
   /** Likelihood of `id` (added with addNode) against the WM nodes and Bayes update. A node
-   *  without words updates the filter with a flat likelihood and cannot propose a closure. */
+   *  without words updates the filter with a flat likelihood and cannot propose a closure; WM
+   *  nodes without words stay hypotheses (the spread goes through them) with likelihood 0. */
   Status detect(NodeId id, LoopClosureResult* result);
   Status enterWorkingMemory(NodeId id, const std::vector<NodeId>& linked);
   Status addRetrievedNode(NodeId id, const std::vector<VisualWord>& words,
@@ -79,8 +81,11 @@ class LoopClosureDetector {
   const BayesFilter& filter() const { return filter_; }
 
  private:
+  void noteWords(NodeId id);
+
   LoopClosureConfig config_;
   Vocabulary vocabulary_;
+  std::set<NodeId> wordless_;  // WM nodes without words: likelihood 0, never the loop
   BayesFilter filter_;
 };
 
