@@ -32,7 +32,10 @@ Status EngineConfig::validate() const {
 }
 
 Engine::Engine(const EngineConfig& config, std::shared_ptr<LongTermStore> store)
-    : config_(config), store_(std::move(store)), icp_(config.icp), optimizer_(config.optimizer) {}
+    : config_(config), store_(std::move(store)), icp_(config.icp), optimizer_(config.optimizer) {
+  // The vocabulary's index must match the detector's descriptors (L2 trees or Hamming).
+  config_.loop_closure.vocabulary.kind = descriptorKindOf(config_.features.detector);
+}
 
 Engine::~Engine() = default;
 
@@ -43,7 +46,13 @@ Status Engine::init(double stamp) {
   memory_->setSimilarityFunction(
       [](const Node& a, const Node& b) { return similarityRatio(a.words, b.words); });
   if (!(s = memory_->init(stamp)).ok()) return s;
-  if (config_.use_vision) vision_.reset(new Vision(config_));
+  if (config_.use_vision) {
+    vision_.reset(new Vision(config_));
+    StoreSummary summary;
+    if (store_ && store_->summary(&summary).ok()) {  // word ids are contiguous: continue after them
+      vision_->detector.vocabulary().setNextWordId(static_cast<WordId>(summary.words + 1));
+    }
+  }
   // The working memory of the last run came back: its words and hypotheses too.
   std::vector<NodeId> restored(memory_->wm().begin(), memory_->wm().end());
   for (NodeId id : restored) {
