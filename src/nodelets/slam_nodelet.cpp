@@ -2,6 +2,8 @@
 
 #include <pluginlib/class_list_macros.hpp>
 
+#include <cstdio>
+
 #include <nav_msgs/OccupancyGrid.h>
 #include <splam_mm/Info.h>
 #include <splam_mm/MapGraph.h>
@@ -29,6 +31,7 @@ void SlamNodelet::onInit() {
   pnh.param("tf_rate", tf_rate_, tf_rate_);
   pnh.param("tf_tolerance", tf_tolerance_, tf_tolerance_);
   pnh.param("database_path", database_path_, std::string("splam_mm.db"));
+  pnh.param("delete_database_on_start", delete_database_on_start_, false);
   config_.use_vision = false;  // this nodelet subscribes the laser; RGB-D subscription comes next
   const core::Status s = bridge::readEngineConfig(pnh, &config_);
   if (!s.ok()) {
@@ -54,6 +57,9 @@ void SlamNodelet::onInit() {
 }
 
 bool SlamNodelet::openEngine() {
+  if (delete_database_on_start_) {
+    for (const char* suffix : {"", "-wal", "-shm"}) std::remove((database_path_ + suffix).c_str());
+  }
   core::Status s;
   store_.reset(core::SqliteStore::open(database_path_, core::SqliteStoreOptions(), &s).release());
   if (!store_) {

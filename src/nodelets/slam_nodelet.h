@@ -56,6 +56,7 @@ class SlamNodelet : public nodelet::Nodelet {
   std::string map_frame_ = "map", odom_frame_ = "odom", base_frame_ = "base_link";
   std::string database_path_;
   double tf_rate_ = 20.0, tf_tolerance_ = 0.1;
+  bool delete_database_on_start_ = false;
   core::EngineConfig config_;
 
   std::shared_ptr<core::SqliteStore> store_;
