@@ -204,6 +204,8 @@ void SlamNodelet::publishTf(const ros::TimerEvent&) {
   }
   // Stamped slightly ahead, as map -> odom changes slowly (the convention of gmapping/amcl).
   t.header.stamp = ros::Time::now() + ros::Duration(1.0 / std::max(1.0, tf_rate_));
+  if (t.header.stamp <= last_tf_stamp_) return;  // simulated clocks advance in steps: no repeats
+  last_tf_stamp_ = t.header.stamp;
   t.header.frame_id = map_frame_;
   t.child_frame_id = odom_frame_;
   tf_broadcaster_.sendTransform(t);

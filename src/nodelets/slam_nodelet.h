@@ -73,6 +73,7 @@ class SlamNodelet : public nodelet::Nodelet {
 
   std::mutex correction_mutex_;
   core::Pose2D map_to_odom_;
+  ros::Time last_tf_stamp_;  // timer thread only
 
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;

@@ -1,0 +1,50 @@
+# Parameters of the splam_mm/Slam nodelet (private namespace). Defaults: the core's Config structs
+# (the paper's Table 1, DESIGN.md §2); this file repeats them with comments. A bad value is refused
+# at start-up with a clear error and the nodelet stays idle.
+map_frame: map
+odom_frame: odom
+base_frame: base_link
+tf_rate: 20.0                    # Hz, map -> odom republication
+tf_tolerance: 0.1                # s, wait for odom/sensor tf at a scan's stamp
+database_path: splam_mm.db       # LTM; an existing database continues as a new session
+delete_database_on_start: false
+
+acquisition_period: 1.0          # A (s): frames closer than this to the last processed one are dropped
+odometry:
+  linear_variance: 0.01          # m^2, neighbor link before ICP refinement
+  angular_variance: 0.005        # rad^2
+laser:
+  enabled: true                  # ICP refinement of links, proximity detection
+vision:
+  enabled: false                 # appearance loop closure (the RGB-D subscription is being added)
+memory:
+  stm_size: 20                   # S
+  time_limit: 0.2                # T (s)
+  max_retrieved: 2               # M
+  path_immunization_ratio: 0.25  # O
+  similarity_threshold: 0.3      # Y
+  graph_reduction: false
+  min_translation: 0.0           # m
+  min_rotation: 0.0              # rad
+icp:
+  correspondence_ratio: 0.3      # C
+  max_correspondence_distance: 0.1   # m
+  initial_correspondence_distance: 1.0  # m (annealed down to the maximum above)
+  iterations: 50
+proximity:
+  radius: 4.0                    # R (m), also Heuristic 2's radius
+  close_radius: 0.5              # L (m)
+loop_closure:
+  threshold: 0.11                # H
+  icp_refinement: true           # a visual closure must also pass ICP when both nodes have scans
+registration:
+  min_inliers: 5                 # I
+features:
+  detector: SIFT                 # SIFT | ORB | GFTT_ORB | AKAZE
+  max_features: 400
+optimizer:
+  backend: toro                  # toro | exact
+  iterations: 100
+  max_link_chi2: 50.0            # loop-closure safety threshold (0 disables)
+grid:
+  resolution: 0.05               # m per cell
