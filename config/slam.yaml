@@ -8,6 +8,10 @@ tf_rate: 20.0                    # Hz, map -> odom republication
 tf_tolerance: 0.1                # s, wait for odom/sensor tf at a scan's stamp
 database_path: splam_mm.db       # LTM; an existing database continues as a new session
 delete_database_on_start: false
+subscribe_scan: true             # scan (sensor_msgs/LaserScan)
+subscribe_rgbd: false            # rgb/image, depth/image, rgb/camera_info (message_filters sync)
+approx_sync: true                # approximate time synchronisation of the RGB-D topics
+rgbd_tolerance: 0.2              # s, an RGB-D frame joins a scan this close in time
 
 acquisition_period: 1.0          # A (s): frames closer than this to the last processed one are dropped
 odometry:
@@ -16,7 +20,7 @@ odometry:
 laser:
   enabled: true                  # ICP refinement of links, proximity detection
 vision:
-  enabled: false                 # appearance loop closure (the RGB-D subscription is being added)
+  enabled: true                  # appearance loop closure, when subscribe_rgbd is true
 memory:
   stm_size: 20                   # S
   time_limit: 0.2                # T (s)

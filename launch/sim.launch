@@ -14,5 +14,6 @@
     <arg name="standalone_manager" value="false"/>
     <arg name="database_path" value="$(arg database_path)"/>
     <arg name="delete_database_on_start" value="true"/>
+    <arg name="subscribe_rgbd" value="true"/>
   </include>
 </launch>

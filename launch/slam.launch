@@ -8,6 +8,7 @@
   <arg name="database_path" default="$(env HOME)/.ros/splam_mm.db"/>
   <arg name="delete_database_on_start" default="false"/>
   <arg name="scan" default="scan"/>
+  <arg name="subscribe_rgbd" default="false"/>
   <arg name="config" default="$(find splam_mm)/config/slam.yaml"/>
   <node if="$(arg standalone_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
         args="manager" output="screen"/>
@@ -15,6 +16,7 @@
     <rosparam command="load" file="$(arg config)"/>
     <param name="database_path" value="$(arg database_path)"/>
     <param name="delete_database_on_start" value="$(arg delete_database_on_start)"/>
+    <param name="subscribe_rgbd" value="$(arg subscribe_rgbd)"/>
     <remap from="scan" to="$(arg scan)"/>
   </node>
 </launch>

@@ -53,3 +53,95 @@ core::Pose2D fromTransform(const geometry_msgs::Transform& t) {
 
 }  // namespace bridge
 }  // namespace splam_mm
+
+#include <algorithm>
+#include <cstring>
+
+namespace splam_mm {
+namespace bridge {
+
+core::Status fromMsg(const sensor_msgs::Image& msg, core::ImageU8* image) {
+  const std::string& e = msg.encoding;
+  const int in_ch = e == "rgb8" || e == "bgr8" ? 3 : e == "rgba8" || e == "bgra8" ? 4 : e == "mono8" ? 1 : 0;
+  if (in_ch == 0) {
+    return core::Status(core::StatusCode::kInvalidArgument, "unsupported image encoding '" + e + "'");
+  }
+  if (msg.step < msg.width * in_ch || msg.data.size() < static_cast<size_t>(msg.step) * msg.height) {
+    return core::Status(core::StatusCode::kInvalidArgument, "image data shorter than its size");
+  }
+  image->width = static_cast<int>(msg.width);
+  image->height = static_cast<int>(msg.height);
+  image->channels = in_ch == 1 ? 1 : 3;
+  image->data.resize(static_cast<size_t>(image->width) * image->height * image->channels);
+  const bool swap = e == "rgb8" || e == "rgba8";
+  for (uint32_t r = 0; r < msg.height; ++r) {
+    const uint8_t* src = &msg.data[static_cast<size_t>(r) * msg.step];
+    uint8_t* dst = &image->data[static_cast<size_t>(r) * msg.width * image->channels];
+    for (uint32_t c = 0; c < msg.width; ++c, src += in_ch) {
+      if (in_ch == 1) {
+        *dst++ = src[0];
+      } else {
+        *dst++ = swap ? src[2] : src[0];
+        *dst++ = src[1];
+        *dst++ = swap ? src[0] : src[2];
+      }
+    }
+  }
+  return core::Status::Ok();
+}
+
+core::Status depthFromMsg(const sensor_msgs::Image& msg, core::DepthImage* depth) {
+  const bool mm = msg.encoding == "16UC1" || msg.encoding == "mono16";
+  const bool m = msg.encoding == "32FC1";
+  if (!mm && !m) {
+    return core::Status(core::StatusCode::kInvalidArgument, "unsupported depth encoding '" + msg.encoding + "'");
+  }
+  const size_t bytes = mm ? 2 : 4;
+  if (msg.step < msg.width * bytes || msg.data.size() < static_cast<size_t>(msg.step) * msg.height) {
+    return core::Status(core::StatusCode::kInvalidArgument, "depth data shorter than its size");
+  }
+  depth->width = static_cast<int>(msg.width);
+  depth->height = static_cast<int>(msg.height);
+  depth->meters.resize(static_cast<size_t>(msg.width) * msg.height);
+  const bool swap = msg.is_bigendian != 0;
+  for (uint32_t r = 0; r < msg.height; ++r) {
+    for (uint32_t c = 0; c < msg.width; ++c) {
+      const uint8_t* p = &msg.data[static_cast<size_t>(r) * msg.step + c * bytes];
+      uint8_t b[4] = {p[0], p[1], bytes == 4 ? p[2] : uint8_t(0), bytes == 4 ? p[3] : uint8_t(0)};
+      if (swap) std::reverse(b, b + bytes);
+      float v;
+      if (mm) {
+        uint16_t u;
+        std::memcpy(&u, b, 2);
+        v = u * 0.001f;
+      } else {
+        std::memcpy(&v, b, 4);
+      }
+      depth->meters[static_cast<size_t>(r) * msg.width + c] = std::isfinite(v) && v > 0.f ? v : 0.f;
+    }
+  }
+  return core::Status::Ok();
+}
+
+core::Status fromMsg(const sensor_msgs::CameraInfo& info, const core::Rigid3& camera_in_base,
+                     core::CameraModel* camera) {
+  camera->fx = info.K[0];
+  camera->fy = info.K[4];
+  camera->cx = info.K[2];
+  camera->cy = info.K[5];
+  camera->width = static_cast<int>(info.width);
+  camera->height = static_cast<int>(info.height);
+  camera->local_transform = camera_in_base;
+  if (!camera->isValid()) {
+    return core::Status(core::StatusCode::kInvalidArgument, "camera_info without focal lengths or size");
+  }
+  return core::Status::Ok();
+}
+
+core::Rigid3 rigidFromTransform(const geometry_msgs::Transform& t) {
+  return core::Rigid3(Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z),
+                      Eigen::Vector3d(t.translation.x, t.translation.y, t.translation.z));
+}
+
+}  // namespace bridge
+}  // namespace splam_mm

@@ -2,6 +2,8 @@
 
 #include <pluginlib/class_list_macros.hpp>
 
+#include <boost/bind/bind.hpp>
+
 #include <cstdio>
 
 #include <nav_msgs/OccupancyGrid.h>
@@ -32,7 +34,12 @@ void SlamNodelet::onInit() {
   pnh.param("tf_tolerance", tf_tolerance_, tf_tolerance_);
   pnh.param("database_path", database_path_, std::string("splam_mm.db"));
   pnh.param("delete_database_on_start", delete_database_on_start_, false);
-  config_.use_vision = false;  // this nodelet subscribes the laser; RGB-D subscription comes next
+  pnh.param("subscribe_scan", subscribe_scan_, subscribe_scan_);
+  pnh.param("subscribe_rgbd", subscribe_rgbd_, subscribe_rgbd_);
+  pnh.param("approx_sync", approx_sync_, approx_sync_);
+  pnh.param("rgbd_tolerance", rgbd_tolerance_, rgbd_tolerance_);
+  config_.use_vision = subscribe_rgbd_;  // vision/enabled may still turn it off
+  config_.use_laser = subscribe_scan_;
   const core::Status s = bridge::readEngineConfig(pnh, &config_);
   if (!s.ok()) {
     NODELET_ERROR("splam_mm/Slam: %s; the nodelet stays idle", s.message().c_str());
@@ -51,7 +58,8 @@ void SlamNodelet::onInit() {
   save_srv_ = nh.advertiseService("save_database", &SlamNodelet::saveDatabase, this);
   worker_ = std::thread([this] { work(); });
   tf_timer_ = nh.createTimer(ros::Duration(1.0 / std::max(1.0, tf_rate_)), &SlamNodelet::publishTf, this);
-  scan_sub_ = nh.subscribe("scan", 5, &SlamNodelet::onScan, this);
+  if (subscribe_scan_) scan_sub_ = nh.subscribe("scan", 5, &SlamNodelet::onScan, this);
+  if (subscribe_rgbd_) subscribeRgbd(nh);
   NODELET_INFO("splam_mm/Slam: database %s, T = %.3f s, A = %.3f s", database_path_.c_str(),
                config_.memory.time_limit, config_.acquisition_period);
 }
@@ -75,32 +83,93 @@ bool SlamNodelet::openEngine() {
   return true;
 }
 
+void SlamNodelet::subscribeRgbd(ros::NodeHandle& nh) {
+  rgb_sub_.subscribe(nh, "rgb/image", 5);
+  depth_sub_.subscribe(nh, "depth/image", 5);
+  info_sub_.subscribe(nh, "rgb/camera_info", 5);
+  rgbd_sync_.reset(new message_filters::Synchronizer<RgbdPolicy>(RgbdPolicy(10), rgb_sub_, depth_sub_, info_sub_));
+  if (!approx_sync_) rgbd_sync_->setMaxIntervalDuration(ros::Duration(0.0));
+  rgbd_sync_->registerCallback(boost::bind(&SlamNodelet::onRgbd, this, boost::placeholders::_1, boost::placeholders::_2, boost::placeholders::_3));
+}
+
+bool SlamNodelet::lookupOdom(const ros::Time& stamp, core::Pose2D* odom) {
+  try {
+    *odom = bridge::fromTransform(
+        tf_buffer_->lookupTransform(odom_frame_, base_frame_, stamp, ros::Duration(tf_tolerance_)).transform);
+    return true;
+  } catch (const tf2::TransformException& e) {
+    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: frame skipped, no odometry tf at its time: %s", e.what());
+    return false;
+  }
+}
+
+void SlamNodelet::onRgbd(const sensor_msgs::Image::ConstPtr& rgb, const sensor_msgs::Image::ConstPtr& depth,
+                         const sensor_msgs::CameraInfo::ConstPtr& info) {
+  if (paused_ || closed_) return;
+  std::unique_ptr<core::Frame> f(new core::Frame());
+  f->stamp = rgb->header.stamp.toSec();
+  core::Status s = bridge::fromMsg(*rgb, &f->rgb);
+  if (s.ok() && !(s = bridge::depthFromMsg(*depth, &f->depth)).ok()) f->depth = core::DepthImage();
+  if (!s.ok()) NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: RGB-D: %s", s.message().c_str());
+  if (f->rgb.empty()) return;
+  try {
+    const auto cam = tf_buffer_->lookupTransform(base_frame_, rgb->header.frame_id, rgb->header.stamp,
+                                                 ros::Duration(tf_tolerance_));
+    if (!bridge::fromMsg(*info, bridge::rigidFromTransform(cam.transform), &f->camera).ok()) {
+      NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: camera_info unusable: depth ignored");
+      f->depth = core::DepthImage();
+    }
+  } catch (const tf2::TransformException& e) {
+    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: no tf for the camera: %s", e.what());
+    return;
+  }
+  if (subscribe_scan_) {  // the next scan takes it
+    std::lock_guard<std::mutex> lock(rgbd_mutex_);
+    latest_rgbd_ = std::move(f);
+    return;
+  }
+  const double stamp = f->stamp;
+  if (stamp >= last_accepted_stamp_ && stamp - last_accepted_stamp_ < config_.acquisition_period - 1e-9) return;
+  if (!lookupOdom(rgb->header.stamp, &f->odom)) return;
+  post(std::move(f), rgb->header.stamp);
+}
+
 void SlamNodelet::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   if (paused_ || closed_) return;
   const double stamp = msg->header.stamp.toSec();
   if (stamp >= last_accepted_stamp_ && stamp - last_accepted_stamp_ < config_.acquisition_period - 1e-9) return;
-  geometry_msgs::TransformStamped odom, laser;
+  geometry_msgs::TransformStamped laser;
+  std::unique_ptr<core::Frame> f(new core::Frame());
+  if (!lookupOdom(msg->header.stamp, &f->odom)) return;
   try {
-    odom = tf_buffer_->lookupTransform(odom_frame_, base_frame_, msg->header.stamp, ros::Duration(tf_tolerance_));
     laser = tf_buffer_->lookupTransform(base_frame_, msg->header.frame_id, msg->header.stamp,
                                         ros::Duration(tf_tolerance_));
   } catch (const tf2::TransformException& e) {
-    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan skipped, no tf at its time: %s", e.what());
+    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan skipped, no tf for the laser: %s", e.what());
     return;
   }
-  std::unique_ptr<core::Frame> f(new core::Frame());
+  {
+    std::lock_guard<std::mutex> lock(rgbd_mutex_);
+    if (latest_rgbd_ && std::abs(latest_rgbd_->stamp - stamp) <= rgbd_tolerance_) {
+      f = std::move(latest_rgbd_);  // images and camera; odometry and scan are the scan's
+      if (!lookupOdom(msg->header.stamp, &f->odom)) return;
+    }
+  }
   f->stamp = stamp;
-  f->odom = bridge::fromTransform(odom.transform);
   size_t invalid = 0;
   f->scan = bridge::fromMsg(*msg, bridge::fromTransform(laser.transform), &invalid);
   if (f->scan.empty()) {
     NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan with no valid range (%zu invalid)", invalid);
   }
-  last_accepted_stamp_ = stamp;
+  post(std::move(f), msg->header.stamp);
+}
+
+void SlamNodelet::post(std::unique_ptr<core::Frame> f, const ros::Time& stamp) {
+  last_accepted_stamp_ = f->stamp;
   {
     std::lock_guard<std::mutex> lock(mailbox_mutex_);
     mailbox_ = std::move(f);  // replaces a frame the worker has not taken yet
-    mailbox_stamp_ = msg->header.stamp;
+    mailbox_stamp_ = stamp;
   }
   mailbox_cv_.notify_one();
 }

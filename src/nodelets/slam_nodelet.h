@@ -17,8 +17,13 @@
 #include <string>
 #include <thread>
 
+#include <message_filters/subscriber.h>
+#include <message_filters/sync_policies/approximate_time.h>
+#include <message_filters/synchronizer.h>
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -44,6 +49,11 @@ class SlamNodelet : public nodelet::Nodelet {
   void onInit() override;
   bool openEngine();
   void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void onRgbd(const sensor_msgs::Image::ConstPtr& rgb, const sensor_msgs::Image::ConstPtr& depth,
+              const sensor_msgs::CameraInfo::ConstPtr& info);
+  bool lookupOdom(const ros::Time& stamp, core::Pose2D* odom);
+  void post(std::unique_ptr<core::Frame> frame, const ros::Time& stamp);
+  void subscribeRgbd(ros::NodeHandle& nh);
   void work();
   void publishOutputs(const core::EngineStatistics& st, const ros::Time& stamp);
   void publishTf(const ros::TimerEvent&);
@@ -57,6 +67,8 @@ class SlamNodelet : public nodelet::Nodelet {
   std::string database_path_;
   double tf_rate_ = 20.0, tf_tolerance_ = 0.1;
   bool delete_database_on_start_ = false;
+  bool subscribe_scan_ = true, subscribe_rgbd_ = false, approx_sync_ = true;
+  double rgbd_tolerance_ = 0.2;  // s, an RGB-D frame joins a scan this close in time
   core::EngineConfig config_;
 
   std::shared_ptr<core::SqliteStore> store_;
@@ -79,6 +91,13 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   ros::Subscriber scan_sub_;
+  using RgbdPolicy = message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image,
+                                                                     sensor_msgs::CameraInfo>;
+  message_filters::Subscriber<sensor_msgs::Image> rgb_sub_, depth_sub_;
+  message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;
+  std::unique_ptr<message_filters::Synchronizer<RgbdPolicy>> rgbd_sync_;
+  std::mutex rgbd_mutex_;
+  std::unique_ptr<core::Frame> latest_rgbd_;  // images + camera, waiting for a scan
   ros::Publisher grid_pub_, graph_pub_, info_pub_;
   ros::ServiceServer get_map_srv_, new_session_srv_, label_srv_, pause_srv_, save_srv_;
   ros::Timer tf_timer_;

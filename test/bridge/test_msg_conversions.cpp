@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "splam_mm/bridge/msg_conversions.h"
 
@@ -49,6 +50,61 @@ TEST(MsgConversions, GridAndTransforms) {
   const core::Pose2D back = fromTransform(t);
   EXPECT_NEAR(back.x, 1.0, 1e-12);
   EXPECT_NEAR(back.theta, 2.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace bridge
+}  // namespace splam_mm
+
+namespace splam_mm {
+namespace bridge {
+namespace {
+
+TEST(MsgConversions, ColourImagesBecomeBgrAndBadEncodingsAreRefused) {
+  sensor_msgs::Image msg;
+  msg.width = 2;
+  msg.height = 1;
+  msg.encoding = "rgb8";
+  msg.step = 8;  // padded rows
+  msg.data = {10, 20, 30, 40, 50, 60, 0, 0};
+  core::ImageU8 img;
+  ASSERT_TRUE(fromMsg(msg, &img).ok());
+  EXPECT_EQ(img.channels, 3);
+  EXPECT_EQ(img.data, (std::vector<uint8_t>{30, 20, 10, 60, 50, 40}));
+  msg.encoding = "yuv422";
+  EXPECT_EQ(fromMsg(msg, &img).code(), core::StatusCode::kInvalidArgument);
+  msg.encoding = "rgb8";
+  msg.data.resize(3);
+  EXPECT_FALSE(fromMsg(msg, &img).ok());
+}
+
+TEST(MsgConversions, DepthInMillimetresOrMetres) {
+  sensor_msgs::Image msg;
+  msg.width = 2;
+  msg.height = 1;
+  msg.encoding = "16UC1";
+  msg.step = 4;
+  msg.data = {0xE8, 0x03, 0x00, 0x00};  // 1000 mm, 0 (unknown); little-endian
+  core::DepthImage d;
+  ASSERT_TRUE(depthFromMsg(msg, &d).ok());
+  EXPECT_FLOAT_EQ(d.meters[0], 1.0f);
+  EXPECT_FLOAT_EQ(d.meters[1], 0.0f);
+  msg.encoding = "32FC1";
+  msg.step = 8;
+  const float v[2] = {2.5f, std::nanf("")};
+  msg.data.resize(8);
+  std::memcpy(msg.data.data(), v, 8);
+  ASSERT_TRUE(depthFromMsg(msg, &d).ok());
+  EXPECT_FLOAT_EQ(d.meters[0], 2.5f);
+  EXPECT_FLOAT_EQ(d.meters[1], 0.0f);  // NaN: unknown
+  sensor_msgs::CameraInfo info;
+  core::CameraModel cam;
+  EXPECT_FALSE(fromMsg(info, core::Rigid3(), &cam).ok());  // missing intrinsics
+  info.K = {525, 0, 319.5, 0, 525, 239.5, 0, 0, 1};
+  info.width = 640;
+  info.height = 480;
+  ASSERT_TRUE(fromMsg(info, core::Rigid3(), &cam).ok());
+  EXPECT_DOUBLE_EQ(cam.cy, 239.5);
 }
 
 }  // namespace

@@ -26,3 +26,25 @@ core::Pose2D fromTransform(const geometry_msgs::Transform& t);
 
 }  // namespace bridge
 }  // namespace splam_mm
+
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+
+#include "splam_mm/core/common/status.h"
+#include "splam_mm/core/geometry/rigid3.h"
+#include "splam_mm/core/vision/image.h"
+
+namespace splam_mm {
+namespace bridge {
+
+/** rgb8, bgr8, rgba8, bgra8, mono8 -> ImageU8 (BGR or grey). Other encodings: kInvalidArgument. */
+core::Status fromMsg(const sensor_msgs::Image& msg, core::ImageU8* image);
+/** 16UC1 / mono16 (mm) or 32FC1 (m) -> DepthImage (m; 0 where unknown). */
+core::Status depthFromMsg(const sensor_msgs::Image& msg, core::DepthImage* depth);
+/** Intrinsics from K; `camera_in_base` is the optical frame's pose in the base frame. */
+core::Status fromMsg(const sensor_msgs::CameraInfo& info, const core::Rigid3& camera_in_base,
+                     core::CameraModel* camera);
+core::Rigid3 rigidFromTransform(const geometry_msgs::Transform& t);
+
+}  // namespace bridge
+}  // namespace splam_mm

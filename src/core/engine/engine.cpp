@@ -119,10 +119,12 @@ bool Engine::prepareNode(const Frame& f, Node* node, EngineStatistics* st) {
   if (!s.ok()) st->warnings.push_back("features: " + s.message());
   for (const auto& w : fr.warnings) st->warnings.push_back("features: " + w);
   node->words = std::move(fr.words);
+  const auto te = Clock::now();
   if (!encodeJpeg(f.rgb, &node->data.rgb_jpeg)) st->warnings.push_back("image could not be encoded");
   if (depth_ok && !encodeDepthPngMm(f.depth, &node->data.depth_png).ok()) {
     st->warnings.push_back("depth could not be encoded");
   }
+  st->time_ms["encoding"] = msSince(te);
   return true;
 }
 
@@ -213,7 +215,9 @@ EngineStatistics Engine::process(const Frame& f) {
   st.time_ms["total"] = msSince(t0);
   const IterationStatistics stored = toStored(st, f.stamp);
   const auto tm = Clock::now();
-  const IterationResult ir = memory_->endIteration(st.time_ms["total"] / 1000.0, &stored);
+  // Feature extraction, image encoding and the neighbor ICP cost the same whatever the WM size.
+  const double fixed_ms = st.time_ms["features"] + st.time_ms["encoding"] + st.time_ms["icp_neighbor"];
+  const IterationResult ir = memory_->endIteration(st.time_ms["total"] / 1000.0, &stored, fixed_ms / 1000.0);
   st.time_ms["memory"] = msSince(tm);
   st.store_status = ir.store_status;
   st.transferred = static_cast<int>(ir.transferred.size());

@@ -68,13 +68,15 @@ std::set<NodeId> Memory::transferProtected() const {
   return out;
 }
 
-IterationResult Memory::endIteration(double iteration_time, const IterationStatistics* statistics) {
+IterationResult Memory::endIteration(double iteration_time, const IterationStatistics* statistics,
+                                     double fixed_time) {
   IterationResult r;
   if (statistics) pending_statistics_.push_back(*statistics);
   std::vector<NodeId> transfer;
   if (store_) {
     r.requested_transfers =
-        transferCount(wm_.size(), iteration_time, config_.time_limit, retrieved_this_iteration_.size());
+        transferCount(wm_.size(), iteration_time, config_.time_limit, retrieved_this_iteration_.size(),
+                      fixed_time);
     if (r.requested_transfers > 0) {
       std::vector<TransferCandidate> candidates;
       candidates.reserve(wm_.size());

@@ -7,9 +7,13 @@
 namespace splam_mm {
 namespace core {
 
-size_t transferCount(size_t wm_size, double iteration_time, double time_limit, size_t retrieved) {
+size_t transferCount(size_t wm_size, double iteration_time, double time_limit, size_t retrieved,
+                     double fixed_time) {
   if (time_limit <= 0.0 || !(iteration_time > time_limit) || wm_size == 0) return 0;
-  const double share = (iteration_time - time_limit) / iteration_time;
+  const double variable = iteration_time - std::max(0.0, fixed_time);
+  const double over = iteration_time - time_limit;
+  if (!(variable > over)) return std::min(wm_size, retrieved + 1);
+  const double share = over / variable;
   const size_t proportional = static_cast<size_t>(std::ceil(share * static_cast<double>(wm_size)));
   return std::min(wm_size, std::max<size_t>(1, proportional + retrieved));
 }

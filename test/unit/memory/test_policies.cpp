@@ -21,6 +21,14 @@ TEST(TransferCount, ProportionalToOvershootPlusRetrieved) {
   EXPECT_EQ(transferCount(0, 10.0, 0.2, 0), 0u);
 }
 
+TEST(TransferCount, OnlyTheWmDependentTimeShrinksWithWm) {
+  // 0.3 s of which 0.1 s fixed: 0.2 s for 100 WM nodes, 0.1 s over T = 0.2 s -> half of WM.
+  EXPECT_EQ(transferCount(100, 0.3, 0.2, 0, 0.1), 50u);
+  // The fixed part alone exceeds T: transfers only balance what enters WM (retrieved + 1).
+  EXPECT_EQ(transferCount(100, 0.41, 0.2, 2, 0.25), 3u);
+  EXPECT_EQ(transferCount(100, 0.41, 0.2, 0, 0.41), 1u);
+}
+
 TEST(SelectNodesToTransfer, LowestWeightThenOldestSkippingProtected) {
   const std::vector<TransferCandidate> c = {{5, 0}, {2, 1}, {3, 0}, {9, 0}, {1, 4}, {7, 1}};
   EXPECT_EQ(selectNodesToTransfer(c, {3}, 2), (std::vector<NodeId>{5, 9}));

@@ -91,9 +91,10 @@ class Memory {
   RetrievalResult retrieve(NodeId highest_hypothesis);
 
   /** Step 7 and the iteration's commit: if `iteration_time` (s) exceeded T, picks WM nodes by
-   *  Heuristic 1; commits everything the iteration changed (plus `statistics`, if given) in one
+   *  Heuristic 1 (see transferCount for `fixed_time`, s); commits everything the iteration changed (plus `statistics`, if given) in one
    *  transaction; on success drops the transferred nodes from RAM. */
-  IterationResult endIteration(double iteration_time, const IterationStatistics* statistics = nullptr);
+  IterationResult endIteration(double iteration_time, const IterationStatistics* statistics = nullptr,
+                               double fixed_time = 0.0);
 
   /** New session: the STM nodes move to WM, the next node starts a new map with no link to the
    *  previous one. */

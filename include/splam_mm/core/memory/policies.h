@@ -18,10 +18,14 @@ struct TransferCandidate {
 };
 
 /** How many WM nodes to transfer after an iteration that took `iteration_time` (s) with limit
- *  `time_limit` (s): the share of WM proportional to the overshoot, assuming time grows linearly
- *  with WM size, plus the nodes retrieved this iteration so that retrieval cannot grow WM; at least
- *  one. 0 when under the limit or when the limit is disabled (0). */
-size_t transferCount(size_t wm_size, double iteration_time, double time_limit, size_t retrieved);
+ *  `time_limit` (s), of which `fixed_time` (s) does not depend on WM size (feature extraction,
+ *  neighbor ICP): the share of WM proportional to the overshoot of the WM-dependent time, assuming
+ *  it grows linearly with WM size, plus the nodes retrieved this iteration so that retrieval cannot
+ *  grow WM; at least one. When even an empty WM could not bring the iteration under T (the fixed
+ *  time alone is too long), only retrieved + 1: WM then stays at its size instead of collapsing.
+ *  0 when under the limit or when the limit is disabled (0). */
+size_t transferCount(size_t wm_size, double iteration_time, double time_limit, size_t retrieved,
+                     double fixed_time = 0.0);
 
 /** Heuristic 1: lowest weight first, oldest (smallest id) first among equal weights, skipping the
  *  protected ids; at most `count`. */
