@@ -2,7 +2,7 @@
 <library path="lib/libsplam_mm_ros">
   <class name="splam_mm/Slam" type="splam_mm::nodelets::SlamNodelet" base_class_type="nodelet::Nodelet">
     <description>Graph SLAM with STM/WM/LTM memory management (SPLAM-MM): laser scans and odometry
-      from tf in; tf map->odom, grid_map, local_graph, info and services out.</description>
+      from tf in, optionally RGB-D; tf map->odom, grid_map, local_graph, graph_markers, info and services out.</description>
   </class>
   <class name="splam_mm/Simulator" type="splam_mm::nodelets::SimulatorNodelet" base_class_type="nodelet::Nodelet">
     <description>The built-in robot and office world (DESIGN.md §6): cmd_vel in; odom, tf, scan,

@@ -99,3 +99,77 @@ core::GraphSnapshot fromMsg(const MapGraph& msg, size_t* dropped_links) {
 
 }  // namespace bridge
 }  // namespace splam_mm
+
+namespace splam_mm {
+namespace bridge {
+namespace {
+
+std_msgs::ColorRGBA rgba(float r, float g, float b) {
+  std_msgs::ColorRGBA c;
+  c.r = r;
+  c.g = g;
+  c.b = b;
+  c.a = 1.0f;
+  return c;
+}
+
+std_msgs::ColorRGBA linkColor(core::LinkType t) {
+  switch (t) {
+    case core::LinkType::kNeighbor: return rgba(0.12f, 0.47f, 0.71f);
+    case core::LinkType::kNeighborMerged: return rgba(0.09f, 0.75f, 0.81f);
+    case core::LinkType::kLoopClosure: return rgba(0.84f, 0.15f, 0.16f);
+    case core::LinkType::kVisualProximity: return rgba(1.0f, 0.5f, 0.05f);
+    case core::LinkType::kProximity: return rgba(0.17f, 0.63f, 0.17f);
+    case core::LinkType::kTemporary: return rgba(0.5f, 0.5f, 0.5f);
+  }
+  return rgba(0, 0, 0);
+}
+
+geometry_msgs::Point point(const core::Pose2D& p) {
+  geometry_msgs::Point q;
+  q.x = p.x;
+  q.y = p.y;
+  return q;
+}
+
+}  // namespace
+
+visualization_msgs::MarkerArray toMarkers(const core::GraphSnapshot& graph,
+                                          const std::map<core::NodeId, core::Pose2D>& poses,
+                                          const std::map<core::NodeId, MemoryPlace>& place,
+                                          const std::string& frame_id) {
+  visualization_msgs::Marker nodes, links;
+  nodes.header.frame_id = links.header.frame_id = frame_id;
+  nodes.ns = "nodes";
+  links.ns = "links";
+  nodes.type = visualization_msgs::Marker::SPHERE_LIST;
+  links.type = visualization_msgs::Marker::LINE_LIST;
+  nodes.action = links.action = visualization_msgs::Marker::ADD;
+  nodes.pose.orientation.w = links.pose.orientation.w = 1.0;
+  nodes.scale.x = nodes.scale.y = nodes.scale.z = 0.1;
+  links.scale.x = 0.02;
+  nodes.color = links.color = rgba(1, 1, 1);
+  for (const auto& kv : graph.nodes) {
+    auto p = poses.find(kv.first);
+    if (p == poses.end()) continue;
+    auto pl = place.find(kv.first);
+    const MemoryPlace where = pl == place.end() ? MemoryPlace::kLtm : pl->second;
+    nodes.points.push_back(point(p->second));
+    nodes.colors.push_back(where == MemoryPlace::kStm ? rgba(1.0f, 0.6f, 0.0f)
+                           : where == MemoryPlace::kWm ? rgba(0.2f, 0.8f, 0.2f) : rgba(0.6f, 0.6f, 0.6f));
+  }
+  for (const core::Link& l : graph.links) {
+    auto a = poses.find(l.from), b = poses.find(l.to);
+    if (a == poses.end() || b == poses.end()) continue;
+    links.points.push_back(point(a->second));
+    links.points.push_back(point(b->second));
+    links.colors.push_back(linkColor(l.type));
+    links.colors.push_back(linkColor(l.type));
+  }
+  visualization_msgs::MarkerArray out;
+  out.markers = {nodes, links};
+  return out;
+}
+
+}  // namespace bridge
+}  // namespace splam_mm

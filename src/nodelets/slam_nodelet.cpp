@@ -50,6 +50,7 @@ void SlamNodelet::onInit() {
   tf_listener_.reset(new tf2_ros::TransformListener(*tf_buffer_));
   grid_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("grid_map", 1, true);
   graph_pub_ = nh.advertise<MapGraph>("local_graph", 1, true);
+  markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("graph_markers", 1, true);
   info_pub_ = nh.advertise<Info>("info", 10);
   get_map_srv_ = nh.advertiseService("get_map", &SlamNodelet::getMap, this);
   new_session_srv_ = nh.advertiseService("new_session", &SlamNodelet::newSession, this);
@@ -235,7 +236,8 @@ void SlamNodelet::publishOutputs(const core::EngineStatistics& st, const ros::Ti
   info_pub_.publish(info);
   // Lazy: the grid and the graph are assembled only while someone listens (latched for late ones).
   const bool want_grid = grid_pub_.getNumSubscribers() > 0;
-  const bool want_graph = graph_pub_.getNumSubscribers() > 0;
+  const bool want_markers = markers_pub_.getNumSubscribers() > 0;
+  const bool want_graph = graph_pub_.getNumSubscribers() > 0 || want_markers;
   if (!want_grid && !want_graph) return;
   std::lock_guard<std::mutex> lock(engine_mutex_);
   if (!engine_) return;
@@ -259,9 +261,13 @@ void SlamNodelet::publishOutputs(const core::EngineStatistics& st, const ros::Ti
     for (const auto& kv : m.nodes()) {
       place[kv.first] = m.inStm(kv.first) ? bridge::MemoryPlace::kStm : bridge::MemoryPlace::kWm;
     }
-    MapGraph msg = bridge::toMsg(m.localMap(), engine_->poses(), place, st.node_id, map_frame_);
-    msg.header.stamp = stamp;
-    graph_pub_.publish(msg);
+    const core::GraphSnapshot local = m.localMap();
+    if (graph_pub_.getNumSubscribers() > 0) {
+      MapGraph msg = bridge::toMsg(local, engine_->poses(), place, st.node_id, map_frame_);
+      msg.header.stamp = stamp;
+      graph_pub_.publish(msg);
+    }
+    if (want_markers) markers_pub_.publish(bridge::toMarkers(local, engine_->poses(), place, map_frame_));
   }
 }
 

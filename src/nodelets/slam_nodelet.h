@@ -98,7 +98,7 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<message_filters::Synchronizer<RgbdPolicy>> rgbd_sync_;
   std::mutex rgbd_mutex_;
   std::unique_ptr<core::Frame> latest_rgbd_;  // images + camera, waiting for a scan
-  ros::Publisher grid_pub_, graph_pub_, info_pub_;
+  ros::Publisher grid_pub_, graph_pub_, markers_pub_, info_pub_;
   ros::ServiceServer get_map_srv_, new_session_srv_, label_srv_, pause_srv_, save_srv_;
   ros::Timer tf_timer_;
 };

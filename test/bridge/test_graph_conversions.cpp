@@ -61,3 +61,30 @@ TEST(GraphConversions, RoundTripAndBadLinksDropped) {
 }  // namespace
 }  // namespace bridge
 }  // namespace splam_mm
+
+namespace splam_mm {
+namespace bridge {
+namespace {
+
+TEST(GraphConversions, MarkersColourNodesByMemoryAndLinksByType) {
+  core::GraphSnapshot g = twoNodes();
+  const visualization_msgs::MarkerArray m =
+      toMarkers(g, {{1, core::Pose2D(1, 2, 0)}, {2, core::Pose2D(3, 4, 0)}}, {{1, MemoryPlace::kStm}}, "map");
+  ASSERT_EQ(m.markers.size(), 2u);
+  const auto& nodes = m.markers[0];
+  const auto& links = m.markers[1];
+  EXPECT_EQ(nodes.header.frame_id, "map");
+  ASSERT_EQ(nodes.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(nodes.points[1].x, 3.0);
+  EXPECT_GT(nodes.colors[0].r, nodes.colors[0].b);           // STM: orange
+  EXPECT_FLOAT_EQ(nodes.colors[1].r, nodes.colors[1].g);     // LTM (not listed): grey
+  ASSERT_EQ(links.points.size(), 2u);                        // one line: two points
+  EXPECT_GT(links.colors[0].r, 0.8f);                        // loop closure: red
+  const visualization_msgs::MarkerArray partial = toMarkers(g, {{1, core::Pose2D()}}, {}, "map");
+  EXPECT_EQ(partial.markers[0].points.size(), 1u);
+  EXPECT_TRUE(partial.markers[1].points.empty());            // a link needs both poses
+}
+
+}  // namespace
+}  // namespace bridge
+}  // namespace splam_mm

@@ -26,3 +26,20 @@ bool fromMsg(const GraphLink& msg, core::Link* link);
 
 }  // namespace bridge
 }  // namespace splam_mm
+
+#include <visualization_msgs/MarkerArray.h>
+
+namespace splam_mm {
+namespace bridge {
+
+/** rviz markers of a graph at the given map-frame poses (nodes without one are skipped): namespace
+ *  "nodes" (a sphere list, STM orange, WM green, LTM grey) and "links" (a line list coloured by
+ *  link type: neighbor blue, merged cyan, loop closure red, visual proximity orange, proximity
+ *  green, temporary grey). Units: metres, in `frame_id`. */
+visualization_msgs::MarkerArray toMarkers(const core::GraphSnapshot& graph,
+                                          const std::map<core::NodeId, core::Pose2D>& poses,
+                                          const std::map<core::NodeId, MemoryPlace>& place,
+                                          const std::string& frame_id);
+
+}  // namespace bridge
+}  // namespace splam_mm
