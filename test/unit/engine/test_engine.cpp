@@ -104,6 +104,51 @@ TEST(Engine, LaserOnlyOnARealSegmentBeatsNoisyOdometry) {
   for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
 }
 
+/** The stored graph after a laser-only run over the first `n` ACES scans with seeded noise. */
+GraphSnapshot runSegment(size_t n, const std::string& db) {
+  std::vector<CarmenScan> scans;
+  EXPECT_TRUE(readCarmenLog(std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz", &scans).ok());
+  scans.resize(std::min(scans.size(), n));
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+  Status s;
+  std::shared_ptr<SqliteStore> store(SqliteStore::open(db, SqliteStoreOptions(), &s).release());
+  EngineConfig c = laserOnly();
+  c.memory.time_limit = 0.0;  // transfers depend on measured time: off for a reproducible run
+  Engine e(c, store);
+  EXPECT_TRUE(e.init(0.0).ok());
+  OdometryNoise noise(OdometryNoiseModel(), 11);
+  for (const CarmenScan& sc : scans) {
+    Frame f = frameAt(sc.stamp, noise.apply(sc.odom));
+    f.scan = toLaserScan(sc);
+    e.process(f);
+  }
+  GraphSnapshot g;
+  EXPECT_TRUE(store->loadGraph(&g).ok());
+  store.reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+  return g;
+}
+
+TEST(Engine, SameInputAndSeedGiveTheSameDatabaseGraph) {
+  const std::string db = "/tmp/splam_engine_det_" + std::to_string(::getpid()) + ".db";
+  const GraphSnapshot a = runSegment(80, db), b = runSegment(80, db);
+  ASSERT_EQ(a.nodes.size(), b.nodes.size());
+  ASSERT_GT(a.nodes.size(), 50u);
+  for (const auto& kv : a.nodes) {
+    const GraphNode& o = b.nodes.at(kv.first);
+    EXPECT_EQ(kv.second.pose.x, o.pose.x);
+    EXPECT_EQ(kv.second.pose.theta, o.pose.theta);
+    EXPECT_EQ(kv.second.weight, o.weight);
+  }
+  ASSERT_EQ(a.links.size(), b.links.size());
+  for (size_t i = 0; i < a.links.size(); ++i) {
+    EXPECT_EQ(a.links[i].from, b.links[i].from);
+    EXPECT_EQ(a.links[i].type, b.links[i].type);
+    EXPECT_EQ(a.links[i].transform.x, b.links[i].transform.x);
+    EXPECT_EQ(a.links[i].information(0, 0), b.links[i].information(0, 0));
+  }
+}
+
 }  // namespace
 }  // namespace core
 }  // namespace splam_mm
