@@ -17,6 +17,18 @@
 
 namespace splam_mm {
 namespace nodelets {
+namespace {
+
+/** STM or WM for each node in RAM (the rest is in LTM). */
+std::map<core::NodeId, bridge::MemoryPlace> placesOf(const core::Memory& m) {
+  std::map<core::NodeId, bridge::MemoryPlace> place;
+  for (const auto& kv : m.nodes()) {
+    place[kv.first] = m.inStm(kv.first) ? bridge::MemoryPlace::kStm : bridge::MemoryPlace::kWm;
+  }
+  return place;
+}
+
+}  // namespace
 
 SlamNodelet::~SlamNodelet() {
   stop_ = true;
@@ -90,7 +102,10 @@ void SlamNodelet::subscribeRgbd(ros::NodeHandle& nh) {
   info_sub_.subscribe(nh, "rgb/camera_info", 5);
   rgbd_sync_.reset(new message_filters::Synchronizer<RgbdPolicy>(RgbdPolicy(10), rgb_sub_, depth_sub_, info_sub_));
   if (!approx_sync_) rgbd_sync_->setMaxIntervalDuration(ros::Duration(0.0));
-  rgbd_sync_->registerCallback(boost::bind(&SlamNodelet::onRgbd, this, boost::placeholders::_1, boost::placeholders::_2, boost::placeholders::_3));
+  using boost::placeholders::_1;
+  using boost::placeholders::_2;
+  using boost::placeholders::_3;
+  rgbd_sync_->registerCallback(boost::bind(&SlamNodelet::onRgbd, this, _1, _2, _3));
 }
 
 bool SlamNodelet::lookupOdom(const ros::Time& stamp, core::Pose2D* odom) {
@@ -257,10 +272,7 @@ void SlamNodelet::publishOutputs(const core::EngineStatistics& st, const ros::Ti
   }
   if (want_graph) {
     const core::Memory& m = engine_->memory();
-    std::map<core::NodeId, bridge::MemoryPlace> place;
-    for (const auto& kv : m.nodes()) {
-      place[kv.first] = m.inStm(kv.first) ? bridge::MemoryPlace::kStm : bridge::MemoryPlace::kWm;
-    }
+    const std::map<core::NodeId, bridge::MemoryPlace> place = placesOf(m);
     const core::GraphSnapshot local = m.localMap();
     if (graph_pub_.getNumSubscribers() > 0) {
       MapGraph msg = bridge::toMsg(local, engine_->poses(), place, st.node_id, map_frame_);
@@ -294,10 +306,7 @@ bool SlamNodelet::getMap(GetMap::Request& req, GetMap::Response& res) {
     return true;
   }
   const core::Memory& m = engine_->memory();
-  std::map<core::NodeId, bridge::MemoryPlace> place;
-  for (const auto& kv : m.nodes()) {
-    place[kv.first] = m.inStm(kv.first) ? bridge::MemoryPlace::kStm : bridge::MemoryPlace::kWm;
-  }
+  const std::map<core::NodeId, bridge::MemoryPlace> place = placesOf(m);
   core::GraphSnapshot graph;
   std::map<core::NodeId, core::Pose2D> poses;
   core::Status s;

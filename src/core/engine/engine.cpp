@@ -7,15 +7,6 @@
 
 namespace splam_mm {
 namespace core {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
-
-}  // namespace
-
 Status EngineConfig::validate() const {
   if (!(std::isfinite(acquisition_period) && acquisition_period >= 0.0)) {
     return Status(StatusCode::kInvalidArgument, "parameter acquisition_period must be >= 0 (s)");

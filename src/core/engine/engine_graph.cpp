@@ -6,15 +6,6 @@
 
 namespace splam_mm {
 namespace core {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
-
-}  // namespace
-
 void Engine::guessPose(NodeId id) {
   const Node* n = memory_->node(id);
   if (!n || poses_.count(id)) return;

@@ -9,10 +9,6 @@ namespace splam_mm {
 namespace core {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 std::vector<NodeId> linkedIds(const Node& n) {
   std::vector<NodeId> out;

@@ -1,5 +1,7 @@
-// Internal: the engine's appearance part (features, vocabulary, Bayes filter).
+// Internal: the engine's appearance part (features, vocabulary, Bayes filter) and timing helpers.
 #pragma once
+
+#include <chrono>
 
 #include "splam_mm/core/engine.h"
 
@@ -11,6 +13,11 @@ struct Engine::Vision {
   FeatureExtractor features;
   LoopClosureDetector detector;
 };
+
+using Clock = std::chrono::steady_clock;
+inline double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
 /** JPEG of an 8-bit image (quality 90); false on failure. */
 bool encodeJpeg(const ImageU8& image, std::vector<uint8_t>* bytes);
