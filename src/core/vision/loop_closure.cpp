@@ -54,8 +54,9 @@ Status LoopClosureDetector::detect(NodeId id, LoopClosureResult* result) {
                                 : posterior.best_value;
   }
   result->new_place = posterior.new_place;
+  // The value compared with H is the one the header documents (loop sum by default).
   result->proposed = posterior.best_id != kNoNode && vocabulary_.nodeWordCount(id) > 0 &&
-                     posterior.best_value >= config_.threshold;
+                     result->highest_value >= config_.threshold;
   result->best_likelihood_id = likelihood.best_raw_id;
   result->best_likelihood = likelihood.best_raw;
   result->wm_size = filter_.size();

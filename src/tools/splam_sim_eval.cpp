@@ -1,0 +1,217 @@
+// splam_sim_eval: the whole SLAM pipeline (laser + RGB-D) on the built-in simulator, offline and
+// deterministic (lockstep: the simulator waits for the engine), over several sessions: each new
+// session teleports the robot back near the start ("carried to its charger"), resets odometry and
+// starts a new map. Scores loop closures against true revisits and the optimized trajectory
+// against ground truth.
+//
+//   splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] [--width W --height H]
+//                  [--laser-only] [--db OUT.db] [--json]
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <stdexcept>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/engine.h"
+#include "splam_mm/core/memory/sqlite_store.h"
+#include "splam_mm/core/sim/route.h"
+#include "splam_mm/core/sim/simulator.h"
+#include "splam_mm/core/sim/world_loader.h"
+
+using namespace splam_mm::core;
+
+namespace {
+
+struct Options {
+  std::string world = std::string(SPLAM_SOURCE_DIR) + "/config/worlds/office.yaml";
+  std::string route = "short", db = "/tmp/splam_sim_eval.db";
+  int sessions = 2, width = 640, height = 480;
+  uint32_t seed = 1;
+  double time_limit = 0.2, revisit_radius = 1.0;
+  bool laser_only = false, json = false;
+};
+
+bool parse(int argc, char** argv, Options* o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--laser-only") { o->laser_only = true; continue; }
+    if (a == "--json") { o->json = true; continue; }
+    if (i + 1 >= argc) return false;
+    const std::string v = argv[++i];
+    if (a == "--route") o->route = v;
+    else if (a == "--world") o->world = v;
+    else if (a == "--db") o->db = v;
+    else if (a == "--sessions") o->sessions = std::stoi(v);
+    else if (a == "--seed") o->seed = static_cast<uint32_t>(std::stoul(v));
+    else if (a == "--time-limit") o->time_limit = std::stod(v);
+    else if (a == "--width") o->width = std::stoi(v);
+    else if (a == "--height") o->height = std::stoi(v);
+    else return false;
+  }
+  return o->sessions >= 1;
+}
+
+Frame makeFrame(sim::Simulator& simulator, const sim::LaserScanData& scan, bool with_camera) {
+  Frame f;
+  f.stamp = simulator.time();
+  f.odom = simulator.odometry();
+  const sim::LaserConfig& lc = simulator.config().laser;
+  f.scan.laser_pose = Pose2D(lc.x, lc.y, lc.yaw);
+  f.scan.max_range = scan.range_max;
+  for (size_t i = 0; i < scan.ranges.size(); ++i) {
+    const float r = scan.ranges[i];
+    if (!std::isfinite(r) || r < scan.range_min || r >= scan.range_max) continue;
+    const double a = scan.angle_min + i * scan.angle_increment;
+    const Eigen::Vector2d p = f.scan.laser_pose.transformPoint(Eigen::Vector2d(r * std::cos(a), r * std::sin(a)));
+    f.scan.points.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  }
+  if (!with_camera) return f;
+  sim::RgbdImage img;
+  simulator.renderCamera(&img);
+  f.rgb.width = f.depth.width = img.width;
+  f.rgb.height = f.depth.height = img.height;
+  f.rgb.channels = 3;
+  f.rgb.data.resize(img.rgb.size());
+  for (size_t k = 0; k + 2 < img.rgb.size(); k += 3) {  // RGB -> BGR
+    f.rgb.data[k] = img.rgb[k + 2];
+    f.rgb.data[k + 1] = img.rgb[k + 1];
+    f.rgb.data[k + 2] = img.rgb[k];
+  }
+  f.depth.meters.resize(img.depth_mm.size());
+  for (size_t k = 0; k < img.depth_mm.size(); ++k) f.depth.meters[k] = img.depth_mm[k] * 0.001f;
+  f.camera = simulator.cameraModel();
+  return f;
+}
+
+struct Truth {
+  Pose2D pose;
+  int session = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  try {
+    if (!parse(argc, argv, &o)) throw std::invalid_argument("usage");
+  } catch (const std::exception&) {
+    std::fprintf(stderr, "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
+                         "[--width W --height H] [--laser-only] [--world FILE] [--db OUT.db] [--json]\n");
+    return 2;
+  }
+  sim::World world;
+  Status s = sim::loadWorldFile(o.world, &world);
+  if (s.ok() && !world.routes.count(o.route)) s = Status(StatusCode::kNotFound, "no route '" + o.route + "'");
+  sim::SimulatorConfig sc;
+  sc.seed = o.seed;
+  sc.camera.width = o.width;
+  sc.camera.height = o.height;
+  sim::Simulator simulator;
+  if (s.ok()) s = simulator.init(world, sc);
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());
+  std::shared_ptr<SqliteStore> store;
+  if (s.ok()) store.reset(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());
+  EngineConfig cfg;
+  cfg.memory.time_limit = o.time_limit;
+  cfg.use_vision = !o.laser_only;
+  Engine engine(cfg, store);
+  if (s.ok()) s = engine.init(0.0);
+  if (!s.ok()) return std::fprintf(stderr, "splam_sim_eval: %s\n", s.toString().c_str()), 1;
+
+  std::map<NodeId, Truth> truth;
+  std::map<NodeId, NodeId> closures;  // node -> matched node
+  std::vector<double> times;
+  size_t wm_max = 0, proximity = 0;
+  std::map<std::string, int> rejections;
+  double best_value = 0.0;
+  sim::LaserScanData scan;
+  for (int session = 0; session < o.sessions; ++session) {
+    if (session > 0) {  // carried back to the charger: a new session starts near the first one's start
+      simulator.teleport(world.start_pose * Pose2D(0.3, 0.2, 0.1));
+      simulator.resetOdometry();
+      engine.newSession(simulator.time());
+    }
+    sim::RouteFollower route(world.routes.at(o.route), sim::RouteConfig());
+    double last = -1e9;
+    bool have_scan = false;
+    while (true) {
+      double v = 0, w = 0;
+      if (!route.command(simulator.groundTruth(), &v, &w)) break;
+      simulator.setCommand(v, w);
+      const sim::StepEvents e = simulator.step();
+      if (e.scan) {
+        simulator.scan(&scan);
+        have_scan = true;
+      }
+      if (!e.camera || !have_scan || simulator.time() - last < cfg.acquisition_period) continue;
+      last = simulator.time();
+      const EngineStatistics st = engine.process(makeFrame(simulator, scan, cfg.use_vision));
+      if (!st.processed) continue;
+      truth[st.node_id] = {simulator.groundTruth(), session};
+      times.push_back(st.time_ms.at("total"));
+      wm_max = std::max(wm_max, st.wm_size);
+      proximity += st.proximity_links;
+      if (st.loop_closure_id != kNoNode) closures[st.node_id] = st.loop_closure_id;
+      if (!st.loop_rejection.empty()) ++rejections[st.loop_rejection.substr(0, 40)];
+      best_value = std::max(best_value, st.highest_value);
+    }
+  }
+  // A true revisit: an earlier node (another session, or 30+ nodes back) within the radius, facing
+  // within 45 deg (the camera looks forward).
+  auto near = [&](const Truth& a, const Truth& b) {
+    return translationDistance(a.pose, b.pose) <= o.revisit_radius && angleDistance(a.pose, b.pose) <= M_PI / 4;
+  };
+  size_t revisits = 0, true_closures = 0, revisits_closed = 0;
+  for (const auto& kv : truth) {
+    bool revisit = false;
+    for (const auto& earlier : truth) {
+      if (earlier.first >= kv.first) break;
+      const bool far_in_graph = earlier.second.session != kv.second.session || kv.first - earlier.first > 30;
+      if (far_in_graph && near(kv.second, earlier.second)) { revisit = true; break; }
+    }
+    revisits += revisit;
+    auto c = closures.find(kv.first);
+    if (c != closures.end() && truth.count(c->second) && near(kv.second, truth.at(c->second))) {
+      ++true_closures;
+      revisits_closed += revisit;
+    }
+  }
+  GraphSnapshot graph;
+  std::map<NodeId, Pose2D> poses;
+  engine.globalMap(&graph, &poses);
+  std::vector<Pose2D> est, gt;
+  std::set<int> sessions_in_map;
+  for (const auto& kv : poses) {
+    if (!truth.count(kv.first)) continue;
+    est.push_back(kv.second);
+    gt.push_back(truth.at(kv.first).pose);
+    sessions_in_map.insert(truth.at(kv.first).session);
+  }
+  std::sort(times.begin(), times.end());
+  const double med = times.empty() ? 0 : times[times.size() / 2];
+  const double p99 = times.empty() ? 0 : times[std::min(times.size() - 1, size_t(0.99 * (times.size() - 1) + 0.5))];
+  const double precision = closures.empty() ? 1.0 : double(true_closures) / closures.size();
+  const double recall = revisits ? double(revisits_closed) / revisits : 0.0;
+  const double ate = absoluteTrajectoryError(est, gt);
+  std::printf("sessions %d, nodes %zu, collisions %d; loop closures %zu (%zu true), true revisits %zu, "
+              "closed %zu; proximity links %zu\n", o.sessions, truth.size(), simulator.collisions(),
+              closures.size(), true_closures, revisits, revisits_closed, proximity);
+  std::printf("precision %.3f, recall %.3f; final map: %zu nodes from %zu session(s), ATE %.3f m\n", precision,
+              recall, est.size(), sessions_in_map.size(), ate);
+  std::printf("iteration time median %.1f ms, p99 %.1f ms (T = %.0f ms), WM max %zu\n", med, p99,
+              o.time_limit * 1000, wm_max);
+  std::printf("highest hypothesis value seen %.3f; refused proposals:", best_value);
+  for (const auto& kv : rejections) std::printf(" [%s] x%d", kv.first.c_str(), kv.second);
+  std::printf("\n");
+  if (o.json) {
+    std::printf("{\"nodes\": %zu, \"loop_closures\": %zu, \"true_loop_closures\": %zu, \"true_revisits\": %zu, "
+                "\"precision\": %.4f, \"recall\": %.4f, \"proximity_links\": %zu, \"sessions_joined\": %zu, "
+                "\"ate_m\": %.4f, \"time_ms_median\": %.2f, \"time_ms_p99\": %.2f, \"wm_size_max\": %zu}\n",
+                truth.size(), closures.size(), true_closures, revisits, precision, recall, proximity,
+                sessions_in_map.size(), ate, med, p99, wm_max);
+  }
+  return 0;
+}
