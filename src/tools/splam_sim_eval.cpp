@@ -27,7 +27,7 @@ namespace {
 
 struct Options {
   std::string world = std::string(SPLAM_SOURCE_DIR) + "/config/worlds/office.yaml";
-  std::string route = "short", db = "/tmp/splam_sim_eval.db";
+  std::string route = "short", db = "/tmp/splam_sim_eval.db", out;
   int sessions = 2, width = 640, height = 480;
   uint32_t seed = 1;
   double time_limit = 0.2, revisit_radius = 1.0;
@@ -44,6 +44,7 @@ bool parse(int argc, char** argv, Options* o) {
     if (a == "--route") o->route = v;
     else if (a == "--world") o->world = v;
     else if (a == "--db") o->db = v;
+    else if (a == "--out") o->out = v;
     else if (a == "--sessions") o->sessions = std::stoi(v);
     else if (a == "--seed") o->seed = static_cast<uint32_t>(std::stoul(v));
     else if (a == "--time-limit") o->time_limit = std::stod(v);
@@ -89,7 +90,40 @@ Frame makeFrame(sim::Simulator& simulator, const sim::LaserScanData& scan, bool 
 struct Truth {
   Pose2D pose;
   int session = 0;
+  double stamp = 0.0;  // s, simulated time of the node's frame
 };
+
+/** DIR/groundtruth.tum, DIR/optimized.tum (aligned on the ground truth; node stamps) and
+ *  DIR/closures.txt (ground-truth x y of both ends of each accepted loop closure). */
+void writeOutputs(const std::string& dir, const std::map<NodeId, Truth>& truth,
+                  const std::map<NodeId, Pose2D>& poses, const std::map<NodeId, NodeId>& closures) {
+  std::vector<Pose2D> est, gt;
+  std::vector<StampedPose> est_tum, gt_tum;
+  for (const auto& kv : truth) {
+    gt_tum.push_back({kv.second.stamp, kv.second.pose});
+    auto p = poses.find(kv.first);
+    if (p == poses.end()) continue;
+    est.push_back(p->second);
+    gt.push_back(kv.second.pose);
+  }
+  const Pose2D align = alignRigid2D(est, gt);
+  for (const auto& kv : poses) {
+    if (truth.count(kv.first)) est_tum.push_back({truth.at(kv.first).stamp, align * kv.second});
+  }
+  writeTumFile(dir + "/groundtruth.tum", gt_tum);
+  writeTumFile(dir + "/optimized.tum", est_tum);
+  FILE* f = std::fopen((dir + "/closures.txt").c_str(), "w");
+  if (!f) return;
+  std::fprintf(f, "# node matched x y matched_x matched_y (ground truth, m)\n");
+  for (const auto& kv : closures) {
+    if (!truth.count(kv.first) || !truth.count(kv.second)) continue;
+    const Pose2D& a = truth.at(kv.first).pose;
+    const Pose2D& b = truth.at(kv.second).pose;
+    std::fprintf(f, "%lld %lld %.3f %.3f %.3f %.3f\n", static_cast<long long>(kv.first),
+                 static_cast<long long>(kv.second), a.x, a.y, b.x, b.y);
+  }
+  std::fclose(f);
+}
 
 }  // namespace
 
@@ -99,7 +133,7 @@ int main(int argc, char** argv) {
     if (!parse(argc, argv, &o)) throw std::invalid_argument("usage");
   } catch (const std::exception&) {
     std::fprintf(stderr, "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
-                         "[--width W --height H] [--laser-only] [--world FILE] [--db OUT.db] [--json]\n");
+                         "[--width W --height H] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] [--json]\n");
     return 2;
   }
   sim::World world;
@@ -123,6 +157,7 @@ int main(int argc, char** argv) {
 
   std::map<NodeId, Truth> truth;
   std::map<NodeId, NodeId> closures;  // node -> matched node
+  std::map<NodeId, Pose2D> closure_links;  // the accepted link's transform
   std::vector<double> times;
   size_t wm_max = 0, proximity = 0;
   std::map<std::string, int> rejections;
@@ -150,17 +185,23 @@ int main(int argc, char** argv) {
       last = simulator.time();
       const EngineStatistics st = engine.process(makeFrame(simulator, scan, cfg.use_vision));
       if (!st.processed) continue;
-      truth[st.node_id] = {simulator.groundTruth(), session};
+      truth[st.node_id] = {simulator.groundTruth(), session, last};
       times.push_back(st.time_ms.at("total"));
       wm_max = std::max(wm_max, st.wm_size);
       proximity += st.proximity_links;
-      if (st.loop_closure_id != kNoNode) closures[st.node_id] = st.loop_closure_id;
+      if (st.loop_closure_id != kNoNode) {
+        closures[st.node_id] = st.loop_closure_id;
+        const Node* n = engine.memory().node(st.node_id);
+        if (n && n->links.count(st.loop_closure_id)) {
+          closure_links[st.node_id] = n->links.at(st.loop_closure_id).transform;  // match in new's frame
+        }
+      }
       if (!st.loop_rejection.empty()) ++rejections[st.loop_rejection.substr(0, 40)];
       best_value = std::max(best_value, st.highest_value);
     }
   }
-  // A true revisit: an earlier node (another session, or 30+ nodes back) within the radius, facing
-  // within 45 deg (the camera looks forward).
+  // A true revisit (for recall): an earlier node (another session, or 30+ nodes back) within the
+  // radius, facing within 45 deg (the camera looks forward).
   auto near = [&](const Truth& a, const Truth& b) {
     return translationDistance(a.pose, b.pose) <= o.revisit_radius && angleDistance(a.pose, b.pose) <= M_PI / 4;
   };
@@ -173,8 +214,16 @@ int main(int argc, char** argv) {
       if (far_in_graph && near(kv.second, earlier.second)) { revisit = true; break; }
     }
     revisits += revisit;
+    // A closure is true when its transform agrees with the ground-truth relative pose.
     auto c = closures.find(kv.first);
-    if (c != closures.end() && truth.count(c->second) && near(kv.second, truth.at(c->second))) {
+    auto l = closure_links.find(kv.first);
+    bool correct = false;
+    if (c != closures.end() && l != closure_links.end() && truth.count(c->second)) {
+      const Pose2D rel = kv.second.pose.inverse() * truth.at(c->second).pose;
+      const Pose2D err = rel.inverse() * l->second;
+      correct = err.norm() <= 0.5 && std::abs(err.theta) <= 10.0 * M_PI / 180.0;
+    }
+    if (correct) {
       ++true_closures;
       revisits_closed += revisit;
     }
@@ -190,6 +239,7 @@ int main(int argc, char** argv) {
     gt.push_back(truth.at(kv.first).pose);
     sessions_in_map.insert(truth.at(kv.first).session);
   }
+  if (!o.out.empty()) writeOutputs(o.out, truth, poses, closures);
   std::sort(times.begin(), times.end());
   const double med = times.empty() ? 0 : times[times.size() / 2];
   const double p99 = times.empty() ? 0 : times[std::min(times.size() - 1, size_t(0.99 * (times.size() - 1) + 0.5))];
