@@ -8,4 +8,8 @@
     <description>The built-in robot and office world (DESIGN.md §6): cmd_vel in; odom, tf, scan,
       rgb/image, depth/image, rgb/camera_info, ground_truth, /clock out.</description>
   </class>
+  <class name="splam_mm/IcpOdometry" type="splam_mm::nodelets::IcpOdometryNodelet" base_class_type="nodelet::Nodelet">
+    <description>Odometry from scan-to-scan ICP for robots and bags without wheel odometry: scan in;
+      tf odom->base_link and odom (nav_msgs/Odometry) out.</description>
+  </class>
 </library>

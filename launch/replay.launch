@@ -1,17 +1,24 @@
 <!-- Replays a bag through ROS (rosbag play clock, use_sim_time) into the Slam nodelet, for rviz
      inspection: roslaunch splam_mm replay.launch bag:=/path/to.bag [rviz:=true].
-     The bag needs tf odom->base_link; without odometry use the offline splam_replay tool, which
-     computes ICP odometry. -->
+     A bag without odometry (icp_odometry:=true, the default) gets it from the IcpOdometry nodelet;
+     base_frame:=laser (the default) when the bag has no tf: the laser is then the robot's frame. -->
 <launch>
   <arg name="bag"/>
   <arg name="rate" default="1.0"/>
   <arg name="rviz" default="false"/>
   <arg name="database_path" default="/tmp/splam_replay.db"/>
+  <arg name="icp_odometry" default="true"/>
+  <arg name="base_frame" default="laser"/>
   <param name="/use_sim_time" value="true"/>
   <include file="$(find splam_mm)/launch/slam.launch">
     <arg name="database_path" value="$(arg database_path)"/>
     <arg name="delete_database_on_start" value="true"/>
+    <arg name="base_frame" value="$(arg base_frame)"/>
   </include>
+  <node if="$(arg icp_odometry)" pkg="nodelet" type="nodelet" name="icp_odometry"
+        args="load splam_mm/IcpOdometry slam_manager" output="screen">
+    <param name="base_frame" value="$(arg base_frame)"/>
+  </node>
   <node pkg="rosbag" type="play" name="player" args="--clock -r $(arg rate) $(arg bag)" required="true"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find splam_mm)/config/splam.rviz"/>
 </launch>

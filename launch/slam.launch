@@ -9,6 +9,7 @@
   <arg name="delete_database_on_start" default="false"/>
   <arg name="scan" default="scan"/>
   <arg name="subscribe_rgbd" default="false"/>
+  <arg name="base_frame" default="base_link"/>
   <arg name="config" default="$(find splam_mm)/config/slam.yaml"/>
   <node if="$(arg standalone_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
         args="manager" output="screen"/>
@@ -17,6 +18,7 @@
     <param name="database_path" value="$(arg database_path)"/>
     <param name="delete_database_on_start" value="$(arg delete_database_on_start)"/>
     <param name="subscribe_rgbd" value="$(arg subscribe_rgbd)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
     <remap from="scan" to="$(arg scan)"/>
   </node>
 </launch>

@@ -158,8 +158,9 @@ void SlamNodelet::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   std::unique_ptr<core::Frame> f(new core::Frame());
   if (!lookupOdom(msg->header.stamp, &f->odom)) return;
   try {
-    laser = tf_buffer_->lookupTransform(base_frame_, msg->header.frame_id, msg->header.stamp,
-                                        ros::Duration(tf_tolerance_));
+    const std::string& id = msg->header.frame_id;  // old bags write "/laser": tf2 wants "laser"
+    laser = tf_buffer_->lookupTransform(base_frame_, !id.empty() && id[0] == '/' ? id.substr(1) : id,
+                                        msg->header.stamp, ros::Duration(tf_tolerance_));
   } catch (const tf2::TransformException& e) {
     NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan skipped, no tf for the laser: %s", e.what());
     return;
