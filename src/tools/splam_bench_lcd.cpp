@@ -2,7 +2,8 @@
 // descriptors + TF-IDF likelihood + Bayes posterior) against a WM of 1,000 / 5,000 / 20,000 nodes
 // of 400 words each, and memory per WM node. Synthetic, seeded descriptors (SIFT-like, 128 bytes).
 //
-//   splam_bench_lcd [--sizes 1000,5000,20000] [--queries 100] [--seed 1]
+//   splam_bench_lcd [--sizes 1000,5000,20000] [--queries 100] [--seed 1] [--float-index kmeans]
+//                   [--kmeans-iterations 1] [--search-checks 32]
 //
 // World: node k sees the 400 consecutive words [100 k, 100 k + 400) of a word list, so consecutive
 // nodes overlap by 3/4 like the views of a moving robot, and the vocabulary holds ~100 words per
@@ -57,10 +58,10 @@ double percentile(std::vector<double> v, double p) {
   return v[i];
 }
 
-void bench(int n_nodes, int queries, uint32_t seed) {
+void bench(int n_nodes, int queries, uint32_t seed, const LoopClosureConfig& config) {
   std::mt19937 rng(seed);
   const double rss0 = rssMb();
-  LoopClosureDetector detector;
+  LoopClosureDetector detector(config);
   const int n_word_ids = kStride * (n_nodes - 1) + kWords;
   auto t0 = std::chrono::steady_clock::now();
   {
@@ -124,27 +125,38 @@ int main(int argc, char** argv) {
   std::vector<int> sizes{1000, 5000, 20000};
   int queries = 100;
   uint32_t seed = 1;
+  LoopClosureConfig config;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
     if (a == "--queries")
       queries = std::max(1, std::stoi(v));
     else if (a == "--seed")
       seed = static_cast<uint32_t>(std::stoul(v));
-    else if (a == "--sizes") {
+    else if (a == "--float-index") {
+      if (!parseFloatIndexType(v, &config.vocabulary.float_index).ok()) {
+        std::fprintf(stderr, "--float-index: kmeans or kdtrees\n");
+        return 2;
+      }
+    } else if (a == "--kmeans-iterations") {
+      config.vocabulary.kmeans_iterations = std::max(1, std::stoi(v));
+    } else if (a == "--search-checks") {
+      config.vocabulary.search_checks = std::max(1, std::stoi(v));
+    } else if (a == "--sizes") {
       sizes.clear();
       std::stringstream ss(v);
       for (std::string tok; std::getline(ss, tok, ',');) sizes.push_back(std::stoi(tok));
     } else {
       std::fprintf(stderr,
                    "usage: splam_bench_lcd [--sizes 1000,5000,20000] [--queries N] "
-                   "[--seed S]\n");
+                   "[--seed S] [--float-index kmeans|kdtrees] "
+                   "[--kmeans-iterations N] [--search-checks N]\n");
       return 2;
     }
   }
   std::printf(
       "splam_bench_lcd: quantization + TF-IDF likelihood + Bayes posterior per new node "
-      "(%d queries, seed %u)\n",
-      queries, seed);
-  for (int n : sizes) bench(n, queries, seed);
+      "(%d queries, seed %u, float index %s)\n",
+      queries, seed, floatIndexTypeName(config.vocabulary.float_index));
+  for (int n : sizes) bench(n, queries, seed, config);
   return 0;
 }

@@ -1,6 +1,7 @@
 #include "splam_mm/core/vision/vocabulary.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <iterator>
 #include <unordered_map>
@@ -18,9 +19,32 @@ Status VocabularyConfig::validate() const {
     return Status(StatusCode::kInvalidArgument, "vocabulary/nndr_ratio must be in (0, 1]");
   }
   if (kd_trees < 1) return Status(StatusCode::kInvalidArgument, "vocabulary/kd_trees must be >= 1");
+  if (kmeans_branching < 2) {
+    return Status(StatusCode::kInvalidArgument, "vocabulary/kmeans_branching must be >= 2");
+  }
+  if (kmeans_iterations < 1) {
+    return Status(StatusCode::kInvalidArgument, "vocabulary/kmeans_iterations must be >= 1");
+  }
   if (search_checks < 1) {
     return Status(StatusCode::kInvalidArgument, "vocabulary/search_checks must be >= 1");
   }
+  return Status::Ok();
+}
+
+const char* floatIndexTypeName(FloatIndexType type) {
+  return type == FloatIndexType::kKdTrees ? "kdtrees" : "kmeans";
+}
+
+Status parseFloatIndexType(const std::string& name, FloatIndexType* type) {
+  std::string n;
+  for (char c : name) n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (n == "kmeans")
+    *type = FloatIndexType::kKMeans;
+  else if (n == "kdtrees" || n == "kdtree")
+    *type = FloatIndexType::kKdTrees;
+  else
+    return Status(StatusCode::kInvalidArgument,
+                  "vocabulary/float_index: unknown index '" + name + "' (kmeans, kdtrees)");
   return Status::Ok();
 }
 

@@ -106,6 +106,14 @@ class FlannWordIndex : public WordIndex {
 }  // namespace
 
 std::unique_ptr<WordIndex> makeWordIndex(const VocabularyConfig& config, int dim) {
+  if (config.kind == DescriptorKind::kFloat && config.float_index == FloatIndexType::kKMeans) {
+    // k-means++ initial centers: std::rand only, seeded before each build (FLANN_CENTERS_RANDOM
+    // draws them with std::random_device). cb_index as FLANN's default.
+    return std::unique_ptr<WordIndex>(new FlannWordIndex<flann::L2<uint8_t>>(
+        flann::KMeansIndexParams(config.kmeans_branching, config.kmeans_iterations,
+                                 flann::FLANN_CENTERS_KMEANSPP, 0.2f),
+        dim, config.search_checks, config.seed, true, 1));
+  }
   if (config.kind == DescriptorKind::kFloat) {
     return std::unique_ptr<WordIndex>(new FlannWordIndex<flann::L2<uint8_t>>(
         flann::KDTreeIndexParams(config.kd_trees), dim, config.search_checks, config.seed, true,

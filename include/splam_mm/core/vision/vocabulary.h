@@ -2,17 +2,23 @@
 // index (word -> nodes referencing it, with counts).
 //
 // Quantization of a new node: each descriptor looks for its two nearest active words (FLANN
-// randomized KD-trees for float descriptors, brute-force Hamming or LSH for binary ones). It joins
+// hierarchical k-means tree by default, or randomized KD-trees, for float descriptors; brute-force
+// Hamming or LSH for binary ones). It joins
 // the nearest one if d1 < nndr_ratio * d2; otherwise it becomes a new word (so do all descriptors
 // while fewer than two words are active). Descriptors of one node are quantized against the
 // vocabulary as it was before the node, so two features of one image never create one word.
 // New words are added to the index incrementally; the index is rebuilt from the active words only
 // when the number of points in it has doubled since the last build.
 //
-// Determinism: Debian's FLANN 1.9.2 shuffles points with std::random_device while building its
-// randomized KD-trees, so approximate neighbors (hence a few ambiguous quantizations) can differ
-// from run to run; `seed` only fixes FLANN's rand()-based choices. Exact binary search (kLinear)
-// is fully deterministic.
+// Determinism: the default float index (kKMeans) and exact binary search (kLinear) give the same
+// word assignments for the same `seed` and the same input: FLANN's k-means picks its initial
+// centers with std::rand(), which is seeded (flann::seed_random) right before every build; builds
+// are single-threaded. (std::rand() is process-global: another thread calling it during a build
+// would break this.) kKdTrees is NOT deterministic: Debian's FLANN 1.9.2 shuffles the points with
+// std::random_device while building its randomized KD-trees, so approximate neighbors (hence a
+// few ambiguous quantizations, and the posteriors) can differ from run to run; so can LSH, whose
+// tables are shuffled the same way. k-means centers come from k-means++ (FLANN_CENTERS_RANDOM
+// would draw them with std::random_device too).
 //
 // Memory management: removeNode() (transfer to LTM) drops the node's references; a word that no
 // RAM node references any more leaves the active vocabulary (it stays in LTM, where
@@ -23,6 +29,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -36,6 +43,13 @@ namespace core {
 using WordDescriptor = std::pair<WordId, std::vector<uint8_t>>;
 
 enum class BinaryIndexType { kLinear = 0, kLsh };
+/** Float-descriptor index: hierarchical k-means tree (deterministic for a seed, the default) or
+ *  FLANN's randomized KD-trees (not deterministic, see above). */
+enum class FloatIndexType { kKMeans = 0, kKdTrees };
+
+const char* floatIndexTypeName(FloatIndexType type);
+/** "kmeans" or "kdtrees" (case-insensitive). */
+Status parseFloatIndexType(const std::string& name, FloatIndexType* type);
 
 struct VocabularyConfig {
   /** `vocabulary/nndr_ratio`: nearest-neighbor distance ratio (on distances, not squares). */
@@ -44,10 +58,16 @@ struct VocabularyConfig {
   DescriptorKind kind = DescriptorKind::kFloat;
   /** Binary descriptors: exact brute-force Hamming (default) or FLANN LSH (approximate). */
   BinaryIndexType binary_index = BinaryIndexType::kLinear;
-  /** `vocabulary/kd_trees`, `vocabulary/search_checks`: FLANN randomized KD-tree parameters. */
+  /** `vocabulary/float_index`: kmeans (default, deterministic) or kdtrees. */
+  FloatIndexType float_index = FloatIndexType::kKMeans;
+  /** `vocabulary/kd_trees`: number of randomized KD-trees (kKdTrees). */
   int kd_trees = 4;
+  /** `vocabulary/kmeans_branching`, `vocabulary/kmeans_iterations`: k-means tree (kKMeans). */
+  int kmeans_branching = 32;
+  int kmeans_iterations = 1;
+  /** `vocabulary/search_checks`: leaves checked per search (both float indexes, LSH). */
   int search_checks = 32;
-  /** Seed of FLANN's tree randomization (re-applied before every build). */
+  /** `vocabulary/seed`: seed of FLANN's rand()-based choices, re-applied before every build. */
   uint32_t seed = 1;
   Status validate() const;
 };
