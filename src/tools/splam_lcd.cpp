@@ -29,109 +29,15 @@
 #include "splam_mm/core/vision/lcd_evaluation.h"
 #include "splam_mm/core/vision/loop_closure.h"
 #include "splam_mm/core/vision/registration.h"
+#include "splam_lcd_options.h"
 
 using namespace splam_mm::core;
+using splam_lcd::Options;
+using splam_lcd::parseArgs;
+using splam_lcd::kUsage;
 
 namespace {
 
-struct Options {
-  std::string image_dir, gt, depth_dir, intrinsics, verify = "auto", detector = "SIFT";
-  bool json = false, quiet = false;
-  double depth_scale = 1000.0, time_limit = 0.2, threshold = 0.11, similarity = 0.3;
-  int stm_size = 20, max_features = 400, min_inliers = 5, epipolar_min_inliers = 20;
-  int max_retrieved = 2, max_size = 1280;
-};
-
-const char* kUsage =
-    "usage: splam_lcd IMAGE_DIR [--gt GT_IMAGE] [--json] [options]\n"
-    "  --depth-dir DIR        registered depth images, matched by file stem (16-bit or float)\n"
-    "  --depth-scale U        16-bit depth units per metre (default 1000; TUM: 5000)\n"
-    "  --intrinsics SPEC      fx,fy,cx,cy or a calibration YAML (camera_matrix)\n"
-    "  --threshold H          loop closure threshold (default 0.11)\n"
-    "  --time-limit T         s, detection time limit of memory management (0.2; 0 = off)\n"
-    "  --stm-size S           STM nodes (default 20)\n"
-    "  --max-retrieved M      LTM nodes retrieved per iteration (default 2)\n"
-    "  --detector NAME        SIFT (default), ORB, GFTT_ORB, AKAZE\n"
-    "  --max-features N       default 400\n"
-    "  --min-inliers I        3D RANSAC inliers (default 5)\n"
-    "  --epipolar-min-inliers N  without depth (default 20)\n"
-    "  --verify MODE          auto (3D when both nodes have depth, else epipolar), 3d,\n"
-    "                         epipolar, none\n"
-    "  --similarity Y         STM weight rule threshold (default 0.3)\n"
-    "  --max-size PX          images without depth larger than this are downscaled (1280; 0 off)\n"
-    "  --quiet                no per-image lines\n";
-
-bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
-  std::map<std::string, std::string*> strings{{"--gt", &o->gt},
-                                              {"--depth-dir", &o->depth_dir},
-                                              {"--intrinsics", &o->intrinsics},
-                                              {"--verify", &o->verify},
-                                              {"--detector", &o->detector}};
-  std::map<std::string, double*> doubles{{"--depth-scale", &o->depth_scale},
-                                         {"--time-limit", &o->time_limit},
-                                         {"--threshold", &o->threshold},
-                                         {"--similarity", &o->similarity}};
-  std::map<std::string, int*> ints{
-      {"--stm-size", &o->stm_size},           {"--max-features", &o->max_features},
-      {"--min-inliers", &o->min_inliers},     {"--epipolar-min-inliers", &o->epipolar_min_inliers},
-      {"--max-retrieved", &o->max_retrieved}, {"--max-size", &o->max_size}};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--json") {
-      o->json = true;
-      continue;
-    }
-    if (a == "--quiet") {
-      o->quiet = true;
-      continue;
-    }
-    if (a == "--help" || a == "-h") {
-      *err = "";
-      return false;
-    }
-    if (!a.empty() && a[0] != '-') {
-      if (!o->image_dir.empty()) {
-        *err = "more than one IMAGE_DIR: " + a;
-        return false;
-      }
-      o->image_dir = a;
-      continue;
-    }
-    if (!strings.count(a) && !doubles.count(a) && !ints.count(a)) {
-      *err = "unknown option " + a;
-      return false;
-    }
-    if (i + 1 >= argc) {
-      *err = "missing value after " + a;
-      return false;
-    }
-    const std::string v = argv[++i];
-    try {
-      if (strings.count(a))
-        *strings[a] = v;
-      else if (doubles.count(a))
-        *doubles[a] = std::stod(v);
-      else
-        *ints[a] = std::stoi(v);
-    } catch (const std::exception&) {
-      *err = "bad value for " + a + ": " + v;
-      return false;
-    }
-  }
-  if (o->image_dir.empty()) {
-    *err = "IMAGE_DIR is required";
-    return false;
-  }
-  if (o->stm_size < 0 || o->max_retrieved < 0 || o->time_limit < 0 || o->depth_scale <= 0) {
-    *err = "negative --stm-size/--max-retrieved/--time-limit or non-positive --depth-scale";
-    return false;
-  }
-  if (o->verify != "auto" && o->verify != "3d" && o->verify != "epipolar" && o->verify != "none") {
-    *err = "--verify must be auto, 3d, epipolar or none";
-    return false;
-  }
-  return true;
-}
 
 /** The depth file of an image: same stem in the depth folder (any image extension). */
 std::string depthFor(const std::map<std::string, std::string>& by_stem, const std::string& image) {
@@ -338,6 +244,11 @@ bool configure(const Options& o, Setup* s, std::string* err) {
   s->fc.max_features = o.max_features;
   s->lc.threshold = o.threshold;
   s->lc.vocabulary.kind = descriptorKindOf(s->fc.detector);
+  const Status fi = parseFloatIndexType(o.float_index, &s->lc.vocabulary.float_index);
+  if (!fi.ok()) {
+    *err = fi.message();
+    return false;
+  }
   s->rc.min_inliers = o.min_inliers;
   s->rc.epipolar_min_inliers = o.epipolar_min_inliers;
   for (Status v : {s->fc.validate(), s->lc.validate(), s->rc.validate()}) {
