@@ -43,7 +43,7 @@ std::vector<NodeId> ids(const std::vector<PathNode>& nodes) {
 }  // namespace
 
 TEST(PathFollower, TargetIsTheFarthestContiguousLocalNodeAndUpcomingStopsAtR) {
-  PathFollower f(testConfig());
+  PathFollower f;  // F = 10: no re-targeting here
   ASSERT_TRUE(f.setPath(pathIds(), pathPoses()).ok());
   EXPECT_EQ(f.state(), PlanState::kAccepted);
   FollowerOutput out = f.update(localMap(0.0, 1, 7));

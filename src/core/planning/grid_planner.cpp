@@ -1,0 +1,125 @@
+#include "splam_mm/core/planning/grid_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <utility>
+
+namespace splam_mm {
+namespace core {
+
+namespace {
+constexpr int kDc[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+constexpr int kDr[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+// Nearest traversable cell to `goal` within `radius` cells (ties: row-major order); false if none.
+bool nearestFree(const Costmap& m, const GridPlannerConfig& config, int radius, GridCell* goal) {
+  double best = std::numeric_limits<double>::infinity();
+  GridCell found = *goal;
+  for (int dr = -radius; dr <= radius; ++dr) {
+    for (int dc = -radius; dc <= radius; ++dc) {
+      const int c = goal->col + dc, r = goal->row + dr;
+      const double d = std::hypot(dc, dr);
+      if (d > radius || !m.inside(c, r) || !isTraversable(m.at(c, r), config.costmap) || d >= best) continue;
+      best = d;
+      found = {c, r};
+    }
+  }
+  if (!std::isfinite(best)) return false;
+  *goal = found;
+  return true;
+}
+}  // namespace
+
+Status GridPlannerConfig::validate() const {
+  if (!(cost_weight >= 0.0 && std::isfinite(cost_weight))) {
+    return Status(StatusCode::kInvalidArgument, "global_planner/cost_weight must be >= 0");
+  }
+  if (!(goal_tolerance >= 0.0 && std::isfinite(goal_tolerance))) {
+    return Status(StatusCode::kInvalidArgument, "global_planner/goal_tolerance must be >= 0");
+  }
+  return costmap.validate();
+}
+
+double gridStepCost(uint8_t cost, double step, const GridPlannerConfig& config) {
+  if (!isTraversable(cost, config.costmap)) return std::numeric_limits<double>::infinity();
+  const double c = cost == Costmap::kUnknownCost ? config.costmap.unknown_cost : cost;
+  return step * (1.0 + config.cost_weight * c / 252.0);
+}
+
+Status planGridPath(const Costmap& m, const Pose2D& start, const Pose2D& goal, const GridPlannerConfig& config,
+                    GridPath* path) {
+  *path = GridPath();
+  Status st = config.validate();
+  if (!st.ok()) return st;
+  if (m.width <= 0 || m.height <= 0 || m.cost.size() != static_cast<size_t>(m.width) * m.height ||
+      !(m.resolution > 0.0)) {
+    return Status(StatusCode::kInvalidArgument, "the costmap is empty or inconsistent");
+  }
+  if (!start.isFinite() || !goal.isFinite()) return Status(StatusCode::kInvalidArgument, "start or goal pose is not finite");
+  GridCell s, g;
+  if (!m.cellOf(start.x, start.y, &s.col, &s.row)) return Status(StatusCode::kNotFound, "the start is outside the costmap");
+  if (!m.cellOf(goal.x, goal.y, &g.col, &g.row)) return Status(StatusCode::kNotFound, "the goal is outside the costmap");
+  if (!isTraversable(m.at(g.col, g.row), config.costmap) &&
+      !nearestFree(m, config, static_cast<int>(config.goal_tolerance / m.resolution), &g)) {
+    return Status(StatusCode::kNotFound, "the goal is in an obstacle");
+  }
+  const size_t n = m.cost.size();
+  const double res = m.resolution;
+  auto idx = [&](int c, int r) { return static_cast<size_t>(r) * m.width + c; };
+  auto h = [&](int c, int r) {
+    const double dx = std::abs(c - g.col), dy = std::abs(r - g.row);
+    return res * (std::max(dx, dy) + (std::sqrt(2.0) - 1.0) * std::min(dx, dy));
+  };
+  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
+  std::vector<int32_t> parent(n, -1);
+  std::vector<uint8_t> closed(n, 0);
+  using Item = std::pair<double, int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  const size_t si = idx(s.col, s.row), gi = idx(g.col, g.row);
+  cost[si] = 0.0;
+  open.emplace(h(s.col, s.row), static_cast<int32_t>(si));
+  while (!open.empty()) {
+    const size_t cur = static_cast<size_t>(open.top().second);
+    open.pop();
+    if (closed[cur]) continue;
+    closed[cur] = 1;
+    if (cur == gi) break;
+    const int c = static_cast<int>(cur % m.width), r = static_cast<int>(cur / m.width);
+    for (int k = 0; k < 8; ++k) {
+      const int nc = c + kDc[k], nr = r + kDr[k];
+      if (!m.inside(nc, nr) || closed[idx(nc, nr)]) continue;
+      if (k >= 4 && (!isTraversable(m.at(nc, r), config.costmap) || !isTraversable(m.at(c, nr), config.costmap))) {
+        continue;  // no corner cutting
+      }
+      const double step = gridStepCost(m.at(nc, nr), k < 4 ? res : res * std::sqrt(2.0), config);
+      const size_t ni = idx(nc, nr);
+      if (cost[cur] + step < cost[ni]) {
+        cost[ni] = cost[cur] + step;
+        parent[ni] = static_cast<int32_t>(cur);
+        open.emplace(cost[ni] + h(nc, nr), static_cast<int32_t>(ni));
+      }
+    }
+  }
+  if (!closed[gi]) return Status(StatusCode::kNotFound, "no path to the goal in the costmap");
+  for (int64_t i = static_cast<int64_t>(gi); i >= 0; i = parent[i]) {
+    path->cells.push_back({static_cast<int>(i % m.width), static_cast<int>(i / m.width)});
+  }
+  std::reverse(path->cells.begin(), path->cells.end());
+  path->cost = cost[gi];
+  for (size_t i = 0; i < path->cells.size(); ++i) {
+    Pose2D p;
+    m.centerOf(path->cells[i].col, path->cells[i].row, &p.x, &p.y);
+    path->poses.push_back(p);
+  }
+  for (size_t i = 0; i + 1 < path->poses.size(); ++i) {
+    path->poses[i].theta = std::atan2(path->poses[i + 1].y - path->poses[i].y, path->poses[i + 1].x - path->poses[i].x);
+  }
+  path->poses.back().theta = goal.theta;
+  return Status::Ok();
+}
+
+}  // namespace core
+}  // namespace splam_mm
