@@ -82,14 +82,21 @@ Status computeDwaCommand(const Costmap& m, const Pose2D& robot, double v0, doubl
   if (!robot.isFinite() || !goal.isFinite() || !std::isfinite(v0) || !std::isfinite(w0)) {
     return Status(StatusCode::kInvalidArgument, "robot pose, velocity or goal is not finite");
   }
-  if (translationDistance(robot, goal) <= c.goal_tolerance) {
+  const double dv = c.acc_v * c.control_period, dw = c.acc_w * c.control_period;
+  const double goal_distance = translationDistance(robot, goal);
+  if (goal_distance <= c.goal_tolerance) {  // arrived: brake within the acceleration limits
     cmd->arrived = true;
+    cmd->v = v0 > 0 ? std::max(0.0, v0 - dv) : std::min(0.0, v0 + dv);
+    cmd->w = w0 > 0 ? std::max(0.0, w0 - dw) : std::min(0.0, w0 + dw);
     return Status::Ok();
   }
-  const double v_lo = std::max(c.min_v, std::min(v0, c.max_v) - c.acc_v * c.control_period);
-  const double v_hi = std::min(c.max_v, std::max(v0, c.min_v) + c.acc_v * c.control_period);
-  const double w_lo = std::max(-c.max_w, std::min(w0, c.max_w) - c.acc_w * c.control_period);
-  const double w_hi = std::min(c.max_w, std::max(w0, -c.max_w) + c.acc_w * c.control_period);
+  const double v_lo = std::max(c.min_v, std::min(v0, c.max_v) - dv);
+  // Able to stop at the goal: v <= sqrt(2 a (d - tolerance)) (never binds for a lookahead point far
+  // enough ahead).
+  const double v_stop = std::sqrt(2.0 * c.acc_v * std::max(0.0, goal_distance - c.goal_tolerance));
+  const double v_hi = std::max(v_lo, std::min({c.max_v, std::max(v0, c.min_v) + dv, v_stop}));
+  const double w_lo = std::max(-c.max_w, std::min(w0, c.max_w) - dw);
+  const double w_hi = std::min(c.max_w, std::max(w0, -c.max_w) + dw);
   double best = std::numeric_limits<double>::infinity();
   std::vector<Pose2D> traj;
   for (int i = 0; i < c.v_samples; ++i) {

@@ -118,6 +118,8 @@ Status planGridPath(const Costmap& m, const Pose2D& start, const Pose2D& goal, c
     path->poses[i].theta = std::atan2(path->poses[i + 1].y - path->poses[i].y, path->poses[i + 1].x - path->poses[i].x);
   }
   path->poses.back().theta = goal.theta;
+  int gc = 0, gr = 0;
+  if (m.cellOf(goal.x, goal.y, &gc, &gr) && gc == g.col && gr == g.row) path->poses.back() = goal;  // exact end
   return Status::Ok();
 }
 

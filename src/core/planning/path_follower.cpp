@@ -87,7 +87,10 @@ size_t PathFollower::farthestWithinRadius(const FollowerInput& in) const {
 void PathFollower::advanceReached(const FollowerInput& in, size_t window_end) {
   size_t best = reached_;
   double best_d = translationDistance(poseOf(reached_, in), in.robot);
-  for (size_t i = reached_ + 1; i <= window_end; ++i) {
+  // Lost track of the path (the last reached node beyond R, e.g. after a large correction): the
+  // nearest of all the remaining path nodes.
+  const size_t end = best_d > config_.radius ? ids_.size() - 1 : window_end;
+  for (size_t i = reached_ + 1; i <= end; ++i) {
     const double d = translationDistance(poseOf(i, in), in.robot);
     if (d < best_d) {
       best_d = d;

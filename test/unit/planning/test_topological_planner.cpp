@@ -74,11 +74,17 @@ TEST(TopologicalPlanner, WithoutReversePenaltyFewestTurnsWins) {
 
 TEST(TopologicalPlanner, StartHeadingCountsAsTheFirstTurn) {
   const LoopMap m = loopMap();
+  TopologicalPlannerConfig config;
+  config.reverse_penalty = 1.5;
   TopologicalPath path;
-  // Facing west at 3: backwards costs 0 + 2 pi + 0.04; around costs pi/2 + 3 pi/2 + 0.12.
-  ASSERT_TRUE(TopologicalPlanner().plan(m.graph, m.poses, 3, {1, ""}, &path, M_PI).ok());
+  // Around the loop: the first turn is pi/2 facing east or west, so 1.5 pi + 0.12 either way.
+  // Backwards: facing east pi + 2 * 1.5 + 0.04 (worse); facing west 0 + 3 + 0.04 (better).
+  ASSERT_TRUE(TopologicalPlanner(config).plan(m.graph, m.poses, 3, {1, ""}, &path, 0.0).ok());
+  EXPECT_EQ(path.ids, (std::vector<NodeId>{3, 4, 5, 6, 7, 8, 1}));
+  EXPECT_NEAR(path.cost, 1.5 * M_PI + 0.12, 1e-9);
+  ASSERT_TRUE(TopologicalPlanner(config).plan(m.graph, m.poses, 3, {1, ""}, &path, M_PI).ok());
   EXPECT_EQ(path.ids, (std::vector<NodeId>{3, 2, 1}));
-  EXPECT_NEAR(path.cost, 2 * 3.14159 + 0.04, 1e-9);
+  EXPECT_NEAR(path.cost, 3.04, 1e-9);
 }
 
 TEST(TopologicalPlanner, GoalByLabel) {

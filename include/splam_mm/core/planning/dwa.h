@@ -4,7 +4,8 @@
 // enter a non-traversable cell, and keeps the lowest
 //   goal_weight * distance(end, goal) + heading_weight * |heading error at the end|
 //   + clearance_weight * (highest cell cost on the trajectory) / 252 - velocity_weight * v.
-// The goal is a point ahead on the global path (selectLookahead). Deterministic.
+// The goal is a point ahead on the global path (selectLookahead); v is capped so that the robot can
+// stop within goal_tolerance of it, and within goal_tolerance the command brakes to zero. Deterministic.
 #pragma once
 
 #include <vector>
@@ -25,7 +26,7 @@ struct DwaConfig {
   double heading_weight = 0.3;      // per rad
   double clearance_weight = 0.5;    // per unit of normalized cost
   double velocity_weight = 0.2;     // per m/s
-  double goal_tolerance = 0.1;      // m: within it the command is zero and `arrived`
+  double goal_tolerance = 0.1;      // m: within it `arrived`, braking to zero
   CostmapConfig costmap;            // traversability (robot radius, unknown space)
   Status validate() const;
 };

@@ -29,7 +29,8 @@ struct GridCell {
 
 struct GridPath {
   std::vector<GridCell> cells;   // start cell first
-  std::vector<Pose2D> poses;     // cell centres (map frame); theta along the path, the goal's at the end
+  std::vector<Pose2D> poses;     // cell centres (map frame), theta along the path; the last is the goal
+                                 // pose itself (unless moved by goal_tolerance)
   double cost = 0.0;             // sum of step costs (m, weighted)
 };
 

@@ -13,7 +13,8 @@
 //    path fails. Marks are forgotten when the last reached node advances;
 //  - success: the robot within D of the goal node.
 // "Last reached node" = the path node nearest the robot among those from the last reached one to
-// the farthest within R; it never moves backwards.
+// the farthest within R (or among all the remaining ones when the last reached node is farther than
+// R from the robot); it never moves backwards.
 #pragma once
 
 #include <map>

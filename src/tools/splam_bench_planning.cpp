@@ -1,0 +1,141 @@
+// Planning benchmark (issue 7).
+//   splam_bench_planning [--quick]
+// 1) TPP (TopologicalPlanner::plan, index building included) against global-graph size, up to the
+//    paper's 24,002 nodes: a synthetic multi-session map (seeded) of laps around a 40 m x 20 m
+//    corridor loop, one node every 0.5 m, laps alternating direction, every node linked to its
+//    predecessor (neighbor) and to the nodes at the same place in the 4 previous laps (loop closure
+//    or proximity, 1 in 14 skipped): ~4.7 links per node, ~113k at 24,002 nodes. Start: the newest
+//    node; goal: the far side of the first lap. Median and max of 5 runs (the paper: 2.4 s at 24,002
+//    nodes; target <= 50 ms).
+// 2) A* (planGridPath) on a 400 x 400 costmap (0.05 m, seeded random boxes, inflated), corner to
+//    corner; buildCostmap time; DWA command time on that costmap.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "splam_mm/core/planning/dwa.h"
+#include "splam_mm/core/planning/grid_planner.h"
+#include "splam_mm/core/planning/topological_planner.h"
+
+using namespace splam_mm::core;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Pose at arc length s (m) around the 40 x 20 m rectangle, counterclockwise, facing forward.
+Pose2D loopPose(double s) {
+  const double w = 40.0, h = 20.0, per = 2 * (w + h);
+  s = std::fmod(s, per);
+  if (s < w) return Pose2D(s, 0, 0);
+  if (s < w + h) return Pose2D(w, s - w, M_PI / 2);
+  if (s < 2 * w + h) return Pose2D(w - (s - w - h), h, M_PI);
+  return Pose2D(0, h - (s - 2 * w - h), -M_PI / 2);
+}
+
+void buildMap(int nodes, GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) {
+  const int per_lap = 240, laps_per_session = 10;
+  std::mt19937 rng(42);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (int i = 0; i < nodes; ++i) {
+    const int lap = i / per_lap, k = i % per_lap;
+    const bool ccw = lap % 2 == 0;
+    Pose2D p = loopPose(0.5 * (ccw ? k : per_lap - k));
+    if (!ccw) p.theta = normalizeAngle(p.theta + M_PI);
+    p.x += noise(rng);
+    p.y += noise(rng);
+    GraphNode n;
+    n.id = i + 1;
+    n.map_id = lap / laps_per_session;
+    n.pose = p;
+    graph->nodes[n.id] = n;
+    (*poses)[n.id] = p;
+    if (i > 0) graph->links.emplace_back(i, i + 1, LinkType::kNeighbor, (*poses)[i].inverse() * p);
+    for (int back = 1; back <= 4; ++back) {
+      // The node at the same place `back` laps earlier (laps alternate direction).
+      const int prev_lap = lap - back;
+      if (prev_lap < 0 || (i + back) % 14 == 0) continue;
+      const int prev_k = (prev_lap % 2 == lap % 2) ? k : (per_lap - k) % per_lap;
+      const NodeId other = static_cast<NodeId>(prev_lap) * per_lap + prev_k + 1;
+      graph->links.emplace_back(i + 1, other, back == 1 ? LinkType::kProximity : LinkType::kLoopClosure,
+                                p.inverse() * (*poses)[other]);
+    }
+  }
+}
+
+void benchTpp(bool quick) {
+  std::printf("TPP: nodes links | path nodes reverse-links | median ms, max ms (5 runs)\n");
+  std::vector<int> sizes = {1002, 6002, 12002, 24002};
+  if (quick) sizes = {1002, 6002};
+  for (int n : sizes) {
+    GraphSnapshot graph;
+    std::map<NodeId, Pose2D> poses;
+    buildMap(n, &graph, &poses);
+    TopologicalPlanner planner;
+    std::vector<double> times;
+    TopologicalPath path;
+    for (int run = 0; run < 5; ++run) {
+      const auto t0 = Clock::now();
+      const Status st = planner.plan(graph, poses, n, {120, ""}, &path);
+      times.push_back(msSince(t0));
+      if (!st.ok()) std::printf("  failed: %s\n", st.message().c_str());
+    }
+    std::sort(times.begin(), times.end());
+    std::printf("  %6d %7zu | %5zu %3zu | %8.2f %8.2f\n", n, graph.links.size(), path.ids.size(),
+                path.reverse_links, times[2], times[4]);
+  }
+}
+
+void benchGrid() {
+  OccupancyGrid g;
+  g.resolution = 0.05;
+  g.width = g.height = 400;
+  g.cells.assign(400 * 400, OccupancyGrid::kFree);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> pos(20, 360), size(4, 30);
+  for (int b = 0; b < 60; ++b) {
+    const int c0 = pos(rng), r0 = pos(rng), w = size(rng), h = size(rng);
+    for (int r = r0; r < r0 + h; ++r)
+      for (int c = c0; c < c0 + w; ++c) g.cells[static_cast<size_t>(r) * 400 + c] = OccupancyGrid::kOccupied;
+  }
+  for (int i = 0; i < 400; ++i) {  // walls
+    g.cells[i] = g.cells[399 * 400 + i] = g.cells[i * 400] = g.cells[i * 400 + 399] = OccupancyGrid::kOccupied;
+  }
+  GridPlannerConfig config;
+  Costmap m;
+  std::vector<double> build, astar, dwa;
+  GridPath path;
+  Status st;
+  for (int run = 0; run < 5; ++run) {
+    auto t0 = Clock::now();
+    buildCostmap(g, config.costmap, &m);
+    build.push_back(msSince(t0));
+    t0 = Clock::now();
+    st = planGridPath(m, Pose2D(0.5, 0.5, 0), Pose2D(19.5, 19.5, 0), config, &path);
+    astar.push_back(msSince(t0));
+    DwaConfig dc;
+    DwaCommand cmd;
+    t0 = Clock::now();
+    computeDwaCommand(m, path.poses[10], 0.3, 0.0, selectLookahead(path.poses, path.poses[10], 1.0), dc, &cmd);
+    dwa.push_back(msSince(t0));
+  }
+  for (auto* v : {&build, &astar, &dwa}) std::sort(v->begin(), v->end());
+  std::printf("Grid 400x400 (0.05 m, 60 boxes): A* %s, %zu cells, cost %.2f m\n", st.ok() ? "ok" : st.message().c_str(),
+              path.cells.size(), path.cost);
+  std::printf("  buildCostmap median %.2f ms max %.2f | A* median %.2f ms max %.2f | DWA (7x21 samples, 2 s) "
+              "median %.3f ms max %.3f\n", build[2], build[4], astar[2], astar[4], dwa[2], dwa[4]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  benchTpp(quick);
+  benchGrid();
+  return 0;
+}

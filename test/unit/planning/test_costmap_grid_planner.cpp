@@ -1,0 +1,228 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <random>
+
+#include "splam_mm/core/planning/grid_planner.h"
+#include "splam_mm/core/planning/local_costmap.h"
+
+using namespace splam_mm::core;
+
+namespace {
+
+OccupancyGrid freeGrid(int w, int h, double res) {
+  OccupancyGrid g;
+  g.resolution = res;
+  g.width = w;
+  g.height = h;
+  g.cells.assign(static_cast<size_t>(w) * h, OccupancyGrid::kFree);
+  return g;
+}
+
+void setCell(OccupancyGrid* g, int c, int r, int8_t v) { g->cells[static_cast<size_t>(r) * g->width + c] = v; }
+
+CostmapConfig noInflation() {
+  CostmapConfig c;
+  c.robot_radius = 0.0;
+  c.inflation_radius = 0.0;
+  return c;
+}
+
+// Reference: plain Dijkstra over the same 8-connected moves (no heuristic).
+double bruteForceCost(const Costmap& m, GridCell s, GridCell g, const GridPlannerConfig& config) {
+  const int dc[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dr[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  std::vector<double> dist(m.cost.size(), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  dist[s.row * m.width + s.col] = 0;
+  open.emplace(0.0, s.row * m.width + s.col);
+  while (!open.empty()) {
+    auto [d, i] = open.top();
+    open.pop();
+    if (d > dist[i]) continue;
+    const int c = i % m.width, r = i / m.width;
+    for (int k = 0; k < 8; ++k) {
+      const int nc = c + dc[k], nr = r + dr[k];
+      if (!m.inside(nc, nr)) continue;
+      if (k >= 4 && (!isTraversable(m.at(nc, r), config.costmap) || !isTraversable(m.at(c, nr), config.costmap))) continue;
+      const double nd = d + gridStepCost(m.at(nc, nr), (k < 4 ? 1.0 : std::sqrt(2.0)) * m.resolution, config);
+      if (nd < dist[nr * m.width + nc]) {
+        dist[nr * m.width + nc] = nd;
+        open.emplace(nd, nr * m.width + nc);
+      }
+    }
+  }
+  return dist[g.row * m.width + g.col];
+}
+
+Pose2D centre(const Costmap& m, int c, int r) {
+  Pose2D p;
+  m.centerOf(c, r, &p.x, &p.y);
+  return p;
+}
+
+}  // namespace
+
+TEST(Costmap, InflationByTheRobotRadiusWithDecay) {
+  OccupancyGrid g = freeGrid(21, 21, 0.1);
+  setCell(&g, 10, 10, OccupancyGrid::kOccupied);
+  setCell(&g, 0, 0, OccupancyGrid::kUnknown);
+  setCell(&g, 10, 12, OccupancyGrid::kUnknown);
+  CostmapConfig config;
+  config.robot_radius = 0.25;
+  config.inflation_radius = 0.45;
+  config.cost_scaling = 5.0;
+  Costmap m;
+  ASSERT_TRUE(buildCostmap(g, config, &m).ok());
+  EXPECT_EQ(m.at(10, 10), Costmap::kLethal);
+  EXPECT_EQ(m.at(12, 10), Costmap::kInscribed);  // 0.2 m
+  EXPECT_EQ(m.at(11, 11), Costmap::kInscribed);  // 0.141 m
+  EXPECT_EQ(m.at(13, 10), std::lround(252 * std::exp(-5 * 0.05)));  // 0.3 m: 196
+  EXPECT_EQ(m.at(14, 10), std::lround(252 * std::exp(-5 * 0.15)));  // 0.4 m: 119
+  EXPECT_EQ(m.at(15, 10), 0);  // 0.5 m: beyond the inflation radius
+  EXPECT_EQ(m.at(0, 0), Costmap::kUnknownCost);
+  EXPECT_EQ(m.at(10, 12), Costmap::kInscribed);  // unknown, but next to the obstacle
+  EXPECT_FALSE(isTraversable(Costmap::kInscribed, config));
+  EXPECT_TRUE(isTraversable(Costmap::kUnknownCost, config));
+  config.allow_unknown = false;
+  EXPECT_FALSE(isTraversable(Costmap::kUnknownCost, config));
+  EXPECT_EQ(m.costAt(-1.0, 0.0), Costmap::kLethal);  // outside
+  OccupancyGrid bad = g;
+  bad.cells.pop_back();
+  EXPECT_EQ(buildCostmap(bad, config, &m).code(), StatusCode::kInvalidArgument);
+  config.inflation_radius = 0.1;  // < robot radius
+  EXPECT_FALSE(config.validate().ok());
+}
+
+TEST(GridPlanner, HandComputedCostOnAnEmptyGrid) {
+  Costmap m;
+  ASSERT_TRUE(buildCostmap(freeGrid(5, 5, 1.0), noInflation(), &m).ok());
+  GridPlannerConfig config;
+  config.costmap = noInflation();
+  GridPath path;
+  ASSERT_TRUE(planGridPath(m, centre(m, 0, 0), centre(m, 4, 2), config, &path).ok());
+  EXPECT_NEAR(path.cost, 2 * std::sqrt(2.0) + 2, 1e-12);  // two diagonals, two straight steps
+  EXPECT_EQ(path.cells.size(), 5u);
+  EXPECT_EQ(path.cells.front(), (GridCell{0, 0}));
+  EXPECT_EQ(path.cells.back(), (GridCell{4, 2}));
+}
+
+TEST(GridPlanner, AroundAWallWithoutCuttingCorners) {
+  OccupancyGrid g = freeGrid(5, 5, 1.0);
+  for (int r = 0; r < 4; ++r) setCell(&g, 2, r, OccupancyGrid::kOccupied);  // open at row 4 only
+  Costmap m;
+  ASSERT_TRUE(buildCostmap(g, noInflation(), &m).ok());
+  GridPlannerConfig config;
+  config.costmap = noInflation();
+  GridPath path;
+  ASSERT_TRUE(planGridPath(m, centre(m, 0, 0), centre(m, 4, 0), config, &path).ok());
+  // The gap (2,4) can only be entered from (1,4) and left to (3,4): the wall cell (2,3) forbids the
+  // diagonals (1,3)->(2,4) and (2,4)->(3,3). (0,0)->(1,4): 1 diagonal + 3 straight; (1,4)->(3,4): 2;
+  // (3,4)->(4,0): 1 diagonal + 3 straight. Total 2 sqrt(2) + 8.
+  EXPECT_NEAR(path.cost, 2 * std::sqrt(2.0) + 8, 1e-12);
+  EXPECT_NEAR(path.cost, bruteForceCost(m, {0, 0}, {4, 0}, config), 1e-12);
+  for (const GridCell& c : path.cells) EXPECT_NE(m.at(c.col, c.row), Costmap::kLethal);
+}
+
+TEST(GridPlanner, OptimalAgainstBruteForceOnRandomGrids) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int solved = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    OccupancyGrid g = freeGrid(15, 12, 0.1);
+    for (auto& c : g.cells) c = u(rng) < 0.25 ? OccupancyGrid::kOccupied : u(rng) < 0.1 ? OccupancyGrid::kUnknown : 0;
+    setCell(&g, 0, 0, 0);
+    setCell(&g, 14, 11, 0);
+    CostmapConfig cc;
+    cc.robot_radius = 0.0;
+    cc.inflation_radius = 0.25;  // decaying costs make the weighted cost matter
+    Costmap m;
+    ASSERT_TRUE(buildCostmap(g, cc, &m).ok());
+    GridPlannerConfig config;
+    config.costmap = cc;
+    config.goal_tolerance = 0.0;
+    GridPath path;
+    const Status st = planGridPath(m, centre(m, 0, 0), centre(m, 14, 11), config, &path);
+    const double reference = bruteForceCost(m, {0, 0}, {14, 11}, config);
+    if (std::isinf(reference)) {
+      EXPECT_EQ(st.code(), StatusCode::kNotFound) << trial;
+      continue;
+    }
+    ASSERT_TRUE(st.ok()) << trial << " " << st.message();
+    EXPECT_NEAR(path.cost, reference, 1e-9) << trial;
+    ++solved;
+  }
+  EXPECT_GT(solved, 10);
+}
+
+TEST(GridPlanner, FailuresGiveAStatus) {
+  OccupancyGrid g = freeGrid(10, 10, 0.1);
+  for (auto& c : g.cells) c = OccupancyGrid::kOccupied;
+  Costmap m;
+  ASSERT_TRUE(buildCostmap(g, CostmapConfig(), &m).ok());
+  GridPlannerConfig config;
+  GridPath path;
+  EXPECT_EQ(planGridPath(m, Pose2D(0.15, 0.15, 0), Pose2D(0.85, 0.85, 0), config, &path).code(), StatusCode::kNotFound);
+  EXPECT_EQ(planGridPath(m, Pose2D(std::nan(""), 0, 0), Pose2D(0.5, 0.5, 0), config, &path).code(),
+            StatusCode::kInvalidArgument);
+  ASSERT_TRUE(buildCostmap(freeGrid(10, 10, 0.1), noInflation(), &m).ok());
+  config.costmap = noInflation();
+  EXPECT_EQ(planGridPath(m, Pose2D(0.5, 0.5, 0), Pose2D(5, 5, 0), config, &path).code(), StatusCode::kNotFound);
+  // The goal enclosed by a ring of obstacles.
+  OccupancyGrid ring = freeGrid(10, 10, 0.1);
+  for (int c = 5; c <= 7; ++c)
+    for (int r = 5; r <= 7; ++r)
+      if (c != 6 || r != 6) setCell(&ring, c, r, OccupancyGrid::kOccupied);
+  ASSERT_TRUE(buildCostmap(ring, noInflation(), &m).ok());
+  const Status st = planGridPath(m, Pose2D(0.05, 0.05, 0), Pose2D(0.65, 0.65, 0), config, &path);
+  EXPECT_EQ(st.code(), StatusCode::kNotFound);
+  EXPECT_TRUE(path.cells.empty());
+  // A goal in an obstacle moves to the nearest free cell within the tolerance.
+  ASSERT_TRUE(buildCostmap(ring, noInflation(), &m).ok());
+  config.goal_tolerance = 0.15;
+  ASSERT_TRUE(planGridPath(m, Pose2D(0.05, 0.05, 0), Pose2D(0.55, 0.55, 0), config, &path).ok());
+  EXPECT_EQ(path.cells.back(), (GridCell{5, 4}));
+}
+
+TEST(LocalCostmap, MarksHitsAndClearsAlongBeams) {
+  LocalCostmapConfig config;
+  config.width = config.height = 6.0;
+  config.costmap.robot_radius = 0.0;
+  config.costmap.inflation_radius = 0.0;
+  LocalCostmap lc;
+  ASSERT_TRUE(lc.init(config).ok());
+  EXPECT_EQ(lc.laserAt(1.0, 0.02), LocalCostmap::kUnknown);
+  PlanarScan scan;
+  scan.angle_min = 0.0;
+  scan.angle_increment = 0.01;
+  scan.range_min = 0.05;
+  scan.range_max = 4.0;
+  scan.ranges = {2.02f};
+  scan.sensor_pose = Pose2D(0.0, 0.02, 0.0);
+  ASSERT_TRUE(lc.addScan(scan).ok());
+  EXPECT_EQ(lc.laserAt(1.0, 0.02), LocalCostmap::kFree);
+  EXPECT_EQ(lc.laserAt(2.02, 0.02), LocalCostmap::kObstacle);
+  EXPECT_EQ(lc.laserAt(2.5, 0.02), LocalCostmap::kUnknown);  // behind the hit
+  EXPECT_EQ(lc.costmap().costAt(2.02, 0.02), Costmap::kLethal);
+  // The obstacle went away: a beam without a return (inf) clears up to the raytrace range.
+  scan.ranges = {std::numeric_limits<float>::infinity()};
+  ASSERT_TRUE(lc.addScan(scan).ok());
+  EXPECT_EQ(lc.laserAt(2.02, 0.02), LocalCostmap::kFree);
+  EXPECT_EQ(lc.laserAt(2.9, 0.02), LocalCostmap::kFree);
+  // Depth obstacles survive laser clearing; depth ground points clear them.
+  lc.addDepthPoints({Eigen::Vector2d(1.0, 0.02)}, {});
+  ASSERT_TRUE(lc.addScan(scan).ok());
+  EXPECT_EQ(lc.costmap().costAt(1.0, 0.02), Costmap::kLethal);
+  lc.addDepthPoints({}, {Eigen::Vector2d(1.0, 0.02)});
+  EXPECT_EQ(lc.costmap().costAt(1.0, 0.02), Costmap::kFreeCost);
+  // Rolling window: cells keep their map position.
+  lc.addDepthPoints({Eigen::Vector2d(1.5, 0.52)}, {});
+  lc.recenter(1.0, 1.0);
+  EXPECT_EQ(lc.depthAt(1.5, 0.52), LocalCostmap::kObstacle);
+  EXPECT_EQ(lc.laserAt(2.02, 0.02), LocalCostmap::kFree);
+  EXPECT_EQ(lc.laserAt(-2.5, 0.02), LocalCostmap::kUnknown);  // now outside the window
+  scan.sensor_pose.x = std::nan("");
+  EXPECT_EQ(lc.addScan(scan).code(), StatusCode::kInvalidArgument);
+}
