@@ -11,6 +11,7 @@
 //    corner; buildCostmap time; DWA command time on that costmap.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -27,6 +28,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+// CPU time of this thread (ms): steadier than wall time on a shared machine.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 // Pose at arc length s (m) around the 40 x 20 m rectangle, counterclockwise, facing forward.
 Pose2D loopPose(double s) {
@@ -69,7 +76,8 @@ void buildMap(int nodes, GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) 
 }
 
 void benchTpp(bool quick) {
-  std::printf("TPP: nodes links | path nodes reverse-links | median ms, max ms (5 runs)\n");
+  std::printf("TPP (5 runs): nodes links | path: nodes reverse cost expanded | wall ms: median min max | "
+              "CPU ms: median, index only\n");
   std::vector<int> sizes = {1002, 6002, 12002, 24002};
   if (quick) sizes = {1002, 6002};
   for (int n : sizes) {
@@ -77,17 +85,27 @@ void benchTpp(bool quick) {
     std::map<NodeId, Pose2D> poses;
     buildMap(n, &graph, &poses);
     TopologicalPlanner planner;
-    std::vector<double> times;
+    std::vector<double> times, cpu;
     TopologicalPath path;
     for (int run = 0; run < 5; ++run) {
+      const double c0 = threadCpuMs();
       const auto t0 = Clock::now();
       const Status st = planner.plan(graph, poses, n, {120, ""}, &path);
       times.push_back(msSince(t0));
+      cpu.push_back(threadCpuMs() - c0);
       if (!st.ok()) std::printf("  failed: %s\n", st.message().c_str());
     }
-    std::sort(times.begin(), times.end());
-    std::printf("  %6d %7zu | %5zu %3zu | %8.2f %8.2f\n", n, graph.links.size(), path.ids.size(),
-                path.reverse_links, times[2], times[4]);
+    std::vector<double> build;  // goal = start: the index is built, no search
+    for (int run = 0; run < 5; ++run) {
+      TopologicalPath none;
+      const double c0 = threadCpuMs();
+      planner.plan(graph, poses, n, {n, ""}, &none);
+      build.push_back(threadCpuMs() - c0);
+    }
+    for (auto* v : {&times, &cpu, &build}) std::sort(v->begin(), v->end());
+    std::printf("  %6d %7zu | %4zu %3zu %6.2f %7zu | %7.2f %7.2f %7.2f | %7.2f %7.2f\n", n, graph.links.size(),
+                path.ids.size(), path.reverse_links, path.cost, path.expanded_states, times[2], times[0], times[4],
+                cpu[2], build[2]);
   }
 }
 

@@ -11,100 +11,148 @@ namespace core {
 
 namespace {
 
-// Directed traversals of the links, grouped by origin node (CSR layout, indices into `nodes`).
+// Directed traversals of the links, grouped by origin node (CSR layout, indices into `ids`).
+struct Edge {
+  int32_t head = 0;        // node index the edge arrives at
+  uint8_t reverse = 0;     // 1 if a neighbor link traversed backwards
+  double heading = 0.0;    // rad, NaN for a short segment
+  double base_cost = 0.0;  // reverse penalty + distance term
+};
+
 struct SearchGraph {
   std::vector<NodeId> ids;
   std::vector<Pose2D> poses;
-  std::vector<int32_t> first_out;  // ids.size() + 1 offsets into the edge arrays
-  std::vector<int32_t> head;       // node index the edge arrives at
-  std::vector<double> heading;     // rad, NaN for a short segment
-  std::vector<double> base_cost;   // reverse penalty + distance term
-  std::vector<uint8_t> reverse;    // 1 if a neighbor link traversed backwards
+  std::vector<int32_t> first_out;  // ids.size() + 1 offsets into `edges`
+  std::vector<Edge> edges;
 };
 
-struct DirectedEdge {
-  int32_t from, to;
-  bool reverse;
-};
+// |a - b| wrapped to [0, pi] for a, b in [-pi, pi] (the hot loop: no fmod).
+inline double turn(double a, double b) {
+  const double d = std::fabs(a - b);
+  return d > M_PI ? 2.0 * M_PI - d : d;
+}
 
+int32_t indexOf(const std::vector<NodeId>& ids, NodeId id) {
+  auto it = std::lower_bound(ids.begin(), ids.end(), id);
+  return it != ids.end() && *it == id ? static_cast<int32_t>(it - ids.begin()) : -1;
+}
+
+// Two passes over the links (count, then fill): out-edges of a node in link order, no sorting.
 SearchGraph buildSearchGraph(const GraphSnapshot& graph, const std::map<NodeId, Pose2D>& poses,
                              const TopologicalPlannerConfig& config) {
   SearchGraph g;
-  std::map<NodeId, int32_t> index;
-  for (const auto& kv : graph.nodes) {
-    auto it = poses.find(kv.first);
-    if (it == poses.end() || !it->second.isFinite()) continue;
-    index.emplace(kv.first, static_cast<int32_t>(g.ids.size()));
+  g.ids.reserve(graph.nodes.size());
+  g.poses.reserve(graph.nodes.size());
+  auto p = poses.begin();
+  for (const auto& kv : graph.nodes) {  // both maps are sorted by id: merge
+    while (p != poses.end() && p->first < kv.first) ++p;
+    if (p == poses.end() || p->first != kv.first || !p->second.isFinite()) continue;
     g.ids.push_back(kv.first);
-    g.poses.push_back(it->second);
+    g.poses.push_back(p->second);
   }
-  std::vector<DirectedEdge> edges;
-  edges.reserve(graph.links.size() * 2);
-  for (const Link& l : graph.links) {
-    auto a = index.find(l.from), b = index.find(l.to);
-    if (a == index.end() || b == index.end() || a->second == b->second) continue;
-    const bool mapped = l.type == LinkType::kNeighbor;
-    edges.push_back({a->second, b->second, false});
-    edges.push_back({b->second, a->second, mapped});
+  // Node ids are increasing and mostly dense: a direct table when it is small, else binary search.
+  std::vector<int32_t> dense;
+  const NodeId min_id = g.ids.empty() ? 0 : g.ids.front();
+  if (!g.ids.empty() && g.ids.back() - min_id < 4 * static_cast<NodeId>(g.ids.size()) + 1024) {
+    dense.assign(static_cast<size_t>(g.ids.back() - min_id + 1), -1);
+    for (size_t i = 0; i < g.ids.size(); ++i) dense[static_cast<size_t>(g.ids[i] - min_id)] = static_cast<int32_t>(i);
   }
-  std::stable_sort(edges.begin(), edges.end(), [](const DirectedEdge& x, const DirectedEdge& y) {
-    return x.from != y.from ? x.from < y.from : x.to < y.to;
-  });
+  auto lookup = [&](NodeId id) {
+    if (dense.empty()) return indexOf(g.ids, id);
+    return id < min_id || id - min_id >= static_cast<NodeId>(dense.size()) ? -1 : dense[static_cast<size_t>(id - min_id)];
+  };
+  std::vector<std::pair<int32_t, int32_t>> ends(graph.links.size(), {-1, -1});
   g.first_out.assign(g.ids.size() + 1, 0);
-  for (const DirectedEdge& e : edges) ++g.first_out[e.from + 1];
+  for (size_t i = 0; i < graph.links.size(); ++i) {
+    const int32_t a = lookup(graph.links[i].from), b = lookup(graph.links[i].to);
+    if (a < 0 || b < 0 || a == b) continue;
+    ends[i] = {a, b};
+    ++g.first_out[a + 1];
+    ++g.first_out[b + 1];
+  }
   for (size_t i = 0; i < g.ids.size(); ++i) g.first_out[i + 1] += g.first_out[i];
-  for (const DirectedEdge& e : edges) {
-    const Pose2D& p = g.poses[e.from];
-    const Pose2D& q = g.poses[e.to];
-    const double dx = q.x - p.x, dy = q.y - p.y, length = std::hypot(dx, dy);
-    g.head.push_back(e.to);
-    g.heading.push_back(length < config.min_segment_length ? std::nan("") : std::atan2(dy, dx));
-    g.base_cost.push_back(config.distance_weight * length + (e.reverse ? config.reverse_penalty : 0.0));
-    g.reverse.push_back(e.reverse ? 1 : 0);
+  const size_t m = static_cast<size_t>(g.first_out.back());
+  g.edges.resize(m);
+  std::vector<int32_t> fill(g.first_out.begin(), g.first_out.end() - 1);
+  auto add = [&](int32_t from, int32_t to, double heading, double length, bool reverse) {
+    Edge& e = g.edges[fill[from]++];
+    e.head = to;
+    e.heading = heading;
+    e.base_cost = config.distance_weight * length + (reverse ? config.reverse_penalty : 0.0);
+    e.reverse = reverse ? 1 : 0;
+  };
+  for (size_t i = 0; i < graph.links.size(); ++i) {
+    const auto [a, b] = ends[i];
+    if (a < 0) continue;
+    const double dx = g.poses[b].x - g.poses[a].x, dy = g.poses[b].y - g.poses[a].y, length = std::hypot(dx, dy);
+    const bool short_segment = length < config.min_segment_length;
+    const double h = short_segment ? std::nan("") : std::atan2(dy, dx);
+    add(a, b, h, length, false);
+    add(b, a, short_segment ? h : normalizeAngle(h + M_PI), length, graph.links[i].type == LinkType::kNeighbor);
   }
   return g;
 }
 
-struct SearchResult {
-  int32_t goal_edge = -1;  // last edge of the best path; -1 if not reached
-  std::vector<int32_t> pred;
-  std::vector<double> cost;
+struct State {
+  double cost = std::numeric_limits<double>::infinity();
+  double heading = 0.0;  // rad, the direction of travel on arrival
+  int32_t pred = -1;     // previous edge state, -1 at the start
+  uint8_t done = 0;
 };
 
-// Dijkstra over edge states. A short segment inherits the heading of the state it was reached from.
-SearchResult search(const SearchGraph& g, int32_t start, int32_t goal, double start_heading) {
-  const size_t m = g.head.size();
+struct SearchResult {
+  int32_t goal_edge = -1;  // last edge of the best path; -1 if not reached
+  std::vector<State> states;
+  size_t expanded = 0;
+};
+
+// A* over edge states (a state = the edge just traversed). A short segment inherits the heading of
+// the state it was reached from. Queue keys are floats (8-byte entries); the exact costs stay in
+// `states`, and a state's first pop reads them.
+SearchResult search(const SearchGraph& g, int32_t start, int32_t goal, double start_heading, double distance_weight) {
   SearchResult r;
-  r.pred.assign(m, -1);
-  r.cost.assign(m, std::numeric_limits<double>::infinity());
-  std::vector<double> state_heading(m, 0.0);
-  std::vector<uint8_t> done(m, 0);
-  using Item = std::pair<double, int32_t>;
+  r.states.resize(g.edges.size());
+  std::vector<State>& st = r.states;
+  // Heuristic: the distance term's lower bound (distance_weight * straight line to the goal), which
+  // is consistent since every edge costs at least distance_weight * its length.
+  std::vector<double> to_goal(g.ids.size());
+  for (size_t i = 0; i < g.ids.size(); ++i) {
+    to_goal[i] = distance_weight * std::hypot(g.poses[i].x - g.poses[goal].x, g.poses[i].y - g.poses[goal].y);
+  }
+  using Item = std::pair<float, int32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  double best_goal = std::numeric_limits<double>::infinity();  // upper bound: prunes useless pushes
+  // A U-turn back to the previous node never beats turning there, so it is not expanded.
   auto relax = [&](int32_t node, double cost, double heading, int32_t pred) {
+    const int32_t back = pred >= 0 ? (st[pred].pred >= 0 ? g.edges[st[pred].pred].head : start) : -1;
     for (int32_t e = g.first_out[node]; e < g.first_out[node + 1]; ++e) {
-      if (done[e]) continue;
-      const double h = std::isnan(g.heading[e]) ? heading : g.heading[e];
-      const double c = cost + g.base_cost[e] + std::fabs(normalizeAngle(h - heading));
-      if (c < r.cost[e]) {
-        r.cost[e] = c;
-        r.pred[e] = pred;
-        state_heading[e] = h;
-        open.emplace(c, e);
+      const Edge& edge = g.edges[e];
+      State& s = st[e];
+      if (s.done || edge.head == back) continue;
+      const double h = std::isnan(edge.heading) ? heading : edge.heading;
+      const double c = cost + edge.base_cost + turn(h, heading);
+      const double f = c + to_goal[edge.head];
+      if (c < s.cost && f <= best_goal) {
+        s.cost = c;
+        s.pred = pred;
+        s.heading = h;
+        open.emplace(static_cast<float>(f), e);
+        if (edge.head == goal) best_goal = std::min(best_goal, c);
       }
     }
   };
   relax(start, 0.0, start_heading, -1);
   while (!open.empty()) {
-    const auto [c, e] = open.top();
+    const int32_t e = open.top().second;
     open.pop();
-    if (done[e] || c > r.cost[e]) continue;
-    done[e] = 1;
-    if (g.head[e] == goal) {
+    if (st[e].done) continue;
+    st[e].done = 1;
+    ++r.expanded;
+    if (g.edges[e].head == goal) {
       r.goal_edge = e;
       break;
     }
-    relax(g.head[e], c, state_heading[e], e);
+    relax(g.edges[e].head, st[e].cost, st[e].heading, e);
   }
   return r;
 }
@@ -158,11 +206,7 @@ Status TopologicalPlanner::plan(const GraphSnapshot& graph, const std::map<NodeI
     return Status(StatusCode::kNotFound, "start node " + std::to_string(start) + " is not in the map");
   }
   const SearchGraph g = buildSearchGraph(graph, poses, config_);
-  auto find = [&](NodeId id) {
-    auto it = std::lower_bound(g.ids.begin(), g.ids.end(), id);
-    return it != g.ids.end() && *it == id ? static_cast<int32_t>(it - g.ids.begin()) : -1;
-  };
-  const int32_t s = find(start), t = find(goal_id);
+  const int32_t s = indexOf(g.ids, start), t = indexOf(g.ids, goal_id);
   if (s < 0 || t < 0) {
     return Status(StatusCode::kInvalidArgument, "node " + std::to_string(s < 0 ? start : goal_id) +
                                                     " has no finite optimized pose");
@@ -172,8 +216,8 @@ Status TopologicalPlanner::plan(const GraphSnapshot& graph, const std::map<NodeI
     path->poses = {g.poses[s]};
     return Status::Ok();
   }
-  const double h0 = std::isfinite(start_heading) ? start_heading : g.poses[s].theta;
-  const SearchResult r = search(g, s, t, h0);
+  const double h0 = std::isfinite(start_heading) ? normalizeAngle(start_heading) : g.poses[s].theta;
+  const SearchResult r = search(g, s, t, h0, config_.distance_weight);
   if (r.goal_edge < 0) {
     return Status(StatusCode::kNotFound,
                   "goal node " + std::to_string(goal_id) + " (map " + std::to_string(graph.nodes.at(goal_id).map_id) +
@@ -181,9 +225,9 @@ Status TopologicalPlanner::plan(const GraphSnapshot& graph, const std::map<NodeI
                       std::to_string(graph.nodes.at(start).map_id) + ")");
   }
   std::vector<int32_t> nodes;
-  for (int32_t e = r.goal_edge; e >= 0; e = r.pred[e]) {
-    nodes.push_back(g.head[e]);
-    path->reverse_links += g.reverse[e];
+  for (int32_t e = r.goal_edge; e >= 0; e = r.states[e].pred) {
+    nodes.push_back(g.edges[e].head);
+    path->reverse_links += g.edges[e].reverse;
   }
   nodes.push_back(s);
   std::reverse(nodes.begin(), nodes.end());
@@ -191,7 +235,8 @@ Status TopologicalPlanner::plan(const GraphSnapshot& graph, const std::map<NodeI
     path->ids.push_back(g.ids[n]);
     path->poses.push_back(g.poses[n]);
   }
-  path->cost = r.cost[r.goal_edge];
+  path->cost = r.states[r.goal_edge].cost;
+  path->expanded_states = r.expanded;
   return Status::Ok();
 }
 

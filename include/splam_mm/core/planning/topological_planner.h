@@ -9,7 +9,8 @@
 //   (a kNeighbor link i->j traversed j->i = driving the corridor backwards, camera facing away)
 // + distance_weight * length                                      (tie break between straight paths)
 // Segments shorter than min_segment_length have no heading of their own: they keep the incoming one.
-// Plain data in, path out; nothing is modified. Deterministic (ties broken by node id).
+// The search is A* with distance_weight * straight-line distance as heuristic (consistent).
+// Plain data in, path out; nothing is modified. Deterministic.
 #pragma once
 
 #include <limits>
@@ -45,6 +46,7 @@ struct TopologicalPath {
   std::vector<Pose2D> poses;    // the optimized poses given to plan() (map frame)
   double cost = 0.0;            // angular cost (rad) + distance term
   size_t reverse_links = 0;     // neighbor links traversed against their mapped direction
+  size_t expanded_states = 0;   // search statistics: link traversals expanded
 };
 
 /** Resolves a goal to a node id of `graph`: kNotFound for an unknown id or label; an empty label with
