@@ -49,23 +49,15 @@ double gridStepCost(uint8_t cost, double step, const GridPlannerConfig& config) 
   return step * (1.0 + config.cost_weight * c / 252.0);
 }
 
-Status planGridPath(const Costmap& m, const Pose2D& start, const Pose2D& goal, const GridPlannerConfig& config,
-                    GridPath* path) {
-  *path = GridPath();
-  Status st = config.validate();
-  if (!st.ok()) return st;
-  if (m.width <= 0 || m.height <= 0 || m.cost.size() != static_cast<size_t>(m.width) * m.height ||
-      !(m.resolution > 0.0)) {
-    return Status(StatusCode::kInvalidArgument, "the costmap is empty or inconsistent");
-  }
-  if (!start.isFinite() || !goal.isFinite()) return Status(StatusCode::kInvalidArgument, "start or goal pose is not finite");
-  GridCell s, g;
-  if (!m.cellOf(start.x, start.y, &s.col, &s.row)) return Status(StatusCode::kNotFound, "the start is outside the costmap");
-  if (!m.cellOf(goal.x, goal.y, &g.col, &g.row)) return Status(StatusCode::kNotFound, "the goal is outside the costmap");
-  if (!isTraversable(m.at(g.col, g.row), config.costmap) &&
-      !nearestFree(m, config, static_cast<int>(config.goal_tolerance / m.resolution), &g)) {
-    return Status(StatusCode::kNotFound, "the goal is in an obstacle");
-  }
+namespace {
+struct AStarResult {
+  std::vector<double> cost;
+  std::vector<int32_t> parent;
+  bool reached = false;
+};
+
+// 8-connected A* with the octile heuristic (admissible: a step costs at least its length).
+AStarResult runAStar(const Costmap& m, GridCell s, GridCell g, const GridPlannerConfig& config) {
   const size_t n = m.cost.size();
   const double res = m.resolution;
   auto idx = [&](int c, int r) { return static_cast<size_t>(r) * m.width + c; };
@@ -73,13 +65,14 @@ Status planGridPath(const Costmap& m, const Pose2D& start, const Pose2D& goal, c
     const double dx = std::abs(c - g.col), dy = std::abs(r - g.row);
     return res * (std::max(dx, dy) + (std::sqrt(2.0) - 1.0) * std::min(dx, dy));
   };
-  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
-  std::vector<int32_t> parent(n, -1);
+  AStarResult a;
+  a.cost.assign(n, std::numeric_limits<double>::infinity());
+  a.parent.assign(n, -1);
   std::vector<uint8_t> closed(n, 0);
   using Item = std::pair<double, int32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
   const size_t si = idx(s.col, s.row), gi = idx(g.col, g.row);
-  cost[si] = 0.0;
+  a.cost[si] = 0.0;
   open.emplace(h(s.col, s.row), static_cast<int32_t>(si));
   while (!open.empty()) {
     const size_t cur = static_cast<size_t>(open.top().second);
@@ -96,30 +89,54 @@ Status planGridPath(const Costmap& m, const Pose2D& start, const Pose2D& goal, c
       }
       const double step = gridStepCost(m.at(nc, nr), k < 4 ? res : res * std::sqrt(2.0), config);
       const size_t ni = idx(nc, nr);
-      if (cost[cur] + step < cost[ni]) {
-        cost[ni] = cost[cur] + step;
-        parent[ni] = static_cast<int32_t>(cur);
-        open.emplace(cost[ni] + h(nc, nr), static_cast<int32_t>(ni));
+      if (a.cost[cur] + step < a.cost[ni]) {
+        a.cost[ni] = a.cost[cur] + step;
+        a.parent[ni] = static_cast<int32_t>(cur);
+        open.emplace(a.cost[ni] + h(nc, nr), static_cast<int32_t>(ni));
       }
     }
   }
-  if (!closed[gi]) return Status(StatusCode::kNotFound, "no path to the goal in the costmap");
-  for (int64_t i = static_cast<int64_t>(gi); i >= 0; i = parent[i]) {
+  a.reached = closed[gi] != 0;
+  return a;
+}
+}  // namespace
+
+Status planGridPath(const Costmap& m, const Pose2D& start, const Pose2D& goal, const GridPlannerConfig& config,
+                    GridPath* path) {
+  *path = GridPath();
+  Status st = config.validate();
+  if (!st.ok()) return st;
+  if (m.width <= 0 || m.height <= 0 || m.cost.size() != static_cast<size_t>(m.width) * m.height ||
+      !(m.resolution > 0.0)) {
+    return Status(StatusCode::kInvalidArgument, "the costmap is empty or inconsistent");
+  }
+  if (!start.isFinite() || !goal.isFinite()) return Status(StatusCode::kInvalidArgument, "start or goal pose is not finite");
+  GridCell s, g;
+  if (!m.cellOf(start.x, start.y, &s.col, &s.row)) return Status(StatusCode::kNotFound, "the start is outside the costmap");
+  if (!m.cellOf(goal.x, goal.y, &g.col, &g.row)) return Status(StatusCode::kNotFound, "the goal is outside the costmap");
+  const GridCell requested_goal = g;
+  if (!isTraversable(m.at(g.col, g.row), config.costmap) &&
+      !nearestFree(m, config, static_cast<int>(config.goal_tolerance / m.resolution), &g)) {
+    return Status(StatusCode::kNotFound, "the goal is in an obstacle");
+  }
+  const AStarResult a = runAStar(m, s, g, config);
+  const size_t gi = static_cast<size_t>(g.row) * m.width + g.col;
+  if (!a.reached) return Status(StatusCode::kNotFound, "no path to the goal in the costmap");
+  for (int64_t i = static_cast<int64_t>(gi); i >= 0; i = a.parent[i]) {
     path->cells.push_back({static_cast<int>(i % m.width), static_cast<int>(i / m.width)});
   }
   std::reverse(path->cells.begin(), path->cells.end());
-  path->cost = cost[gi];
-  for (size_t i = 0; i < path->cells.size(); ++i) {
+  path->cost = a.cost[gi];
+  for (const GridCell& c : path->cells) {
     Pose2D p;
-    m.centerOf(path->cells[i].col, path->cells[i].row, &p.x, &p.y);
+    m.centerOf(c.col, c.row, &p.x, &p.y);
     path->poses.push_back(p);
   }
   for (size_t i = 0; i + 1 < path->poses.size(); ++i) {
     path->poses[i].theta = std::atan2(path->poses[i + 1].y - path->poses[i].y, path->poses[i + 1].x - path->poses[i].x);
   }
   path->poses.back().theta = goal.theta;
-  int gc = 0, gr = 0;
-  if (m.cellOf(goal.x, goal.y, &gc, &gr) && gc == g.col && gr == g.row) path->poses.back() = goal;  // exact end
+  if (g == requested_goal) path->poses.back() = goal;  // ends exactly at the goal
   return Status::Ok();
 }
 
