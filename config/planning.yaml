@@ -1,0 +1,59 @@
+# Parameters of the planning core (issue 7), for the splam_mm/TopologicalPlanner,
+# splam_mm/MetricPlanner and splam_mm/ObstacleDetection nodelets (private namespaces). Defaults: the
+# core's Config structs in include/splam_mm/core/planning/ (the paper's Table 1 for D, F, R, U, Z);
+# this file repeats them with comments. A bad value is refused at start-up by Config::validate().
+
+# ---- TopologicalPlanner: TopologicalPlannerConfig + PathFollowerConfig ----
+planner:
+  goal_radius: 0.5               # D (m): success when the robot is this close to the goal node
+  stuck_iterations: 10           # F: iterations without progress before another upcoming node is tried
+  reverse_penalty: 3.14159       # rad: extra cost of a neighbor link traversed against its mapped direction
+  distance_weight: 0.01          # rad per m: tie break between paths with the same turns
+  min_segment_length: 0.05       # m: shorter links keep the incoming heading
+  progress_distance: 0.1         # m: a shrink of the distance to the target that counts as progress
+  temporary_link_variance: 1.0   # m^2, rad^2: the temporary link's information is 1 / this
+proximity:
+  radius: 4.0                    # R (m): upcoming nodes (Heuristic 2) are those within R of the robot
+
+# ---- MetricPlanner: CostmapConfig, GridPlannerConfig, LocalCostmapConfig, DwaConfig ----
+costmap:
+  robot_radius: 0.3              # m: cells closer to an obstacle are inscribed (not traversable)
+  inflation_radius: 0.6          # m: the cost decays to 0 here
+  cost_scaling: 5.0              # 1/m: cost = 252 exp(-scaling (d - robot_radius))
+  allow_unknown: true            # unknown cells can be crossed, at unknown_cost
+  unknown_cost: 100              # 1..252
+global_planner:
+  cost_weight: 3.0               # step cost = length (1 + cost_weight * cell cost / 252)
+  goal_tolerance: 0.3            # m: a blocked goal moves to the nearest free cell within this
+local_costmap:
+  width: 6.0                     # m, rolling window centred on the robot
+  height: 6.0                    # m
+  resolution: 0.05               # m per cell
+  obstacle_range: 4.0            # m: farther laser hits do not mark
+  raytrace_range: 4.5            # m: laser beams clear up to this
+local_planner:
+  max_vel_x: 0.5                 # m/s
+  min_vel_x: 0.0                 # m/s (negative: backing up allowed)
+  max_vel_theta: 1.0             # rad/s
+  acc_lim_x: 0.5                 # m/s^2
+  acc_lim_theta: 1.5             # rad/s^2
+  control_period: 0.1            # s between commands
+  sim_time: 2.0                  # s, roll-out horizon
+  sim_step: 0.1                  # s
+  v_samples: 7
+  w_samples: 21
+  goal_weight: 1.0               # per m, distance from the roll-out's end to the lookahead point
+  heading_weight: 0.3            # per rad, heading error at the end
+  clearance_weight: 0.5          # per unit of normalized cell cost
+  velocity_weight: 0.2           # per m/s (bonus)
+  goal_tolerance: 0.1            # m: arrived (brakes to zero)
+
+# ---- ObstacleDetection: GroundSegmentationConfig ----
+obstacles:
+  ground_max_angle: 0.1          # Z (rad): ground normals are within this of the z axis
+  max_height: 0.4                # U (m): points above are ignored
+  max_ground_height: 0.05        # m: horizontal surfaces higher than this are obstacles
+  normal_radius: 0.08            # m, normal estimation neighbourhood
+  min_neighbors: 5
+  decimation: 4                  # one depth pixel per 4 x 4 block
+  max_depth: 4.0                 # m
