@@ -12,11 +12,11 @@ namespace core {
 namespace {
 
 // Directed traversals of the links, grouped by origin node (CSR layout, indices into `ids`).
+// Floats keep the hot arrays small (12 + 16 bytes per traversal); costs add up in double.
 struct Edge {
-  int32_t head = 0;        // node index the edge arrives at
-  uint8_t reverse = 0;     // 1 if a neighbor link traversed backwards
-  double heading = 0.0;    // rad, NaN for a short segment
-  double base_cost = 0.0;  // reverse penalty + distance term
+  int32_t head = 0;       // node index the edge arrives at
+  float heading = 0.0f;   // rad, NaN for a short segment
+  float base_cost = 0.0f; // reverse penalty + distance term
 };
 
 struct SearchGraph {
@@ -24,6 +24,7 @@ struct SearchGraph {
   std::vector<Pose2D> poses;
   std::vector<int32_t> first_out;  // ids.size() + 1 offsets into `edges`
   std::vector<Edge> edges;
+  std::vector<uint8_t> reverse;    // per edge: 1 if a neighbor link traversed backwards
 };
 
 // |a - b| wrapped to [0, pi] for a, b in [-pi, pi] (the hot loop: no fmod).
@@ -73,13 +74,15 @@ SearchGraph buildSearchGraph(const GraphSnapshot& graph, const std::map<NodeId, 
   for (size_t i = 0; i < g.ids.size(); ++i) g.first_out[i + 1] += g.first_out[i];
   const size_t m = static_cast<size_t>(g.first_out.back());
   g.edges.resize(m);
+  g.reverse.resize(m);
   std::vector<int32_t> fill(g.first_out.begin(), g.first_out.end() - 1);
   auto add = [&](int32_t from, int32_t to, double heading, double length, bool reverse) {
-    Edge& e = g.edges[fill[from]++];
+    const int32_t i = fill[from]++;
+    Edge& e = g.edges[i];
     e.head = to;
-    e.heading = heading;
-    e.base_cost = config.distance_weight * length + (reverse ? config.reverse_penalty : 0.0);
-    e.reverse = reverse ? 1 : 0;
+    e.heading = static_cast<float>(heading);
+    e.base_cost = static_cast<float>(config.distance_weight * length + (reverse ? config.reverse_penalty : 0.0));
+    g.reverse[i] = reverse ? 1 : 0;
   };
   for (size_t i = 0; i < graph.links.size(); ++i) {
     const auto [a, b] = ends[i];
@@ -95,9 +98,8 @@ SearchGraph buildSearchGraph(const GraphSnapshot& graph, const std::map<NodeId, 
 
 struct State {
   double cost = std::numeric_limits<double>::infinity();
-  double heading = 0.0;  // rad, the direction of travel on arrival
+  float heading = 0.0f;  // rad, the direction of travel on arrival
   int32_t pred = -1;     // previous edge state, -1 at the start
-  uint8_t done = 0;
 };
 
 struct SearchResult {
@@ -112,6 +114,7 @@ struct SearchResult {
 SearchResult search(const SearchGraph& g, int32_t start, int32_t goal, double start_heading, double distance_weight) {
   SearchResult r;
   r.states.resize(g.edges.size());
+  std::vector<uint8_t> done(g.edges.size(), 0);
   std::vector<State>& st = r.states;
   // Heuristic: the distance term's lower bound (distance_weight * straight line to the goal), which
   // is consistent since every edge costs at least distance_weight * its length.
@@ -128,14 +131,14 @@ SearchResult search(const SearchGraph& g, int32_t start, int32_t goal, double st
     for (int32_t e = g.first_out[node]; e < g.first_out[node + 1]; ++e) {
       const Edge& edge = g.edges[e];
       State& s = st[e];
-      if (s.done || edge.head == back) continue;
+      if (done[e] || edge.head == back) continue;
       const double h = std::isnan(edge.heading) ? heading : edge.heading;
       const double c = cost + edge.base_cost + turn(h, heading);
       const double f = c + to_goal[edge.head];
       if (c < s.cost && f <= best_goal) {
         s.cost = c;
         s.pred = pred;
-        s.heading = h;
+        s.heading = static_cast<float>(h);
         open.emplace(static_cast<float>(f), e);
         if (edge.head == goal) best_goal = std::min(best_goal, c);
       }
@@ -145,8 +148,8 @@ SearchResult search(const SearchGraph& g, int32_t start, int32_t goal, double st
   while (!open.empty()) {
     const int32_t e = open.top().second;
     open.pop();
-    if (st[e].done) continue;
-    st[e].done = 1;
+    if (done[e]) continue;
+    done[e] = 1;
     ++r.expanded;
     if (g.edges[e].head == goal) {
       r.goal_edge = e;
@@ -227,7 +230,7 @@ Status TopologicalPlanner::plan(const GraphSnapshot& graph, const std::map<NodeI
   std::vector<int32_t> nodes;
   for (int32_t e = r.goal_edge; e >= 0; e = r.states[e].pred) {
     nodes.push_back(g.edges[e].head);
-    path->reverse_links += g.edges[e].reverse;
+    path->reverse_links += g.reverse[e];
   }
   nodes.push_back(s);
   std::reverse(nodes.begin(), nodes.end());

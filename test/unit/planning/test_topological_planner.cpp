@@ -54,7 +54,7 @@ TEST(TopologicalPlanner, PrefersTheMappedDirectionOverTheShorterPath) {
   // Backwards through 2 (4 m): turn around at 3 (pi) + two reversed neighbor links (2 pi) + 0.04.
   // Around the loop (12 m): three left turns of pi/2 + 0.12 -> cheaper.
   EXPECT_EQ(path.ids, (std::vector<NodeId>{3, 4, 5, 6, 7, 8, 1}));
-  EXPECT_NEAR(path.cost, 1.5 * M_PI + 0.12, 1e-9);
+  EXPECT_NEAR(path.cost, 1.5 * M_PI + 0.12, 1e-6);
   EXPECT_EQ(path.reverse_links, 0u);
   ASSERT_EQ(path.poses.size(), path.ids.size());
   EXPECT_DOUBLE_EQ(path.poses[1].y, 2.0);
@@ -68,7 +68,7 @@ TEST(TopologicalPlanner, WithoutReversePenaltyFewestTurnsWins) {
   ASSERT_TRUE(TopologicalPlanner(config).plan(m.graph, m.poses, 3, {1, ""}, &path).ok());
   // Backwards: pi + 0.04 against 1.5 pi + 0.12 around.
   EXPECT_EQ(path.ids, (std::vector<NodeId>{3, 2, 1}));
-  EXPECT_NEAR(path.cost, M_PI + 0.04, 1e-9);
+  EXPECT_NEAR(path.cost, M_PI + 0.04, 1e-6);
   EXPECT_EQ(path.reverse_links, 2u);
 }
 
@@ -81,10 +81,10 @@ TEST(TopologicalPlanner, StartHeadingCountsAsTheFirstTurn) {
   // Backwards: facing east pi + 2 * 1.5 + 0.04 (worse); facing west 0 + 3 + 0.04 (better).
   ASSERT_TRUE(TopologicalPlanner(config).plan(m.graph, m.poses, 3, {1, ""}, &path, 0.0).ok());
   EXPECT_EQ(path.ids, (std::vector<NodeId>{3, 4, 5, 6, 7, 8, 1}));
-  EXPECT_NEAR(path.cost, 1.5 * M_PI + 0.12, 1e-9);
+  EXPECT_NEAR(path.cost, 1.5 * M_PI + 0.12, 1e-6);
   ASSERT_TRUE(TopologicalPlanner(config).plan(m.graph, m.poses, 3, {1, ""}, &path, M_PI).ok());
   EXPECT_EQ(path.ids, (std::vector<NodeId>{3, 2, 1}));
-  EXPECT_NEAR(path.cost, 3.04, 1e-9);
+  EXPECT_NEAR(path.cost, 3.04, 1e-6);
 }
 
 TEST(TopologicalPlanner, GoalByLabel) {
@@ -93,7 +93,7 @@ TEST(TopologicalPlanner, GoalByLabel) {
   TopologicalPath path;
   ASSERT_TRUE(TopologicalPlanner().plan(m.graph, m.poses, 3, {kNoNode, "kitchen"}, &path).ok());
   EXPECT_EQ(path.ids, (std::vector<NodeId>{3, 4, 5}));
-  EXPECT_NEAR(path.cost, M_PI / 2 + 0.04, 1e-9);
+  EXPECT_NEAR(path.cost, M_PI / 2 + 0.04, 1e-6);
   NodeId id = kNoNode;
   m.graph.nodes[7].label = "kitchen";  // two nodes with one label: the most recent
   ASSERT_TRUE(resolveGoal(m.graph, {kNoNode, "kitchen"}, &id).ok());
