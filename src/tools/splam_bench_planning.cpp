@@ -4,7 +4,7 @@
 //    paper's 24,002 nodes: a synthetic multi-session map (seeded) of laps around a 40 m x 20 m
 //    corridor loop, one node every 0.5 m, laps alternating direction, every node linked to its
 //    predecessor (neighbor) and to the nodes at the same place in the 4 previous laps (loop closure
-//    or proximity, 1 in 14 skipped): ~4.7 links per node, ~113k at 24,002 nodes. Start: the newest
+//    or proximity, 1 in 14 skipped): ~4.6 links per node, 110,923 at 24,002 nodes. Start: the newest
 //    node; goal: the far side of the first lap. Median and max of 5 runs (the paper: 2.4 s at 24,002
 //    nodes; target <= 50 ms).
 // 2) A* (planGridPath) on a 400 x 400 costmap (0.05 m, seeded random boxes, inflated), corner to
