@@ -2,82 +2,77 @@
 
 #include <cstring>
 
+#include "splam_mm/bridge/params.h"
+
 namespace splam_mm {
 namespace bridge {
-namespace {
-
-void param(const ros::NodeHandle& nh, const std::string& name, double* v) { nh.param(name, *v, *v); }
-void param(const ros::NodeHandle& nh, const std::string& name, int* v) { nh.param(name, *v, *v); }
-void param(const ros::NodeHandle& nh, const std::string& name, bool* v) { nh.param(name, *v, *v); }
-
-}  // namespace
 
 core::Status readSimulatorConfig(const ros::NodeHandle& pnh, core::sim::SimulatorConfig* c) {
   core::sim::RobotConfig& r = c->robot;
-  param(pnh, "robot/footprint_radius", &r.footprint_radius);
-  param(pnh, "robot/height", &r.height);
-  param(pnh, "robot/max_linear_speed", &r.max_linear_speed);
-  param(pnh, "robot/max_angular_speed", &r.max_angular_speed);
-  param(pnh, "robot/max_linear_accel", &r.max_linear_accel);
-  param(pnh, "robot/max_angular_accel", &r.max_angular_accel);
-  param(pnh, "robot/cmd_timeout", &r.cmd_timeout);
-  param(pnh, "robot/absurd_factor", &r.absurd_factor);
+  readParam(pnh, "robot/footprint_radius", &r.footprint_radius);
+  readParam(pnh, "robot/height", &r.height);
+  readParam(pnh, "robot/max_linear_speed", &r.max_linear_speed);
+  readParam(pnh, "robot/max_angular_speed", &r.max_angular_speed);
+  readParam(pnh, "robot/max_linear_accel", &r.max_linear_accel);
+  readParam(pnh, "robot/max_angular_accel", &r.max_angular_accel);
+  readParam(pnh, "robot/cmd_timeout", &r.cmd_timeout);
+  readParam(pnh, "robot/absurd_factor", &r.absurd_factor);
   core::sim::OdometryNoiseConfig& o = c->odometry;
-  param(pnh, "odometry/linear_bias", &o.linear_bias);
-  param(pnh, "odometry/angular_bias", &o.angular_bias);
-  param(pnh, "odometry/curvature_bias", &o.curvature_bias);
-  param(pnh, "odometry/var_lin_per_m", &o.var_lin_per_m);
-  param(pnh, "odometry/var_lin_per_rad", &o.var_lin_per_rad);
-  param(pnh, "odometry/var_ang_per_rad", &o.var_ang_per_rad);
-  param(pnh, "odometry/var_ang_per_m", &o.var_ang_per_m);
+  readParam(pnh, "odometry/linear_bias", &o.linear_bias);
+  readParam(pnh, "odometry/angular_bias", &o.angular_bias);
+  readParam(pnh, "odometry/curvature_bias", &o.curvature_bias);
+  readParam(pnh, "odometry/var_lin_per_m", &o.var_lin_per_m);
+  readParam(pnh, "odometry/var_lin_per_rad", &o.var_lin_per_rad);
+  readParam(pnh, "odometry/var_ang_per_rad", &o.var_ang_per_rad);
+  readParam(pnh, "odometry/var_ang_per_m", &o.var_ang_per_m);
   core::sim::LaserConfig& l = c->laser;
-  param(pnh, "laser/fov_deg", &l.fov_deg);
-  param(pnh, "laser/beams", &l.beams);
-  param(pnh, "laser/range_min", &l.range_min);
-  param(pnh, "laser/range_max", &l.range_max);
-  param(pnh, "laser/rate", &l.rate);
-  param(pnh, "laser/noise_std", &l.noise_std);
-  param(pnh, "laser/x", &l.x);
-  param(pnh, "laser/y", &l.y);
-  param(pnh, "laser/z", &l.z);
-  param(pnh, "laser/yaw", &l.yaw);
+  readParam(pnh, "laser/fov_deg", &l.fov_deg);
+  readParam(pnh, "laser/beams", &l.beams);
+  readParam(pnh, "laser/range_min", &l.range_min);
+  readParam(pnh, "laser/range_max", &l.range_max);
+  readParam(pnh, "laser/rate", &l.rate);
+  readParam(pnh, "laser/noise_std", &l.noise_std);
+  readParam(pnh, "laser/x", &l.x);
+  readParam(pnh, "laser/y", &l.y);
+  readParam(pnh, "laser/z", &l.z);
+  readParam(pnh, "laser/yaw", &l.yaw);
   core::sim::CameraConfig& k = c->camera;
-  param(pnh, "camera/width", &k.width);
-  param(pnh, "camera/height", &k.height);
-  param(pnh, "camera/hfov_deg", &k.hfov_deg);
-  param(pnh, "camera/fx", &k.fx);
-  param(pnh, "camera/fy", &k.fy);
-  param(pnh, "camera/cx", &k.cx);
-  param(pnh, "camera/cy", &k.cy);
-  param(pnh, "camera/x", &k.x);
-  param(pnh, "camera/y", &k.y);
-  param(pnh, "camera/z", &k.z);
-  param(pnh, "camera/yaw", &k.yaw);
-  param(pnh, "camera/rate", &k.rate);
-  param(pnh, "camera/depth_min", &k.depth_min);
-  param(pnh, "camera/depth_max", &k.depth_max);
-  param(pnh, "camera/depth_noise_a", &k.depth_noise_a);
-  param(pnh, "camera/depth_noise_b", &k.depth_noise_b);
-  param(pnh, "camera/rgb_noise", &k.rgb_noise);
-  param(pnh, "camera/render_distance", &k.render_distance);
-  param(pnh, "physics_rate", &c->physics_rate);
+  readParam(pnh, "camera/width", &k.width);
+  readParam(pnh, "camera/height", &k.height);
+  readParam(pnh, "camera/hfov_deg", &k.hfov_deg);
+  readParam(pnh, "camera/fx", &k.fx);
+  readParam(pnh, "camera/fy", &k.fy);
+  readParam(pnh, "camera/cx", &k.cx);
+  readParam(pnh, "camera/cy", &k.cy);
+  readParam(pnh, "camera/x", &k.x);
+  readParam(pnh, "camera/y", &k.y);
+  readParam(pnh, "camera/z", &k.z);
+  readParam(pnh, "camera/yaw", &k.yaw);
+  readParam(pnh, "camera/rate", &k.rate);
+  readParam(pnh, "camera/depth_min", &k.depth_min);
+  readParam(pnh, "camera/depth_max", &k.depth_max);
+  readParam(pnh, "camera/depth_noise_a", &k.depth_noise_a);
+  readParam(pnh, "camera/depth_noise_b", &k.depth_noise_b);
+  readParam(pnh, "camera/rgb_noise", &k.rgb_noise);
+  readParam(pnh, "camera/render_distance", &k.render_distance);
+  readParam(pnh, "physics_rate", &c->physics_rate);
   int seed = static_cast<int>(c->seed);
-  param(pnh, "seed", &seed);
+  readParam(pnh, "seed", &seed);
   if (seed < 0) return core::Status(core::StatusCode::kInvalidArgument, "seed: must be >= 0");
   c->seed = static_cast<uint32_t>(seed);
-  param(pnh, "exposure", &c->exposure);
-  param(pnh, "exposure_variation", &c->exposure_variation);
+  readParam(pnh, "exposure", &c->exposure);
+  readParam(pnh, "exposure_variation", &c->exposure_variation);
   return c->validate();
 }
 
 core::Status readRouteConfig(const ros::NodeHandle& pnh, core::sim::RouteConfig* c) {
-  param(pnh, "route_follower/reach_radius", &c->reach_radius);
-  param(pnh, "route_follower/linear_speed", &c->linear_speed);
-  param(pnh, "route_follower/angular_speed", &c->angular_speed);
-  param(pnh, "route_follower/heading_gain", &c->heading_gain);
-  param(pnh, "route_follower/turn_in_place_angle", &c->turn_in_place_angle);
-  param(pnh, "route_follower/loop", &c->loop);
-  param(pnh, "route_follower/final_heading", &c->final_heading);
+  readParam(pnh, "route_follower/reach_radius", &c->reach_radius);
+  readParam(pnh, "route_follower/linear_speed", &c->linear_speed);
+  readParam(pnh, "route_follower/angular_speed", &c->angular_speed);
+  readParam(pnh, "route_follower/heading_gain", &c->heading_gain);
+  readParam(pnh, "route_follower/turn_in_place_angle", &c->turn_in_place_angle);
+  readParam(pnh, "route_follower/loop", &c->loop);
+  readParam(pnh, "route_follower/final_heading", &c->final_heading);
   return c->validate();
 }
 
