@@ -46,6 +46,9 @@ registration:
 features:
   detector: SIFT                 # SIFT | ORB | GFTT_ORB | AKAZE
   max_features: 400
+vocabulary:
+  float_index: kmeans            # kmeans (deterministic for a seed) | kdtrees (FLANN randomized, faster rebuilds)
+  nndr_ratio: 0.8                # nearest-neighbour distance ratio: above it a descriptor becomes a new word
 optimizer:
   backend: toro                  # toro | exact
   iterations: 100

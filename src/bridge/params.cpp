@@ -42,6 +42,10 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   core::Status s = core::parseDetectorType(detector, &c->features.detector);
   if (!s.ok()) return s;
   readParam(nh, "features/max_features", &c->features.max_features);
+  std::string index = core::floatIndexTypeName(c->loop_closure.vocabulary.float_index);
+  readParam(nh, "vocabulary/float_index", &index);
+  if (!(s = core::parseFloatIndexType(index, &c->loop_closure.vocabulary.float_index)).ok()) return s;
+  readParam(nh, "vocabulary/nndr_ratio", &c->loop_closure.vocabulary.nndr_ratio);
   readParam(nh, "loop_closure/threshold", &c->loop_closure.threshold);
   readParam(nh, "loop_closure/icp_refinement", &c->refine_loop_closures);
   readParam(nh, "registration/min_inliers", &c->registration.min_inliers);
