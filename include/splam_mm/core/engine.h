@@ -90,6 +90,10 @@ class Engine {
   MapId newSession(double stamp);
   Status labelCurrentNode(const std::string& label);
   void setPlannedPath(const std::vector<PathNode>& upcoming, const Pose2D& robot);
+  /** The topological planner's temporary link between the current node and a path node (both in
+   *  RAM), from their optimized poses; never stored in LTM, ignored by the optimizer. */
+  Status addTemporaryLink(NodeId from, NodeId to);
+  bool removeTemporaryLink(NodeId a, NodeId b);
 
   const Memory& memory() const { return *memory_; }
   const EngineConfig& config() const { return config_; }

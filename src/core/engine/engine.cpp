@@ -85,6 +85,21 @@ void Engine::setPlannedPath(const std::vector<PathNode>& upcoming, const Pose2D&
   memory_->setPlannedPath(upcoming, robot);
 }
 
+Status Engine::addTemporaryLink(NodeId from, NodeId to) {
+  auto a = poses_.find(from), b = poses_.find(to);
+  if (a == poses_.end() || b == poses_.end()) {
+    return Status(StatusCode::kNotFound, "temporary link: nodes " + std::to_string(from) + " and " +
+                                             std::to_string(to) + " must both be in working memory");
+  }
+  return memory_->addLink(Link(from, to, LinkType::kTemporary, a->second.inverse() * b->second));
+}
+
+bool Engine::removeTemporaryLink(NodeId a, NodeId b) {
+  const Node* n = memory_->node(a);
+  if (!n || !n->links.count(b) || n->links.at(b).type != LinkType::kTemporary) return false;
+  return memory_->removeLink(a, b);
+}
+
 bool Engine::prepareNode(const Frame& f, Node* node, EngineStatistics* st) {
   node->pose = f.odom;
   node->stamp = f.stamp;

@@ -45,6 +45,22 @@ TEST(Engine, DropsFramesAsSpecified) {
   EXPECT_EQ(e.memory().totalNodes(), 3u);
 }
 
+TEST(Engine, TemporaryLinksJoinRamNodesAndOnlyTemporaryOnesAreRemoved) {
+  Engine e(laserOnly(), nullptr);
+  ASSERT_TRUE(e.init(0.0).ok());
+  for (int i = 0; i < 4; ++i) ASSERT_TRUE(e.process(frameAt(i, Pose2D(i, 0, 0))).processed);
+  // Without scans the map poses are the odometry: node 1 at x = 0, node 4 at x = 3.
+  ASSERT_TRUE(e.addTemporaryLink(4, 1).ok());
+  const Link& l = e.memory().node(4)->links.at(1);
+  EXPECT_EQ(l.type, LinkType::kTemporary);
+  EXPECT_NEAR(l.transform.x, -3.0, 1e-9);
+  EXPECT_EQ(e.addTemporaryLink(4, 99).code(), StatusCode::kNotFound);
+  EXPECT_FALSE(e.removeTemporaryLink(1, 2));  // a neighbor link is not the planner's to remove
+  EXPECT_TRUE(e.memory().hasLink(1, 2));
+  EXPECT_TRUE(e.removeTemporaryLink(1, 4));
+  EXPECT_FALSE(e.memory().hasLink(1, 4));
+}
+
 TEST(Engine, RejectsAnInvalidConfiguration) {
   EngineConfig c = laserOnly();
   c.acquisition_period = -1.0;
