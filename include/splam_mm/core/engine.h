@@ -113,6 +113,8 @@ class Engine {
   void detectLoopClosure(NodeId id, EngineStatistics* st);
   bool verifyVisual(NodeId from, NodeId to, LinkType type, Link* link, std::string* why) const;
   void retrieve(EngineStatistics* st);
+  /** A node back in WM from LTM (or from the last run): pose guess, words and hypothesis. */
+  void restoreToWm(NodeId id);
   void detectProximity(NodeId id, EngineStatistics* st);
   void optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* st);
   void onTransferred(const std::vector<NodeId>& ids);

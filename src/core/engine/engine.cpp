@@ -46,17 +46,7 @@ Status Engine::init(double stamp) {
   }
   // The working memory of the last run came back: its words and hypotheses too.
   std::vector<NodeId> restored(memory_->wm().begin(), memory_->wm().end());
-  for (NodeId id : restored) {
-    guessPose(id);
-    if (!vision_) continue;
-    const Node* n = memory_->node(id);
-    std::vector<WordDescriptor> words;
-    if (store_) store_->loadWords(vision_->detector.vocabulary().missingWords(n->words), &words);
-    vision_->detector.vocabulary().restoreWords(words);
-    std::vector<NodeId> linked;
-    for (const auto& kv : n->links) linked.push_back(kv.first);
-    vision_->detector.addRetrievedNode(id, n->words, linked);
-  }
+  for (NodeId id : restored) restoreToWm(id);
   return Status::Ok();
 }
 
@@ -65,10 +55,7 @@ MapId Engine::newSession(double stamp) {
   const MapId id = memory_->newSession(stamp);
   if (vision_) {
     for (NodeId n : stm) {
-      if (!memory_->inRam(n)) continue;
-      std::vector<NodeId> linked;
-      for (const auto& kv : memory_->node(n)->links) linked.push_back(kv.first);
-      vision_->detector.enterWorkingMemory(n, linked);
+      if (memory_->inRam(n)) vision_->detector.enterWorkingMemory(n, linkedIds(*memory_->node(n)));
     }
   }
   last_stamp_ = -1e300;
@@ -139,9 +126,7 @@ void Engine::onNodeAdded(const AddNodeResult& added, EngineStatistics* st) {
   if (!vision_) return;
   for (NodeId id : added.moved_to_wm) {
     if (!memory_->inRam(id)) continue;  // merged away by graph reduction
-    std::vector<NodeId> linked;
-    for (const auto& kv : memory_->node(id)->links) linked.push_back(kv.first);
-    vision_->detector.enterWorkingMemory(id, linked);
+    vision_->detector.enterWorkingMemory(id, linkedIds(*memory_->node(id)));
   }
   for (NodeId id : added.reduced) vision_->detector.removeNode(id);
 }

@@ -10,12 +10,6 @@ namespace core {
 namespace {
 
 
-std::vector<NodeId> linkedIds(const Node& n) {
-  std::vector<NodeId> out;
-  for (const auto& kv : n.links) out.push_back(kv.first);
-  return out;
-}
-
 }  // namespace
 
 bool encodeJpeg(const ImageU8& image, std::vector<uint8_t>* bytes) {
@@ -82,19 +76,21 @@ void Engine::detectLoopClosure(NodeId id, EngineStatistics* st) {
   st->time_ms["loop_closure"] = msSince(t);
 }
 
+void Engine::restoreToWm(NodeId id) {
+  guessPose(id);
+  const Node* n = memory_->node(id);
+  if (!vision_ || !n) return;
+  std::vector<WordDescriptor> words;
+  if (store_) store_->loadWords(vision_->detector.vocabulary().missingWords(n->words), &words);
+  vision_->detector.vocabulary().restoreWords(words);
+  vision_->detector.addRetrievedNode(id, n->words, linkedIds(*n));
+}
+
 void Engine::retrieve(EngineStatistics* st) {
   const auto t = Clock::now();
   const RetrievalResult rr = memory_->retrieve(st->highest_hypothesis);
   if (!rr.status.ok()) st->warnings.push_back("retrieval: " + rr.status.message());
-  for (NodeId id : rr.retrieved) {
-    guessPose(id);
-    if (!vision_) continue;
-    const Node* n = memory_->node(id);
-    std::vector<WordDescriptor> words;
-    if (store_) store_->loadWords(vision_->detector.vocabulary().missingWords(n->words), &words);
-    vision_->detector.vocabulary().restoreWords(words);
-    vision_->detector.addRetrievedNode(id, n->words, linkedIds(*n));
-  }
+  for (NodeId id : rr.retrieved) restoreToWm(id);
   st->retrieved = static_cast<int>(rr.retrieved.size());
   st->time_ms["retrieval"] = msSince(t);
 }

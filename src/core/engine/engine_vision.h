@@ -19,6 +19,13 @@ inline double msSince(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 }
 
+/** The ids a node is linked to (for the Bayes filter's neighbours). */
+inline std::vector<NodeId> linkedIds(const Node& n) {
+  std::vector<NodeId> out;
+  for (const auto& kv : n.links) out.push_back(kv.first);
+  return out;
+}
+
 /** JPEG of an 8-bit image (quality 90); false on failure. */
 bool encodeJpeg(const ImageU8& image, std::vector<uint8_t>* bytes);
 
