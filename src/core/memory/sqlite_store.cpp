@@ -15,7 +15,6 @@ namespace core {
 
 using sqlite::Statement;
 
-
 namespace {
 
 Status configure(sqlite3* db, const SqliteStoreOptions& options) {
