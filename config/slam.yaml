@@ -49,6 +49,9 @@ features:
 vocabulary:
   float_index: kmeans            # kmeans (deterministic for a seed) | kdtrees (FLANN randomized, faster rebuilds)
   nndr_ratio: 0.8                # nearest-neighbour distance ratio: above it a descriptor becomes a new word
+  background_rebuild: true       # rebuild the word index on its own thread when it has doubled
+  rebuild_swap_after: 10         # the rebuilt index takes over when done, at least this many nodes later
+  rebuild_wait: false            # true: take over exactly then, waiting for the build (reproducible runs)
 optimizer:
   backend: toro                  # toro | exact
   iterations: 100

@@ -46,6 +46,9 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   readParam(nh, "vocabulary/float_index", &index);
   if (!(s = core::parseFloatIndexType(index, &c->loop_closure.vocabulary.float_index)).ok()) return s;
   readParam(nh, "vocabulary/nndr_ratio", &c->loop_closure.vocabulary.nndr_ratio);
+  readParam(nh, "vocabulary/background_rebuild", &c->loop_closure.vocabulary.background_rebuild);
+  readParam(nh, "vocabulary/rebuild_swap_after", &c->loop_closure.vocabulary.rebuild_swap_after);
+  readParam(nh, "vocabulary/rebuild_wait", &c->loop_closure.vocabulary.rebuild_wait);
   readParam(nh, "loop_closure/threshold", &c->loop_closure.threshold);
   readParam(nh, "loop_closure/icp_refinement", &c->refine_loop_closures);
   readParam(nh, "registration/min_inliers", &c->registration.min_inliers);

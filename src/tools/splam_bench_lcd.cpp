@@ -3,7 +3,11 @@
 // of 400 words each, and memory per WM node. Synthetic, seeded descriptors (SIFT-like, 128 bytes).
 //
 //   splam_bench_lcd [--sizes 1000,5000,20000] [--queries 100] [--seed 1] [--float-index kmeans]
-//                   [--kmeans-iterations 1] [--search-checks 32]
+//                   [--kmeans-iterations 1] [--search-checks 32] [--growth] [--sync-rebuild]
+//
+// --growth: instead, from the filled vocabulary, adds nodes of 400 new descriptors each until the
+// index has doubled and its rebuild has taken over, and prints the time per node (median, p99,
+// max): the stall a rebuild causes, on the background thread (default) or synchronous.
 //
 // World: node k sees the 400 consecutive words [100 k, 100 k + 400) of a word list, so consecutive
 // nodes overlap by 3/4 like the views of a moving robot, and the vocabulary holds ~100 words per
@@ -119,6 +123,37 @@ void bench(int n_nodes, int queries, uint32_t seed, const LoopClosureConfig& con
   std::fflush(stdout);
 }
 
+/** Fills a vocabulary of `n_nodes` nodes, then grows it by fresh nodes past its next rebuild. */
+void growth(int n_nodes, uint32_t seed, const LoopClosureConfig& config) {
+  std::mt19937 rng(seed);
+  LoopClosureDetector detector(config);
+  const int n_word_ids = kStride * (n_nodes - 1) + kWords;
+  {
+    std::vector<WordDescriptor> all;
+    for (int w = 0; w < n_word_ids; ++w) all.emplace_back(w + 1, randomDescriptor(&rng));
+    detector.vocabulary().restoreWords(all);
+  }
+  const int builds0 = detector.vocabulary().buildCount();
+  std::vector<double> ms;
+  NodeId id = 1;
+  while (detector.vocabulary().buildCount() == builds0 && id < 100000) {
+    std::vector<VisualWord> words(kWords);
+    for (auto& w : words) w.descriptor = randomDescriptor(&rng);
+    const auto t = std::chrono::steady_clock::now();
+    detector.addNode(id++, &words);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t)
+                     .count());
+  }
+  std::printf(
+      "growth from %8d words (%s rebuild): %5zu nodes of %d new words until the rebuilt index "
+      "took over; per node median %7.2f ms, p99 %8.2f ms, max %9.2f ms; vocabulary now %zu "
+      "words\n",
+      n_word_ids, config.vocabulary.background_rebuild ? "background" : "synchronous", ms.size(),
+      kWords, percentile(ms, 0.5), percentile(ms, 0.99), percentile(ms, 1.0),
+      detector.vocabulary().wordCount());
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -126,8 +161,22 @@ int main(int argc, char** argv) {
   int queries = 100;
   uint32_t seed = 1;
   LoopClosureConfig config;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
+  bool grow = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--growth") {
+      grow = true;
+      continue;
+    }
+    if (a == "--sync-rebuild") {
+      config.vocabulary.background_rebuild = false;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "%s needs a value\n", a.c_str());
+      return 2;
+    }
+    const std::string v = argv[++i];
     if (a == "--queries")
       queries = std::max(1, std::stoi(v));
     else if (a == "--seed")
@@ -149,7 +198,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: splam_bench_lcd [--sizes 1000,5000,20000] [--queries N] "
                    "[--seed S] [--float-index kmeans|kdtrees] "
-                   "[--kmeans-iterations N] [--search-checks N]\n");
+                   "[--kmeans-iterations N] [--search-checks N] [--growth] [--sync-rebuild]\n");
       return 2;
     }
   }
@@ -157,6 +206,11 @@ int main(int argc, char** argv) {
       "splam_bench_lcd: quantization + TF-IDF likelihood + Bayes posterior per new node "
       "(%d queries, seed %u, float index %s)\n",
       queries, seed, floatIndexTypeName(config.vocabulary.float_index));
-  for (int n : sizes) bench(n, queries, seed, config);
+  for (int n : sizes) {
+    if (grow)
+      growth(n, seed, config);
+    else
+      bench(n, queries, seed, config);
+  }
   return 0;
 }

@@ -6,13 +6,11 @@
 #include <iterator>
 #include <unordered_map>
 
-#include "vision/word_index.h"
+#include "vision/vocabulary_impl.h"
 
 namespace splam_mm {
 namespace core {
 
-using vision_internal::Neighbor2;
-using vision_internal::WordIndex;
 
 Status VocabularyConfig::validate() const {
   if (!(nndr_ratio > 0.0 && nndr_ratio <= 1.0)) {
@@ -27,6 +25,9 @@ Status VocabularyConfig::validate() const {
   }
   if (search_checks < 1) {
     return Status(StatusCode::kInvalidArgument, "vocabulary/search_checks must be >= 1");
+  }
+  if (rebuild_swap_after < 1) {
+    return Status(StatusCode::kInvalidArgument, "vocabulary/rebuild_swap_after must be >= 1");
   }
   return Status::Ok();
 }
@@ -48,130 +49,32 @@ Status parseFloatIndexType(const std::string& name, FloatIndexType* type) {
   return Status::Ok();
 }
 
-namespace {
-constexpr WordId kNoWord = -1;
+using vision_internal::kNoWord;
+using vision_internal::kNotIndexed;
 
-constexpr size_t kNotIndexed = static_cast<size_t>(-1);
-
-/** An active word; its descriptor lives in the index (one copy), or in `pending` until indexed. */
-struct Word {
-  size_t index_id = kNotIndexed;
-  std::vector<std::pair<NodeId, int>> refs;
-};
-
-struct NodeEntry {
-  std::vector<std::pair<WordId, int>> words;  // distinct, sorted by id
-  size_t total = 0;
-};
-}  // namespace
-
-struct Vocabulary::Impl {
-  VocabularyConfig config;
-  std::unordered_map<WordId, Word> words;
-  std::unordered_map<NodeId, NodeEntry> nodes;
-  std::vector<WordId> index_to_word;
-  std::unique_ptr<WordIndex> index;
-  std::vector<WordDescriptor> pending;  // created since the last indexWords()
-  WordId next_id = 1;
-  int dim = 0;
-  int builds = 0;
-  size_t points_at_build = 0;
-
-  bool usable(const std::vector<uint8_t>& d) const {
-    return !d.empty() && (dim == 0 || static_cast<int>(d.size()) == dim);
+void Vocabulary::Impl::reference(NodeId node, const std::vector<WordId>& ids) {
+  vision_internal::NodeEntry entry;
+  std::vector<WordId> sorted;
+  for (WordId id : ids)
+    if (id >= 0) sorted.push_back(id);
+  std::sort(sorted.begin(), sorted.end());
+  for (WordId id : sorted) {
+    if (!entry.words.empty() && entry.words.back().first == id)
+      ++entry.words.back().second;
+    else
+      entry.words.emplace_back(id, 1);
   }
-  void ensureIndex() {
-    if (!index) index = vision_internal::makeWordIndex(config, dim);
-  }
-  const uint8_t* descriptorOf(WordId id, const Word& w) const {
-    if (w.index_id != kNotIndexed && index) return index->row(w.index_id);
-    for (const auto& p : pending) {
-      if (p.first == id) return p.second.data();
-    }
-    return nullptr;
-  }
-  void rebuild() {
-    ensureIndex();
-    std::vector<WordId> ids;
-    ids.reserve(words.size());
-    for (const auto& kv : words) ids.push_back(kv.first);
-    std::sort(ids.begin(), ids.end());
-    std::unordered_map<WordId, const uint8_t*> fresh;
-    for (const auto& p : pending) fresh[p.first] = p.second.data();
-    std::vector<uint8_t> rows(ids.size() * dim);
-    for (size_t i = 0; i < ids.size(); ++i) {
-      const Word& w = words[ids[i]];
-      const uint8_t* d = w.index_id != kNotIndexed ? index->row(w.index_id) : fresh[ids[i]];
-      std::copy(d, d + dim, rows.begin() + i * dim);
-    }
-    index->build(rows.data(), ids.size());  // the old rows are dropped only now
-    for (size_t i = 0; i < ids.size(); ++i) words[ids[i]].index_id = i;
-    index_to_word = ids;
-    points_at_build = ids.size();
-    ++builds;
-  }
-  /** Puts the pending words into the index: incrementally, or by a rebuild once the index has
-   *  doubled since the last build. Returns true on rebuild. */
-  bool indexWords() {
-    if (pending.empty()) return false;
-    ensureIndex();
-    const size_t total = index->points() + pending.size();
-    bool rebuilt = false;
-    if (points_at_build == 0 || total >= 2 * points_at_build) {
-      rebuild();
-      rebuilt = true;
-    } else {
-      std::vector<uint8_t> rows(pending.size() * dim);
-      for (size_t i = 0; i < pending.size(); ++i) {
-        std::copy(pending[i].second.begin(), pending[i].second.end(), rows.begin() + i * dim);
-        words[pending[i].first].index_id = index->points() + i;
-        index_to_word.push_back(pending[i].first);
-      }
-      index->add(rows.data(), pending.size());
-    }
-    pending.clear();
-    return rebuilt;
-  }
-  void reference(NodeId node, const std::vector<WordId>& ids) {
-    NodeEntry entry;
-    std::vector<WordId> sorted;
-    for (WordId id : ids)
-      if (id >= 0) sorted.push_back(id);
-    std::sort(sorted.begin(), sorted.end());
-    for (WordId id : sorted) {
-      if (!entry.words.empty() && entry.words.back().first == id)
-        ++entry.words.back().second;
-      else
-        entry.words.emplace_back(id, 1);
-    }
-    entry.total = sorted.size();
-    for (const auto& wc : entry.words) words[wc.first].refs.emplace_back(node, wc.second);
-    nodes[node] = std::move(entry);
-  }
-  WordId createWord(const std::vector<uint8_t>& descriptor, WordId id) {
-    if (dim == 0) dim = static_cast<int>(descriptor.size());
-    words.emplace(id, Word());
-    pending.emplace_back(id, descriptor);
-    next_id = std::max(next_id, id + 1);
-    return id;
-  }
-  WordId matchOf(const Neighbor2& n) const {
-    if (n.id[0] == Neighbor2::kNone || n.id[0] >= index_to_word.size()) return kNoWord;
-    const bool exact = n.distance[0] == 0.0;
-    double d2 = n.distance[1];
-    bool has2 = n.id[1] != Neighbor2::kNone;
-    if (!has2 && config.kind == DescriptorKind::kBinary &&
-        config.binary_index == BinaryIndexType::kLsh && words.size() >= 2) {
-      // LSH only sees its buckets: a missing second neighbor counts as an unrelated descriptor,
-      // at half the bits.
-      d2 = 4.0 * dim;
-      has2 = true;
-    }
-    if (!exact && !(has2 && n.distance[0] < config.nndr_ratio * d2)) return kNoWord;
-    return index_to_word[n.id[0]];
-  }
-};
-
+  entry.total = sorted.size();
+  for (const auto& wc : entry.words) words[wc.first].refs.emplace_back(node, wc.second);
+  nodes[node] = std::move(entry);
+}
+WordId Vocabulary::Impl::createWord(const std::vector<uint8_t>& descriptor, WordId id) {
+  if (dim == 0) dim = static_cast<int>(descriptor.size());
+  words.emplace(id, Word());
+  pending.emplace_back(id, descriptor);
+  next_id = std::max(next_id, id + 1);
+  return id;
+}
 Vocabulary::Vocabulary(const VocabularyConfig& config) : impl_(new Impl) {
   impl_->config = config.validate().ok() ? config : VocabularyConfig();
   impl_->config.kind = config.kind;
@@ -200,14 +103,14 @@ Status Vocabulary::addNewNode(NodeId node, std::vector<VisualWord>* words,
     else
       ++local.skipped;
   }
-  std::vector<Neighbor2> nn;
+  std::vector<vision_internal::WordMatch> nn;
   if (!valid.empty() && m.words.size() >= 1 && m.index) {
     std::vector<uint8_t> queries(valid.size() * m.dim);
     for (size_t k = 0; k < valid.size(); ++k) {
       const auto& d = (*words)[valid[k]].descriptor;
       std::copy(d.begin(), d.end(), queries.begin() + k * m.dim);
     }
-    m.index->knn2(queries.data(), valid.size(), &nn);
+    nn = m.nearest(queries.data(), valid.size());
   }
   std::vector<WordId> ids;
   for (size_t k = 0; k < valid.size(); ++k) {
@@ -295,10 +198,7 @@ size_t Vocabulary::removeNode(NodeId node) {
       }
     }
     if (refs.empty()) {
-      if (wit->second.index_id != kNotIndexed) {
-        m.index->remove(wit->second.index_id);
-        m.index_to_word[wit->second.index_id] = kNoWord;
-      }
+      m.forget(wit->second);
       m.words.erase(wit);
       ++removed;
     }
@@ -340,16 +240,7 @@ int Vocabulary::descriptorBytes() const { return impl_->dim; }
 int Vocabulary::buildCount() const { return impl_->builds; }
 size_t Vocabulary::indexedPoints() const { return impl_->index ? impl_->index->points() : 0; }
 
-size_t Vocabulary::memoryBytes() const {
-  const Impl& m = *impl_;
-  size_t bytes = m.index ? m.index->memoryBytes() : 0;
-  bytes += m.index_to_word.capacity() * sizeof(WordId);
-  for (const auto& kv : m.words) {
-    bytes += 64 + kv.second.refs.capacity() * 16;
-  }
-  for (const auto& kv : m.nodes) bytes += 64 + kv.second.words.capacity() * 8;
-  return bytes;
-}
+size_t Vocabulary::memoryBytes() const { return impl_->memoryBytes(); }
 
 double similarityRatio(const std::vector<VisualWord>& a, const std::vector<VisualWord>& b) {
   std::vector<WordId> wa, wb;

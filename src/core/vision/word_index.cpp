@@ -127,6 +127,15 @@ std::unique_ptr<WordIndex> makeWordIndex(const VocabularyConfig& config, int dim
       flann::LinearIndexParams(), dim, flann::FLANN_CHECKS_UNLIMITED, config.seed, false, 0));
 }
 
+std::unique_ptr<WordIndex> makeExactWordIndex(const VocabularyConfig& config, int dim) {
+  if (config.kind == DescriptorKind::kFloat) {
+    return std::unique_ptr<WordIndex>(new FlannWordIndex<flann::L2<uint8_t>>(
+        flann::LinearIndexParams(), dim, flann::FLANN_CHECKS_UNLIMITED, config.seed, true, 0));
+  }
+  return std::unique_ptr<WordIndex>(new FlannWordIndex<flann::Hamming<uint8_t>>(
+      flann::LinearIndexParams(), dim, flann::FLANN_CHECKS_UNLIMITED, config.seed, false, 0));
+}
+
 }  // namespace vision_internal
 }  // namespace core
 }  // namespace splam_mm

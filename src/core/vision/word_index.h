@@ -38,6 +38,8 @@ class WordIndex {
 };
 
 std::unique_ptr<WordIndex> makeWordIndex(const VocabularyConfig& config, int dim);
+/** Brute-force (exact, no random draws) index for the config's descriptor kind. */
+std::unique_ptr<WordIndex> makeExactWordIndex(const VocabularyConfig& config, int dim);
 
 }  // namespace vision_internal
 }  // namespace core

@@ -113,6 +113,7 @@ TEST(Determinism, SameSeededDescriptorsGiveTheSameWordsAcrossRebuilds) {
   const auto images = imageStream(30, 120, 11);
   VocabularyConfig config;
   config.seed = 5;
+  config.rebuild_wait = true;  // background rebuilds take over at a fixed call
   const VocabularyRun a = quantizeAll(images, config);
   const VocabularyRun b = quantizeAll(images, config);
   EXPECT_GE(a.builds, 5);
@@ -133,6 +134,7 @@ TEST(Determinism, TwoRunsOfTheDetectorGiveIdenticalPosteriors) {
   const auto images = imageStream(40, 80, 23);
   LoopClosureConfig config;
   config.vocabulary.seed = 3;
+  config.vocabulary.rebuild_wait = true;
   int builds_a = 0, builds_b = 0;
   const auto a = detectAll(images, config, &builds_a);
   const auto b = detectAll(images, config, &builds_b);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <map>
 #include <random>
 #include <set>
 
@@ -93,7 +94,9 @@ TEST(Vocabulary, AmbiguousDescriptorFailsTheRatioTestAndBecomesNew) {
 
 TEST(Vocabulary, IndexIsRebuiltOnlyWhenItHasDoubled) {
   std::mt19937 rng(4);
-  Vocabulary voc;
+  VocabularyConfig config;
+  config.background_rebuild = false;  // the synchronous rebuild; the background one is tested below
+  Vocabulary voc(config);
   auto n1 = wordsFrom(randomSet(&rng, 10));
   ASSERT_TRUE(voc.addNewNode(1, &n1).ok());
   EXPECT_EQ(voc.buildCount(), 1);  // the first build: 10 points
@@ -240,6 +243,102 @@ TEST(Vocabulary, BinaryDescriptorsUseHamming) {
       EXPECT_GE(same, 7);
     EXPECT_GT(words[10].word_id, first.back().word_id);
   }
+}
+
+TEST(Vocabulary, BackgroundRebuildTakesOverAtTheGivenCallAndKeepsEveryWord) {
+  std::mt19937 rng(10);
+  VocabularyConfig config;
+  config.rebuild_swap_after = 3;
+  config.rebuild_wait = true;
+  Vocabulary voc(config);
+  const auto d1 = randomSet(&rng, 10), d2 = randomSet(&rng, 10);
+  auto n1 = wordsFrom(d1), n2 = wordsFrom(d2);
+  ASSERT_TRUE(voc.addNewNode(1, &n1).ok());
+  EXPECT_EQ(voc.buildCount(), 1);  // the first build is synchronous
+  QuantizeStats s;
+  ASSERT_TRUE(voc.addNewNode(2, &n2, nullptr, &s).ok());  // 20 = 2 x 10: a build starts
+  EXPECT_FALSE(s.rebuilt);
+  EXPECT_EQ(voc.buildCount(), 1);
+  // Call 1 after the start: the old index still answers, words added since the start included.
+  auto n3 = wordsFrom({perturb(d1[0], &rng), perturb(d2[0], &rng), randomDescriptor(&rng),
+                       randomDescriptor(&rng)});
+  ASSERT_TRUE(voc.addNewNode(3, &n3, nullptr, &s).ok());
+  EXPECT_FALSE(s.rebuilt);
+  EXPECT_EQ(n3[0].word_id, n1[0].word_id);
+  EXPECT_EQ(n3[1].word_id, n2[0].word_id);
+  EXPECT_EQ(voc.removeNode(1), 9u);  // in the snapshot, gone before the swap (word 0 is shared)
+  auto n4 = wordsFrom({perturb(d1[5], &rng)});
+  ASSERT_TRUE(voc.addNewNode(4, &n4, nullptr, &s).ok());  // call 2
+  EXPECT_FALSE(s.rebuilt);
+  EXPECT_NE(n4[0].word_id, n1[5].word_id);
+  auto n5 = wordsFrom({randomDescriptor(&rng)});
+  ASSERT_TRUE(voc.addNewNode(5, &n5, nullptr, &s).ok());  // call 3: the swap
+  EXPECT_TRUE(s.rebuilt);
+  EXPECT_EQ(voc.buildCount(), 2);
+  // The new index knows the snapshot's surviving words and those created since, not the removed.
+  auto n6 = wordsFrom({perturb(n3[2].descriptor, &rng), perturb(d2[3], &rng),
+                       perturb(n4[0].descriptor, &rng), perturb(n5[0].descriptor, &rng),
+                       perturb(d1[7], &rng)});
+  ASSERT_TRUE(voc.addNewNode(6, &n6).ok());
+  EXPECT_EQ(n6[0].word_id, n3[2].word_id);
+  EXPECT_EQ(n6[1].word_id, n2[3].word_id);
+  EXPECT_EQ(n6[2].word_id, n4[0].word_id);
+  EXPECT_EQ(n6[3].word_id, n5[0].word_id);
+  EXPECT_NE(n6[4].word_id, n1[7].word_id);
+  EXPECT_EQ(voc.wordDescriptor(n2[9].word_id), d2[9]);
+  EXPECT_EQ(voc.wordDescriptor(n3[3].word_id), n3[3].descriptor);
+  EXPECT_TRUE(voc.wordDescriptor(n1[7].word_id).empty());
+}
+
+// With an exact index the moment of a rebuild cannot change any quantization: a background and
+// a synchronous vocabulary fed the same adds, transfers and retrievals assign the same words.
+TEST(Vocabulary, BackgroundAndSynchronousRebuildsQuantizeAlikeWithAnExactIndex) {
+  VocabularyConfig config;
+  config.kind = DescriptorKind::kBinary;
+  config.binary_index = BinaryIndexType::kLinear;
+  config.background_rebuild = false;
+  Vocabulary sync(config);
+  config.background_rebuild = true;
+  config.rebuild_swap_after = 2;  // and whenever the build is done: the timing must not matter
+  Vocabulary background(config);
+  std::mt19937 rng(11);
+  std::map<WordId, std::vector<uint8_t>> seen;  // every word ever created, with its descriptor
+  std::map<NodeId, std::vector<VisualWord>> in_ram, transferred;
+  for (NodeId node = 1; node <= 120; ++node) {
+    std::vector<std::vector<uint8_t>> d;
+    for (int i = 0; i < 8; ++i) d.push_back(randomDescriptor(&rng, 32));
+    for (int i = 0; i < 6 && !seen.empty(); ++i) {
+      auto it = seen.begin();
+      std::advance(it, std::uniform_int_distribution<size_t>(0, seen.size() - 1)(rng));
+      d.push_back(flipBits(it->second, &rng, 8));
+    }
+    auto a = wordsFrom(d), b = wordsFrom(d);
+    ASSERT_TRUE(sync.addNewNode(node, &a).ok());
+    ASSERT_TRUE(background.addNewNode(node, &b).ok());
+    for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i].word_id, b[i].word_id) << node << " " << i;
+    for (const auto& w : a) seen.emplace(w.word_id, w.descriptor);
+    in_ram[node] = a;
+    if (node % 3 == 0) {  // transfer the oldest node in RAM
+      const NodeId old = in_ram.begin()->first;
+      EXPECT_EQ(sync.removeNode(old), background.removeNode(old));
+      transferred[old] = in_ram[old];
+      in_ram.erase(old);
+    }
+    if (node % 7 == 0 && !transferred.empty()) {  // retrieve the newest transferred node
+      const NodeId back = transferred.rbegin()->first;
+      std::vector<WordDescriptor> words;
+      for (WordId id : sync.missingWords(transferred[back])) words.emplace_back(id, seen[id]);
+      ASSERT_EQ(sync.missingWords(transferred[back]), background.missingWords(transferred[back]));
+      ASSERT_TRUE(sync.restoreWords(words).ok());
+      ASSERT_TRUE(background.restoreWords(words).ok());
+      ASSERT_TRUE(sync.addExistingNode(back, transferred[back]).ok());
+      ASSERT_TRUE(background.addExistingNode(back, transferred[back]).ok());
+      in_ram[back] = transferred[back];
+      transferred.erase(back);
+    }
+    ASSERT_EQ(sync.wordCount(), background.wordCount()) << node;
+  }
+  EXPECT_GE(background.buildCount(), 3);  // several background rebuilds took over
 }
 
 TEST(Vocabulary, SimilarityRatioCountsCommonWordsOverTheLargerBag) {

@@ -8,12 +8,17 @@
 // while fewer than two words are active). Descriptors of one node are quantized against the
 // vocabulary as it was before the node, so two features of one image never create one word.
 // New words are added to the index incrementally; the index is rebuilt from the active words only
-// when the number of points in it has doubled since the last build.
+// when the number of points in it has doubled since the last build. That rebuild runs on a
+// background thread (background_rebuild) and takes over once it is done and at least
+// rebuild_swap_after calls later, so a large vocabulary does not stall an iteration for the
+// whole build.
 //
 // Determinism: the default float index (kKMeans) and exact binary search (kLinear) give the same
 // word assignments for the same `seed` and the same input: FLANN's k-means picks its initial
 // centers with std::rand(), which is seeded (flann::seed_random) right before every build; builds
-// are single-threaded. (std::rand() is process-global: another thread calling it during a build
+// are single-threaded (a background build is the only user of rand() while it runs: words
+// created meanwhile go to an exact side index). With background rebuilds, the moment the new
+// index takes over depends on timing unless rebuild_wait is set. (std::rand() is process-global: another thread calling it during a build
 // would break this.) kKdTrees is NOT deterministic: Debian's FLANN 1.9.2 shuffles the points with
 // std::random_device while building its randomized KD-trees, so approximate neighbors (hence a
 // few ambiguous quantizations, and the posteriors) can differ from run to run; so can LSH, whose
@@ -69,6 +74,17 @@ struct VocabularyConfig {
   int search_checks = 32;
   /** `vocabulary/seed`: seed of FLANN's rand()-based choices, re-applied before every build. */
   uint32_t seed = 1;
+  /** `vocabulary/background_rebuild`: rebuild the index on its own thread (the first build is
+   *  always synchronous); the current index keeps quantizing meanwhile. Memory: two indexes
+   *  while a build runs. */
+  bool background_rebuild = true;
+  /** `vocabulary/rebuild_swap_after`: the background index replaces the current one at the
+   *  first node addition/retrieval, from this many after the build started, at which it is done. */
+  int rebuild_swap_after = 10;
+  /** `vocabulary/rebuild_wait`: swap exactly at the rebuild_swap_after-th call, waiting for the
+   *  build if needed, so word assignments do not depend on timing (reproducible runs); off, a
+   *  rebuild never stalls an iteration. */
+  bool rebuild_wait = false;
   Status validate() const;
 };
 

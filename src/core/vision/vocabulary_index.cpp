@@ -1,0 +1,216 @@
+// Vocabulary::Impl: upkeep of the nearest-neighbour index behind the vocabulary. New words are
+// appended incrementally; once the index has doubled since its last build it is rebuilt from the
+// active words, synchronously (first build, or background_rebuild off) or on a thread of its own
+// while the current index keeps answering; the new index takes over a fixed number of calls later.
+#include <algorithm>
+#include <chrono>
+
+#include "vision/vocabulary_impl.h"
+
+namespace splam_mm {
+namespace core {
+
+using vision_internal::BackgroundBuild;
+using vision_internal::kNoWord;
+using vision_internal::kNotIndexed;
+using vision_internal::Neighbor2;
+using vision_internal::WordMatch;
+
+const uint8_t* Vocabulary::Impl::descriptorOf(WordId id, const Word& w) const {
+  if (w.index_id != kNotIndexed && index) return index->row(w.index_id);
+  if (w.side_id != kNotIndexed && side) return side->row(w.side_id);
+  for (const auto& p : pending) {
+    if (p.first == id) return p.second.data();
+  }
+  return nullptr;
+}
+
+namespace {
+void offer(WordMatch* m, WordId word, double distance) {
+  if (word == kNoWord) return;
+  if (m->word[0] == kNoWord || distance < m->distance[0]) {
+    m->word[1] = m->word[0];
+    m->distance[1] = m->distance[0];
+    m->word[0] = word;
+    m->distance[0] = distance;
+  } else if (m->word[1] == kNoWord || distance < m->distance[1]) {
+    m->word[1] = word;
+    m->distance[1] = distance;
+  }
+}
+
+void offerAll(const std::vector<Neighbor2>& nn, const std::vector<WordId>& to_word,
+              std::vector<WordMatch>* out) {
+  for (size_t q = 0; q < nn.size(); ++q) {
+    for (int k = 0; k < 2; ++k) {
+      const size_t id = nn[q].id[k];
+      if (id != Neighbor2::kNone && id < to_word.size())
+        offer(&(*out)[q], to_word[id], nn[q].distance[k]);
+    }
+  }
+}
+}  // namespace
+
+std::vector<WordMatch> Vocabulary::Impl::nearest(const uint8_t* queries, size_t rows) const {
+  std::vector<WordMatch> out(rows);
+  std::vector<Neighbor2> nn;
+  index->knn2(queries, rows, &nn);
+  offerAll(nn, index_to_word, &out);
+  if (side && side->points() > 0) {
+    side->knn2(queries, rows, &nn);
+    offerAll(nn, side_to_word, &out);
+  }
+  return out;
+}
+
+WordId Vocabulary::Impl::matchOf(const WordMatch& n) const {
+  if (n.word[0] == kNoWord) return kNoWord;
+  const bool exact = n.distance[0] == 0.0;
+  double d2 = n.distance[1];
+  bool has2 = n.word[1] != kNoWord;
+  if (!has2 && config.kind == DescriptorKind::kBinary &&
+      config.binary_index == BinaryIndexType::kLsh && words.size() >= 2) {
+    // LSH only sees its buckets: a missing second neighbor counts as an unrelated descriptor,
+    // at half the bits.
+    d2 = 4.0 * dim;
+    has2 = true;
+  }
+  if (!exact && !(has2 && n.distance[0] < config.nndr_ratio * d2)) return kNoWord;
+  return n.word[0];
+}
+
+void Vocabulary::Impl::forget(const Word& w) {
+  if (w.index_id != kNotIndexed && index) {
+    index->remove(w.index_id);
+    index_to_word[w.index_id] = kNoWord;
+  }
+  if (w.side_id != kNotIndexed && side) {
+    side->remove(w.side_id);
+    side_to_word[w.side_id] = kNoWord;
+  }
+}
+
+void Vocabulary::Impl::ensureIndex() {
+  if (!index) index = vision_internal::makeWordIndex(config, dim);
+}
+
+void Vocabulary::Impl::rebuild() {
+  ensureIndex();
+  std::vector<WordId> ids;
+  ids.reserve(words.size());
+  for (const auto& kv : words) ids.push_back(kv.first);
+  std::sort(ids.begin(), ids.end());
+  std::vector<uint8_t> rows(ids.size() * dim);
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const uint8_t* d = descriptorOf(ids[i], words[ids[i]]);
+    std::copy(d, d + dim, rows.begin() + i * dim);
+  }
+  index->build(rows.data(), ids.size());  // the old rows are dropped only now
+  for (size_t i = 0; i < ids.size(); ++i) words[ids[i]].index_id = i;
+  index_to_word = ids;
+  points_at_build = ids.size();
+  pending.clear();
+  ++builds;
+}
+
+void Vocabulary::Impl::appendTo(WordIndex* target, std::vector<WordId>* to_word, bool side_index) {
+  std::vector<uint8_t> rows(pending.size() * dim);
+  for (size_t i = 0; i < pending.size(); ++i) {
+    std::copy(pending[i].second.begin(), pending[i].second.end(), rows.begin() + i * dim);
+    Word& w = words[pending[i].first];
+    (side_index ? w.side_id : w.index_id) = target->points() + i;
+    to_word->push_back(pending[i].first);
+  }
+  target->add(rows.data(), pending.size());
+  pending.clear();
+}
+
+void Vocabulary::Impl::startBackgroundBuild() {
+  auto b = std::make_unique<BackgroundBuild>();
+  for (const auto& kv : words)
+    if (kv.second.index_id != kNotIndexed) b->ids.push_back(kv.first);
+  std::sort(b->ids.begin(), b->ids.end());
+  std::vector<uint8_t> rows(b->ids.size() * dim);
+  for (size_t i = 0; i < b->ids.size(); ++i) {
+    const uint8_t* d = index->row(words[b->ids[i]].index_id);
+    std::copy(d, d + dim, rows.begin() + i * dim);
+  }
+  const size_t n = b->ids.size();
+  b->result = std::async(std::launch::async, [cfg = config, d = dim, rows = std::move(rows), n] {
+    std::unique_ptr<WordIndex> fresh = vision_internal::makeWordIndex(cfg, d);
+    fresh->build(rows.data(), n);
+    return fresh;
+  });
+  building = std::move(b);
+  side = vision_internal::makeExactWordIndex(config, dim);
+  side_to_word.clear();
+}
+
+bool Vocabulary::Impl::finishBackgroundBuild() {
+  if (!building || ++building->calls < config.rebuild_swap_after) return false;
+  if (!config.rebuild_wait &&
+      building->result.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+    return false;
+  }
+  std::unique_ptr<WordIndex> fresh = building->result.get();  // waits only with rebuild_wait
+  std::vector<WordId> to_word = std::move(building->ids);
+  building.reset();
+  for (size_t i = 0; i < to_word.size(); ++i) {
+    auto it = words.find(to_word[i]);
+    if (it == words.end()) {  // left the vocabulary since the snapshot
+      fresh->remove(i);
+      to_word[i] = kNoWord;
+    } else {
+      it->second.index_id = i;
+    }
+  }
+  // The words created since the snapshot move from the side index to the new one.
+  for (WordId id : side_to_word) {
+    if (id == kNoWord) continue;
+    Word& w = words[id];
+    pending.emplace_back(id, std::vector<uint8_t>(side->row(w.side_id), side->row(w.side_id) + dim));
+    w.side_id = kNotIndexed;
+  }
+  side.reset();
+  side_to_word.clear();
+  index = std::move(fresh);
+  index_to_word = std::move(to_word);
+  points_at_build = index_to_word.size();
+  ++builds;
+  return true;
+}
+
+bool Vocabulary::Impl::indexWords() {
+  bool rebuilt = finishBackgroundBuild();
+  if (pending.empty()) return rebuilt;
+  ensureIndex();
+  if (building) {
+    appendTo(side.get(), &side_to_word, true);
+    return rebuilt;
+  }
+  const size_t total = index->points() + pending.size();
+  const bool due = points_at_build == 0 || total >= 2 * points_at_build;
+  if (due && (points_at_build == 0 || !config.background_rebuild)) {
+    rebuild();
+    return true;
+  }
+  if (due) {
+    startBackgroundBuild();
+    appendTo(side.get(), &side_to_word, true);
+    return rebuilt;
+  }
+  appendTo(index.get(), &index_to_word, false);
+  return rebuilt;
+}
+
+size_t Vocabulary::Impl::memoryBytes() const {
+  size_t bytes = index ? index->memoryBytes() : 0;
+  if (side) bytes += side->memoryBytes();
+  bytes += (index_to_word.capacity() + side_to_word.capacity()) * sizeof(WordId);
+  for (const auto& kv : words) bytes += 64 + kv.second.refs.capacity() * 16;
+  for (const auto& kv : nodes) bytes += 64 + kv.second.words.capacity() * 8;
+  return bytes;
+}
+
+}  // namespace core
+}  // namespace splam_mm
