@@ -55,9 +55,11 @@ struct Vocabulary::Impl {
   std::unordered_map<NodeId, vision_internal::NodeEntry> nodes;
   std::unique_ptr<WordIndex> index;
   std::vector<WordId> index_to_word;
-  // While a background build runs, new words go to this exact (linear) index instead of the
-  // main one: FLANN's k-means tree calls std::rand() when it grows, which would interleave with
-  // the build's own draws and break determinism. The words move to the new index at the swap.
+  // With rebuild_wait, new words go to this exact (linear) index while a background build runs,
+  // not to the main one: FLANN's k-means tree calls std::rand() when it grows, which would
+  // interleave with the build's own draws and break reproducibility (without rebuild_wait the
+  // swap depends on timing anyway). Its size is bounded by rebuild_swap_after nodes. Words
+  // indexed since the snapshot move to the new index at the swap.
   std::unique_ptr<WordIndex> side;
   std::vector<WordId> side_to_word;
   std::vector<WordDescriptor> pending;  // created since the last indexWords()
@@ -90,6 +92,8 @@ struct Vocabulary::Impl {
   void appendTo(WordIndex* target, std::vector<WordId>* to_word, bool side_index);
   void startBackgroundBuild();
   bool finishBackgroundBuild();
+  std::vector<WordId> indexedSince(const std::unordered_map<WordId, size_t>& row_of) const;
+  void catchUp(std::unique_ptr<WordIndex> fresh, const std::vector<WordId>& later);
 };
 
 }  // namespace core

@@ -142,8 +142,41 @@ void Vocabulary::Impl::startBackgroundBuild() {
     return fresh;
   });
   building = std::move(b);
-  side = vision_internal::makeExactWordIndex(config, dim);
+  if (config.rebuild_wait) side = vision_internal::makeExactWordIndex(config, dim);
   side_to_word.clear();
+}
+
+namespace {
+/** Words indexed since the background index was started that it lacks; beyond this many, they
+ *  are added to it on its thread too (a catch-up round) rather than at the swap. */
+constexpr size_t kCatchUpWords = 1000;
+}  // namespace
+
+std::vector<WordId> Vocabulary::Impl::indexedSince(
+    const std::unordered_map<WordId, size_t>& row_of) const {
+  std::vector<WordId> later;
+  for (const auto& kv : words) {
+    const Word& w = kv.second;
+    if (!row_of.count(kv.first) && (w.index_id != kNotIndexed || w.side_id != kNotIndexed))
+      later.push_back(kv.first);
+  }
+  std::sort(later.begin(), later.end());
+  return later;
+}
+
+void Vocabulary::Impl::catchUp(std::unique_ptr<WordIndex> fresh, const std::vector<WordId>& later) {
+  std::vector<uint8_t> rows(later.size() * dim);
+  for (size_t k = 0; k < later.size(); ++k) {
+    const uint8_t* d = descriptorOf(later[k], words[later[k]]);
+    std::copy(d, d + dim, rows.begin() + k * dim);
+  }
+  building->ids.insert(building->ids.end(), later.begin(), later.end());
+  const size_t n = later.size();
+  building->result = std::async(
+      std::launch::async, [fresh = std::move(fresh), rows = std::move(rows), n]() mutable {
+        fresh->add(rows.data(), n);
+        return std::move(fresh);
+      });
 }
 
 bool Vocabulary::Impl::finishBackgroundBuild() {
@@ -153,23 +186,31 @@ bool Vocabulary::Impl::finishBackgroundBuild() {
     return false;
   }
   std::unique_ptr<WordIndex> fresh = building->result.get();  // waits only with rebuild_wait
+  std::unordered_map<WordId, size_t> row_of;
+  for (size_t i = 0; i < building->ids.size(); ++i) row_of[building->ids[i]] = i;
+  const std::vector<WordId> later = indexedSince(row_of);
+  if (!config.rebuild_wait && later.size() > kCatchUpWords) {
+    catchUp(std::move(fresh), later);
+    return false;
+  }
   std::vector<WordId> to_word = std::move(building->ids);
   building.reset();
   for (size_t i = 0; i < to_word.size(); ++i) {
-    auto it = words.find(to_word[i]);
-    if (it == words.end()) {  // left the vocabulary since the snapshot
+    if (!words.count(to_word[i])) {  // left the vocabulary since it was indexed there
       fresh->remove(i);
+      row_of.erase(to_word[i]);
       to_word[i] = kNoWord;
-    } else {
-      it->second.index_id = i;
     }
   }
-  // The words created since the snapshot move from the side index to the new one.
-  for (WordId id : side_to_word) {
-    if (id == kNoWord) continue;
-    Word& w = words[id];
-    pending.emplace_back(id, std::vector<uint8_t>(side->row(w.side_id), side->row(w.side_id) + dim));
-    w.side_id = kNotIndexed;
+  // The few words indexed since (side index, or the old one) go in as pending words.
+  for (WordId id : later) {
+    const uint8_t* d = descriptorOf(id, words[id]);
+    pending.emplace_back(id, std::vector<uint8_t>(d, d + dim));
+  }
+  for (auto& kv : words) {
+    auto r = row_of.find(kv.first);
+    kv.second.index_id = r == row_of.end() ? kNotIndexed : r->second;
+    kv.second.side_id = kNotIndexed;
   }
   side.reset();
   side_to_word.clear();
@@ -184,8 +225,11 @@ bool Vocabulary::Impl::indexWords() {
   bool rebuilt = finishBackgroundBuild();
   if (pending.empty()) return rebuilt;
   ensureIndex();
-  if (building) {
-    appendTo(side.get(), &side_to_word, true);
+  if (building) {  // see `side` in vocabulary_impl.h
+    if (config.rebuild_wait)
+      appendTo(side.get(), &side_to_word, true);
+    else
+      appendTo(index.get(), &index_to_word, false);
     return rebuilt;
   }
   const size_t total = index->points() + pending.size();
@@ -196,7 +240,10 @@ bool Vocabulary::Impl::indexWords() {
   }
   if (due) {
     startBackgroundBuild();
-    appendTo(side.get(), &side_to_word, true);
+    if (config.rebuild_wait)
+      appendTo(side.get(), &side_to_word, true);
+    else
+      appendTo(index.get(), &index_to_word, false);
     return rebuilt;
   }
   appendTo(index.get(), &index_to_word, false);
