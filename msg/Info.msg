@@ -19,3 +19,5 @@ float64 time_limit                    # s, T
 string[] time_names                   # per-module times: names ...
 float64[] time_values                 # ... and values (s)
 geometry_msgs/Pose2D map_to_odom      # correction, odom frame in the map frame (m, rad)
+int64 map_3d_builds                   # times cloud_map / octomap_occupied were built (lazy: unchanged while
+                                      # nobody subscribes to them and no save_octomap is asked)

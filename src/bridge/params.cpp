@@ -73,5 +73,13 @@ core::Status readEngineConfig(const ros::NodeHandle& nh, core::EngineConfig* c) 
   return c->validate();
 }
 
+core::Status readCloudMapConfig(const ros::NodeHandle& nh, core::CloudMapConfig* c) {
+  readParam(nh, "cloud/decimation", &c->decimation);
+  readParam(nh, "cloud/max_depth", &c->max_depth);
+  readParam(nh, "cloud/voxel_size", &c->voxel_size);
+  readParam(nh, "octomap/resolution", &c->octomap_resolution);
+  return c->validate();
+}
+
 }  // namespace bridge
 }  // namespace splam_mm

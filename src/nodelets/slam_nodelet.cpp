@@ -34,6 +34,7 @@ SlamNodelet::~SlamNodelet() {
   stop_ = true;
   mailbox_cv_.notify_all();
   if (worker_.joinable()) worker_.join();
+  maps_.reset();
 }
 
 void SlamNodelet::onInit() {
@@ -57,6 +58,12 @@ void SlamNodelet::onInit() {
     NODELET_ERROR("splam_mm/Slam: %s; the nodelet stays idle", s.message().c_str());
     return;
   }
+  maps_.reset(new SlamMapOutputs(map_frame_, &engine_mutex_, &engine_));
+  const core::Status ms = maps_->readParams(pnh);
+  if (!ms.ok()) {
+    NODELET_ERROR("splam_mm/Slam: %s; the nodelet stays idle", ms.message().c_str());
+    return;
+  }
   if (!openEngine()) return;
   tf_buffer_.reset(new tf2_ros::Buffer());
   tf_listener_.reset(new tf2_ros::TransformListener(*tf_buffer_));
@@ -69,6 +76,7 @@ void SlamNodelet::onInit() {
   label_srv_ = nh.advertiseService("label_current_node", &SlamNodelet::labelNode, this);
   pause_srv_ = nh.advertiseService("set_paused", &SlamNodelet::setPaused, this);
   save_srv_ = nh.advertiseService("save_database", &SlamNodelet::saveDatabase, this);
+  maps_->start(nh);
   worker_ = std::thread([this] { work(); });
   tf_timer_ = nh.createTimer(ros::Duration(1.0 / std::max(1.0, tf_rate_)), &SlamNodelet::publishTf, this);
   if (subscribe_scan_) scan_sub_ = nh.subscribe("scan", 5, &SlamNodelet::onScan, this);
@@ -219,6 +227,7 @@ void SlamNodelet::work() {
       map_to_odom_ = st.map_to_odom;
     }
     publishOutputs(st, stamp);
+    maps_->onIteration();
   }
 }
 
@@ -249,6 +258,7 @@ void SlamNodelet::publishOutputs(const core::EngineStatistics& st, const ros::Ti
   info.map_to_odom.x = st.map_to_odom.x;
   info.map_to_odom.y = st.map_to_odom.y;
   info.map_to_odom.theta = st.map_to_odom.theta;
+  info.map_3d_builds = maps_->builds();
   info_pub_.publish(info);
   // Lazy: the grid and the graph are assembled only while someone listens (latched for late ones).
   const bool want_grid = grid_pub_.getNumSubscribers() > 0;

@@ -7,6 +7,8 @@
 //  - one worker thread of this nodelet runs Engine::process (ICP, optimization, SQLite I/O) and
 //    publishes the iteration's outputs;
 //  - a timer republishes tf map -> odom at tf_rate from the latest correction;
+//  - the 3D outputs (cloud_map, octomap_occupied, save_octomap) have their own map thread, woken
+//    after each iteration and building only while subscribed (slam_map_outputs.h);
 //  - service callbacks take the engine lock, so they wait at most for the iteration in progress.
 #pragma once
 
@@ -37,6 +39,7 @@
 
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/memory/sqlite_store.h"
+#include "slam_map_outputs.h"
 
 namespace splam_mm {
 namespace nodelets {
@@ -101,6 +104,7 @@ class SlamNodelet : public nodelet::Nodelet {
   ros::Publisher grid_pub_, graph_pub_, markers_pub_, info_pub_;
   ros::ServiceServer get_map_srv_, new_session_srv_, label_srv_, pause_srv_, save_srv_;
   ros::Timer tf_timer_;
+  std::unique_ptr<SlamMapOutputs> maps_;  // after engine_ and engine_mutex_: destroyed first
 };
 
 }  // namespace nodelets

@@ -1,21 +1,33 @@
 #!/usr/bin/python3
-"""rostest checker of the Slam nodelet (see slam_nodelet.test): plays a real CARMEN segment."""
+"""rostest checker of the Slam nodelet (see slam_nodelet.test).
+
+Writes a bag from a real CARMEN segment (ACES) at test time, then plays it in three parts with
+`rosbag play --clock` (simulated time): part 1 with nobody subscribed to the 3D outputs (they must
+not be built), part 2 with cloud_map and octomap_occupied subscribed, part 3 while paused."""
 import gzip
 import math
+import os
+import shutil
+import subprocess
+import tempfile
 import threading
 import time
 import unittest
 
+import rosbag
 import rospy
 import rostest
 from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import OccupancyGrid
-from sensor_msgs.msg import LaserScan
+from sensor_msgs.msg import LaserScan, PointCloud2
 from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import MarkerArray
 from splam_mm.msg import Info
-from splam_mm.srv import GetMap, LabelNode, NewSession, SetPaused
+from splam_mm.srv import GetMap, LabelNode, NewSession, SaveOctoMap, SetPaused
 
-FRAMES = 60
+PART1, PART2, PART3 = 40, 20, 20  # frames of each playback
+FRAMES = PART1 + PART2 + PART3
+T0, LEAD, DT = 1000.0, 1.0, 0.2  # s: bag start (static tf), first scan after it, scan period
 
 
 def read_carmen(path, count):
@@ -45,18 +57,44 @@ def transform(parent, child, x, y, theta, stamp):
     return t
 
 
+def scan_msg(ranges, stamp):
+    scan = LaserScan()
+    scan.header.stamp = stamp
+    scan.header.frame_id = "laser"
+    scan.angle_min = -math.pi / 2
+    scan.angle_increment = math.pi / len(ranges)
+    scan.angle_max = scan.angle_min + scan.angle_increment * (len(ranges) - 1)
+    scan.range_min, scan.range_max = 0.02, 40.0
+    scan.ranges = [r if r < 40.0 else float("inf") for r in ranges]
+    return scan
+
+
+def write_bag(path, frames):
+    """scan + tf odom->base_link per frame, a latched tf_static base_link->laser at T0."""
+    start = rospy.Time.from_sec(T0)
+    static = TFMessage([transform("base_link", "laser", 0, 0, 0, start)])
+    latched = {"topic": "/tf_static", "type": TFMessage._type, "md5sum": TFMessage._md5sum,
+               "message_definition": TFMessage._full_text, "latching": "1"}
+    with rosbag.Bag(path, "w") as bag:
+        bag.write("/tf_static", static, start, connection_header=latched)
+        for i, ((x, y, th), ranges) in enumerate(frames):
+            stamp = rospy.Time.from_sec(T0 + LEAD + DT * i)
+            bag.write("/tf", TFMessage([transform("odom", "base_link", x, y, th, stamp)]), stamp)
+            bag.write("/scan", scan_msg(ranges, stamp), stamp + rospy.Duration(0.01))
+
+
 class SlamNodelet(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
-        self.tf_map_odom = []
-        self.grids = []
-        self.infos = []
+        self.tf_map_odom, self.grids, self.infos, self.clouds, self.octos = [], [], [], [], []
         rospy.Subscriber("/tf", TFMessage, self.on_tf, queue_size=50)
         rospy.Subscriber("grid_map", OccupancyGrid, lambda m: self.keep(self.grids, m), queue_size=2)
         rospy.Subscriber("info", Info, lambda m: self.keep(self.infos, m), queue_size=100)
-        self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=10)
-        self.static_pub = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
-        self.scan_pub = rospy.Publisher("scan", LaserScan, queue_size=10)
+        self.dir = tempfile.mkdtemp(prefix="splam_rostest_")
+        self.bag = os.path.join(self.dir, "aces.bag")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
 
     def keep(self, where, msg):
         with self.lock:
@@ -67,22 +105,25 @@ class SlamNodelet(unittest.TestCase):
             if t.header.frame_id == "map" and t.child_frame_id == "odom":
                 self.keep(self.tf_map_odom, t)
 
-    def play(self, frames):
-        self.static_pub.publish(TFMessage([transform("base_link", "laser", 0, 0, 0, rospy.Time.now())]))
-        for (x, y, th), ranges in frames:
-            stamp = rospy.Time.now()
-            self.tf_pub.publish(TFMessage([transform("odom", "base_link", x, y, th, stamp)]))
-            time.sleep(0.02)
-            scan = LaserScan()
-            scan.header.stamp = stamp
-            scan.header.frame_id = "laser"
-            scan.angle_min = -math.pi / 2
-            scan.angle_increment = math.pi / len(ranges)
-            scan.angle_max = scan.angle_min + scan.angle_increment * (len(ranges) - 1)
-            scan.range_min, scan.range_max = 0.02, 40.0
-            scan.ranges = [r if r < 40.0 else float("inf") for r in ranges]
-            self.scan_pub.publish(scan)
-            time.sleep(0.15)
+    def make_bag(self):
+        frames = read_carmen(rospy.get_param("~carmen_log"), FRAMES)
+        self.assertEqual(len(frames), FRAMES, "the CARMEN log has too few FLASER lines")
+        write_bag(self.bag, frames)
+        with rosbag.Bag(self.bag) as bag:  # fail loudly if the bag is not what the test plays
+            topics = bag.get_type_and_topic_info().topics
+            self.assertEqual(topics["/scan"].message_count, FRAMES)
+            self.assertEqual(topics["/tf"].message_count, FRAMES)
+            self.assertEqual(topics["/tf_static"].message_count, 1)
+
+    def play(self, start, duration=None):
+        """rosbag play --clock from `start` s into the bag; blocks until played."""
+        rosbag_exe = shutil.which("rosbag")
+        self.assertIsNotNone(rosbag_exe, "rosbag is not installed")
+        cmd = [rosbag_exe, "play", "--clock", "-q", "-d", "1", "-s", "%.2f" % start]
+        if duration is not None:
+            cmd += ["-u", "%.2f" % duration]
+        done = subprocess.run(cmd + [self.bag], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=60)
+        self.assertEqual(done.returncode, 0, "rosbag play failed: %s" % done.stdout.decode(errors="replace"))
 
     def wait(self, cond, timeout):
         end = time.time() + timeout
@@ -93,31 +134,59 @@ class SlamNodelet(unittest.TestCase):
             time.sleep(0.1)
         return False
 
-    def test_mapping_and_services(self):
-        frames = read_carmen(rospy.get_param("~carmen_log"), FRAMES)
-        self.assertEqual(len(frames), FRAMES)
-        for name in ("get_map", "label_current_node", "new_session", "set_paused"):
+    def check_3d_outputs(self):
+        """Only now subscribed: built (lazily), in the map frame; the ACES log has no RGB-D: empty."""
+        with self.lock:
+            self.assertTrue(self.infos)
+            self.assertEqual(max(i.map_3d_builds for i in self.infos), 0, "3D outputs built with no subscriber")
+        rospy.Subscriber("cloud_map", PointCloud2, lambda m: self.keep(self.clouds, m), queue_size=2)
+        rospy.Subscriber("octomap_occupied", MarkerArray, lambda m: self.keep(self.octos, m), queue_size=2)
+        self.assertTrue(self.wait(lambda: self.clouds and self.octos, 15), "no cloud_map / octomap_occupied")
+        cloud, octo = self.clouds[-1], self.octos[-1]
+        self.assertEqual(cloud.header.frame_id, "map")
+        self.assertEqual([f.name for f in cloud.fields], ["x", "y", "z", "rgb"])
+        self.assertEqual((cloud.point_step, cloud.width, len(cloud.data)), (16, 0, 0))
+        self.assertEqual(len(octo.markers), 17)  # OctoMap depths 0..16
+        self.assertTrue(all(m.ns == "occupied_cells" and m.header.frame_id == "map" for m in octo.markers))
+        save = rospy.ServiceProxy("save_octomap", SaveOctoMap)
+        path = os.path.join(self.dir, "map.bt")
+        res = save(path)
+        self.assertEqual(res.status, 0, res.message)
+        self.assertEqual((res.occupied_leaves, res.nodes), (0, 0))
+        with open(path, "rb") as f:
+            self.assertTrue(f.read(64).startswith(b"# Octomap OcTree binary file"))
+        bad = save("/nonexistent_splam_dir/map.bt")
+        self.assertNotEqual(bad.status, 0)
+        self.assertIn("cannot write", bad.message)
+
+    def test_bag_mapping_and_services(self):
+        self.make_bag()
+        for name in ("get_map", "label_current_node", "new_session", "set_paused", "save_octomap"):
             rospy.wait_for_service(name, timeout=30)
-        time.sleep(1.0)  # let the nodelet's subscriptions connect
-        self.play(frames)
-        self.assertTrue(self.wait(lambda: len(self.infos) >= FRAMES // 2, 30),
+        self.play(0.0, LEAD + DT * (PART1 - 0.5))
+        self.assertTrue(self.wait(lambda: len(self.infos) >= PART1 // 2, 20),
                         "only %d iterations reported" % len(self.infos))
+        self.check_3d_outputs()
+        self.play(LEAD + DT * (PART1 - 0.5), DT * PART2)
+        self.assertTrue(self.wait(lambda: len(self.infos) >= (PART1 + PART2) // 2, 20),
+                        "only %d iterations reported" % len(self.infos))
+        self.assertTrue(self.wait(lambda: self.infos[-1].map_3d_builds >= 1, 10), "3D outputs never built")
         self.assertTrue(self.wait(lambda: self.tf_map_odom, 10), "no tf map->odom")
         self.assertTrue(self.wait(lambda: self.grids and 100 in self.grids[-1].data, 10),
                         "no grid_map with occupied cells")
         self.assertEqual(self.grids[-1].header.frame_id, "map")
         self.assertAlmostEqual(self.grids[-1].info.resolution, 0.05, places=6)
+        self.assertGreater(self.tf_map_odom[-1].header.stamp.to_sec(), T0)  # simulated time of the bag
 
         local = rospy.ServiceProxy("get_map", GetMap)(False, True)
         self.assertEqual(local.status, 0, local.message)
-        self.assertGreaterEqual(len(local.graph.nodes), FRAMES // 2)
+        self.assertGreaterEqual(len(local.graph.nodes), (PART1 + PART2) // 2)
         self.assertGreaterEqual(len(local.graph.links), len(local.graph.nodes) - 1)
         glob = rospy.ServiceProxy("get_map", GetMap)(True, True)
         self.assertEqual(glob.status, 0, glob.message)
         self.assertEqual(len(glob.graph.nodes), len(local.graph.nodes))  # nothing in LTM yet
 
-        label = rospy.ServiceProxy("label_current_node", LabelNode)
-        first = label("charger")
+        first = rospy.ServiceProxy("label_current_node", LabelNode)("charger")
         self.assertEqual(first.status, 0, first.message)
         self.assertGreater(first.node_id, 0)
         session = rospy.ServiceProxy("new_session", NewSession)()
@@ -125,8 +194,9 @@ class SlamNodelet(unittest.TestCase):
         self.assertEqual(session.map_id, 2)
         paused = rospy.ServiceProxy("set_paused", SetPaused)(True)
         self.assertEqual(paused.status, 0)
+        time.sleep(1.0)  # an iteration in flight reports before the count
         count = len(self.infos)
-        self.play(frames[:10])
+        self.play(LEAD + DT * (PART1 + PART2 - 0.5))
         time.sleep(1.0)
         self.assertEqual(len(self.infos), count, "frames were processed while paused")
 

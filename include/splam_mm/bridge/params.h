@@ -8,6 +8,7 @@
 #include <ros/node_handle.h>
 
 #include "splam_mm/core/engine.h"
+#include "splam_mm/core/vision/cloud_map.h"
 
 namespace splam_mm {
 namespace bridge {
@@ -21,6 +22,8 @@ void readParam(const ros::NodeHandle& nh, const std::string& name, float* value)
 
 /** Every engine parameter of DESIGN.md §2 (and the rest of config/slam.yaml); then validate(). */
 core::Status readEngineConfig(const ros::NodeHandle& nh, core::EngineConfig* config);
+/** cloud/decimation, cloud/max_depth, cloud/voxel_size, octomap/resolution; then validate(). */
+core::Status readCloudMapConfig(const ros::NodeHandle& nh, core::CloudMapConfig* config);
 
 }  // namespace bridge
 }  // namespace splam_mm
