@@ -55,3 +55,13 @@ optimizer:
   max_link_chi2: 50.0            # loop-closure safety threshold (0 disables)
 grid:
   resolution: 0.05               # m per cell
+# 3D outputs, built lazily on their own thread only while cloud_map / octomap_occupied have a
+# subscriber (or save_octomap is called), from the local map's RGB-D data at the optimized poses.
+map_3d_period: 2.0               # s (wall clock): rebuilt at most this often
+cloud:
+  decimation: 8                  # one depth pixel of every 8 x 8 block
+  max_depth: 4.0                 # m, farther depth is ignored; OctoMap rays are cut at max_depth + 1 m
+  voxel_size: 0.05               # m, cloud_map keeps one point (mean position and colour) per voxel; 0: all
+octomap:
+  resolution: 0.05               # m, finest OctoMap cell
+  path: splam_mm.bt              # save_octomap's file when its request gives none (relative: the node's cwd)

@@ -36,7 +36,7 @@ class SlamMapOutputs {
   SlamMapOutputs(const std::string& map_frame, std::mutex* engine_mutex, const std::unique_ptr<core::Engine>* engine);
   ~SlamMapOutputs();
 
-  /** cloud/*, octomap/*, map_3d_period from the private namespace; an error for a bad value. */
+  /** The cloud and octomap parameters and map_3d_period (private namespace); an error for a bad value. */
   core::Status readParams(const ros::NodeHandle& pnh);
   /** Advertises the topics and the service, starts the map thread. */
   void start(ros::NodeHandle& nh);
