@@ -25,7 +25,8 @@ struct OctoMap::Impl {
       scan.push_back(static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()));
     }
     const Eigen::Vector3d o = t * sensor.cast<double>();
-    tree.insertPointCloud(scan, octomap::point3d(o.x(), o.y(), o.z()), max_range);
+    // discretize: one ray per end voxel (points of a node often share voxels); lazy: finish() updates.
+    tree.insertPointCloud(scan, octomap::point3d(o.x(), o.y(), o.z()), max_range, true, true);
   }
 };
 
