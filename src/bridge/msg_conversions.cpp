@@ -11,6 +11,10 @@ core::LaserScan2D fromMsg(const sensor_msgs::LaserScan& scan, const core::Pose2D
   out.laser_pose = laser_in_base;
   out.max_range = scan.range_max;
   size_t bad = 0;
+  if (!std::isfinite(scan.angle_min) || !std::isfinite(scan.angle_increment)) {
+    if (invalid) *invalid = scan.ranges.size();  // no beam has a direction
+    return out;
+  }
   out.points.reserve(scan.ranges.size());
   for (size_t i = 0; i < scan.ranges.size(); ++i) {
     const float r = scan.ranges[i];

@@ -183,8 +183,13 @@ void SlamNodelet::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   f->stamp = stamp;
   size_t invalid = 0;
   f->scan = bridge::fromMsg(*msg, bridge::fromTransform(laser.transform), &invalid);
+  if (f->scan.empty() && f->rgb.empty()) {  // nothing to map: an odometry-only node would be noise
+    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: frame skipped, scan with no valid range (%zu of %zu invalid)",
+                          invalid, msg->ranges.size());
+    return;
+  }
   if (f->scan.empty()) {
-    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan with no valid range (%zu invalid)", invalid);
+    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan with no valid range (%zu invalid), images only", invalid);
   }
   post(std::move(f), msg->header.stamp);
 }

@@ -30,6 +30,30 @@ TEST(MsgConversions, ScanToBaseFramePointsSkippingInvalidRanges) {
   EXPECT_FLOAT_EQ(s.max_range, 4.0f);
 }
 
+TEST(MsgConversions, InfiniteRangesBadAnglesAndEmptyScansGiveNoPoints) {
+  sensor_msgs::LaserScan scan;
+  scan.angle_min = 0.f;
+  scan.angle_increment = 0.1f;
+  scan.range_min = 0.1f;
+  scan.range_max = 4.0f;
+  scan.ranges = {INFINITY, -INFINITY, 1.0f};
+  size_t invalid = 0;
+  core::LaserScan2D s = fromMsg(scan, core::Pose2D(), &invalid);
+  EXPECT_EQ(invalid, 2u);
+  ASSERT_EQ(s.points.size(), 1u);
+  EXPECT_NEAR(s.points[0].x(), std::cos(0.2), 1e-6);  // the third beam, at 0.2 rad
+  EXPECT_NEAR(s.points[0].y(), std::sin(0.2), 1e-6);
+  scan.angle_increment = std::nanf("");
+  s = fromMsg(scan, core::Pose2D(), &invalid);
+  EXPECT_TRUE(s.empty());
+  EXPECT_EQ(invalid, 3u);
+  scan.angle_increment = 0.1f;
+  scan.ranges.clear();
+  s = fromMsg(scan, core::Pose2D(), &invalid);
+  EXPECT_TRUE(s.empty());
+  EXPECT_EQ(invalid, 0u);
+}
+
 TEST(MsgConversions, GridAndTransforms) {
   core::OccupancyGrid g;
   g.resolution = 0.05;

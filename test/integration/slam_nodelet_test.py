@@ -3,7 +3,8 @@
 
 Writes a bag from a real CARMEN segment (ACES) at test time, then plays it in three parts with
 `rosbag play --clock` (simulated time): part 1 with nobody subscribed to the 3D outputs (they must
-not be built), part 2 with cloud_map and octomap_occupied subscribed, part 3 while paused."""
+not be built), part 2 with cloud_map and octomap_occupied subscribed, part 3 while paused; then,
+resumed, bad scans (all NaN, a laser frame without tf) must be skipped where a good one is not."""
 import gzip
 import math
 import os
@@ -19,6 +20,7 @@ import rospy
 import rostest
 from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import OccupancyGrid
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan, PointCloud2
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
@@ -107,6 +109,7 @@ class SlamNodelet(unittest.TestCase):
 
     def make_bag(self):
         frames = read_carmen(rospy.get_param("~carmen_log"), FRAMES)
+        self.frames = frames
         self.assertEqual(len(frames), FRAMES, "the CARMEN log has too few FLASER lines")
         write_bag(self.bag, frames)
         with rosbag.Bag(self.bag) as bag:  # fail loudly if the bag is not what the test plays
@@ -159,6 +162,40 @@ class SlamNodelet(unittest.TestCase):
         self.assertNotEqual(bad.status, 0)
         self.assertIn("cannot write", bad.message)
 
+    def check_bad_scans(self, frames):
+        """Resumed, with a clock of our own (the bag is over): a scan of NaNs and a scan from a
+        frame without tf are skipped; a good scan at the same time is processed (control)."""
+        clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        stop = threading.Event()
+
+        def tick():
+            t = T0 + LEAD + DT * FRAMES + 0.5
+            while not stop.is_set():
+                clock_pub.publish(Clock(rospy.Time.from_sec(t)))
+                t += 0.01
+                time.sleep(0.01)
+        ticker = threading.Thread(target=tick)
+        ticker.start()
+        try:
+            self.assertEqual(rospy.ServiceProxy("set_paused", SetPaused)(False).status, 0)
+            scan_pub = rospy.Publisher("scan", LaserScan, queue_size=5)
+            self.assertTrue(self.wait(lambda: scan_pub.get_num_connections() > 0, 10), "scan not subscribed")
+            time.sleep(0.5)
+            i = FRAMES - 2  # between the last two scans of the bag: tf known, odometry unlike any node's
+            stamp = rospy.Time.from_sec(T0 + LEAD + DT * (i + 0.5))
+            count = len(self.infos)
+            scan_pub.publish(scan_msg([float("nan")] * len(frames[i][1]), stamp))
+            no_tf = scan_msg(frames[i][1], stamp)
+            no_tf.header.frame_id = "no_such_laser"
+            scan_pub.publish(no_tf)
+            time.sleep(2.0)
+            self.assertEqual(len(self.infos), count, "a scan with no valid range or no tf was processed")
+            scan_pub.publish(scan_msg(frames[i][1], stamp))
+            self.assertTrue(self.wait(lambda: len(self.infos) > count, 10), "a good scan was not processed")
+        finally:
+            stop.set()
+            ticker.join()
+
     def test_bag_mapping_and_services(self):
         self.make_bag()
         for name in ("get_map", "label_current_node", "new_session", "set_paused", "save_octomap"):
@@ -199,6 +236,7 @@ class SlamNodelet(unittest.TestCase):
         self.play(LEAD + DT * (PART1 + PART2 - 0.5))
         time.sleep(1.0)
         self.assertEqual(len(self.infos), count, "frames were processed while paused")
+        self.check_bad_scans(self.frames)
 
 
 if __name__ == "__main__":
