@@ -114,6 +114,7 @@ void SlamNodelet::subscribeRgbd(ros::NodeHandle& nh) {
   using boost::placeholders::_2;
   using boost::placeholders::_3;
   rgbd_sync_->registerCallback(boost::bind(&SlamNodelet::onRgbd, this, _1, _2, _3));
+  startRgbdWatchdog(nh);
 }
 
 bool SlamNodelet::lookupOdom(const ros::Time& stamp, core::Pose2D* odom) {

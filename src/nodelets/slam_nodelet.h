@@ -57,6 +57,8 @@ class SlamNodelet : public nodelet::Nodelet {
   bool lookupOdom(const ros::Time& stamp, core::Pose2D* odom);
   void post(std::unique_ptr<core::Frame> frame, const ros::Time& stamp);
   void subscribeRgbd(ros::NodeHandle& nh);
+  void startRgbdWatchdog(ros::NodeHandle& nh);  // slam_nodelet_inputs.cpp
+  void checkRgbd(const ros::WallTimerEvent&);
   void work();
   void publishOutputs(const core::EngineStatistics& st, const ros::Time& stamp);
   void publishTf(const ros::TimerEvent&);
@@ -101,6 +103,8 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<message_filters::Synchronizer<RgbdPolicy>> rgbd_sync_;
   std::mutex rgbd_mutex_;
   std::unique_ptr<core::Frame> latest_rgbd_;  // images + camera, waiting for a scan
+  std::atomic<uint64_t> rgb_count_{0}, depth_count_{0}, info_count_{0}, synced_count_{0};  // since the last check
+  ros::WallTimer rgbd_watchdog_;
   ros::Publisher grid_pub_, graph_pub_, markers_pub_, info_pub_;
   ros::ServiceServer get_map_srv_, new_session_srv_, label_srv_, pause_srv_, save_srv_;
   ros::Timer tf_timer_;
