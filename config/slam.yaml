@@ -64,5 +64,6 @@ cloud:
   voxel_size: 0.05               # m, cloud_map keeps one point (mean position and colour) per voxel; 0: all
 octomap:
   resolution: 0.05               # m, finest OctoMap cell (ray casting dominates: splam_bench_cloud_map measured
-                                 # 2.07 s CPU for 50 nodes of 640x480 at 0.05 m, 0.22 s at 0.1 m)
+                                 # CPU per rebuild, 640x480 nodes: 50 nodes 2.07 s at 0.05 m, 0.22 s at 0.1 m;
+                                 # 100 nodes 2.29 s at 0.05 m, 0.35 s at 0.1 m)
   path: splam_mm.bt              # save_octomap's file when its request gives none (relative: the node's cwd)
