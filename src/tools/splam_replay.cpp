@@ -3,6 +3,7 @@
 //   splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N] [--laser-only]
 //                [--time-limit SECONDS] [--period SECONDS] [--db OUT.db] [--scan-topic T]
 //                [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]
+//                [--link-errors]
 //
 // The ground truth of a CARMEN log is its own (corrected) poses when --odom-noise is used. The
 // default noise model is documented in the README (OdometryNoiseModel).
@@ -24,6 +25,7 @@
 #include "splam_mm/core/laser/icp_odometry.h"
 #include "splam_mm/core/laser/mines_log.h"
 #include "splam_mm/core/memory/sqlite_store.h"
+#include "replay_link_errors.h"
 
 using namespace splam_mm::core;
 
@@ -32,7 +34,7 @@ namespace {
 struct Options {
   std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
   std::string trajectory, odom_trajectory, grid;
-  bool odom_noise = false, laser_only = false, json = false;
+  bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_model = true;
   uint32_t seed = 1;
   double time_limit = 0.2, period = -1, max_link_chi2 = -1;
   std::string backend;
@@ -50,7 +52,7 @@ int usage(const char* why) {
                "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
                "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
                "       [--backend toro|exact] [--max-link-chi2 X]\n"
-               "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n");
+               "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json] [--link-errors]\n");
   return 2;
 }
 
@@ -62,6 +64,8 @@ bool parse(int argc, char** argv, Options* o) {
     if (a == "--odom-noise") o->odom_noise = true;
     else if (a == "--laser-only") o->laser_only = true;
     else if (a == "--json") o->json = true;
+    else if (a == "--link-errors") o->link_errors = true;
+    else if (a == "--constant-odom-variance") o->odom_model = false;
     else if (!has_value) return false;
     else if (a == "--bag") o->bag = value();
     else if (a == "--carmen") o->carmen = value();
@@ -139,6 +143,16 @@ Status loadBag(const Options& o, Input* in) {
   return Status::Ok();
 }
 
+// The engine's odometry covariance from the noise model the replay applies: per-frame sigmas, the
+// systematic errors added to them as if they were random (an upper bound), small floors.
+void setOdometryModel(const OdometryNoiseModel& m, EngineConfig* cfg) {
+  cfg->odometry_linear_variance = 1e-6;
+  cfg->odometry_angular_variance = 1e-7;
+  cfg->odometry_linear_sigma_per_m = m.translation_sigma_ratio + std::abs(m.distance_scale_error);
+  cfg->odometry_angular_sigma_per_rad = m.rotation_sigma_ratio;
+  cfg->odometry_angular_sigma_per_m = m.rotation_sigma_per_meter + std::abs(m.heading_drift_per_meter);
+}
+
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -186,6 +200,7 @@ int main(int argc, char** argv) {
   cfg.memory.time_limit = o.time_limit;
   if (o.period >= 0) cfg.acquisition_period = o.period;
   if (o.max_link_chi2 >= 0) cfg.optimizer.max_link_chi2 = o.max_link_chi2;
+  if (o.odom_noise && o.odom_model) setOdometryModel(OdometryNoiseModel(), &cfg);
   if (!o.backend.empty() && !parseBackend(o.backend, &cfg.optimizer.backend)) return usage("--backend toro|exact");
   cfg.use_vision = false;  // these log formats carry no images (--laser-only is implied)
   (void)o.laser_only;
@@ -232,6 +247,14 @@ int main(int argc, char** argv) {
     est_tum.push_back({f.stamp, p->second});
     odo_tum.push_back({f.stamp, f.odom});
     if (!in.truth.empty()) gt.push_back(in.truth[kv.second]);
+  }
+  if (o.link_errors && !in.truth.empty()) {
+    std::map<NodeId, Pose2D> truth_of, odom_of;
+    for (const auto& kv : frame_of) {
+      truth_of[kv.first] = in.truth[kv.second];
+      odom_of[kv.first] = in.frames[kv.second].odom;
+    }
+    splam_mm::tools::printLinkErrors(graph, truth_of, odom_of);
   }
   if (!o.trajectory.empty()) writeTumFile(o.trajectory, est_tum);
   if (!o.odom_trajectory.empty()) writeTumFile(o.odom_trajectory, odo_tum);

@@ -37,6 +37,16 @@ struct EngineConfig {
    *  before ICP refinement. */
   double odometry_linear_variance = 0.01;
   double odometry_angular_variance = 0.005;
+  /** Per-frame odometry noise, accumulated over the frames between two nodes and added to the
+   *  variances above (0 = constant variances): `odometry/linear_sigma_per_m` (m of sigma per m
+   *  travelled, each axis), `odometry/angular_sigma_per_rad` and `odometry/angular_sigma_per_m`
+   *  (rad of sigma per rad turned and per m travelled). */
+  double odometry_linear_sigma_per_m = 0.0;
+  double odometry_angular_sigma_per_rad = 0.0;
+  double odometry_angular_sigma_per_m = 0.0;
+  /** `odometry/fuse_with_icp`: an accepted ICP neighbor link is fused with the odometry link
+   *  (information-weighted) instead of replacing it. */
+  bool fuse_odometry_with_icp = true;
   MemoryConfig memory;
   IcpConfig icp;
   ProximityConfig proximity;
@@ -119,6 +129,9 @@ class Engine {
   void optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* st);
   void onTransferred(const std::vector<NodeId>& ids);
   void guessPose(NodeId id);
+  /** Accumulates the odometry covariance since the last node (every frame, even dropped ones). */
+  void accumulateOdometry(const Pose2D& odom);
+  Eigen::Matrix3d neighborInformation() const;
   IterationStatistics toStored(const EngineStatistics& st, double stamp) const;
 
   EngineConfig config_;
@@ -130,6 +143,9 @@ class Engine {
   std::map<NodeId, Pose2D> poses_;  // optimized, map frame (RAM nodes)
   Pose2D map_to_odom_;
   double last_stamp_ = -1e300;
+  bool have_frame_odom_ = false;
+  Pose2D last_frame_odom_;
+  Eigen::Matrix3d odom_cov_ = Eigen::Matrix3d::Zero();  // since the last node, right perturbation
   int64_t iteration_ = 0;
 };
 

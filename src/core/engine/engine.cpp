@@ -14,6 +14,11 @@ Status EngineConfig::validate() const {
   if (!(odometry_linear_variance > 0.0 && odometry_angular_variance > 0.0)) {
     return Status(StatusCode::kInvalidArgument, "odometry variances must be > 0");
   }
+  for (double v : {odometry_linear_sigma_per_m, odometry_angular_sigma_per_rad, odometry_angular_sigma_per_m}) {
+    if (!(std::isfinite(v) && v >= 0.0)) {
+      return Status(StatusCode::kInvalidArgument, "odometry/*_sigma_per_* must be finite and >= 0");
+    }
+  }
   for (const Status& s : {memory.validate(), icp.validate(), proximity.validate(), optimizer.validate(),
                           loop_closure.validate(), features.validate(), registration.validate(),
                           grid.validate()}) {
@@ -59,7 +64,34 @@ MapId Engine::newSession(double stamp) {
     }
   }
   last_stamp_ = -1e300;
+  have_frame_odom_ = false;  // the caller resets odometry
+  odom_cov_.setZero();
   return id;
+}
+
+void Engine::accumulateOdometry(const Pose2D& odom) {
+  if (!have_frame_odom_) {
+    have_frame_odom_ = true;
+    last_frame_odom_ = odom;
+    return;
+  }
+  const Pose2D step = last_frame_odom_.inverse() * odom;
+  last_frame_odom_ = odom;
+  const double d = step.norm();
+  const double st = config_.odometry_linear_sigma_per_m * d;
+  const double sr = config_.odometry_angular_sigma_per_rad * std::abs(step.theta) +
+                    config_.odometry_angular_sigma_per_m * d;
+  const Eigen::Matrix3d ad_inv = step.adjoint().inverse();  // moves the covariance to the new frame
+  odom_cov_ = ad_inv * odom_cov_ * ad_inv.transpose();
+  odom_cov_.diagonal() += Eigen::Vector3d(st * st, st * st, sr * sr);
+}
+
+Eigen::Matrix3d Engine::neighborInformation() const {
+  Eigen::Matrix3d cov = odom_cov_;
+  cov.diagonal() += Eigen::Vector3d(config_.odometry_linear_variance, config_.odometry_linear_variance,
+                                    config_.odometry_angular_variance);
+  Eigen::Matrix3d info = cov.inverse();
+  return 0.5 * (info + info.transpose());
 }
 
 Status Engine::labelCurrentNode(const std::string& label) {
@@ -144,8 +176,9 @@ void Engine::refineNeighborLink(NodeId id, EngineStatistics* st) {
     Status s = icp_.align(prev->data.scan, n->data.scan, guess.transform, &r);
     st->time_ms["icp_neighbor"] = msSince(t);
     if (s.ok() && r.accepted) {
-      st->neighbor_refined =
-          memory_->addLink(Link(prev->id, id, LinkType::kNeighbor, r.transform, r.information)).ok();
+      Link refined(prev->id, id, LinkType::kNeighbor, r.transform, r.information);
+      if (config_.fuse_odometry_with_icp) refined = fuseLinks(refined, guess);
+      st->neighbor_refined = memory_->addLink(refined).ok();
     }
     return;
   }
@@ -162,6 +195,7 @@ EngineStatistics Engine::process(const Frame& f) {
     st.dropped_reason = "odometry or stamp not finite";
     return st;
   }
+  accumulateOdometry(f.odom);  // every frame: the odometry noise grows with each step
   if (f.stamp < last_stamp_) {
     st.warnings.push_back("time went backwards: frame processed, rate limit restarted");
   } else if (f.stamp - last_stamp_ < config_.acquisition_period - 1e-9) {
@@ -181,15 +215,13 @@ EngineStatistics Engine::process(const Frame& f) {
     vision_->detector.addNode(id, &node.words, &new_words);
     memory_->queueWords(std::move(new_words));
   }
-  Eigen::Matrix3d odom_info = Eigen::Matrix3d::Zero();
-  odom_info.diagonal() << 1.0 / config_.odometry_linear_variance, 1.0 / config_.odometry_linear_variance,
-      1.0 / config_.odometry_angular_variance;
-  const AddNodeResult added = memory_->addNode(std::move(node), odom_info);
+  const AddNodeResult added = memory_->addNode(std::move(node), neighborInformation());
   if (!added.added) {
     if (vision_) vision_->detector.removeNode(id);
     st.dropped_reason = added.reason;
     return st;
   }
+  odom_cov_.setZero();
   st.processed = true;
   st.iteration = ++iteration_;
   st.node_id = id;

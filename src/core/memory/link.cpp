@@ -63,5 +63,14 @@ Link composeLinks(const Link& a, const Link& b, LinkType type) {
   return Link(a.from, b.to, type, a.transform * b.transform, info);
 }
 
+Link fuseLinks(const Link& a, const Link& b) {
+  const Pose2D d = a.transform.inverse() * b.transform;
+  const Eigen::Vector3d v(d.x, d.y, d.theta);
+  Eigen::Matrix3d info = a.information + b.information;
+  info = 0.5 * (info + info.transpose());
+  const Eigen::Vector3d delta = info.ldlt().solve(b.information * v);
+  return Link(a.from, a.to, a.type, a.transform * Pose2D(delta.x(), delta.y(), delta.z()), info);
+}
+
 }  // namespace core
 }  // namespace splam_mm

@@ -55,5 +55,10 @@ struct Link {
  *  Sigma = Ad(b)^-1 Sigma_a Ad(b)^-T + Sigma_b. */
 Link composeLinks(const Link& a, const Link& b, LinkType type);
 
+/** Two independent estimates a and b of the same constraint (same from/to) fused to first order
+ *  around a: delta = (Omega_a + Omega_b)^-1 Omega_b log(a^-1 b), transform a * exp(delta),
+ *  information Omega_a + Omega_b; a's ids and type. */
+Link fuseLinks(const Link& a, const Link& b);
+
 }  // namespace core
 }  // namespace splam_mm

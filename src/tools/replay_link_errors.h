@@ -1,0 +1,67 @@
+// splam_replay --link-errors: the error of every graph link against ground truth, by link type.
+// For a link a -> b with transform Z and truth Ta, Tb: e = log((Ta^-1 Tb)^-1 Z). Prints count,
+// mean / median / p90 translation error (m), mean rotation error (deg) and the mean chi2
+// e^T Omega e with the link's own information (about 3 when the information is right); neighbor
+// links also show the noisy odometry's error between the same nodes.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <vector>
+
+#include "splam_mm/core/memory/graph.h"
+
+namespace splam_mm {
+namespace tools {
+
+struct LinkErrorRow {
+  std::vector<double> trans, rot_deg, chi2, odom_trans;
+};
+
+inline double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+inline double meanOf(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / v.size();
+}
+
+/** truth / odom: per node id (nodes missing from either are skipped). */
+inline void printLinkErrors(const core::GraphSnapshot& graph, const std::map<core::NodeId, core::Pose2D>& truth,
+                            const std::map<core::NodeId, core::Pose2D>& odom) {
+  std::map<core::LinkType, LinkErrorRow> rows;
+  for (const core::Link& l : graph.links) {
+    auto a = truth.find(l.from), b = truth.find(l.to);
+    if (a == truth.end() || b == truth.end()) continue;
+    const core::Pose2D rel = a->second.inverse() * b->second;
+    const core::Pose2D e = rel.inverse() * l.transform;
+    const Eigen::Vector3d v(e.x, e.y, e.theta);
+    LinkErrorRow& row = rows[l.type];
+    row.trans.push_back(std::hypot(e.x, e.y));
+    row.rot_deg.push_back(std::abs(e.theta) * 180.0 / M_PI);
+    row.chi2.push_back(v.dot(l.information * v));
+    auto oa = odom.find(l.from), ob = odom.find(l.to);
+    if (core::isNeighborLink(l.type) && oa != odom.end() && ob != odom.end()) {
+      const core::Pose2D eo = rel.inverse() * (oa->second.inverse() * ob->second);
+      row.odom_trans.push_back(std::hypot(eo.x, eo.y));
+    }
+  }
+  std::printf("link errors against ground truth (m, deg):\n");
+  std::printf("  %-16s %6s %8s %8s %8s %8s %10s %10s\n", "type", "count", "mean", "median", "p90", "rot", "chi2 mean",
+              "odom mean");
+  for (const auto& kv : rows) {
+    const LinkErrorRow& r = kv.second;
+    std::printf("  %-16s %6zu %8.4f %8.4f %8.4f %8.3f %10.2f %10.4f\n", core::linkTypeName(kv.first), r.trans.size(),
+                meanOf(r.trans), percentile(r.trans, 0.5), percentile(r.trans, 0.9), meanOf(r.rot_deg),
+                meanOf(r.chi2), meanOf(r.odom_trans));
+  }
+}
+
+}  // namespace tools
+}  // namespace splam_mm
