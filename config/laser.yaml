@@ -14,3 +14,7 @@ icp:
 proximity:
   radius: 4.0                           # R (m): local-map nodes within this distance are candidates (STM excluded)
   close_radius: 0.5                     # L (m): a group counts only if its nearest node is this close; merged scans keep one node per L cluster
+  icp:                                  # override icp/* for the proximity links (default: the same values)
+    correspondence_ratio: 0.3           # C of the proximity ICP (0.5 on the CARMEN logs, see README)
+    initial_correspondence_distance: 1.0  # m (3.0 on the CARMEN logs: long-range lasers, drift before a loop)
+    max_translation: 1.0                # m (2.5 on the CARMEN logs)

@@ -17,6 +17,10 @@ acquisition_period: 1.0          # A (s): frames closer than this to the last pr
 odometry:
   linear_variance: 0.01          # m^2, neighbor link before ICP refinement
   angular_variance: 0.005        # rad^2
+  linear_sigma_per_m: 0.0        # m of sigma per m travelled (each axis), accumulated frame by frame and
+  angular_sigma_per_rad: 0.0     #   added to the variances above; rad per rad turned,
+  angular_sigma_per_m: 0.0       #   rad per m travelled (0 = constant variances)
+  fuse_with_icp: true            # an accepted ICP neighbor link is fused with the odometry link (information-weighted)
 laser:
   enabled: true                  # ICP refinement of links, proximity detection
 vision:

@@ -30,7 +30,10 @@ void readLaser(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "icp/iterations", &c->icp.max_iterations);
   readParam(nh, "proximity/radius", &c->proximity.radius);
   readParam(nh, "proximity/close_radius", &c->proximity.close_radius);
-  c->proximity.icp = c->icp;
+  c->proximity.icp = c->icp;  // proximity/icp/* override a few for the proximity links
+  readParam(nh, "proximity/icp/correspondence_ratio", &c->proximity.icp.correspondence_ratio);
+  readParam(nh, "proximity/icp/initial_correspondence_distance", &c->proximity.icp.initial_correspondence_distance);
+  readParam(nh, "proximity/icp/max_translation", &c->proximity.icp.max_translation);
   c->memory.proximity_radius = c->proximity.radius;  // R is also Heuristic 2's radius
   readParam(nh, "grid/resolution", &c->grid.resolution);
 }
@@ -66,6 +69,10 @@ core::Status readEngineConfig(const ros::NodeHandle& nh, core::EngineConfig* c) 
   readParam(nh, "acquisition_period", &c->acquisition_period);
   readParam(nh, "odometry/linear_variance", &c->odometry_linear_variance);
   readParam(nh, "odometry/angular_variance", &c->odometry_angular_variance);
+  readParam(nh, "odometry/linear_sigma_per_m", &c->odometry_linear_sigma_per_m);
+  readParam(nh, "odometry/angular_sigma_per_rad", &c->odometry_angular_sigma_per_rad);
+  readParam(nh, "odometry/angular_sigma_per_m", &c->odometry_angular_sigma_per_m);
+  readParam(nh, "odometry/fuse_with_icp", &c->fuse_odometry_with_icp);
   readMemory(nh, &c->memory);
   readLaser(nh, c);
   core::Status s = readVisionAndOptimizer(nh, c);

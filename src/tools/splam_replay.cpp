@@ -3,7 +3,12 @@
 //   splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N] [--laser-only]
 //                [--time-limit SECONDS] [--period SECONDS] [--db OUT.db] [--scan-topic T]
 //                [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]
-//                [--link-errors]
+//                [--link-errors] [--odom-model] [--no-odom-fusion] [--close-radius M] [--proximity-ratio R]
+//                [--proximity-icp-distance M] [--proximity-max-translation M]
+//
+// --link-errors prints every link type's error against ground truth; --odom-model sets the engine's
+// odometry covariance from the --odom-noise model (setOdometryModel); the proximity options set L
+// and the proximity ICP's C, initial matching distance and correction limit (README, "Offline replay").
 //
 // The ground truth of a CARMEN log is its own (corrected) poses when --odom-noise is used. The
 // default noise model is documented in the README (OdometryNoiseModel).
@@ -34,9 +39,11 @@ namespace {
 struct Options {
   std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
   std::string trajectory, odom_trajectory, grid;
-  bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_model = true;
+  bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_model = false,
+       odom_fusion = true;
   uint32_t seed = 1;
-  double time_limit = 0.2, period = -1, max_link_chi2 = -1;
+  double time_limit = 0.2, period = -1, max_link_chi2 = -1, close_radius = -1, proximity_ratio = -1;
+  double proximity_icp_distance = -1, proximity_max_translation = -1;
   std::string backend;
   size_t max_frames = 0;
 };
@@ -52,7 +59,9 @@ int usage(const char* why) {
                "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
                "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
                "       [--backend toro|exact] [--max-link-chi2 X]\n"
-               "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json] [--link-errors]\n");
+               "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n"
+               "       [--link-errors] [--odom-model] [--no-odom-fusion] [--close-radius M] [--proximity-ratio R]\n"
+               "       [--proximity-icp-distance M] [--proximity-max-translation M]\n");
   return 2;
 }
 
@@ -65,7 +74,8 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--laser-only") o->laser_only = true;
     else if (a == "--json") o->json = true;
     else if (a == "--link-errors") o->link_errors = true;
-    else if (a == "--constant-odom-variance") o->odom_model = false;
+    else if (a == "--odom-model") o->odom_model = true;
+    else if (a == "--no-odom-fusion") o->odom_fusion = false;
     else if (!has_value) return false;
     else if (a == "--bag") o->bag = value();
     else if (a == "--carmen") o->carmen = value();
@@ -79,6 +89,10 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--time-limit") o->time_limit = std::stod(value());
     else if (a == "--period") o->period = std::stod(value());
     else if (a == "--max-link-chi2") o->max_link_chi2 = std::stod(value());
+    else if (a == "--close-radius") o->close_radius = std::stod(value());
+    else if (a == "--proximity-ratio") o->proximity_ratio = std::stod(value());
+    else if (a == "--proximity-icp-distance") o->proximity_icp_distance = std::stod(value());
+    else if (a == "--proximity-max-translation") o->proximity_max_translation = std::stod(value());
     else if (a == "--backend") o->backend = value();
     else if (a == "--max-frames") o->max_frames = std::stoul(value());
     else return false;
@@ -200,6 +214,11 @@ int main(int argc, char** argv) {
   cfg.memory.time_limit = o.time_limit;
   if (o.period >= 0) cfg.acquisition_period = o.period;
   if (o.max_link_chi2 >= 0) cfg.optimizer.max_link_chi2 = o.max_link_chi2;
+  cfg.fuse_odometry_with_icp = o.odom_fusion;
+  if (o.close_radius > 0) cfg.proximity.close_radius = o.close_radius;
+  if (o.proximity_ratio >= 0) cfg.proximity.icp.correspondence_ratio = o.proximity_ratio;
+  if (o.proximity_icp_distance > 0) cfg.proximity.icp.initial_correspondence_distance = o.proximity_icp_distance;
+  if (o.proximity_max_translation >= 0) cfg.proximity.icp.max_translation = o.proximity_max_translation;
   if (o.odom_noise && o.odom_model) setOdometryModel(OdometryNoiseModel(), &cfg);
   if (!o.backend.empty() && !parseBackend(o.backend, &cfg.optimizer.backend)) return usage("--backend toro|exact");
   cfg.use_vision = false;  // these log formats carry no images (--laser-only is implied)

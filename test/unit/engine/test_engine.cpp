@@ -61,6 +61,25 @@ TEST(Engine, TemporaryLinksJoinRamNodesAndOnlyTemporaryOnesAreRemoved) {
   EXPECT_FALSE(e.memory().hasLink(1, 4));
 }
 
+TEST(Engine, NeighborLinkVarianceAccumulatesOverTheFramesBetweenNodes) {
+  // Four straight 0.25 m frames, sigma 0.1 m per m: per frame (0.025 m)^2 on x, summed over the
+  // four frames, plus the constant floor. The node period keeps frames 1-4 out of the graph.
+  EngineConfig c = laserOnly();
+  c.acquisition_period = 1.0;
+  c.odometry_linear_variance = 1e-4;
+  c.odometry_angular_variance = 1e-4;
+  c.odometry_linear_sigma_per_m = 0.1;
+  Engine e(c, nullptr);
+  ASSERT_TRUE(e.init(0.0).ok());
+  ASSERT_TRUE(e.process(frameAt(0.0, Pose2D(0, 0, 0))).processed);
+  for (int i = 1; i <= 3; ++i) EXPECT_FALSE(e.process(frameAt(0.25 * i, Pose2D(0.25 * i, 0, 0))).processed);
+  ASSERT_TRUE(e.process(frameAt(1.0, Pose2D(1.0, 0, 0))).processed);
+  const Eigen::Matrix3d cov = e.memory().node(1)->links.at(2).information.inverse();
+  EXPECT_NEAR(cov(0, 0), 1e-4 + 4 * 0.025 * 0.025, 1e-9);
+  EXPECT_NEAR(cov(2, 2), 1e-4, 1e-9);
+  EXPECT_NEAR(cov(1, 1), 1e-4 + 4 * 0.025 * 0.025, 1e-9);  // no heading noise accumulated: no swing
+}
+
 TEST(Engine, RejectsAnInvalidConfiguration) {
   EngineConfig c = laserOnly();
   c.acquisition_period = -1.0;
@@ -68,6 +87,9 @@ TEST(Engine, RejectsAnInvalidConfiguration) {
   c = laserOnly();
   c.memory.stm_size = 0;
   EXPECT_FALSE(Engine(c, nullptr).init(0.0).ok());
+  c = laserOnly();
+  c.odometry_linear_sigma_per_m = -0.1;
+  EXPECT_EQ(Engine(c, nullptr).init(0.0).code(), StatusCode::kInvalidArgument);
 }
 
 TEST(Engine, LaserOnlyOnARealSegmentBeatsNoisyOdometry) {

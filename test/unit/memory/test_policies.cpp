@@ -126,6 +126,27 @@ TEST(Link, ComposeChainsTransformsAndAddsCovariances) {
   EXPECT_NEAR(cov(2, 2), 0.02, 1e-12);
 }
 
+TEST(Link, FuseWeighsTwoEstimatesByTheirInformation) {
+  // x: estimates 1.0 (variance 0.01) and 1.3 (variance 0.02): weights 2/3 and 1/3, so 1.1, and
+  // variance 1 / (100 + 50). theta: 0 and 0.3 with equal information: 0.15.
+  Eigen::Matrix3d ia = Eigen::Matrix3d::Identity() * 100.0, ib = Eigen::Matrix3d::Identity() * 100.0;
+  ib(0, 0) = 50.0;
+  const Link a(1, 2, LinkType::kNeighbor, Pose2D(1.0, 0, 0), ia);
+  const Link b(1, 2, LinkType::kNeighbor, Pose2D(1.3, 0, 0.3), ib);
+  const Link f = fuseLinks(a, b);
+  EXPECT_EQ(f.from, 1);
+  EXPECT_EQ(f.to, 2);
+  EXPECT_NEAR(f.information(0, 0), 150.0, 1e-9);
+  EXPECT_NEAR(f.information(2, 2), 200.0, 1e-9);
+  EXPECT_NEAR(f.transform.theta, 0.15, 1e-9);
+  // a's frame: delta x = 1/3 of b's offset (0.3 in a's frame), applied after a's zero rotation.
+  EXPECT_NEAR(f.transform.x, 1.1, 1e-9);
+  // Fusing with an estimate of negligible information keeps a.
+  const Link g = fuseLinks(a, Link(1, 2, LinkType::kNeighbor, Pose2D(5, 5, 1), Eigen::Matrix3d::Identity() * 1e-9));
+  EXPECT_NEAR(g.transform.x, 1.0, 1e-6);
+  EXPECT_NEAR(g.transform.y, 0.0, 1e-6);
+}
+
 }  // namespace
 }  // namespace core
 }  // namespace splam_mm
