@@ -3,6 +3,12 @@
 //   splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N] [--laser-only]
 //                [--time-limit SECONDS] [--period SECONDS] [--db OUT.db] [--scan-topic T]
 //                [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]
+//                [--link-errors] [--odom-model] [--no-odom-fusion] [--close-radius M] [--proximity-ratio R]
+//                [--proximity-icp-distance M] [--proximity-max-translation M]
+//
+// --link-errors prints every link type's error against ground truth; --odom-model sets the engine's
+// odometry covariance from the --odom-noise model (setOdometryModel); the proximity options set L
+// and the proximity ICP's C, initial matching distance and correction limit (README, "Offline replay").
 //
 // The ground truth of a CARMEN log is its own (corrected) poses when --odom-noise is used. The
 // default noise model is documented in the README (OdometryNoiseModel).
@@ -24,6 +30,7 @@
 #include "splam_mm/core/laser/icp_odometry.h"
 #include "splam_mm/core/laser/mines_log.h"
 #include "splam_mm/core/memory/sqlite_store.h"
+#include "replay_link_errors.h"
 
 using namespace splam_mm::core;
 
@@ -32,9 +39,11 @@ namespace {
 struct Options {
   std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
   std::string trajectory, odom_trajectory, grid;
-  bool odom_noise = false, laser_only = false, json = false;
+  bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_model = false,
+       odom_fusion = true;
   uint32_t seed = 1;
-  double time_limit = 0.2, period = -1, max_link_chi2 = -1;
+  double time_limit = 0.2, period = -1, max_link_chi2 = -1, close_radius = -1, proximity_ratio = -1;
+  double proximity_icp_distance = -1, proximity_max_translation = -1;
   std::string backend;
   size_t max_frames = 0;
 };
@@ -50,7 +59,9 @@ int usage(const char* why) {
                "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
                "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
                "       [--backend toro|exact] [--max-link-chi2 X]\n"
-               "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n");
+               "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n"
+               "       [--link-errors] [--odom-model] [--no-odom-fusion] [--close-radius M] [--proximity-ratio R]\n"
+               "       [--proximity-icp-distance M] [--proximity-max-translation M]\n");
   return 2;
 }
 
@@ -62,6 +73,9 @@ bool parse(int argc, char** argv, Options* o) {
     if (a == "--odom-noise") o->odom_noise = true;
     else if (a == "--laser-only") o->laser_only = true;
     else if (a == "--json") o->json = true;
+    else if (a == "--link-errors") o->link_errors = true;
+    else if (a == "--odom-model") o->odom_model = true;
+    else if (a == "--no-odom-fusion") o->odom_fusion = false;
     else if (!has_value) return false;
     else if (a == "--bag") o->bag = value();
     else if (a == "--carmen") o->carmen = value();
@@ -75,6 +89,10 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--time-limit") o->time_limit = std::stod(value());
     else if (a == "--period") o->period = std::stod(value());
     else if (a == "--max-link-chi2") o->max_link_chi2 = std::stod(value());
+    else if (a == "--close-radius") o->close_radius = std::stod(value());
+    else if (a == "--proximity-ratio") o->proximity_ratio = std::stod(value());
+    else if (a == "--proximity-icp-distance") o->proximity_icp_distance = std::stod(value());
+    else if (a == "--proximity-max-translation") o->proximity_max_translation = std::stod(value());
     else if (a == "--backend") o->backend = value();
     else if (a == "--max-frames") o->max_frames = std::stoul(value());
     else return false;
@@ -139,6 +157,16 @@ Status loadBag(const Options& o, Input* in) {
   return Status::Ok();
 }
 
+// The engine's odometry covariance from the noise model the replay applies: per-frame sigmas, the
+// systematic errors added to them as if they were random (an upper bound), small floors.
+void setOdometryModel(const OdometryNoiseModel& m, EngineConfig* cfg) {
+  cfg->odometry_linear_variance = 1e-6;
+  cfg->odometry_angular_variance = 1e-7;
+  cfg->odometry_linear_sigma_per_m = m.translation_sigma_ratio + std::abs(m.distance_scale_error);
+  cfg->odometry_angular_sigma_per_rad = m.rotation_sigma_ratio;
+  cfg->odometry_angular_sigma_per_m = m.rotation_sigma_per_meter + std::abs(m.heading_drift_per_meter);
+}
+
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -186,6 +214,12 @@ int main(int argc, char** argv) {
   cfg.memory.time_limit = o.time_limit;
   if (o.period >= 0) cfg.acquisition_period = o.period;
   if (o.max_link_chi2 >= 0) cfg.optimizer.max_link_chi2 = o.max_link_chi2;
+  cfg.fuse_odometry_with_icp = o.odom_fusion;
+  if (o.close_radius > 0) cfg.proximity.close_radius = o.close_radius;
+  if (o.proximity_ratio >= 0) cfg.proximity.icp.correspondence_ratio = o.proximity_ratio;
+  if (o.proximity_icp_distance > 0) cfg.proximity.icp.initial_correspondence_distance = o.proximity_icp_distance;
+  if (o.proximity_max_translation >= 0) cfg.proximity.icp.max_translation = o.proximity_max_translation;
+  if (o.odom_noise && o.odom_model) setOdometryModel(OdometryNoiseModel(), &cfg);
   if (!o.backend.empty() && !parseBackend(o.backend, &cfg.optimizer.backend)) return usage("--backend toro|exact");
   cfg.use_vision = false;  // these log formats carry no images (--laser-only is implied)
   (void)o.laser_only;
@@ -232,6 +266,14 @@ int main(int argc, char** argv) {
     est_tum.push_back({f.stamp, p->second});
     odo_tum.push_back({f.stamp, f.odom});
     if (!in.truth.empty()) gt.push_back(in.truth[kv.second]);
+  }
+  if (o.link_errors && !in.truth.empty()) {
+    std::map<NodeId, Pose2D> truth_of, odom_of;
+    for (const auto& kv : frame_of) {
+      truth_of[kv.first] = in.truth[kv.second];
+      odom_of[kv.first] = in.frames[kv.second].odom;
+    }
+    splam_mm::tools::printLinkErrors(graph, truth_of, odom_of);
   }
   if (!o.trajectory.empty()) writeTumFile(o.trajectory, est_tum);
   if (!o.odom_trajectory.empty()) writeTumFile(o.odom_trajectory, odo_tum);
