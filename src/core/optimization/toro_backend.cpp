@@ -19,12 +19,6 @@
 #include <cmath>
 #include <deque>
 #include <limits>
-#include <cstdio>
-#include <cstdlib>
-
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 
 #include "optimization/backends.h"
 
@@ -164,46 +158,6 @@ class Toro {
     }
   }
 
-  // Refinement sweep: per constraint, the gradient of its cost w.r.t. the parameters of its path
-  // nodes (linearizeEdge's Jacobians, rotation-translation coupling included), preconditioned by
-  // the inverse 3x3 block of M, one step size `lambda` for every constraint (capped by the
-  // constraint's own stability bound 1 / s_e). Rotating both ends' headings (parameters at and
-  // above the top of the path) also changes a constraint's cost; that part of the gradient is
-  // accumulated over the sweep and applied once at its end.
-  void refine(double lambda) {
-    computeBlockPreconditioner();
-    std::vector<double> coupling(base_.size(), 0.0);
-    for (size_t k = 0; k < paths_.size(); ++k) {
-      const EdgePath& path = paths_[k];
-      if (path.length() == 0) continue;
-      const Problem::Edge& e = p_.edges[path.edge];
-      const Vec3 vi = pose(e.i), vj = pose(e.j);
-      const Pose2D xi(vi(0), vi(1), vi(2)), xj(vj(0), vj(1), vj(2));
-      const EdgeLinearization lin = linearizeEdge(*e.link, xi, xj, objective_);
-      double w = 1.0;
-      if (e.robust && p_.robust_phi > 0.0) w = dcsWeight(lin.cost(), p_.robust_phi);
-      const Vec3 we = w * lin.omega * lin.error;
-      const Vec3 gi = lin.jacobian_i.transpose() * we, gj = lin.jacobian_j.transpose() * we;
-      const double step = std::min(lambda, cap_[k]);
-      for (int u : path.side_i) shift(u, -step * (minv_[u] * gi));
-      for (int u : path.side_j) shift(u, -step * (minv_[u] * gj));
-      coupling[path.top] += step * (gi(2) + gj(2));
-    }
-    // Subtree sums (children before parents): node u's heading parameter moves every constraint
-    // whose path top is in its subtree.
-    for (auto it = tree_.order.rbegin(); it != tree_.order.rend(); ++it) {
-      const int u = *it;
-      if (tree_.parent[u] >= 0) coupling[tree_.parent[u]] += coupling[u];
-    }
-    for (int u : tree_.order) {
-      if (u != p_.root && !std::getenv("SPLAM_NOCOUPLE")) shift(u, -(minv_[u] * Vec3(0.0, 0.0, coupling[u])));
-    }
-  }
-
-  /** Largest refinement step (1 / max_e s_e) and the smallest cap (1 / min_e s_e). */
-  double minCap() const { return *std::min_element(cap_.begin(), cap_.end()); }
-  double maxCap() const { return *std::max_element(cap_.begin(), cap_.end()); }
-
   std::vector<Pose2D> poses() const {
     std::vector<Pose2D> out(base_.size());
     for (size_t i = 0; i < base_.size(); ++i) {
@@ -248,47 +202,6 @@ class Toro {
     }
   }
 
-  // Refinement preconditioner: per node, the inverse of the 3x3 sum of J^T Omega J over the
-  // constraints whose path contains it (J = the Jacobian of the path end on its side), and per
-  // constraint the cap 1 / s_e, s_e the largest eigenvalue of the change of its own error per unit
-  // step (Omega^1/2 (J_i T_i J_i^T + J_j T_j J_j^T) Omega^1/2, T = sum of the inverse blocks on
-  // each side): a step <= 1 / s_e does not overshoot the constraint.
- public:
-  void computeBlockPreconditioner() {
-    std::vector<Eigen::Matrix3d> m(base_.size(), Eigen::Matrix3d::Zero());
-    std::vector<EdgeLinearization> lins;
-    for (const EdgePath& path : paths_) {
-      const Problem::Edge& e = p_.edges[path.edge];
-      const Vec3 vi = pose(e.i), vj = pose(e.j);
-      lins.push_back(linearizeEdge(*e.link, Pose2D(vi(0), vi(1), vi(2)), Pose2D(vj(0), vj(1), vj(2)), objective_));
-      const EdgeLinearization& lin = lins.back();
-      const Eigen::Matrix3d hi = lin.jacobian_i.transpose() * lin.omega * lin.jacobian_i;
-      const Eigen::Matrix3d hj = lin.jacobian_j.transpose() * lin.omega * lin.jacobian_j;
-      for (int u : path.side_i) m[u] += hi;
-      for (int u : path.side_j) m[u] += hj;
-    }
-    minv_.assign(base_.size(), Eigen::Matrix3d::Zero());
-    for (size_t u = 0; u < m.size(); ++u) {
-      if (m[u].trace() > 0.0) minv_[u] = (m[u] + 1e-12 * m[u].trace() * Eigen::Matrix3d::Identity()).inverse();
-    }
-    cap_.assign(paths_.size(), 1.0);
-    for (size_t k = 0; k < paths_.size(); ++k) {
-      const EdgePath& path = paths_[k];
-      const EdgeLinearization& lin = lins[k];
-      Eigen::Matrix3d ti = Eigen::Matrix3d::Zero(), tj = Eigen::Matrix3d::Zero();
-      for (int u : path.side_i) ti += minv_[u];
-      for (int u : path.side_j) tj += minv_[u];
-      const Eigen::Matrix3d a = lin.jacobian_i * ti * lin.jacobian_i.transpose() + lin.jacobian_j * tj * lin.jacobian_j.transpose();
-      const Eigen::LLT<Eigen::Matrix3d> llt(lin.omega);
-      const Eigen::Matrix3d l = llt.matrixL();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-      es.computeDirect(l.transpose() * a * l, Eigen::EigenvaluesOnly);
-      const double s = es.eigenvalues().maxCoeff();
-      cap_[k] = s > 0.0 ? 1.0 / s : 1.0;
-    }
-  }
-
- private:
   void computePreconditioner() {
     const double inf = std::numeric_limits<double>::max();
     gamma_ = Vec3(inf, inf, inf);
@@ -324,8 +237,6 @@ class Toro {
   std::vector<int> first_, last_;
   Vec3 gamma_, scale_;
   std::vector<EdgePath> paths_;
-  std::vector<Eigen::Matrix3d> minv_;
-  std::vector<double> cap_;
 };
 
 }  // namespace
@@ -346,19 +257,7 @@ Status runToro(const Problem& problem, const OptimizerConfig& config, BackendRes
   const std::vector<Pose2D> init =
       config.toro_init == TreeInitialization::kSpanningTree ? spanningTreePoses(problem) : problem.poses;
   Toro toro(problem, init, config.objective, config.toro_constant_step);
-  const char* en = std::getenv("SPLAM_TORO_N");
-  const int n = en ? std::atoi(en) : config.iterations;
-  for (int it = 1; it <= n; ++it) toro.iterate(it);
-  const char* er = std::getenv("SPLAM_TORO_REFINE");
-  const int refine = er ? std::atoi(er) : 0;
-  toro.computeBlockPreconditioner();
-  const double lo = toro.minCap(), hi = std::getenv("SPLAM_TORO_HI") ? lo * std::atof(std::getenv("SPLAM_TORO_HI")) : toro.maxCap();
-  const int decay = (3 * refine) / 4;
-  for (int it = 0; it < refine; ++it) {
-    const double lambda = it < decay ? hi * std::pow(lo / hi, static_cast<double>(it) / decay) : lo;
-    toro.refine(lambda);
-  }
-  if (std::getenv("SPLAM_TORO_DEBUG")) std::fprintf(stderr, "caps %g .. %g\n", lo, hi);
+  for (int it = 1; it <= config.iterations; ++it) toro.iterate(it);
   result->poses = toro.poses();
   result->iterations = config.iterations;
   return Status::Ok();
