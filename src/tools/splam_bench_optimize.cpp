@@ -1,15 +1,18 @@
 // Optimizer benchmark (issue 4). Run from anywhere; reads ../shared/data/pose_graphs in place.
-//   splam_bench_optimize [--quick] [--only files|local|loops]
+//   splam_bench_optimize [--quick] [--only files|local|loops] [--repeat N]
 // 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
 //    odometry where there is none): each back end / objective, final chi2 (g2o), chi2_node_frame,
-//    SE-Sync cost, time; against best known chi2 (44.419, 3533.8, 512.06: minima of the node-frame
-//    chi2) and SE-Sync f* (52.35, 6432, 638.6).
+//    SE-Sync cost, median (and min) wall time and median process CPU time over --repeat N runs
+//    (default 1; CPU time is the steadier figure on a shared machine); against best known chi2
+//    (44.419, 3533.8, 512.06: minima of the node-frame chi2) and SE-Sync f* (52.35, 6432, 638.6).
 // 2) A 1,000-node local map with 200 loop links (synthetic, seeded): median / p99 time per back end.
 // 3) ring / ringCity with 100 random false loop closures (seeded): ATE clean, corrupted without and
 //    with the safety check.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <random>
 #include <string>
 #include <vector>
@@ -36,7 +39,7 @@ OptimizerConfig cfg(OptimizerBackend b, Objective o, double reject = 0.0) {
   return c;
 }
 
-void benchFiles() {
+void benchFiles(int repeats) {
   struct File { const char* name; double chi2_best, fstar; };
   const File files[] = {{"intel_sesync_1728.g2o", 44.419, 52.35}, {"manhattan_sesync_3500.g2o", 3533.8, 6432},
                         {"city10000.g2o", 512.06, 638.6}};
@@ -56,12 +59,19 @@ void benchFiles() {
       OptimizationResult r;
       OptimizerConfig c = cfg(run.first, run.second);
       c.toro_constant_step = k == 5;  // last line: toro chi2_node_frame with the constant step
-      if (!GraphOptimizer(c).optimize(g, g.poses.rbegin()->first, &r).ok()) continue;
+      std::vector<double> ms, cpu;
+      for (int rep = 0; rep < repeats; ++rep) {
+        const std::clock_t c0 = std::clock();
+        if (!GraphOptimizer(c).optimize(g, g.poses.rbegin()->first, &r).ok()) break;
+        cpu.push_back(1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+        ms.push_back(r.time_ms);
+      }
+      if (static_cast<int>(ms.size()) < repeats) continue;
       const PoseGraph2D out{r.poses, g.links};
       const double cn = chi2NodeFrame(out), cs = sesyncCost(out);
-      std::printf("  %-5s%s %-15s it %3d time %8.1f ms | chi2 %12.4f chi2_node_frame %12.4f (%+.3f%% vs best) | "
+      std::printf("  %-5s%s %-15s it %3d time %8.1f ms (min %7.1f, cpu %7.1f) | chi2 %12.4f chi2_node_frame %12.4f (%+.3f%% vs best) | "
                   "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), k == 5 ? "(c)" : "   ", objectiveName(run.second), r.iterations,
-                  r.time_ms, chi2(out), cn, 100 * (cn - f.chi2_best) / f.chi2_best, cs, 100 * (cs - f.fstar) / f.fstar);
+                  pct(ms, 0.5), pct(ms, 0.0), pct(cpu, 0.5), chi2(out), cn, 100 * (cn - f.chi2_best) / f.chi2_best, cs, 100 * (cs - f.fstar) / f.fstar);
     }
   }
 }
@@ -101,18 +111,20 @@ void benchLocalMap(int repeats) {
   }
   std::printf("== local map: %zu nodes, %d loop links (target <= 20 ms) ==\n", g.poses.size(), loops);
   for (OptimizerBackend b : {OptimizerBackend::kToro, OptimizerBackend::kExact}) {
-    std::vector<double> ms;
+    std::vector<double> ms, cpu;
     OptimizationResult r;
     OptimizerConfig c = cfg(b, Objective::kChi2, 50.0);
     if (b == OptimizerBackend::kToro) c.iterations = 100;
     for (int k = 0; k < repeats; ++k) {
+      const std::clock_t c0 = std::clock();
       GraphOptimizer(c).optimize(g, 1000, &r);
+      cpu.push_back(1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
       ms.push_back(r.time_ms);
     }
     std::map<NodeId, Pose2D> t;
     for (int i = 0; i < 1000; ++i) t[i + 1] = truth[i];
-    std::printf("  %-5s median %.2f ms p99 %.2f ms | chi2 %.2f | ATE %.4f m (odometry %.4f m) | rejected %zu\n",
-                backendName(b), pct(ms, 0.5), pct(ms, 0.99), r.final_chi2, absoluteTrajectoryError(r.poses, t),
+    std::printf("  %-5s median %.2f ms p99 %.2f ms (cpu median %.2f ms) | chi2 %.2f | ATE %.4f m (odometry %.4f m) | rejected %zu\n",
+                backendName(b), pct(ms, 0.5), pct(ms, 0.99), pct(cpu, 0.5), r.final_chi2, absoluteTrajectoryError(r.poses, t),
                 absoluteTrajectoryError(g.poses, t), r.rejected.size());
   }
 }
@@ -155,13 +167,15 @@ void benchFalseLoops(const std::string& name) {
 
 int main(int argc, char** argv) {
   bool quick = false;
+  int repeats = 1;
   std::string only;  // files | local | loops
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--quick") quick = true;
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
+    else if (a == "--repeat" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
   }
-  if (only.empty() || only == "files") benchFiles();
+  if (only.empty() || only == "files") benchFiles(repeats);
   if (only.empty() || only == "local") benchLocalMap(quick ? 3 : 21);
   if (only.empty() || only == "loops") {
     benchFalseLoops("ring");

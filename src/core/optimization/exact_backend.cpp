@@ -2,12 +2,13 @@
 // Chordal relaxation (Carlone et al. 2015, 2D): rotations as unconstrained (cos, sin) vectors with
 // linear constraints r_j = Rot(theta_ij) r_i, solved in least squares and projected back onto
 // SO(2); then translations by linear least squares with the rotations fixed.
+#include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
-#include <array>
 #include <algorithm>
 #include <cmath>
 
 #include "optimization/backends.h"
+#include "optimization/block_sparse.h"
 
 namespace splam_mm {
 namespace core {
@@ -23,64 +24,102 @@ Eigen::Matrix2d rot(double a) {
   return r;
 }
 
-// Variable index of each node (-1 for the root).
+// Variable index of each node (-1 for the root), in a fill-reducing order: AMD on the node graph
+// (one vertex per pose, not per scalar), so the 2x2 (chordal) and 3x3 (LM) block systems are
+// assembled already permuted and factorized with the natural ordering; one ordering serves all
+// three systems instead of an AMD run on each scalar system.
 std::vector<int> variables(const Problem& p) {
-  std::vector<int> var(p.poses.size(), -1);
+  const int n = static_cast<int>(p.poses.size());
+  std::vector<int> compact(n, -1);
   int k = 0;
-  for (int i = 0; i < static_cast<int>(p.poses.size()); ++i) {
-    if (i != p.root) var[i] = k++;
+  for (int i = 0; i < n; ++i) {
+    if (i != p.root) compact[i] = k++;
+  }
+  if (k == 0) return compact;
+  Triplets t;
+  for (int v = 0; v < k; ++v) t.emplace_back(v, v, 1.0);
+  for (const auto& e : p.edges) {
+    const int a = compact[e.i], b = compact[e.j];
+    if (a < 0 || b < 0 || a == b) continue;
+    t.emplace_back(a, b, 1.0);
+    t.emplace_back(b, a, 1.0);
+  }
+  SpMat pattern(k, k);
+  pattern.setFromTriplets(t.begin(), t.end());
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> perm;
+  Eigen::AMDOrdering<int>()(pattern, perm);  // perm.indices()(new) = old
+  std::vector<int> position(k);
+  for (int v = 0; v < k; ++v) position[perm.indices()(v)] = v;
+  std::vector<int> var(n, -1);
+  for (int i = 0; i < n; ++i) {
+    if (compact[i] >= 0) var[i] = position[compact[i]];
   }
   return var;
 }
 
-void addBlock(Triplets* t, int r0, int c0, const Eigen::Matrix2d& b) {
-  for (int r = 0; r < 2; ++r)
-    for (int c = 0; c < 2; ++c) t->emplace_back(r0 + r, c0 + c, b(r, c));
+// LDL^T without a permutation of its own: the systems are assembled in the order of variables().
+template <int UpLo>
+using NaturalLDLT = Eigen::SimplicialLDLT<SpMat, UpLo, Eigen::NaturalOrdering<int>>;
+
+std::vector<std::pair<int, int>> variablePairs(const Problem& p, const std::vector<int>& var) {
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& e : p.edges) pairs.push_back({var[e.i], var[e.j]});
+  return pairs;
 }
 
-// Solves sum over edges ||x_j - A_e x_i - u_e||^2_{W_e} for 2-vectors x (root fixed at x_root).
-bool solveLinear2(const Problem& p, const std::vector<int>& var, const std::vector<Eigen::Matrix2d>& a,
-                  const std::vector<Eigen::Vector2d>& u, const std::vector<Eigen::Matrix2d>& w,
-                  const Eigen::Vector2d& x_root, std::vector<Eigen::Vector2d>* x) {
-  const int n = static_cast<int>(p.poses.size()) - 1;
-  Triplets t;
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(2 * n);
-  for (size_t e = 0; e < p.edges.size(); ++e) {
-    const int vi = var[p.edges[e].i], vj = var[p.edges[e].j];
-    const Eigen::Matrix2d& A = a[e];
-    const Eigen::Matrix2d& W = w[e];
-    // residual = x_j - A x_i - u
-    Eigen::Vector2d c = -u[e];
-    if (vi < 0) c -= A * x_root;
-    if (vj < 0) c += x_root;
-    if (vj >= 0) {
-      addBlock(&t, 2 * vj, 2 * vj, W);
-      b.segment<2>(2 * vj) -= W * c;
-    }
-    if (vi >= 0) {
-      addBlock(&t, 2 * vi, 2 * vi, A.transpose() * W * A);
-      b.segment<2>(2 * vi) += A.transpose() * W * c;
-    }
-    if (vi >= 0 && vj >= 0) {
-      addBlock(&t, 2 * vj, 2 * vi, -W * A);
-      addBlock(&t, 2 * vi, 2 * vj, -A.transpose() * W);
-    }
+// Solves sum over edges ||x_j - A_e x_i - u_e||^2_{W_e} for 2-vectors x (root fixed at x_root);
+// the pattern and its symbolic factorization serve both chordal solves.
+class LinearSolver2 {
+ public:
+  LinearSolver2(const Problem& p, const std::vector<int>& var)
+      : p_(p), var_(var), h_(static_cast<int>(p.poses.size()) - 1, variablePairs(p, var)) {
+    solver_.analyzePattern(h_.matrix());
   }
-  SpMat h(2 * n, 2 * n);
-  h.setFromTriplets(t.begin(), t.end());
-  Eigen::SimplicialLDLT<SpMat> solver(h);
-  if (solver.info() != Eigen::Success) return false;
-  const Eigen::VectorXd sol = solver.solve(b);
-  if (solver.info() != Eigen::Success || !sol.allFinite()) return false;
-  x->assign(p.poses.size(), x_root);
-  for (size_t i = 0; i < p.poses.size(); ++i) {
-    if (var[i] >= 0) (*x)[i] = sol.segment<2>(2 * var[i]);
-  }
-  return true;
-}
 
-bool chordalInitialization(const Problem& p, Objective objective, std::vector<Pose2D>* out) {
-  const std::vector<int> var = variables(p);
+  bool solve(const std::vector<Eigen::Matrix2d>& a, const std::vector<Eigen::Vector2d>& u,
+             const std::vector<Eigen::Matrix2d>& w, const Eigen::Vector2d& x_root, std::vector<Eigen::Vector2d>* x) {
+    h_.setZero();
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(h_.size());
+    for (size_t e = 0; e < p_.edges.size(); ++e) {
+      const int vi = var_[p_.edges[e].i], vj = var_[p_.edges[e].j];
+      const Eigen::Matrix2d& A = a[e];
+      const Eigen::Matrix2d& W = w[e];
+      Eigen::Vector2d c = -u[e];  // residual = x_j - A x_i - u
+      if (vi < 0) c -= A * x_root;
+      if (vj < 0) c += x_root;
+      if (vj >= 0) {
+        h_.addDiagonal(vj, W);
+        b.segment<2>(2 * vj) -= W * c;
+      }
+      if (vi >= 0) {
+        h_.addDiagonal(vi, A.transpose() * W * A);
+        b.segment<2>(2 * vi) += A.transpose() * W * c;
+      }
+      if (vi >= 0 && vj >= 0 && vi != vj) {
+        if (vj > vi) h_.addOffDiagonal(e, vi, -W * A);  // block (j, i)
+        else h_.addOffDiagonal(e, vj, -A.transpose() * W);  // block (i, j)
+      }
+    }
+    solver_.factorize(h_.matrix());
+    if (solver_.info() != Eigen::Success) return false;
+    const Eigen::VectorXd sol = solver_.solve(b);
+    if (solver_.info() != Eigen::Success || !sol.allFinite()) return false;
+    x->assign(p_.poses.size(), x_root);
+    for (size_t i = 0; i < p_.poses.size(); ++i) {
+      if (var_[i] >= 0) (*x)[i] = sol.segment<2>(2 * var_[i]);
+    }
+    return true;
+  }
+
+ private:
+  const Problem& p_;
+  const std::vector<int>& var_;
+  BlockSparseLower<2> h_;
+  NaturalLDLT<Eigen::Lower> solver_;
+};
+
+bool chordalInitialization(const Problem& p, const std::vector<int>& var, Objective objective,
+                           std::vector<Pose2D>* out) {
   const size_t m = p.edges.size();
   std::vector<Eigen::Matrix2d> a(m), w(m);
   std::vector<Eigen::Vector2d> u(m, Eigen::Vector2d::Zero());
@@ -92,8 +131,9 @@ bool chordalInitialization(const Problem& p, Objective objective, std::vector<Po
     w[e] = (objective == Objective::kIsotropic ? kappa : l.information(2, 2)) * Eigen::Matrix2d::Identity();
   }
   const Pose2D& root = p.poses[p.root];
+  LinearSolver2 linear(p, var);
   std::vector<Eigen::Vector2d> cs;
-  if (!solveLinear2(p, var, a, u, w, Eigen::Vector2d(std::cos(root.theta), std::sin(root.theta)), &cs)) {
+  if (!linear.solve(a, u, w, Eigen::Vector2d(std::cos(root.theta), std::sin(root.theta)), &cs)) {
     return false;
   }
   std::vector<double> theta(p.poses.size());
@@ -112,7 +152,7 @@ bool chordalInitialization(const Problem& p, Objective objective, std::vector<Po
                                               : Eigen::Matrix2d(f * l.information.topLeftCorner<2, 2>() * f.transpose());
   }
   std::vector<Eigen::Vector2d> t;
-  if (!solveLinear2(p, var, a, u, w, root.translation(), &t)) return false;
+  if (!linear.solve(a, u, w, root.translation(), &t)) return false;
   out->resize(p.poses.size());
   for (size_t i = 0; i < t.size(); ++i) (*out)[i] = Pose2D(t[i].x(), t[i].y(), theta[i]);
   (*out)[p.root] = root;
@@ -122,32 +162,15 @@ bool chordalInitialization(const Problem& p, Objective objective, std::vector<Po
 // Gauss-Newton system with a fixed sparsity pattern (lower triangle) filled in place.
 class NormalEquations {
  public:
-  NormalEquations(const Problem& p, const std::vector<int>& var) : p_(p), var_(var) {
-    const int n = 3 * (static_cast<int>(p.poses.size()) - 1);
-    Triplets t;
-    for (int v = 0; v < n / 3; ++v) addPattern(&t, v, v);
-    for (const auto& e : p.edges) {
-      const int a = var[e.i], b = var[e.j];
-      if (a >= 0 && b >= 0 && a != b) addPattern(&t, std::max(a, b), std::min(a, b));
-    }
-    h_.resize(n, n);
-    h_.setFromTriplets(t.begin(), t.end());
-    h_.makeCompressed();
-    for (int k = 0; k < n; ++k) diag_.push_back(index(k, k));
-    blocks_.resize(p.edges.size());
-    for (size_t e = 0; e < p.edges.size(); ++e) {
-      const int a = var[p.edges[e].i], b = var[p.edges[e].j];
-      if (a < 0 || b < 0 || a == b) continue;
-      const int hi = std::max(a, b), lo = std::min(a, b);
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) blocks_[e][3 * r + c] = index(3 * hi + r, 3 * lo + c);
-    }
-    g_.resize(n);
+  NormalEquations(const Problem& p, const std::vector<int>& var)
+      : p_(p), var_(var), h_(static_cast<int>(p.poses.size()) - 1, variablePairs(p, var)) {
+    for (int k = 0; k < h_.size(); ++k) diag_.push_back(h_.diagonalIndex(k));
+    g_.resize(h_.size());
   }
 
   /** Fills H = J^T W J and g = J^T W e at `poses`; returns the cost. */
   double build(const std::vector<Pose2D>& poses, Objective objective) {
-    std::fill(h_.valuePtr(), h_.valuePtr() + h_.nonZeros(), 0.0);
+    h_.setZero();
     g_.setZero();
     double cost = 0.0;
     for (size_t k = 0; k < p_.edges.size(); ++k) {
@@ -160,49 +183,31 @@ class NormalEquations {
       const int a = var_[e.i], b = var_[e.j];
       const Eigen::Matrix3d wi = w * lin.omega * lin.jacobian_i, wj = w * lin.omega * lin.jacobian_j;
       if (a >= 0) {
-        addDiag(a, lin.jacobian_i.transpose() * wi);
+        h_.addDiagonal(a, lin.jacobian_i.transpose() * wi);
         g_.segment<3>(3 * a) += wi.transpose() * lin.error;
       }
       if (b >= 0) {
-        addDiag(b, lin.jacobian_j.transpose() * wj);
+        h_.addDiagonal(b, lin.jacobian_j.transpose() * wj);
         g_.segment<3>(3 * b) += wj.transpose() * lin.error;
       }
-      if (a >= 0 && b >= 0 && a != b) {
-        const Eigen::Matrix3d off = a > b ? Eigen::Matrix3d(lin.jacobian_i.transpose() * wj)
-                                          : Eigen::Matrix3d(lin.jacobian_j.transpose() * wi);
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) h_.valuePtr()[blocks_[k][3 * r + c]] += off(r, c);
+      if (a >= 0 && b >= 0 && a != b) {  // block (max, min): J_max^T W J_min
+        if (a > b) h_.addOffDiagonal(k, b, lin.jacobian_i.transpose() * wj);
+        else h_.addOffDiagonal(k, a, lin.jacobian_j.transpose() * wi);
       }
     }
     return cost;
   }
 
-  SpMat& hessian() { return h_; }
+  SpMat& hessian() { return h_.matrix(); }
   const Eigen::VectorXd& gradient() const { return g_; }
   const std::vector<int>& diagonal() const { return diag_; }
 
  private:
-  static void addPattern(Triplets* t, int hi, int lo) {
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c)
-        if (hi != lo || r >= c) t->emplace_back(3 * hi + r, 3 * lo + c, 0.0);
-  }
-  int index(int row, int col) const {
-    const int* inner = h_.innerIndexPtr();
-    const int begin = h_.outerIndexPtr()[col], end = h_.outerIndexPtr()[col + 1];
-    return static_cast<int>(std::lower_bound(inner + begin, inner + end, row) - inner);
-  }
-  void addDiag(int v, const Eigen::Matrix3d& m) {
-    for (int c = 0; c < 3; ++c)
-      for (int r = c; r < 3; ++r) h_.coeffRef(3 * v + r, 3 * v + c) += m(r, c);
-  }
-
   const Problem& p_;
   const std::vector<int>& var_;
-  SpMat h_;
+  BlockSparseLower<3> h_;
   Eigen::VectorXd g_;
   std::vector<int> diag_;
-  std::vector<std::array<int, 9>> blocks_;
 };
 
 std::vector<Pose2D> applyStep(const std::vector<Pose2D>& poses, const std::vector<int>& var,
@@ -229,7 +234,8 @@ double totalCost(const Problem& p, const std::vector<Pose2D>& poses, Objective o
 
 Status runExact(const Problem& problem, const OptimizerConfig& config, BackendResult* result) {
   std::vector<Pose2D> poses = problem.poses;  // the robust stage starts from the given guess
-  if (problem.robust_phi <= 0.0 && !chordalInitialization(problem, config.objective, &poses)) {
+  const std::vector<int> var = variables(problem);
+  if (problem.robust_phi <= 0.0 && !chordalInitialization(problem, var, config.objective, &poses)) {
     return Status(StatusCode::kInternal, "chordal initialization failed (singular system)");
   }
   result->iterations = 0;
@@ -237,9 +243,8 @@ Status runExact(const Problem& problem, const OptimizerConfig& config, BackendRe
     result->poses = poses;
     return Status::Ok();
   }
-  const std::vector<int> var = variables(problem);
   NormalEquations ne(problem, var);
-  Eigen::SimplicialLDLT<SpMat, Eigen::Lower> solver;
+  NaturalLDLT<Eigen::Lower> solver;
   solver.analyzePattern(ne.hessian());
   double lambda = 1e-6;
   for (int it = 0; it < config.iterations; ++it) {
