@@ -4,7 +4,7 @@ optimizer:
   backend: toro               # toro (tree parameterization + SGD) | exact (chordal init + sparse Levenberg-Marquardt)
   objective: chi2             # chi2 (g2o) | chi2_node_frame (translation error in node i's frame, TORO's own) | isotropic (SE-Sync; exact only)
   iterations: 100             # SGD passes (toro) or maximum LM iterations (exact)
-  epsilon: 1.0e-10            # exact: stop when the relative cost decrease is below this
+  epsilon: 1.0e-6             # exact: stop when an iteration's relative cost decrease is below this
   toro_constant_step: false   # toro: one step factor per dimension instead of TORO's per-constraint |path|/sum(M^-1) (unbiased; Intel better, City10000 worse)
   toro_init: given            # toro initial guess: given (the input poses) | tree (links composed along the BFS tree from the root)
   # Loop-closure safety check (only when the plain solution has a link beyond max_link_chi2):

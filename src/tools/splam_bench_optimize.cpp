@@ -1,5 +1,5 @@
 // Optimizer benchmark (issue 4). Run from anywhere; reads ../shared/data/pose_graphs in place.
-//   splam_bench_optimize [--quick] [--only files|local|loops] [--repeat N]
+//   splam_bench_optimize [--quick] [--only files|local|loops] [--repeat N] [--epsilon E (exact back end)]
 // 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
 //    odometry where there is none): each back end / objective, final chi2 (g2o), chi2_node_frame,
 //    SE-Sync cost, median (and min) wall time and median process CPU time over --repeat N runs
@@ -25,6 +25,7 @@ using namespace splam_mm::core;
 namespace {
 
 const std::string kDir = std::string(SPLAM_DATA_DIR) + "/pose_graphs/";
+double g_epsilon = OptimizerConfig().epsilon;
 
 double pct(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -36,6 +37,7 @@ OptimizerConfig cfg(OptimizerBackend b, Objective o, double reject = 0.0) {
   c.backend = b;
   c.objective = o;
   c.max_link_chi2 = reject;
+  c.epsilon = g_epsilon;
   return c;
 }
 
@@ -173,6 +175,7 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--quick") quick = true;
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
+    else if (a == "--epsilon" && i + 1 < argc) g_epsilon = std::atof(argv[++i]);
     else if (a == "--repeat" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
   }
   if (only.empty() || only == "files") benchFiles(repeats);

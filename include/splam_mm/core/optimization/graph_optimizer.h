@@ -48,8 +48,9 @@ struct OptimizerConfig {
   Objective objective = Objective::kChi2;
   /** `optimizer/iterations`: SGD passes (toro) or maximum LM iterations (exact). */
   int iterations = 100;
-  /** `optimizer/epsilon`: exact back end stops when the relative cost decrease is below this. */
-  double epsilon = 1e-10;
+  /** `optimizer/epsilon`: exact back end stops when the relative cost decrease of an iteration is
+   *  below this (1e-6: the further decrease is < 1e-6 of the cost on the issue-4 files, measured). */
+  double epsilon = 1e-6;
   /** `optimizer/toro_init`: initial guess of the toro back end. */
   TreeInitialization toro_init = TreeInitialization::kGiven;
   /** `optimizer/toro_constant_step`: one step factor per dimension instead of TORO's per-constraint
