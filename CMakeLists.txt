@@ -96,6 +96,9 @@ foreach(src ${SPLAM_TOOL_SOURCES})
   target_link_libraries(${name} splam_mm_core ${OpenCV_LIBS} ${catkin_LIBRARIES})
   add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
 endforeach()
+if(TARGET splam_mm_ros)  # --bag: rosbag through the bridge's conversions
+  target_link_libraries(splam_sim_record splam_mm_ros)
+endif()
 
 # ---- tests: one gtest binary per folder of test/unit (a core module) and test/bridge ----
 if(CATKIN_ENABLE_TESTING)

@@ -12,7 +12,8 @@ odom_rate: 50.0           # Hz, odom + tf odom->base_link + ground_truth
 odom_frame: odom
 base_frame: base_link
 laser_frame: laser
-camera_frame: camera_rgb_optical_frame
+camera_link_frame: camera_link   # tf base_link -> camera_link (the mount) -> camera_frame
+camera_frame: camera_rgb_optical_frame  # optical frame of the images (z forward, x right, y down)
 world_frame: world        # frame of ground_truth (no tf is published for it)
 seed: 1
 physics_rate: 100.0       # Hz
@@ -54,10 +55,11 @@ camera:
   fy: 0.0
   cx: -1.0                # < 0: (width - 1) / 2
   cy: -1.0
-  x: 0.1                  # mount of the (level) camera in base_link (m, rad)
+  x: 0.1                  # mount of camera_link in base_link (m, rad)
   y: 0.0
-  z: 1.0
+  z: 1.0                  # height of the optical centre
   yaw: 0.0
+  pitch: 0.35             # rad, > 0 looks down (0.35: the floor from ~1 m ahead of the camera, the horizon still in view)
   rate: 15.0              # Hz
   depth_min: 0.5          # m
   depth_max: 4.5          # m

@@ -46,6 +46,7 @@ registration:
 features:
   detector: SIFT                 # SIFT | ORB | GFTT_ORB | AKAZE
   max_features: 400
+  max_width: 320                 # px: wider images are downscaled for features (640x480 -> 320x240), 0 = full size
 vocabulary:
   float_index: kmeans            # kmeans (deterministic for a seed) | kdtrees (FLANN randomized, faster rebuilds)
   nndr_ratio: 0.8                # nearest-neighbour distance ratio: above it a descriptor becomes a new word

@@ -42,6 +42,7 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   core::Status s = core::parseDetectorType(detector, &c->features.detector);
   if (!s.ok()) return s;
   readParam(nh, "features/max_features", &c->features.max_features);
+  readParam(nh, "features/max_width", &c->features.max_width);
   std::string index = core::floatIndexTypeName(c->loop_closure.vocabulary.float_index);
   readParam(nh, "vocabulary/float_index", &index);
   if (!(s = core::parseFloatIndexType(index, &c->loop_closure.vocabulary.float_index)).ok()) return s;

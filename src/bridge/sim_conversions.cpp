@@ -48,6 +48,7 @@ core::Status readSimulatorConfig(const ros::NodeHandle& pnh, core::sim::Simulato
   readParam(pnh, "camera/y", &k.y);
   readParam(pnh, "camera/z", &k.z);
   readParam(pnh, "camera/yaw", &k.yaw);
+  readParam(pnh, "camera/pitch", &k.pitch);
   readParam(pnh, "camera/rate", &k.rate);
   readParam(pnh, "camera/depth_min", &k.depth_min);
   readParam(pnh, "camera/depth_max", &k.depth_max);

@@ -98,6 +98,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
     pnh.param<std::string>("base_frame", base_frame_, "base_link");
     pnh.param<std::string>("laser_frame", laser_frame_, "laser");
     pnh.param<std::string>("camera_frame", camera_frame_, "camera_rgb_optical_frame");
+    pnh.param<std::string>("camera_link_frame", camera_link_frame_, "camera_link");
     pnh.param<std::string>("world_frame", world_frame_, "world");
     pnh.param("odom_rate", odom_rate_, 50.0);
     pnh.param("speed", speed_, 1.0);
@@ -146,8 +147,10 @@ class SimulatorNodelet : public nodelet::Nodelet {
     const sim::SimulatorConfig& c = sim_.config();
     const core::Rigid3 laser = core::Rigid3::fromRpy(c.laser.x, c.laser.y, c.laser.z, 0, 0, c.laser.yaw);
     const ros::Time t = sim_time_ ? ros::Time(start_time_) : ros::Time::now();
+    // base_link -> camera_link (the mount, pitched) -> optical frame (z forward, x right, y down).
     static_tf_->sendTransform({bridge::toTransformMsg(laser, t, base_frame_, laser_frame_),
-                              bridge::toTransformMsg(sim_.cameraModel().local_transform, t, base_frame_, camera_frame_)});
+                              bridge::toTransformMsg(c.camera.mount(), t, base_frame_, camera_link_frame_),
+                              bridge::toTransformMsg(sim::CameraConfig::opticalInLink(), t, camera_link_frame_, camera_frame_)});
   }
 
   void loop() {
@@ -303,7 +306,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   double speed_ = 1.0, odom_rate_ = 50.0, start_time_ = 1.0, lockstep_period_ = 0.0, lockstep_timeout_ = 0.0;
   ros::Time wall_origin_;
   int collisions_ = 0;
-  std::string odom_frame_, base_frame_, laser_frame_, camera_frame_, world_frame_;
+  std::string odom_frame_, base_frame_, laser_frame_, camera_frame_, camera_link_frame_, world_frame_;
   ros::Publisher odom_pub_, truth_pub_, scan_pub_, rgb_pub_, depth_pub_, info_pub_, clock_pub_;
   ros::Subscriber cmd_sub_, ack_sub_;
   ros::ServiceServer teleport_srv_, reset_srv_, door_srv_;

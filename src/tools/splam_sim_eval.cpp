@@ -5,7 +5,9 @@
 // against ground truth.
 //
 //   splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] [--width W --height H]
-//                  [--laser-only] [--db OUT.db] [--json]
+//                  [--pitch RAD] [--feature-width PX] [--laser-only] [--db OUT.db] [--json]
+// --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
+// (default FeatureConfig's; 0 = features on the full image).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,7 +30,8 @@ namespace {
 struct Options {
   std::string world = std::string(SPLAM_SOURCE_DIR) + "/config/worlds/office.yaml";
   std::string route = "short", db = "/tmp/splam_sim_eval.db", out;
-  int sessions = 2, width = 640, height = 480;
+  int sessions = 2, width = 640, height = 480, feature_width = FeatureConfig().max_width;
+  double pitch = sim::CameraConfig().pitch;
   uint32_t seed = 1;
   double time_limit = 0.2, revisit_radius = 1.0;
   bool laser_only = false, json = false;
@@ -50,6 +53,8 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--time-limit") o->time_limit = std::stod(v);
     else if (a == "--width") o->width = std::stoi(v);
     else if (a == "--height") o->height = std::stoi(v);
+    else if (a == "--pitch") o->pitch = std::stod(v);
+    else if (a == "--feature-width") o->feature_width = std::stoi(v);
     else return false;
   }
   return o->sessions >= 1;
@@ -133,7 +138,7 @@ int main(int argc, char** argv) {
     if (!parse(argc, argv, &o)) throw std::invalid_argument("usage");
   } catch (const std::exception&) {
     std::fprintf(stderr, "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
-                         "[--width W --height H] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] [--json]\n");
+                         "[--width W --height H] [--pitch RAD] [--feature-width PX] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] [--json]\n");
     return 2;
   }
   sim::World world;
@@ -143,6 +148,7 @@ int main(int argc, char** argv) {
   sc.seed = o.seed;
   sc.camera.width = o.width;
   sc.camera.height = o.height;
+  sc.camera.pitch = o.pitch;
   sim::Simulator simulator;
   if (s.ok()) s = simulator.init(world, sc);
   for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());
@@ -151,6 +157,7 @@ int main(int argc, char** argv) {
   EngineConfig cfg;
   cfg.memory.time_limit = o.time_limit;
   cfg.use_vision = !o.laser_only;
+  cfg.features.max_width = o.feature_width;
   Engine engine(cfg, store);
   if (s.ok()) s = engine.init(0.0);
   if (!s.ok()) return std::fprintf(stderr, "splam_sim_eval: %s\n", s.toString().c_str()), 1;
@@ -158,7 +165,7 @@ int main(int argc, char** argv) {
   std::map<NodeId, Truth> truth;
   std::map<NodeId, NodeId> closures;  // node -> matched node
   std::map<NodeId, Pose2D> closure_links;  // the accepted link's transform
-  std::vector<double> times;
+  std::vector<double> times, feature_times;
   size_t wm_max = 0, proximity = 0;
   std::map<std::string, int> rejections;
   double best_value = 0.0;
@@ -187,6 +194,7 @@ int main(int argc, char** argv) {
       if (!st.processed) continue;
       truth[st.node_id] = {simulator.groundTruth(), session, last};
       times.push_back(st.time_ms.at("total"));
+      if (st.time_ms.count("features")) feature_times.push_back(st.time_ms.at("features"));
       wm_max = std::max(wm_max, st.wm_size);
       proximity += st.proximity_links;
       if (st.loop_closure_id != kNoNode) {
@@ -240,9 +248,13 @@ int main(int argc, char** argv) {
     sessions_in_map.insert(truth.at(kv.first).session);
   }
   if (!o.out.empty()) writeOutputs(o.out, truth, poses, closures);
-  std::sort(times.begin(), times.end());
-  const double med = times.empty() ? 0 : times[times.size() / 2];
-  const double p99 = times.empty() ? 0 : times[std::min(times.size() - 1, size_t(0.99 * (times.size() - 1) + 0.5))];
+  auto quantile = [](std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, size_t(q * (v.size() - 1) + 0.5))];
+  };
+  const double med = quantile(times, 0.5), p99 = quantile(times, 0.99);
+  const double feat_med = quantile(feature_times, 0.5), feat_p99 = quantile(feature_times, 0.99);
   const double precision = closures.empty() ? 1.0 : double(true_closures) / closures.size();
   const double recall = revisits ? double(revisits_closed) / revisits : 0.0;
   const double ate = absoluteTrajectoryError(est, gt);
@@ -251,17 +263,18 @@ int main(int argc, char** argv) {
               closures.size(), true_closures, revisits, revisits_closed, proximity);
   std::printf("precision %.3f, recall %.3f; final map: %zu nodes from %zu session(s), ATE %.3f m\n", precision,
               recall, est.size(), sessions_in_map.size(), ate);
-  std::printf("iteration time median %.1f ms, p99 %.1f ms (T = %.0f ms), WM max %zu\n", med, p99,
-              o.time_limit * 1000, wm_max);
+  std::printf("iteration time median %.1f ms, p99 %.1f ms (T = %.0f ms), WM max %zu; features median %.1f ms, "
+              "p99 %.1f ms\n", med, p99, o.time_limit * 1000, wm_max, feat_med, feat_p99);
   std::printf("highest hypothesis value seen %.3f; refused proposals:", best_value);
   for (const auto& kv : rejections) std::printf(" [%s] x%d", kv.first.c_str(), kv.second);
   std::printf("\n");
   if (o.json) {
     std::printf("{\"nodes\": %zu, \"loop_closures\": %zu, \"true_loop_closures\": %zu, \"true_revisits\": %zu, "
                 "\"precision\": %.4f, \"recall\": %.4f, \"proximity_links\": %zu, \"sessions_joined\": %zu, "
-                "\"ate_m\": %.4f, \"time_ms_median\": %.2f, \"time_ms_p99\": %.2f, \"wm_size_max\": %zu}\n",
+                "\"ate_m\": %.4f, \"time_ms_median\": %.2f, \"time_ms_p99\": %.2f, \"wm_size_max\": %zu, "
+                "\"features_ms_median\": %.2f}\n",
                 truth.size(), closures.size(), true_closures, revisits, precision, recall, proximity,
-                sessions_in_map.size(), ate, med, p99, wm_max);
+                sessions_in_map.size(), ate, med, p99, wm_max, feat_med);
   }
   return 0;
 }

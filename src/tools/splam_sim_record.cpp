@@ -2,8 +2,11 @@
 // the run as a TUM RGB-D style folder plus a CARMEN log, so other SLAM systems can run on exactly
 // the same data. Deterministic for a seed.
 //
-// Usage: splam_sim_record --out DIR [--world FILE] [--route NAME] [--seed N] [--max-time S]
-//                         [--camera-rate HZ] [--width W --height H] [--reset-at S]
+// Usage: splam_sim_record (--out DIR | --bag OUT.bag | both) [--world FILE] [--route NAME] [--seed N]
+//                         [--max-time S] [--camera-rate HZ] [--width W --height H] [--reset-at S]
+// --bag writes the same run as a rosbag (bridge::SimBagWriter: /scan, /rgb/image, /depth/image,
+// /rgb/camera_info, /odom, /tf, /tf_static, /ground_truth; stamps 1 s + simulation time), for
+// `roslaunch splam_mm replay.launch bag:=OUT.bag rgbd:=true`.
 // Output (DIR/):
 //   rgb/<t>.png, depth/<t>.png   colour (8-bit) and registered depth (16-bit, TUM scale: 5000 per m)
 //   rgb.txt, depth.txt           "timestamp filename" lists (TUM)
@@ -26,6 +29,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "splam_mm/bridge/sim_bag_writer.h"
 #include "splam_mm/core/sim/route.h"
 #include "splam_mm/core/sim/simulator.h"
 #include "splam_mm/core/sim/world_loader.h"
@@ -35,7 +39,7 @@ using namespace splam_mm::core;
 namespace {
 
 struct Options {
-  std::string world, route = "mapping", out;
+  std::string world, route = "mapping", out, bag;
   double max_time = 3600.0, reset_at = -1.0;
   sim::SimulatorConfig config;
 };
@@ -52,6 +56,7 @@ bool parseArgs(int argc, char** argv, Options* o) {
     if (a == "--world") o->world = v;
     else if (a == "--route") o->route = v;
     else if (a == "--out") o->out = v;
+    else if (a == "--bag") o->bag = v;
     else if (a == "--seed") o->config.seed = static_cast<uint32_t>(std::strtoul(v.c_str(), nullptr, 10));
     else if (a == "--max-time") o->max_time = std::atof(v.c_str());
     else if (a == "--camera-rate") o->config.camera.rate = std::atof(v.c_str());
@@ -60,7 +65,7 @@ bool parseArgs(int argc, char** argv, Options* o) {
     else if (a == "--reset-at") o->reset_at = std::atof(v.c_str());
     else return false;
   }
-  return !o->out.empty() && (argc % 2 == 1);
+  return !(o->out.empty() && o->bag.empty()) && (argc % 2 == 1);
 }
 
 void writePose(FILE* f, double t, const Rigid3& p) {
@@ -106,7 +111,8 @@ class Recorder {
     }
   }
 
-  void odometry(double t) {
+  void odometry(double t) {  // the methods do nothing unless open() succeeded (--bag only)
+    if (!carmen_) return;
     const Pose2D& o = sim_.odometry();
     double v = 0, w = 0;
     sim_.odometryVelocity(&v, &w);
@@ -116,6 +122,7 @@ class Recorder {
   }
 
   void scan(double t, const sim::LaserScanData& s) {
+    if (!carmen_) return;
     const sim::LaserConfig& l = sim_.config().laser;
     const Pose2D& o = sim_.odometry();
     const Pose2D lp = sim::sensorPose(o, l.x, l.y, l.yaw);
@@ -125,6 +132,8 @@ class Recorder {
   }
 
   bool frame(double t, const sim::RgbdImage& img) {
+    ++frames_;
+    if (!carmen_) return true;
     char name[64];
     std::snprintf(name, sizeof(name), "%.6f.png", t);
     cv::Mat rgb(img.height, img.width, CV_8UC3, const_cast<uint8_t*>(img.rgb.data())), bgr;
@@ -136,23 +145,24 @@ class Recorder {
     std::fprintf(depth_, "%.6f depth/%s\n", t, name);
     std::fprintf(assoc_, "%.6f rgb/%s %.6f depth/%s\n", t, name, t, name);
     writePose(truth_, t, Rigid3::fromPose2D(sim_.groundTruth()) * sim_.cameraModel().local_transform);
-    ++frames_;
     return true;
   }
 
   void readme() {
+    if (!carmen_) return;
     FILE* f = std::fopen((dir_ + "/README.txt").c_str(), "w");
     if (!f) return;
     const CameraModel m = sim_.cameraModel();
     const sim::SimulatorConfig& c = sim_.config();
     std::fprintf(f, "splam_mm simulated run: world '%s', seed %u, %d frames, %d collisions, %d sessions\n"
                  "camera: %dx%d fx %.4f fy %.4f cx %.4f cy %.4f (no distortion), depth PNG scale 5000 per metre,\n"
-                 "  range %.2f..%.2f m (0 = none); optical frame at (%.3f, %.3f, %.3f) m, yaw %.4f rad in base_link\n"
+                 "  range %.2f..%.2f m (0 = none); camera_link at (%.3f, %.3f, %.3f) m, yaw %.4f rad, pitch %.4f rad (down)\n"
+                 "  in base_link (the optical frame: z forward, x right, y down)\n"
                  "laser: %d beams over %.1f deg, %.2f..%.2f m, %.1f Hz, at (%.3f, %.3f, %.3f) m in base_link\n"
                  "frames: world (ground truth), odom (odometry; reset at new sessions), base_link, REP-103 units\n",
                  sim_.world().name.c_str(), c.seed, frames_, sim_.collisions(), sim_.session() + 1, m.width, m.height,
                  m.fx, m.fy, m.cx, m.cy, c.camera.depth_min, c.camera.depth_max, c.camera.x, c.camera.y, c.camera.z,
-                 c.camera.yaw, c.laser.beams, c.laser.fov_deg, c.laser.range_min, c.laser.range_max, c.laser.rate,
+                 c.camera.yaw, c.camera.pitch, c.laser.beams, c.laser.fov_deg, c.laser.range_min, c.laser.range_max, c.laser.rate,
                  c.laser.x, c.laser.y, c.laser.z);
     std::fclose(f);
   }
@@ -171,8 +181,8 @@ class Recorder {
 int main(int argc, char** argv) {
   Options o;
   if (!parseArgs(argc, argv, &o)) {
-    std::fprintf(stderr, "usage: splam_sim_record --out DIR [--world FILE] [--route NAME] [--seed N] "
-                         "[--max-time S] [--camera-rate HZ] [--width W --height H] [--reset-at S]\n");
+    std::fprintf(stderr, "usage: splam_sim_record (--out DIR | --bag OUT.bag | both) [--world FILE] [--route NAME] "
+                         "[--seed N] [--max-time S] [--camera-rate HZ] [--width W --height H] [--reset-at S]\n");
     return 2;
   }
   sim::World world;
@@ -187,8 +197,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   Recorder rec(o.out, simulator);
-  if (!rec.open()) {
+  if (!o.out.empty() && !rec.open()) {
     std::fprintf(stderr, "cannot write into %s\n", o.out.c_str());
+    return 1;
+  }
+  splam_mm::bridge::SimBagWriter bag;
+  if (!o.bag.empty() && !(s = bag.open(o.bag, simulator)).ok()) {
+    std::fprintf(stderr, "%s\n", s.toString().c_str());
     return 1;
   }
   sim::RouteFollower route(world.routes.at(o.route), sim::RouteConfig());
@@ -205,13 +220,18 @@ int main(int argc, char** argv) {
       simulator.resetOdometry();
       reset_done = true;
     }
-    if (simulator.tick() % 2 == 0) rec.odometry(t);  // 50 Hz
+    if (simulator.tick() % 2 == 0) {  // 50 Hz
+      rec.odometry(t);
+      bag.odometry(t);
+    }
     if (e.scan) {
       simulator.scan(&scan);
       rec.scan(t, scan);
+      bag.scan(t, scan);
     }
     if (e.camera) {
       simulator.renderCamera(&img);
+      bag.frame(t, img);
       if (!rec.frame(t, img)) {
         std::fprintf(stderr, "cannot write images into %s\n", o.out.c_str());
         return 1;
@@ -219,8 +239,12 @@ int main(int argc, char** argv) {
     }
   }
   rec.readme();
+  if (!o.bag.empty() && !(s = bag.close()).ok()) {
+    std::fprintf(stderr, "%s\n", s.toString().c_str());
+    return 1;
+  }
   std::printf("recorded %d frames, %.1f s of route '%s' (%s), %d collisions -> %s\n", rec.frames(), simulator.time(),
               o.route.c_str(), route.done() ? "completed" : "stopped at --max-time", simulator.collisions(),
-              o.out.c_str());
+              (o.out.empty() ? o.bag : o.out).c_str());
   return 0;
 }

@@ -1,8 +1,10 @@
-// RGB-D rendering of the 2.5D scene by ray casting, one horizontal ray per image column. The camera
-// is level, so column u sees the vertical plane through the optical centre and the direction
-// D = forward + xn * right (xn = (u - cx) / fx); a surface at ray parameter z is at depth z, and
-// row v sees height h = z_cam - yn * z (yn = (v - cy) / fy). Every pixel's world point is computed
-// exactly, so textures are perspective-correct on walls, floor and ceiling.
+// RGB-D rendering of the 2.5D scene by ray casting. Pixel (u, v), xn = (u - cx) / fx and
+// yn = (v - cy) / fy, looks along a 3D ray whose horizontal part is forward + (xn / den) * right and
+// which descends `slope` per metre of horizontal travel (den, slope: see the constructor; a level
+// camera has den = 1, slope = yn, so a column is one vertical plane and one 2D cast). A pitched
+// camera casts one 2D ray per pixel against the primitives of its column's wedge of directions.
+// A surface at horizontal travel t is at optical depth t / den and height z_cam - slope * t. Every
+// pixel's world point is computed exactly, so textures are perspective-correct.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -56,6 +58,12 @@ Status CameraConfig::validate() const {
   if (!std::isfinite(fx) || !std::isfinite(fy) || !std::isfinite(cx) || !std::isfinite(cy)) return bad("camera/fx,fy,cx,cy", "must be finite");
   if (!(z > 0.0 && z < 10.0) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(yaw))
     return bad("camera/x,y,z,yaw", "mount must be finite with 0 < z < 10 m");
+  if (!(std::abs(pitch) <= 1.0)) return bad("camera/pitch", "must be in [-1, 1] rad");
+  const CameraModel m = model();  // every row's ray must go forward (no pixel looking back)
+  for (double yn : {-m.cy / m.fy, (height - 1 - m.cy) / m.fy}) {
+    if (std::cos(pitch) - yn * std::sin(pitch) < 0.05)
+      return bad("camera/pitch", "too steep for the vertical field of view (rays would point backwards)");
+  }
   if (!(rate > 0.0 && rate <= 120.0)) return bad("camera/rate", "must be in (0, 120] Hz");
   if (!(depth_min >= 0.0 && depth_max > depth_min && depth_max <= 65.0))
     return bad("camera/depth_min, depth_max", "need 0 <= depth_min < depth_max <= 65 m (16-bit mm)");
@@ -66,6 +74,19 @@ Status CameraConfig::validate() const {
   return Status::Ok();
 }
 
+Rigid3 CameraConfig::opticalInLink() {
+  // Optical frame (z forward, x right, y down) in camera_link (x forward, y left, z up).
+  Eigen::Matrix3d optical;
+  optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return Rigid3(Eigen::Quaterniond(optical), Eigen::Vector3d::Zero());
+}
+
+Rigid3 CameraConfig::mount() const {
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY())).toRotationMatrix();
+  return Rigid3(Eigen::Quaterniond(r), Eigen::Vector3d(x, y, z));
+}
+
 CameraModel CameraConfig::model() const {
   CameraModel m;
   m.width = width;
@@ -74,11 +95,7 @@ CameraModel CameraConfig::model() const {
   m.fy = fy > 0.0 ? fy : m.fx;
   m.cx = cx >= 0.0 ? cx : 0.5 * (width - 1);
   m.cy = cy >= 0.0 ? cy : 0.5 * (height - 1);
-  // Optical frame (z forward, x right, y down) in base_link: R = Rz(yaw) * [0 0 1; -1 0 0; 0 -1 0].
-  Eigen::Matrix3d optical;
-  optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * optical;
-  m.local_transform = Rigid3(Eigen::Quaterniond(r), Eigen::Vector3d(x, y, z));
+  m.local_transform = mount() * opticalInLink();
   return m;
 }
 
@@ -86,82 +103,109 @@ CameraRenderer::CameraRenderer(const CameraConfig& config, uint32_t seed)
     : config_(config), model_(config.model()), rng_(seed), gauss_(kGaussTable) {
   std::normal_distribution<float> n(0.f, 1.f);
   for (float& g : gauss_) g = n(rng_);
+  // Pixel (xn, yn) looks along forward' + xn right + yn down' with forward' and down' pitched:
+  // per metre of optical depth it travels den = cos p - yn sin p horizontally (along
+  // forward + (xn / den) right) and descends (sin p + yn cos p), i.e. slope = tan(p + atan yn).
+  const double cp = std::cos(config_.pitch), sp = std::sin(config_.pitch);
+  rows_.resize(config_.height);
+  for (int v = 0; v < config_.height; ++v) {
+    const double yn = (v - model_.cy) / model_.fy;
+    rows_[v].den = cp - yn * sp;
+    rows_[v].slope = (sp + yn * cp) / rows_[v].den;
+  }
 }
 
+namespace {
+
+/** What the ray o + t * dir (t: horizontal travel along dir's forward component), descending by
+ *  `slope` per unit t from height zc, sees first within t <= max_t (hits sorted). */
+bool trace(const Scene& scene, const std::vector<RayHit>& hits, const Eigen::Vector2d& o,
+           const Eigen::Vector2d& dir, double zc, double slope, double max_t, Surface* s) {
+  const double t_floor = slope > 1e-9 ? zc / slope : 1e30;
+  const double t_ceil = slope < -1e-9 ? (zc - scene.ceilingHeight()) / slope : 1e30;
+  const double t_plane = std::min(t_floor, t_ceil);
+  for (const RayHit& h : hits) {
+    if (h.z_in > t_plane) break;
+    const double hz = zc - slope * h.z_in;
+    if (hz >= h.bottom && hz < h.top) {
+      s->z = h.z_in;
+      s->shade = h.shade;
+      sampleWall(scene, h, hz, s);
+      return true;
+    }
+    if (h.solid && slope > 1e-9 && hz >= h.top) {
+      const double t_top = (zc - h.top) / slope;
+      if (t_top <= h.z_out) {
+        const Eigen::Vector2d p = o + t_top * dir;
+        s->z = t_top;
+        scene.textures().get(h.texture).sample(p.x(), p.y(), s->rgb);
+        return true;
+      }
+    }
+  }
+  if (t_plane > max_t) return false;
+  const bool floor = t_floor < t_ceil;
+  const Eigen::Vector2d p = o + t_plane * dir;
+  s->z = t_plane;
+  s->shade = floor ? 0.95f : 1.0f;
+  scene.textures().get(floor ? scene.floorTexture() : scene.ceilingTexture()).sample(p.x(), p.y(), s->rgb);
+  return true;
+}
+
+}  // namespace
+
 void CameraRenderer::render(const Scene& scene, const Pose2D& base_pose, double exposure, RgbdImage* out) {
-  out->width = config_.width;
-  out->height = config_.height;
-  out->rgb.resize(3 * static_cast<size_t>(out->width) * out->height);
-  out->depth_mm.resize(static_cast<size_t>(out->width) * out->height);
+  const int W = config_.width, H = config_.height;
+  out->width = W;
+  out->height = H;
+  out->rgb.resize(3 * static_cast<size_t>(W) * H);
+  out->depth_mm.resize(static_cast<size_t>(W) * H);
   const Pose2D cam = sensorPose(base_pose, config_.x, config_.y, config_.yaw);
   const Eigen::Vector2d c = cam.translation();
   const Eigen::Vector2d forward(std::cos(cam.theta), std::sin(cam.theta));
   const Eigen::Vector2d right(std::sin(cam.theta), -std::cos(cam.theta));
+  const bool level = config_.pitch == 0.0;  // one vertical plane per column: one cast per column
+  const float gain = static_cast<float>(exposure);
+  const double den_max = std::max(rows_.front().den, rows_.back().den);
   uint32_t state = static_cast<uint32_t>(rng_()) | 1u;  // one draw per frame: deterministic
-  for (int u = 0; u < config_.width; ++u) {
+  for (int u = 0; u < W; ++u) {
     const double xn = (u - model_.cx) / model_.fx;
-    renderColumn(scene, u, c, forward + xn * right, exposure, &state, out);
+    const Eigen::Vector2d d_top = forward + (xn / rows_.front().den) * right;
+    const Eigen::Vector2d d_bottom = forward + (xn / rows_.back().den) * right;
+    if (level) {
+      scene.castRay(c, d_top, config_.render_distance, &hits_);
+    } else {
+      const double reach = config_.render_distance * den_max * std::max(d_top.norm(), d_bottom.norm());
+      scene.candidates(c, d_top, d_bottom, reach, &candidates_);
+    }
+    for (int v = 0; v < H; ++v) {
+      const Row& row = rows_[v];
+      const Eigen::Vector2d dir = level ? d_top : Eigen::Vector2d(forward + (xn / row.den) * right);
+      const double max_t = config_.render_distance * row.den;
+      if (!level) scene.castRay(c, dir, max_t, candidates_, &hits_);
+      Surface s;
+      if (trace(scene, hits_, c, dir, config_.z, row.slope, max_t, &s)) s.z /= row.den;  // -> depth
+      writePixel(s.z, s.rgb, s.shade, gain, &state, u, v, out);
+    }
   }
 }
 
-void CameraRenderer::renderColumn(const Scene& scene, int u, const Eigen::Vector2d& c,
-                                  const Eigen::Vector2d& dir, double exposure, uint32_t* rng_state,
-                                  RgbdImage* out) {
+void CameraRenderer::writePixel(double depth, const float rgb[3], float shade, float gain, uint32_t* rng_state,
+                                int u, int v, RgbdImage* out) const {
   const CameraConfig& cfg = config_;
-  scene.castRay(c, dir, cfg.render_distance, &hits_);
-  const double zc = cfg.z, ceil_h = scene.ceilingHeight();
-  const Texture& floor_tex = scene.textures().get(scene.floorTexture());
-  const Texture& ceil_tex = scene.textures().get(scene.ceilingTexture());
-  const int W = out->width;
-  const float gain = static_cast<float>(exposure);
-  for (int v = 0; v < out->height; ++v) {
-    const double yn = (v - model_.cy) / model_.fy;
-    const double z_floor = yn > 1e-9 ? zc / yn : 1e30;
-    const double z_ceil = yn < -1e-9 ? (zc - ceil_h) / yn : 1e30;
-    const double z_plane = std::min(z_floor, z_ceil);
-    Surface s;
-    bool found = false;
-    for (const RayHit& h : hits_) {
-      if (h.z_in > z_plane) break;
-      const double hz = zc - yn * h.z_in;
-      if (hz >= h.bottom && hz < h.top) {
-        s.z = h.z_in;
-        s.shade = h.shade;
-        sampleWall(scene, h, hz, &s);
-        found = true;
-        break;
-      }
-      if (h.solid && yn > 1e-9 && hz >= h.top) {
-        const double z_top = (zc - h.top) / yn;
-        if (z_top <= h.z_out) {
-          const Eigen::Vector2d p = c + z_top * dir;
-          s.z = z_top;
-          scene.textures().get(h.texture).sample(p.x(), p.y(), s.rgb);
-          found = true;
-          break;
-        }
-      }
-    }
-    if (!found && z_plane <= cfg.render_distance) {
-      const Eigen::Vector2d p = c + z_plane * dir;
-      s.z = z_plane;
-      s.shade = z_floor < z_ceil ? 0.95f : 1.0f;
-      (z_floor < z_ceil ? floor_tex : ceil_tex).sample(p.x(), p.y(), s.rgb);
-    }
-    // Lighting, exposure, sensor noise.
-    const float atten = static_cast<float>(1.0 / (1.0 + 0.006 * s.z * s.z));
-    const float k = gain * s.shade * atten;
-    const float n_rgb = gauss_[xorshift(rng_state) & (kGaussTable - 1)] * static_cast<float>(cfg.rgb_noise);
-    uint8_t* px = &out->rgb[3 * (static_cast<size_t>(v) * W + u)];
-    for (int ch = 0; ch < 3; ++ch) px[ch] = static_cast<uint8_t>(std::clamp(s.rgb[ch] * k + n_rgb, 0.f, 255.f));
-    uint16_t mm = 0;
-    if (s.z >= cfg.depth_min && s.z <= cfg.depth_max) {
-      const double sigma = cfg.depth_noise_a + cfg.depth_noise_b * s.z * s.z;
-      const double z = s.z + sigma * gauss_[xorshift(rng_state) & (kGaussTable - 1)];
-      mm = static_cast<uint16_t>(std::clamp(std::lround(z * 1000.0), 1L, 65535L));
-    }
-    out->depth_mm[static_cast<size_t>(v) * W + u] = mm;
+  const float atten = static_cast<float>(1.0 / (1.0 + 0.006 * depth * depth));
+  const float k = gain * shade * atten;
+  const float n_rgb = gauss_[xorshift(rng_state) & (kGaussTable - 1)] * static_cast<float>(cfg.rgb_noise);
+  const size_t i = static_cast<size_t>(v) * out->width + u;
+  uint8_t* px = &out->rgb[3 * i];
+  for (int ch = 0; ch < 3; ++ch) px[ch] = static_cast<uint8_t>(std::clamp(rgb[ch] * k + n_rgb, 0.f, 255.f));
+  uint16_t mm = 0;
+  if (depth >= cfg.depth_min && depth <= cfg.depth_max) {
+    const double sigma = cfg.depth_noise_a + cfg.depth_noise_b * depth * depth;
+    const double z = depth + sigma * gauss_[xorshift(rng_state) & (kGaussTable - 1)];
+    mm = static_cast<uint16_t>(std::clamp(std::lround(z * 1000.0), 1L, 65535L));
   }
+  out->depth_mm[i] = mm;
 }
 
 }  // namespace sim

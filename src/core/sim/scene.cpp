@@ -227,6 +227,55 @@ void Scene::castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double m
   std::sort(hits->begin(), hits->end(), [](const RayHit& a, const RayHit& b) { return a.z_in < b.z_in; });
 }
 
+namespace {
+
+/** True when the circle (centre q, radius r) meets the wedge around the unit direction m with
+ *  half-angle `half` from o, within max_distance. */
+bool circleInWedge(const Eigen::Vector2d& o, const Eigen::Vector2d& m, double half, double max_distance,
+                   const Eigen::Vector2d& q, double r) {
+  const Eigen::Vector2d v = q - o;
+  const double dist = v.norm();
+  if (dist <= r) return true;
+  if (dist - r > max_distance) return false;
+  const double angle = std::atan2(cross(m, v), m.dot(v));
+  return std::abs(angle) <= half + std::asin(std::min(1.0, r / dist)) + 1e-6;
+}
+
+}  // namespace
+
+void Scene::candidates(const Eigen::Vector2d& o, const Eigen::Vector2d& d0, const Eigen::Vector2d& d1,
+                       double max_distance, Candidates* out) const {
+  out->segments.clear();
+  out->boxes.clear();
+  out->cylinders.clear();
+  const Eigen::Vector2d u0 = d0.normalized(), u1 = d1.normalized();
+  Eigen::Vector2d m = u0 + u1;
+  m = m.norm() > kEps ? m.normalized() : Eigen::Vector2d(-u0.y(), u0.x());
+  const double half = 0.5 * std::acos(std::clamp(u0.dot(u1), -1.0, 1.0));
+  for (const auto* list : {&static_segments_, &dynamic_segments_}) {
+    for (const Segment& s : *list) {
+      if (circleInWedge(o, m, half, max_distance, s.a + 0.5 * s.e, 0.5 * s.length)) out->segments.push_back(&s);
+    }
+  }
+  for (const Box& b : boxes_) {
+    if (circleInWedge(o, m, half, max_distance, b.c, std::hypot(b.hx, b.hy))) out->boxes.push_back(&b);
+  }
+  for (const auto* list : {&static_cylinders_, &people_}) {
+    for (const Cylinder& c : *list) {
+      if (circleInWedge(o, m, half, max_distance, c.c, c.r)) out->cylinders.push_back(&c);
+    }
+  }
+}
+
+void Scene::castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z, const Candidates& c,
+                    std::vector<RayHit>* hits) const {
+  hits->clear();
+  for (const Segment* s : c.segments) hitSegment(*s, o, d, max_z, hits);
+  for (const Box* b : c.boxes) hitBox(*b, o, d, max_z, hits);
+  for (const Cylinder* cy : c.cylinders) hitCylinder(*cy, o, d, max_z, hits);
+  std::sort(hits->begin(), hits->end(), [](const RayHit& a, const RayHit& b) { return a.z_in < b.z_in; });
+}
+
 double Scene::rangeAtHeight(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double height,
                             double max_range) const {
   thread_local std::vector<RayHit> hits;

@@ -55,6 +55,9 @@ Status FeatureConfig::validate() const {
       !std::isfinite(max_depth)) {
     return Status(StatusCode::kInvalidArgument, "features/min_depth and max_depth must be >= 0");
   }
+  if (max_width != 0 && max_width < 16) {
+    return Status(StatusCode::kInvalidArgument, "features/max_width must be 0 (off) or >= 16 px");
+  }
   if (max_depth > 0.0 && max_depth <= min_depth) {
     return Status(StatusCode::kInvalidArgument, "features/max_depth must exceed min_depth");
   }
@@ -147,6 +150,23 @@ void copyDescriptor(const cv::Mat& desc, int row, std::vector<uint8_t>* out) {
   for (int i = 0; i < desc.cols; ++i) {
     (*out)[i] = static_cast<uint8_t>(std::min(255.f, std::max(0.f, std::round(f[i]))));
   }
+}
+
+/** Downscales grey (and a non-empty mask) to at most max_width columns (0: never); returns the
+ *  factor full / reduced (1 when unchanged). */
+double downscale(int max_width, cv::Mat* grey, cv::Mat* mask) {
+  if (max_width <= 0 || grey->cols <= max_width) return 1.0;
+  const double scale = static_cast<double>(grey->cols) / max_width;
+  const cv::Size size(max_width, std::max(1, static_cast<int>(std::lround(grey->rows / scale))));
+  cv::Mat small;
+  cv::resize(*grey, small, size, 0, 0, cv::INTER_AREA);
+  *grey = small;
+  if (!mask->empty()) {
+    cv::Mat m;
+    cv::resize(*mask, m, size, 0, 0, cv::INTER_NEAREST);
+    *mask = m;
+  }
+  return scale;
 }
 
 }  // namespace
@@ -242,11 +262,19 @@ Status FeatureExtractor::extract(const ImageU8& image, const DepthImage* depth,
   if (!config_warning_.empty()) result->warnings.push_back(config_warning_);
   if (!inputsUsable(image, depth, camera, result)) return Status::Ok();
   const DepthImage* dp = depth != nullptr && !depth->empty() ? depth : nullptr;
-  const cv::Mat grey = toGrey(image);
-  const cv::Mat mask = dp && config_.mask_from_depth ? depthMask(*dp, config_) : cv::Mat();
+  cv::Mat grey = toGrey(image);
+  cv::Mat mask = dp && config_.mask_from_depth ? depthMask(*dp, config_) : cv::Mat();
+  const double scale = downscale(config_.max_width, &grey, &mask);
   std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
   if (!impl_->detect(grey, mask, config_.max_features, &kps, &desc, result)) return Status::Ok();
+  if (scale != 1.0) {
+    for (cv::KeyPoint& k : kps) {  // pixel centres: x_full + 0.5 = scale * (x + 0.5)
+      k.pt.x = static_cast<float>(scale * (k.pt.x + 0.5) - 0.5);
+      k.pt.y = static_cast<float>(scale * (k.pt.y + 0.5) - 0.5);
+      k.size = static_cast<float>(k.size * scale);
+    }
+  }
   result->words.resize(kps.size());
   for (size_t i = 0; i < kps.size(); ++i) {
     fillWord(kps[i], desc, static_cast<int>(i), dp, camera, config_, &result->words[i]);

@@ -49,6 +49,13 @@ inline SimulatorConfig exactConfig() {
   return c;
 }
 
+/** Noise-free sensors with a level camera (pitch 0): one vertical plane per image column. */
+inline SimulatorConfig levelConfig() {
+  SimulatorConfig c = exactConfig();
+  c.camera.pitch = 0.0;
+  return c;
+}
+
 inline void initOrDie(Simulator* sim, const std::string& yaml, const SimulatorConfig& config) {
   World w;
   const Status s = parseWorld(yaml, "test.yaml", &w);

@@ -11,6 +11,7 @@ namespace sim {
 namespace {
 
 using test::exactConfig;
+using test::levelConfig;
 using test::initOrDie;
 using test::wallWorld;
 
@@ -23,7 +24,7 @@ Eigen::Vector3d backProject(const CameraModel& m, const Pose2D& base, int u, int
 
 TEST(CameraRender, PerpendicularWallHasConstantDepth) {
   Simulator sim;
-  initOrDie(&sim, wallWorld(3.0), exactConfig());
+  initOrDie(&sim, wallWorld(3.0), levelConfig());
   RgbdImage img;
   sim.renderCamera(&img);
   ASSERT_EQ(img.width, 640);
@@ -68,7 +69,7 @@ TEST(CameraRender, EveryDepthPixelLiesOnAWallFloorOrCeiling) {
 
 TEST(CameraRender, FloorDepthFollowsTheCameraHeight) {
   Simulator sim;
-  initOrDie(&sim, wallWorld(4.9), exactConfig());
+  initOrDie(&sim, wallWorld(4.9), levelConfig());
   RgbdImage img;
   sim.renderCamera(&img);
   const CameraModel m = sim.cameraModel();
@@ -80,7 +81,8 @@ TEST(CameraRender, FloorDepthFollowsTheCameraHeight) {
 }
 
 TEST(CameraRender, DepthOutOfRangeIsZeroAndNoiseGrowsWithDistance) {
-  SimulatorConfig noisy;  // default noise model
+  SimulatorConfig noisy;  // default noise model, level camera
+  noisy.camera.pitch = 0.0;
   double sd_near = 0.0, sd_far = 0.0;
   for (double x : {1.6, 4.1}) {
     Simulator sim;
@@ -106,7 +108,7 @@ TEST(CameraRender, DepthOutOfRangeIsZeroAndNoiseGrowsWithDistance) {
   }
   EXPECT_GT(sd_far, 3.0 * sd_near);
   Simulator far;
-  initOrDie(&far, wallWorld(4.8), exactConfig());  // wall at 4.7 m > depth_max 4.5
+  initOrDie(&far, wallWorld(4.8), levelConfig());  // wall at 4.7 m > depth_max 4.5
   RgbdImage img;
   far.renderCamera(&img);
   EXPECT_EQ(img.depth_mm[240 * 640 + 320], 0);
@@ -138,7 +140,7 @@ TEST(Laser, SeesPeopleAndDoorsButNotLowObstacles) {
       "people:\n  - {name: p, speed: 0.5, waypoints: [[2.0, -1.0], [2.0, -1.01]]}\n"
       "doors:\n  - {name: d, hinge: [1.0, 0.5], end: [1.0, 1.5], texture: wood, open: false, open_angle: -90}\n";
   Simulator sim;
-  initOrDie(&sim, wallWorld(3.0, extra), exactConfig());
+  initOrDie(&sim, wallWorld(3.0, extra), levelConfig());
   LaserScanData scan;
   sim.scan(&scan);
   EXPECT_NEAR(scan.ranges[341], 2.85, 1e-6);  // the 0.2 m box is below the 0.4 m scan plane
@@ -184,7 +186,7 @@ TEST(Textures, HitCoordinateIsTheSameFromAnyViewpoint) {
 TEST(Textures, PosterPixelsMoveWithTheWallNotWithTheCamera) {
   // The camera slides along the wall by exactly 20 px of image motion (dy = 20 z / fx): each
   // point of the poster must appear 20 px further right, with the same colour.
-  SimulatorConfig c = exactConfig();
+  SimulatorConfig c = levelConfig();
   Simulator a, b;
   initOrDie(&a, wallWorld(3.0), c);
   initOrDie(&b, wallWorld(3.0), c);

@@ -59,6 +59,72 @@ TEST(Features, RealFrameGivesAtMostMaxFeaturesWith3DPointsFromDepth) {
   EXPECT_GT(checked, 100);
 }
 
+TEST(Features, MaxWidthDetectsOnTheDownscaledImageInFullResolutionPixels) {
+  const Frame f = vision_test::loadRtabmapFrame("17");
+  ASSERT_TRUE(f.ok);
+  ASSERT_EQ(f.image.width, 640);
+  // Grey input (so both paths see the same pixels); reference: halved by hand (2x2 box average,
+  // what area averaging does at exactly 1/2), detected at full size.
+  ImageU8 grey;
+  grey.width = 640;
+  grey.height = 480;
+  grey.channels = 1;
+  grey.data.resize(640 * 480);
+  for (size_t i = 0; i < grey.data.size(); ++i) {
+    const uint8_t* p = &f.image.data[i * f.image.channels];
+    grey.data[i] = f.image.channels == 1 ? p[0] : static_cast<uint8_t>((p[0] + p[1] + p[2]) / 3);
+  }
+  ImageU8 half;
+  half.width = 320;
+  half.height = 240;
+  half.channels = 1;
+  half.data.resize(320 * 240);
+  for (int v = 0; v < 240; ++v) {
+    for (int u = 0; u < 320; ++u) {
+      const size_t a = static_cast<size_t>(2 * v) * 640 + 2 * u;
+      const int sum = grey.data[a] + grey.data[a + 1] + grey.data[a + 640] + grey.data[a + 641];
+      half.data[static_cast<size_t>(v) * 320 + u] = static_cast<uint8_t>((sum + 2) / 4);
+    }
+  }
+  FeatureConfig full_cfg;
+  full_cfg.max_width = 0;
+  FeatureExtractor on_half(full_cfg);
+  FeatureResult ref;
+  ASSERT_TRUE(on_half.extract(half, nullptr, nullptr, &ref).ok());
+  FeatureConfig cfg;
+  cfg.max_width = 320;
+  FeatureExtractor fx(cfg);
+  FeatureResult r;
+  ASSERT_TRUE(fx.extract(grey, &f.depth, &f.camera, &r).ok());
+  ASSERT_GT(r.words.size(), 200u);
+  // The same keypoints, at x_full = 2 (x_half + 0.5) - 0.5; most match (grey rounding may differ).
+  int same = 0;
+  for (const auto& w : r.words) {
+    for (const auto& q : ref.words) {
+      if (std::abs(w.keypoint.x - (2.f * q.keypoint.x + 0.5f)) < 0.01f &&
+          std::abs(w.keypoint.y - (2.f * q.keypoint.y + 0.5f)) < 0.01f) {
+        ++same;
+        break;
+      }
+    }
+  }
+  EXPECT_GT(same, static_cast<int>(0.8 * r.words.size()));
+  // 3D points from the full-resolution depth at the mapped pixel.
+  int checked = 0;
+  for (const auto& w : r.words) {
+    const int u = static_cast<int>(std::lround(w.keypoint.x)), v = static_cast<int>(std::lround(w.keypoint.y));
+    const float d = f.depth.meters[static_cast<size_t>(v) * 640 + u];
+    if (!w.has_point || !(d > 0.f)) continue;
+    const Eigen::Vector3d pc((w.keypoint.x - 319.5) * d / 525.0, (w.keypoint.y - 239.5) * d / 525.0, d);
+    EXPECT_LT((f.camera.local_transform * pc - w.point.cast<double>()).norm(), 1e-4);
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+  FeatureConfig bad;
+  bad.max_width = 8;
+  EXPECT_FALSE(bad.validate().ok());
+}
+
 TEST(Features, UniformImageHasNoWordsAndAWarning) {
   FeatureExtractor fx;
   FeatureResult r;

@@ -76,6 +76,19 @@ class Scene {
     int texture = -1;
     bool person = false;
   };
+  /** The primitives that a fan of rays may hit (candidates()); valid until the next update(). */
+  struct Candidates {
+    std::vector<const Segment*> segments;
+    std::vector<const Box*> boxes;
+    std::vector<const Cylinder*> cylinders;
+  };
+  /** Primitives whose bounding circle meets the wedge of directions between d0 and d1 (less than
+   *  180 deg apart) from o within max_distance (m). */
+  void candidates(const Eigen::Vector2d& o, const Eigen::Vector2d& d0, const Eigen::Vector2d& d1,
+                  double max_distance, Candidates* out) const;
+  /** castRay restricted to the candidates (same hits when they cover the ray's direction). */
+  void castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z, const Candidates& c,
+               std::vector<RayHit>* hits) const;
 
  private:
   const World* world_ = nullptr;

@@ -55,7 +55,9 @@ struct CameraConfig {
    *  the image centre ((w-1)/2, (h-1)/2) unless cx, cy >= 0. Pixel centres at integer coordinates. */
   double hfov_deg = 62.0;
   double fx = 0.0, fy = 0.0, cx = -1.0, cy = -1.0;
-  double x = 0.1, y = 0.0, z = 1.0, yaw = 0.0;  // mount in base_link (m, rad); the camera is level
+  /** Mount in base_link (m, rad): camera_link at (x, y, z), turned by yaw about z, then pitched
+   *  by `pitch` about its y axis (positive: looking down, like the AZIMUT-3's Kinect). */
+  double x = 0.1, y = 0.0, z = 1.0, yaw = 0.0, pitch = 0.35;
   double rate = 15.0;              // Hz (15..30)
   double depth_min = 0.5, depth_max = 4.5;      // m; outside -> 0 (no depth)
   /** Depth noise std (m) = depth_noise_a + depth_noise_b * z^2 (grows with distance z). */
@@ -65,6 +67,10 @@ struct CameraConfig {
   Status validate() const;
   /** Intrinsics and the optical frame's pose in base_link (z forward, x right, y down). */
   CameraModel model() const;
+  /** camera_link (x forward, y left, z up) in base_link: the mount (x, y, z, yaw, pitch). */
+  Rigid3 mount() const;
+  /** The optical frame in camera_link (a fixed rotation, REP-103). */
+  static Rigid3 opticalInLink();
 };
 
 /** A rendered frame: RGB (row-major, 3 bytes per pixel) and registered depth (mm, 0 = none). */
@@ -83,13 +89,19 @@ class CameraRenderer {
   const CameraModel& model() const { return model_; }
 
  private:
-  void renderColumn(const Scene& scene, int u, const Eigen::Vector2d& c, const Eigen::Vector2d& dir,
-                    double exposure, uint32_t* rng_state, RgbdImage* out);
+  struct Row {
+    double den = 1.0;    // horizontal length of the pixel's ray per metre of optical depth
+    double slope = 0.0;  // metres of descent per metre of horizontal travel (tan of the depression)
+  };
+  void writePixel(double depth, const float rgb[3], float shade, float gain, uint32_t* rng_state,
+                  int u, int v, RgbdImage* out) const;
   CameraConfig config_;
   CameraModel model_;
   std::mt19937 rng_;
   std::vector<float> gauss_;  // table of N(0, 1) samples, indexed by a per-pixel xorshift
+  std::vector<Row> rows_;     // per image row, from the pitch and the intrinsics
   std::vector<RayHit> hits_;
+  Scene::Candidates candidates_;
 };
 
 /** The base pose of a sensor mounted at (x, y, yaw) on a robot at base_pose. */

@@ -38,6 +38,11 @@ struct FeatureConfig {
    */
   double min_depth = 0.0;
   double max_depth = 0.0;
+  /** `features/max_width` (px): a wider image is downscaled (area averaging, same aspect) to this
+   *  width for detection and description, keypoints are mapped back to full-resolution pixels
+   *  (their 3D points come from the full-resolution depth); 0 = always full resolution. SIFT's
+   *  cost grows with the pixel count (~300 ms for 640x480 here): 320 keeps it under T = 0.2 s. */
+  int max_width = 320;
   Status validate() const;
 };
 
