@@ -1,7 +1,8 @@
 // splam_bench_sim: time per frame of the simulator's sensors (RGB-D render, laser scan, physics
 // step) on one core, along the office world's mapping route. Prints figures; not a test.
-// Usage: splam_bench_sim [--world FILE] [--frames N] [--width W --height H] [--save DIR]
+// Usage: splam_bench_sim [--world FILE] [--frames N] [--width W --height H] [--pitch RAD] [--save DIR]
 //   --save DIR writes the first rendered frame (rgb.png, depth.png) and a top view (top.png).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -63,6 +64,7 @@ int main(int argc, char** argv) {
     else if (a == "--width") config.camera.width = std::atoi(argv[i + 1]);
     else if (a == "--height") config.camera.height = std::atoi(argv[i + 1]);
     else if (a == "--save") save_dir = argv[i + 1];
+    else if (a == "--pitch") config.camera.pitch = std::atof(argv[i + 1]);
     else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
   }
   sim::World world;
@@ -82,6 +84,7 @@ int main(int argc, char** argv) {
   sim::RgbdImage img;
   sim::LaserScanData scan;
   double t_render = 0, t_laser = 0, t_step = 0;
+  std::vector<double> renders;
   int n_render = 0, n_laser = 0, n_step = 0;
   while (n_render < frames) {
     double v = 0, w = 0;
@@ -99,6 +102,7 @@ int main(int argc, char** argv) {
     simulator.scan(&scan);
     const auto d = Clock::now();
     t_render += ms(b, c);
+    renders.push_back(ms(b, c));
     t_laser += ms(c, d);
     ++n_render;
     ++n_laser;
@@ -111,8 +115,10 @@ int main(int argc, char** argv) {
     }
   }
   const double per_frame = t_render / n_render + t_laser / n_laser;
-  std::printf("camera %dx%d: render %.2f ms/frame (RGB + depth)\n", config.camera.width, config.camera.height,
-              t_render / n_render);
+  std::sort(renders.begin(), renders.end());
+  std::printf("camera %dx%d, pitch %.2f rad: render %.2f ms/frame mean, median %.2f, p99 %.2f (RGB + depth)\n",
+              config.camera.width, config.camera.height, config.camera.pitch, t_render / n_render,
+              renders[renders.size() / 2], renders[std::min(renders.size() - 1, size_t(0.99 * renders.size()))]);
   std::printf("laser %d beams: %.3f ms/scan\n", config.laser.beams, t_laser / n_laser);
   std::printf("physics step: %.4f ms\n", t_step / n_step);
   std::printf("render + laser: %.2f ms/frame = %.1f frames/s on one core (target >= 30)\n", per_frame,

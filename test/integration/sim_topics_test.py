@@ -57,9 +57,12 @@ class SimulatorTopics(unittest.TestCase):
         self.assertEqual(rgb.header.frame_id, info.header.frame_id)
         tf = [t for m in self.msgs["/tf"] for t in m.transforms]
         self.assertTrue(any(t.header.frame_id == "odom" and t.child_frame_id == "base_link" for t in tf))
-        static = [t.child_frame_id for m in self.msgs["/tf_static"] for t in m.transforms]
+        static = {t.child_frame_id: t for m in self.msgs["/tf_static"] for t in m.transforms}
         self.assertIn("laser", static)
-        self.assertIn("camera_rgb_optical_frame", static)
+        # base_link -> camera_link (the mount, pitched down 0.35 rad) -> camera_rgb_optical_frame
+        self.assertEqual(static["camera_link"].header.frame_id, "base_link")
+        self.assertAlmostEqual(2.0 * math.asin(static["camera_link"].transform.rotation.y), 0.35, places=6)
+        self.assertEqual(static["camera_rgb_optical_frame"].header.frame_id, "camera_link")
         self.assertGreater(rospy.Time.now().to_sec(), 1.0)  # /clock runs
 
         # cmd_vel moves the robot forward along the corridor (world x).

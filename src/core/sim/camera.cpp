@@ -117,8 +117,44 @@ CameraRenderer::CameraRenderer(const CameraConfig& config, uint32_t seed)
 
 namespace {
 
+/** Where the ray (height zc - slope * t at travel t) sees hit h: its side at z_in, or a solid's
+ *  top cap; 0 = not at all. *cap tells which. */
+double visibleAt(const RayHit& h, double zc, double slope, bool* cap) {
+  const double hz = zc - slope * h.z_in;
+  *cap = false;
+  if (hz >= h.bottom && hz < h.top) return h.z_in;
+  if (h.solid && slope > 1e-9 && hz >= h.top) {
+    const double t_top = (zc - h.top) / slope;
+    if (t_top <= h.z_out) return *cap = true, t_top;
+  }
+  return 0.0;
+}
+
+/** Fills s from hit h seen at travel t along o + t * dir. */
+void sampleHit(const Scene& scene, const RayHit& h, bool cap, double t, const Eigen::Vector2d& o,
+               const Eigen::Vector2d& dir, double zc, double slope, Surface* s) {
+  s->z = t;
+  if (cap) {
+    const Eigen::Vector2d p = o + t * dir;
+    scene.textures().get(h.texture).sample(p.x(), p.y(), s->rgb);
+    return;
+  }
+  s->shade = h.shade;
+  sampleWall(scene, h, zc - slope * t, s);
+}
+
+/** The floor or the ceiling at travel t_plane (t_floor: the floor's). */
+void samplePlane(const Scene& scene, double t_plane, double t_floor, const Eigen::Vector2d& o,
+                 const Eigen::Vector2d& dir, Surface* s) {
+  const bool floor = t_plane == t_floor;
+  const Eigen::Vector2d p = o + t_plane * dir;
+  s->z = t_plane;
+  s->shade = floor ? 0.95f : 1.0f;
+  scene.textures().get(floor ? scene.floorTexture() : scene.ceilingTexture()).sample(p.x(), p.y(), s->rgb);
+}
+
 /** What the ray o + t * dir (t: horizontal travel along dir's forward component), descending by
- *  `slope` per unit t from height zc, sees first within t <= max_t (hits sorted). */
+ *  `slope` per unit t from height zc, sees first within t <= max_t, from hits sorted by z_in. */
 bool trace(const Scene& scene, const std::vector<RayHit>& hits, const Eigen::Vector2d& o,
            const Eigen::Vector2d& dir, double zc, double slope, double max_t, Surface* s) {
   const double t_floor = slope > 1e-9 ? zc / slope : 1e30;
@@ -126,30 +162,65 @@ bool trace(const Scene& scene, const std::vector<RayHit>& hits, const Eigen::Vec
   const double t_plane = std::min(t_floor, t_ceil);
   for (const RayHit& h : hits) {
     if (h.z_in > t_plane) break;
-    const double hz = zc - slope * h.z_in;
-    if (hz >= h.bottom && hz < h.top) {
-      s->z = h.z_in;
-      s->shade = h.shade;
-      sampleWall(scene, h, hz, s);
-      return true;
+    bool cap = false;
+    const double t = visibleAt(h, zc, slope, &cap);
+    if (t > 0.0) return sampleHit(scene, h, cap, t, o, dir, zc, slope, s), true;
+  }
+  if (t_plane > max_t) return false;
+  samplePlane(scene, t_plane, t_floor, o, dir, s);
+  return true;
+}
+
+/** The same from candidates sorted by distance: the nearest visible one, stopping as soon as the
+ *  remaining candidates are all farther than what was found. */
+bool traceNearest(const Scene& scene, const Scene::Candidates& candidates, const Eigen::Vector2d& o,
+                  const Eigen::Vector2d& dir, double zc, double slope, double max_t, Surface* s) {
+  const double t_floor = slope > 1e-9 ? zc / slope : 1e30;
+  const double t_ceil = slope < -1e-9 ? (zc - scene.ceilingHeight()) / slope : 1e30;
+  const double t_plane = std::min(t_floor, t_ceil);
+  double best = std::min(t_plane, max_t);
+  const double metres_per_t = dir.norm();
+  RayHit h, best_hit;
+  bool found = false, best_cap = false;
+  for (const Scene::Candidates::Item& c : candidates.items) {
+    if (c.min_distance > best * metres_per_t) break;
+    if (!scene.castRay(o, dir, best, c, &h)) continue;
+    bool cap = false;
+    const double t = visibleAt(h, zc, slope, &cap);
+    if (t > 0.0 && t < best) {
+      best = t;
+      best_hit = h;
+      best_cap = cap;
+      found = true;
     }
-    if (h.solid && slope > 1e-9 && hz >= h.top) {
-      const double t_top = (zc - h.top) / slope;
-      if (t_top <= h.z_out) {
-        const Eigen::Vector2d p = o + t_top * dir;
-        s->z = t_top;
-        scene.textures().get(h.texture).sample(p.x(), p.y(), s->rgb);
-        return true;
+  }
+  if (found) return sampleHit(scene, best_hit, best_cap, best, o, dir, zc, slope, s), true;
+  if (t_plane > max_t) return false;
+  samplePlane(scene, t_plane, t_floor, o, dir, s);
+  return true;
+}
+
+/** How far (m) any ray between the directions d0 and d1 can see: when both meet the same
+ *  floor-to-ceiling segment first, every ray in between meets it too, no farther than the farther
+ *  of the two points (a segment lies within the disc through its end points); else max_distance. */
+double wedgeReach(const Scene& scene, const Eigen::Vector2d& o, const Eigen::Vector2d& d0,
+                  const Eigen::Vector2d& d1, double max_distance) {
+  thread_local std::vector<RayHit> hits;
+  const void* wall[2] = {nullptr, nullptr};
+  double dist[2] = {0.0, 0.0};
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector2d& d = k == 0 ? d0 : d1;
+    scene.castRay(o, d, max_distance / d.norm(), &hits);
+    for (const RayHit& h : hits) {
+      if (!h.solid && h.bottom <= 0.f && h.top >= scene.ceilingHeight()) {
+        wall[k] = h.primitive;
+        dist[k] = h.z_in * d.norm();
+        break;
       }
     }
   }
-  if (t_plane > max_t) return false;
-  const bool floor = t_floor < t_ceil;
-  const Eigen::Vector2d p = o + t_plane * dir;
-  s->z = t_plane;
-  s->shade = floor ? 0.95f : 1.0f;
-  scene.textures().get(floor ? scene.floorTexture() : scene.ceilingTexture()).sample(p.x(), p.y(), s->rgb);
-  return true;
+  if (wall[0] == nullptr || wall[0] != wall[1]) return max_distance;
+  return std::max(dist[0], dist[1]) + 1e-6;
 }
 
 }  // namespace
@@ -176,15 +247,17 @@ void CameraRenderer::render(const Scene& scene, const Pose2D& base_pose, double 
       scene.castRay(c, d_top, config_.render_distance, &hits_);
     } else {
       const double reach = config_.render_distance * den_max * std::max(d_top.norm(), d_bottom.norm());
-      scene.candidates(c, d_top, d_bottom, reach, &candidates_);
+      scene.candidates(c, d_top, d_bottom, std::min(reach, wedgeReach(scene, c, d_top, d_bottom, reach)),
+                       &candidates_);
     }
     for (int v = 0; v < H; ++v) {
       const Row& row = rows_[v];
       const Eigen::Vector2d dir = level ? d_top : Eigen::Vector2d(forward + (xn / row.den) * right);
       const double max_t = config_.render_distance * row.den;
-      if (!level) scene.castRay(c, dir, max_t, candidates_, &hits_);
       Surface s;
-      if (trace(scene, hits_, c, dir, config_.z, row.slope, max_t, &s)) s.z /= row.den;  // -> depth
+      const bool seen = level ? trace(scene, hits_, c, dir, config_.z, row.slope, max_t, &s)
+                              : traceNearest(scene, candidates_, c, dir, config_.z, row.slope, max_t, &s);
+      if (seen) s.z /= row.den;  // -> depth
       writePixel(s.z, s.rgb, s.shade, gain, &state, u, v, out);
     }
   }

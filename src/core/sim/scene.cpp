@@ -32,15 +32,15 @@ Scene::Segment makeSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, d
   return s;
 }
 
-void hitSegment(const Scene::Segment& s, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
-                std::vector<RayHit>* hits) {
+bool hitSegment(const Scene::Segment& s, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
+                RayHit* out) {
   const double den = cross(d, s.e);
-  if (std::abs(den) < kEps) return;
+  if (std::abs(den) < kEps) return false;
   const Eigen::Vector2d ao = s.a - o;
   const double z = cross(ao, s.e) / den;
-  if (z <= kEps || z > max_z) return;
+  if (z <= kEps || z > max_z) return false;
   const double t = cross(ao, d) / den;
-  if (t < 0.0 || t > 1.0) return;
+  if (t < 0.0 || t > 1.0) return false;
   RayHit h;
   h.z_in = h.z_out = z;
   h.bottom = s.bottom;
@@ -50,11 +50,13 @@ void hitSegment(const Scene::Segment& s, const Eigen::Vector2d& o, const Eigen::
   h.shade = s.shade;
   h.poster_begin = s.poster_begin;
   h.poster_end = s.poster_end;
-  hits->push_back(h);
+  h.primitive = &s;
+  *out = h;
+  return true;
 }
 
-void hitBox(const Scene::Box& b, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
-            std::vector<RayHit>* hits) {
+bool hitBox(const Scene::Box& b, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
+            RayHit* out) {
   // Ray in the box frame, then the slab test.
   const Eigen::Vector2d q = o - b.c;
   const double ox = b.cos_yaw * q.x() + b.sin_yaw * q.y(), oy = -b.sin_yaw * q.x() + b.cos_yaw * q.y();
@@ -64,7 +66,7 @@ void hitBox(const Scene::Box& b, const Eigen::Vector2d& o, const Eigen::Vector2d
   const double o2[2] = {ox, oy}, d2[2] = {dx, dy}, h2[2] = {b.hx, b.hy};
   for (int k = 0; k < 2; ++k) {
     if (std::abs(d2[k]) < kEps) {
-      if (std::abs(o2[k]) > h2[k]) return;
+      if (std::abs(o2[k]) > h2[k]) return false;
       continue;
     }
     double t0 = (-h2[k] - o2[k]) / d2[k], t1 = (h2[k] - o2[k]) / d2[k];
@@ -75,7 +77,7 @@ void hitBox(const Scene::Box& b, const Eigen::Vector2d& o, const Eigen::Vector2d
     }
     t_out = std::min(t_out, t1);
   }
-  if (t_in > t_out || t_in <= kEps || t_in > max_z) return;
+  if (t_in > t_out || t_in <= kEps || t_in > max_z) return false;
   RayHit h;
   h.z_in = t_in;
   h.z_out = t_out;
@@ -87,18 +89,20 @@ void hitBox(const Scene::Box& b, const Eigen::Vector2d& o, const Eigen::Vector2d
   const Eigen::Vector2d n_local = axis == 0 ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1);
   h.shade = shadeFor(Eigen::Vector2d(b.cos_yaw * n_local.x() - b.sin_yaw * n_local.y(),
                                      b.sin_yaw * n_local.x() + b.cos_yaw * n_local.y()));
-  hits->push_back(h);
+  h.primitive = &b;
+  *out = h;
+  return true;
 }
 
-void hitCylinder(const Scene::Cylinder& c, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
-                 std::vector<RayHit>* hits) {
+bool hitCylinder(const Scene::Cylinder& c, const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
+                 RayHit* out) {
   const Eigen::Vector2d q = o - c.c;
   const double a = d.squaredNorm(), b = q.dot(d), cc = q.squaredNorm() - c.r * c.r;
   const double disc = b * b - a * cc;
-  if (disc <= 0.0) return;
+  if (disc <= 0.0) return false;
   const double sq = std::sqrt(disc);
   const double t_in = (-b - sq) / a, t_out = (-b + sq) / a;
-  if (t_in <= kEps || t_in > max_z) return;
+  if (t_in <= kEps || t_in > max_z) return false;
   RayHit h;
   h.z_in = t_in;
   h.z_out = t_out;
@@ -109,7 +113,9 @@ void hitCylinder(const Scene::Cylinder& c, const Eigen::Vector2d& o, const Eigen
   const Eigen::Vector2d p = q + t_in * d;
   h.u = c.r * (std::atan2(p.y(), p.x()) - c.yaw + M_PI);
   h.shade = shadeFor(p);
-  hits->push_back(h);
+  h.primitive = &c;
+  *out = h;
+  return true;
 }
 
 double pointSegmentDistance(const Eigen::Vector2d& p, const Scene::Segment& s) {
@@ -219,11 +225,12 @@ void Scene::update(double t, const std::vector<bool>& door_open) {
 void Scene::castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,
                     std::vector<RayHit>* hits) const {
   hits->clear();
-  for (const Segment& s : static_segments_) hitSegment(s, o, d, max_z, hits);
-  for (const Segment& s : dynamic_segments_) hitSegment(s, o, d, max_z, hits);
-  for (const Box& b : boxes_) hitBox(b, o, d, max_z, hits);
-  for (const Cylinder& c : static_cylinders_) hitCylinder(c, o, d, max_z, hits);
-  for (const Cylinder& c : people_) hitCylinder(c, o, d, max_z, hits);
+  RayHit h;
+  for (const Segment& s : static_segments_) if (hitSegment(s, o, d, max_z, &h)) hits->push_back(h);
+  for (const Segment& s : dynamic_segments_) if (hitSegment(s, o, d, max_z, &h)) hits->push_back(h);
+  for (const Box& b : boxes_) if (hitBox(b, o, d, max_z, &h)) hits->push_back(h);
+  for (const Cylinder& c : static_cylinders_) if (hitCylinder(c, o, d, max_z, &h)) hits->push_back(h);
+  for (const Cylinder& c : people_) if (hitCylinder(c, o, d, max_z, &h)) hits->push_back(h);
   std::sort(hits->begin(), hits->end(), [](const RayHit& a, const RayHit& b) { return a.z_in < b.z_in; });
 }
 
@@ -245,35 +252,39 @@ bool circleInWedge(const Eigen::Vector2d& o, const Eigen::Vector2d& m, double ha
 
 void Scene::candidates(const Eigen::Vector2d& o, const Eigen::Vector2d& d0, const Eigen::Vector2d& d1,
                        double max_distance, Candidates* out) const {
-  out->segments.clear();
-  out->boxes.clear();
-  out->cylinders.clear();
+  out->items.clear();
   const Eigen::Vector2d u0 = d0.normalized(), u1 = d1.normalized();
   Eigen::Vector2d m = u0 + u1;
   m = m.norm() > kEps ? m.normalized() : Eigen::Vector2d(-u0.y(), u0.x());
   const double half = 0.5 * std::acos(std::clamp(u0.dot(u1), -1.0, 1.0));
+  auto add = [&](Candidates::Kind kind, const void* p, const Eigen::Vector2d& c, double r) {
+    if (!circleInWedge(o, m, half, max_distance, c, r)) return;
+    Candidates::Item item;
+    item.kind = kind;
+    item.primitive = p;
+    item.min_distance = std::max(0.0, (c - o).norm() - r);
+    out->items.push_back(item);
+  };
   for (const auto* list : {&static_segments_, &dynamic_segments_}) {
-    for (const Segment& s : *list) {
-      if (circleInWedge(o, m, half, max_distance, s.a + 0.5 * s.e, 0.5 * s.length)) out->segments.push_back(&s);
-    }
+    for (const Segment& s : *list) add(Candidates::kSegment, &s, s.a + 0.5 * s.e, 0.5 * s.length);
   }
-  for (const Box& b : boxes_) {
-    if (circleInWedge(o, m, half, max_distance, b.c, std::hypot(b.hx, b.hy))) out->boxes.push_back(&b);
-  }
+  for (const Box& b : boxes_) add(Candidates::kBox, &b, b.c, std::hypot(b.hx, b.hy));
   for (const auto* list : {&static_cylinders_, &people_}) {
-    for (const Cylinder& c : *list) {
-      if (circleInWedge(o, m, half, max_distance, c.c, c.r)) out->cylinders.push_back(&c);
-    }
+    for (const Cylinder& c : *list) add(Candidates::kCylinder, &c, c.c, c.r);
   }
+  std::stable_sort(out->items.begin(), out->items.end(), [](const Candidates::Item& x, const Candidates::Item& y) {
+    return x.min_distance < y.min_distance;
+  });
 }
 
-void Scene::castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z, const Candidates& c,
-                    std::vector<RayHit>* hits) const {
-  hits->clear();
-  for (const Segment* s : c.segments) hitSegment(*s, o, d, max_z, hits);
-  for (const Box* b : c.boxes) hitBox(*b, o, d, max_z, hits);
-  for (const Cylinder* cy : c.cylinders) hitCylinder(*cy, o, d, max_z, hits);
-  std::sort(hits->begin(), hits->end(), [](const RayHit& a, const RayHit& b) { return a.z_in < b.z_in; });
+bool Scene::castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z, const Candidates::Item& c,
+                    RayHit* hit) const {
+  switch (c.kind) {
+    case Candidates::kSegment: return hitSegment(*static_cast<const Segment*>(c.primitive), o, d, max_z, hit);
+    case Candidates::kBox: return hitBox(*static_cast<const Box*>(c.primitive), o, d, max_z, hit);
+    case Candidates::kCylinder: return hitCylinder(*static_cast<const Cylinder*>(c.primitive), o, d, max_z, hit);
+  }
+  return false;
 }
 
 double Scene::rangeAtHeight(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double height,

@@ -25,10 +25,9 @@ struct View {
   RgbdImage image;
 };
 
-View renderAndExtract(const Pose2D& pose, cv::Ptr<cv::ORB> orb) {
+View renderAndExtract(const Pose2D& pose, cv::Ptr<cv::ORB> orb, const SimulatorConfig& config) {
   Simulator sim;
-  // Default (noisy) sensors: the registration must cope with the depth and colour noise.
-  test::initOrDie(&sim, test::wallWorld(3.0), SimulatorConfig());
+  test::initOrDie(&sim, test::wallWorld(3.0), config);
   EXPECT_TRUE(sim.teleport(pose).ok());
   View v;
   sim.renderCamera(&v.image);
@@ -73,13 +72,15 @@ std::vector<int> rigidRansac(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd
   return best;
 }
 
-TEST(Registration, TwoViewsOfAPosterGiveTheTrueRelativePose) {
+/** Registers two views taken with `config`'s camera (its mount may be pitched: the truth below
+ *  uses the full 3D mount). */
+void checkTwoViews(const SimulatorConfig& config, size_t min_keypoints) {
   cv::Ptr<cv::ORB> orb = cv::ORB::create(1000);
   const Pose2D pa(0.0, 0.3, 0.05), pb(0.45, -0.25, -0.15);  // 0.71 m and 11.5 deg apart
-  const View a = renderAndExtract(pa, orb), b = renderAndExtract(pb, orb);
-  ASSERT_GT(a.keypoints.size(), 200u);
-  ASSERT_GT(b.keypoints.size(), 200u);
-  const CameraModel m = SimulatorConfig().camera.model();
+  const View a = renderAndExtract(pa, orb, config), b = renderAndExtract(pb, orb, config);
+  ASSERT_GT(a.keypoints.size(), min_keypoints);
+  ASSERT_GT(b.keypoints.size(), min_keypoints);
+  const CameraModel m = config.camera.model();
 
   cv::BFMatcher matcher(cv::NORM_HAMMING, true);
   std::vector<cv::DMatch> matches;
@@ -119,6 +120,19 @@ TEST(Registration, TwoViewsOfAPosterGiveTheTrueRelativePose) {
   EXPECT_LT(rot_err * 180.0 / M_PI, 2.0);
   // The views differ enough that identity would fail the same check.
   EXPECT_GT(truth.translation().norm(), 0.5);
+}
+
+// Default (noisy) sensors: the registration must cope with the depth and colour noise.
+TEST(Registration, TwoViewsOfAPosterGiveTheTrueRelativePose) {
+  SimulatorConfig level;
+  level.camera.pitch = 0.0;  // the whole poster (0.6..2.1 m high) in view
+  checkTwoViews(level, 200);
+}
+
+TEST(Registration, TwoViewsWithThePitchedCameraGiveTheTrueRelativePose) {
+  // The default mount looks 0.35 rad down: the poster's lower part and the floor are in view.
+  ASSERT_GT(SimulatorConfig().camera.pitch, 0.3);
+  checkTwoViews(SimulatorConfig(), 100);
 }
 
 }  // namespace

@@ -36,17 +36,21 @@ TEST(CameraRender, PerpendicularWallHasConstantDepth) {
   EXPECT_EQ(img.depth_mm[300 * 640 + 600], 2900);
 }
 
-TEST(CameraRender, EveryDepthPixelLiesOnAWallFloorOrCeiling) {
+/** Every depth pixel, back-projected through the camera's full 3D mount, lies on the oblique wall,
+ *  the floor or the ceiling; the counts of each. */
+void checkPixelsOnSurfaces(double pitch, int* on_wall, int* on_floor, int* on_ceiling) {
   // An oblique wall x + y = 4 inside the room [-5, 5]^2.
   const std::string yaml = test::worldYaml(
       "walls:\n  - {polyline: [[-5, -5], [5, -5], [5, 5], [-5, 5], [-5, -5]]}\n"
       "  - {from: [4.5, -0.5], to: [-0.5, 4.5]}\nstart_pose: [0.3, -0.2, 10]\n");
   Simulator sim;
-  initOrDie(&sim, yaml, exactConfig());
+  SimulatorConfig config = exactConfig();
+  config.camera.pitch = pitch;
+  initOrDie(&sim, yaml, config);
   RgbdImage img;
   sim.renderCamera(&img);
   const CameraModel m = sim.cameraModel();
-  int on_wall = 0, on_floor = 0, on_ceiling = 0;
+  *on_wall = *on_floor = *on_ceiling = 0;
   for (int v = 0; v < img.height; v += 7) {
     for (int u = 0; u < img.width; u += 7) {
       const uint16_t mm = img.depth_mm[v * img.width + u];
@@ -55,16 +59,27 @@ TEST(CameraRender, EveryDepthPixelLiesOnAWallFloorOrCeiling) {
       const double wall = std::abs(p.x() + p.y() - 4.0) / std::sqrt(2.0);
       const double tol = 0.002 + 0.0005 * mm / 1000.0;  // mm rounding, at grazing angles a bit more
       const bool room_wall = std::abs(std::abs(p.x()) - 5.0) < 0.01 || std::abs(std::abs(p.y()) - 5.0) < 0.01;
-      if (wall < 0.01) ++on_wall;
+      if (wall < 0.01) ++*on_wall;
       else if (room_wall) continue;
-      else if (std::abs(p.z()) < tol) ++on_floor;
-      else if (std::abs(p.z() - 2.6) < tol) ++on_ceiling;
-      else ADD_FAILURE() << "pixel " << u << "," << v << " at " << p.transpose();
+      else if (std::abs(p.z()) < tol) ++*on_floor;
+      else if (std::abs(p.z() - 2.6) < tol) ++*on_ceiling;
+      else ADD_FAILURE() << "pitch " << pitch << ", pixel " << u << "," << v << " at " << p.transpose();
     }
   }
-  EXPECT_GT(on_wall, 1000);
-  EXPECT_GT(on_floor, 100);
-  EXPECT_GT(on_ceiling, 10);
+}
+
+TEST(CameraRender, EveryDepthPixelLiesOnAWallFloorOrCeiling) {
+  int wall = 0, floor = 0, ceiling = 0;
+  checkPixelsOnSurfaces(0.0, &wall, &floor, &ceiling);  // level
+  EXPECT_GT(wall, 1000);
+  EXPECT_GT(floor, 100);
+  EXPECT_GT(ceiling, 10);
+  checkPixelsOnSurfaces(0.35, &wall, &floor, &ceiling);  // looking down: more floor, no ceiling
+  EXPECT_GT(wall, 1000);
+  EXPECT_GT(floor, 1000);
+  checkPixelsOnSurfaces(-0.3, &wall, &floor, &ceiling);  // looking up
+  EXPECT_GT(wall, 1000);
+  EXPECT_GT(ceiling, 1000);
 }
 
 TEST(CameraRender, FloorDepthFollowsTheCameraHeight) {

@@ -32,6 +32,7 @@ struct RayHit {
   float shade = 1.f;              // lighting of the side that was hit
   bool solid = false;             // box/cylinder: the top cap can be seen between z_in and z_out
   int poster_begin = 0, poster_end = 0;  // posters of a wall: [begin, end) in posters()
+  const void* primitive = nullptr;       // identity of the primitive that was hit
 };
 
 class Scene {
@@ -76,19 +77,24 @@ class Scene {
     int texture = -1;
     bool person = false;
   };
-  /** The primitives that a fan of rays may hit (candidates()); valid until the next update(). */
+  /** The primitives that a fan of rays may hit (candidates()), nearest first; valid until the next
+   *  update(). */
   struct Candidates {
-    std::vector<const Segment*> segments;
-    std::vector<const Box*> boxes;
-    std::vector<const Cylinder*> cylinders;
+    enum Kind { kSegment, kBox, kCylinder };
+    struct Item {
+      Kind kind = kSegment;
+      const void* primitive = nullptr;
+      double min_distance = 0.0;  // from the fan's origin to the primitive's bounding circle (m)
+    };
+    std::vector<Item> items;
   };
   /** Primitives whose bounding circle meets the wedge of directions between d0 and d1 (less than
-   *  180 deg apart) from o within max_distance (m). */
+   *  180 deg apart) from o within max_distance (m), sorted by min_distance. */
   void candidates(const Eigen::Vector2d& o, const Eigen::Vector2d& d0, const Eigen::Vector2d& d1,
                   double max_distance, Candidates* out) const;
-  /** castRay restricted to the candidates (same hits when they cover the ray's direction). */
-  void castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z, const Candidates& c,
-               std::vector<RayHit>* hits) const;
+  /** The crossing of the ray o + z * d (0 < z <= max_z) with one candidate, if any; true if hit. */
+  bool castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z, const Candidates::Item& c,
+               RayHit* hit) const;
 
  private:
   const World* world_ = nullptr;
