@@ -46,7 +46,7 @@ registration:
 features:
   detector: SIFT                 # SIFT | ORB | GFTT_ORB | AKAZE
   max_features: 400
-  max_width: 320                 # px: wider images are downscaled for features (640x480 -> 320x240), 0 = full size
+  max_width: 0                   # px: wider images are downscaled for features, 0 = full size (320 for 640x480 at T = 0.2 s)
 vocabulary:
   float_index: kmeans            # kmeans (deterministic for a seed) | kdtrees (FLANN randomized, faster rebuilds)
   nndr_ratio: 0.8                # nearest-neighbour distance ratio: above it a descriptor becomes a new word

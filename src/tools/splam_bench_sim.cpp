@@ -1,6 +1,7 @@
 // splam_bench_sim: time per frame of the simulator's sensors (RGB-D render, laser scan, physics
 // step) on one core, along the office world's mapping route. Prints figures; not a test.
 // Usage: splam_bench_sim [--world FILE] [--frames N] [--width W --height H] [--pitch RAD] [--save DIR]
+//                       [--pose X,Y,DEG]  (teleports there first, e.g. for --save)
 //   --save DIR writes the first rendered frame (rgb.png, depth.png) and a top view (top.png).
 #include <algorithm>
 #include <chrono>
@@ -48,13 +49,17 @@ void saveTopView(const sim::Simulator& s, const std::string& path) {
     for (size_t i = 0; i + 1 < r.second.size(); ++i)
       cv::line(img, px(r.second[i].translation()), px(r.second[i + 1].translation()), cv::Scalar(0, 160, 0), 1);
   }
+  const Pose2D& g = s.groundTruth();  // the robot: blue disc and heading
+  cv::circle(img, px(g.translation()), int(0.3 * ppm), cv::Scalar(200, 80, 0), cv::FILLED);
+  cv::line(img, px(g.translation()), px(g.translation() + Eigen::Vector2d(std::cos(g.theta), std::sin(g.theta))),
+           cv::Scalar(200, 80, 0), 2);
   cv::imwrite(path, img);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string world_file = defaultWorld(), save_dir;
+  std::string world_file = defaultWorld(), save_dir, pose_arg;
   int frames = 300;
   sim::SimulatorConfig config;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -65,6 +70,7 @@ int main(int argc, char** argv) {
     else if (a == "--height") config.camera.height = std::atoi(argv[i + 1]);
     else if (a == "--save") save_dir = argv[i + 1];
     else if (a == "--pitch") config.camera.pitch = std::atof(argv[i + 1]);
+    else if (a == "--pose") pose_arg = argv[i + 1];
     else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
   }
   sim::World world;
@@ -79,6 +85,15 @@ int main(int argc, char** argv) {
               world_file.c_str(), world.walls.size(), world.doors.size(), world.obstacles.size(),
               world.people.size(), ms(t_init, Clock::now()));
   for (const auto& w : warnings) std::printf("warning: %s\n", w.c_str());
+  double px = 0, py = 0, pdeg = 0;
+  if (!pose_arg.empty()) {
+    if (std::sscanf(pose_arg.c_str(), "%lf,%lf,%lf", &px, &py, &pdeg) != 3) {
+      std::fprintf(stderr, "--pose wants X,Y,DEG\n");
+      return 2;
+    }
+    s = simulator.teleport(Pose2D(px, py, pdeg * M_PI / 180.0));
+    if (!s.ok()) { std::fprintf(stderr, "%s\n", s.toString().c_str()); return 1; }
+  }
   sim::RouteFollower route(world.routes.count("mapping") ? world.routes.at("mapping") : std::vector<Pose2D>(),
                            sim::RouteConfig());
   sim::RgbdImage img;

@@ -96,7 +96,8 @@ TEST(Features, MaxWidthDetectsOnTheDownscaledImageInFullResolutionPixels) {
   FeatureExtractor fx(cfg);
   FeatureResult r;
   ASSERT_TRUE(fx.extract(grey, &f.depth, &f.camera, &r).ok());
-  ASSERT_GT(r.words.size(), 200u);
+  ASSERT_GT(r.words.size(), 100u);
+  EXPECT_EQ(r.words.size(), ref.words.size());
   // The same keypoints, at x_full = 2 (x_half + 0.5) - 0.5; most match (grey rounding may differ).
   int same = 0;
   for (const auto& w : r.words) {
@@ -108,7 +109,7 @@ TEST(Features, MaxWidthDetectsOnTheDownscaledImageInFullResolutionPixels) {
       }
     }
   }
-  EXPECT_GT(same, static_cast<int>(0.8 * r.words.size()));
+  EXPECT_GT(same, static_cast<int>(0.8 * r.words.size())) << same << " of " << r.words.size();
   // 3D points from the full-resolution depth at the mapped pixel.
   int checked = 0;
   for (const auto& w : r.words) {
@@ -119,7 +120,7 @@ TEST(Features, MaxWidthDetectsOnTheDownscaledImageInFullResolutionPixels) {
     EXPECT_LT((f.camera.local_transform * pc - w.point.cast<double>()).norm(), 1e-4);
     ++checked;
   }
-  EXPECT_GT(checked, 100);
+  EXPECT_GT(checked, 50);
   FeatureConfig bad;
   bad.max_width = 8;
   EXPECT_FALSE(bad.validate().ok());

@@ -41,8 +41,9 @@ struct FeatureConfig {
   /** `features/max_width` (px): a wider image is downscaled (area averaging, same aspect) to this
    *  width for detection and description, keypoints are mapped back to full-resolution pixels
    *  (their 3D points come from the full-resolution depth); 0 = always full resolution. SIFT's
-   *  cost grows with the pixel count (~300 ms for 640x480 here): 320 keeps it under T = 0.2 s. */
-  int max_width = 320;
+   *  cost grows with the pixel count (~300 ms for 640x480 here, README): with T = 0.2 s and a
+   *  640x480 camera set 320. It also halves the number of SIFT features of a real frame. */
+  int max_width = 0;
   Status validate() const;
 };
 
