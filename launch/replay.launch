@@ -2,7 +2,7 @@
      inspection: roslaunch splam_mm replay.launch bag:=/path/to.bag [rviz:=true].
      A bag without odometry (icp_odometry:=true, the default) gets it from the IcpOdometry nodelet;
      base_frame:=laser (the default) when the bag has no tf: the laser is then the robot's frame.
-     A bag with odometry tf and RGB-D (splam_sim_record --bag, or a robot's): rgbd:=true, which
+     A bag with odometry tf and RGB-D (recorded by splam_sim_record with its bag option, or a robot's): rgbd:=true, which
      also sets icp_odometry:=false and base_frame:=base_link unless given. -->
 <launch>
   <arg name="bag"/>

@@ -29,8 +29,13 @@ core::Status SimBagWriter::open(const std::string& path, const sim::Simulator& s
                                            t, frames_.base, frames_.laser));
     tf.transforms.push_back(toTransformMsg(c.camera.mount(), t, frames_.base, frames_.camera_link));
     tf.transforms.push_back(toTransformMsg(sim::CameraConfig::opticalInLink(), t, frames_.camera_link, frames_.camera));
-    // Latched, as tf2_ros' static broadcaster: rosbag play re-publishes it latched.
+    // Latched, as tf2_ros' static broadcaster: rosbag play re-publishes it latched. A given
+    // connection header replaces rosbag's own, so it carries the type fields too.
     auto header = boost::make_shared<ros::M_string>();
+    (*header)["topic"] = "/tf_static";
+    (*header)["type"] = ros::message_traits::datatype<tf2_msgs::TFMessage>();
+    (*header)["md5sum"] = ros::message_traits::md5sum<tf2_msgs::TFMessage>();
+    (*header)["message_definition"] = ros::message_traits::definition<tf2_msgs::TFMessage>();
     (*header)["callerid"] = "/splam_sim_record";
     (*header)["latching"] = "1";
     bag_->write("/tf_static", t, tf, header);
