@@ -2,7 +2,10 @@
 // step) on one core, along the office world's mapping route. Prints figures; not a test.
 // Usage: splam_bench_sim [--world FILE] [--frames N] [--width W --height H] [--pitch RAD] [--save DIR]
 //                       [--pose X,Y,DEG]  (teleports there first, e.g. for --save)
-//   --save DIR writes the first rendered frame (rgb.png, depth.png) and a top view (top.png).
+//   Also times SIFT feature extraction (FeatureExtractor, 400 features) on every 50th rendered frame (up to 30)
+//   with features/max_width 0 (full image) and 320.
+//   --save DIR writes the first rendered frame (rgb.png, depth.png in mm, depth_view.png 8-bit) and a
+//   top view (top.png).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -15,6 +18,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "splam_mm/core/sim/route.h"
+#include "splam_mm/core/vision/features.h"
 #include "splam_mm/core/sim/simulator.h"
 #include "splam_mm/core/sim/world_loader.h"
 
@@ -54,6 +58,38 @@ void saveTopView(const sim::Simulator& s, const std::string& path) {
   cv::line(img, px(g.translation()), px(g.translation() + Eigen::Vector2d(std::cos(g.theta), std::sin(g.theta))),
            cv::Scalar(200, 80, 0), 2);
   cv::imwrite(path, img);
+}
+
+/** Median and p99 (ms) of FeatureExtractor on the frames with features/max_width = max_width. */
+void timeFeatures(const std::vector<sim::RgbdImage>& frames, const CameraModel& camera, int max_width) {
+  FeatureConfig fc;
+  fc.max_width = max_width;
+  FeatureExtractor fx(fc);
+  std::vector<double> t;
+  size_t words = 0, points = 0;
+  for (const sim::RgbdImage& img : frames) {
+    ImageU8 rgb;
+    rgb.width = img.width;
+    rgb.height = img.height;
+    rgb.channels = 3;
+    rgb.data = img.rgb;  // RGB order: the grey conversion's weights differ slightly, fine for timing
+    DepthImage depth;
+    depth.width = img.width;
+    depth.height = img.height;
+    depth.meters.resize(img.depth_mm.size());
+    for (size_t k = 0; k < img.depth_mm.size(); ++k) depth.meters[k] = img.depth_mm[k] * 0.001f;
+    FeatureResult r;
+    const auto a = Clock::now();
+    fx.extract(rgb, &depth, &camera, &r);
+    t.push_back(ms(a, Clock::now()));
+    words += r.words.size();
+    points += r.with_point;
+  }
+  if (t.empty()) return;
+  std::sort(t.begin(), t.end());
+  std::printf("features (SIFT, max_width %d): median %.1f ms, p99 %.1f ms over %zu frames; %.0f words, %.0f with 3D "
+              "points per frame\n", max_width, t[t.size() / 2], t[std::min(t.size() - 1, size_t(0.99 * t.size()))],
+              t.size(), double(words) / t.size(), double(points) / t.size());
 }
 
 }  // namespace
@@ -100,6 +136,7 @@ int main(int argc, char** argv) {
   sim::LaserScanData scan;
   double t_render = 0, t_laser = 0, t_step = 0;
   std::vector<double> renders;
+  std::vector<sim::RgbdImage> feature_frames;
   int n_render = 0, n_laser = 0, n_step = 0;
   while (n_render < frames) {
     double v = 0, w = 0;
@@ -121,11 +158,15 @@ int main(int argc, char** argv) {
     t_laser += ms(c, d);
     ++n_render;
     ++n_laser;
+    if (n_render % 50 == 0 && feature_frames.size() < 30) feature_frames.push_back(img);
     if (n_render == 1 && !save_dir.empty()) {
       cv::Mat rgb(img.height, img.width, CV_8UC3, img.rgb.data()), bgr;
       cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
       cv::imwrite(save_dir + "/rgb.png", bgr);
       cv::imwrite(save_dir + "/depth.png", cv::Mat(img.height, img.width, CV_16UC1, img.depth_mm.data()));
+      cv::Mat view;  // for looking at: 8-bit, white at depth_max, black = no depth
+      cv::Mat(img.height, img.width, CV_16UC1, img.depth_mm.data()).convertTo(view, CV_8U, 255.0 / (1000.0 * config.camera.depth_max));
+      cv::imwrite(save_dir + "/depth_view.png", view);
       saveTopView(simulator, save_dir + "/top.png");
     }
   }
@@ -138,6 +179,8 @@ int main(int argc, char** argv) {
   std::printf("physics step: %.4f ms\n", t_step / n_step);
   std::printf("render + laser: %.2f ms/frame = %.1f frames/s on one core (target >= 30)\n", per_frame,
               1000.0 / per_frame);
+  timeFeatures(feature_frames, simulator.cameraModel(), 0);
+  timeFeatures(feature_frames, simulator.cameraModel(), 320);
   std::printf("route progress: waypoint %zu of %zu, sim time %.1f s, collisions %d\n", route.index(),
               route.size(), simulator.time(), simulator.collisions());
   return 0;
