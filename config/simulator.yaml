@@ -59,7 +59,7 @@ camera:
   y: 0.0
   z: 1.0                  # height of the optical centre
   yaw: 0.0
-  pitch: 0.35             # rad, > 0 looks down (0.35: the floor from ~1 m ahead of the camera, the horizon still in view)
+  pitch: 0.2              # rad, > 0 looks down (0.2: the floor from 1.4 m ahead of the camera, 0.15 m obstacles from 1.2 m)
   rate: 15.0              # Hz
   depth_min: 0.5          # m
   depth_max: 4.5          # m

@@ -115,7 +115,7 @@ TEST(SimBag, TopicsCountsStampsAndFrames) {
         EXPECT_EQ(tf->transforms[1].child_frame_id, "camera_link");
         EXPECT_EQ(tf->transforms[2].header.frame_id, "camera_link");
         EXPECT_EQ(tf->transforms[2].child_frame_id, "camera_rgb_optical_frame");
-        // The mount's pitch (0.35 rad down by default) is in base_link -> camera_link.
+        // The mount's pitch (0.2 rad down by default) is in base_link -> camera_link.
         const auto& q = tf->transforms[1].transform.rotation;
         EXPECT_NEAR(2.0 * std::asin(q.y), sim::CameraConfig().pitch, 1e-9);
         EXPECT_NEAR(tf->transforms[1].transform.translation.z, 1.0, 1e-12);

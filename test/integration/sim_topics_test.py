@@ -59,9 +59,9 @@ class SimulatorTopics(unittest.TestCase):
         self.assertTrue(any(t.header.frame_id == "odom" and t.child_frame_id == "base_link" for t in tf))
         static = {t.child_frame_id: t for m in self.msgs["/tf_static"] for t in m.transforms}
         self.assertIn("laser", static)
-        # base_link -> camera_link (the mount, pitched down 0.35 rad) -> camera_rgb_optical_frame
+        # base_link -> camera_link (the mount, pitched down 0.2 rad) -> camera_rgb_optical_frame
         self.assertEqual(static["camera_link"].header.frame_id, "base_link")
-        self.assertAlmostEqual(2.0 * math.asin(static["camera_link"].transform.rotation.y), 0.35, places=6)
+        self.assertAlmostEqual(2.0 * math.asin(static["camera_link"].transform.rotation.y), 0.2, places=6)
         self.assertEqual(static["camera_rgb_optical_frame"].header.frame_id, "camera_link")
         self.assertGreater(rospy.Time.now().to_sec(), 1.0)  # /clock runs
 

@@ -130,8 +130,8 @@ TEST(Registration, TwoViewsOfAPosterGiveTheTrueRelativePose) {
 }
 
 TEST(Registration, TwoViewsWithThePitchedCameraGiveTheTrueRelativePose) {
-  // The default mount looks 0.35 rad down: the poster's lower part and the floor are in view.
-  ASSERT_GT(SimulatorConfig().camera.pitch, 0.3);
+  // The default mount looks 0.2 rad down: more floor, the poster's top cut off.
+  ASSERT_GT(SimulatorConfig().camera.pitch, 0.1);
   checkTwoViews(SimulatorConfig(), 100);
 }
 

@@ -56,8 +56,9 @@ struct CameraConfig {
   double hfov_deg = 62.0;
   double fx = 0.0, fy = 0.0, cx = -1.0, cy = -1.0;
   /** Mount in base_link (m, rad): camera_link at (x, y, z), turned by yaw about z, then pitched
-   *  by `pitch` about its y axis (positive: looking down, like the AZIMUT-3's Kinect). */
-  double x = 0.1, y = 0.0, z = 1.0, yaw = 0.0, pitch = 0.35;
+   *  by `pitch` about its y axis (positive: looking down, like the AZIMUT-3's Kinect). 0.2 rad:
+   *  0.35 sees more floor but too few features for appearance loop closure (README). */
+  double x = 0.1, y = 0.0, z = 1.0, yaw = 0.0, pitch = 0.2;
   double rate = 15.0;              // Hz (15..30)
   double depth_min = 0.5, depth_max = 4.5;      // m; outside -> 0 (no depth)
   /** Depth noise std (m) = depth_noise_a + depth_noise_b * z^2 (grows with distance z). */
