@@ -11,6 +11,7 @@ namespace sim {
 namespace {
 
 using test::exactConfig;
+using test::levelConfig;
 using test::initOrDie;
 using test::wallWorld;
 
@@ -23,7 +24,7 @@ Eigen::Vector3d backProject(const CameraModel& m, const Pose2D& base, int u, int
 
 TEST(CameraRender, PerpendicularWallHasConstantDepth) {
   Simulator sim;
-  initOrDie(&sim, wallWorld(3.0), exactConfig());
+  initOrDie(&sim, wallWorld(3.0), levelConfig());
   RgbdImage img;
   sim.renderCamera(&img);
   ASSERT_EQ(img.width, 640);
@@ -35,17 +36,21 @@ TEST(CameraRender, PerpendicularWallHasConstantDepth) {
   EXPECT_EQ(img.depth_mm[300 * 640 + 600], 2900);
 }
 
-TEST(CameraRender, EveryDepthPixelLiesOnAWallFloorOrCeiling) {
+/** Every depth pixel, back-projected through the camera's full 3D mount, lies on the oblique wall,
+ *  the floor or the ceiling; the counts of each. */
+void checkPixelsOnSurfaces(double pitch, int* on_wall, int* on_floor, int* on_ceiling) {
   // An oblique wall x + y = 4 inside the room [-5, 5]^2.
   const std::string yaml = test::worldYaml(
       "walls:\n  - {polyline: [[-5, -5], [5, -5], [5, 5], [-5, 5], [-5, -5]]}\n"
       "  - {from: [4.5, -0.5], to: [-0.5, 4.5]}\nstart_pose: [0.3, -0.2, 10]\n");
   Simulator sim;
-  initOrDie(&sim, yaml, exactConfig());
+  SimulatorConfig config = exactConfig();
+  config.camera.pitch = pitch;
+  initOrDie(&sim, yaml, config);
   RgbdImage img;
   sim.renderCamera(&img);
   const CameraModel m = sim.cameraModel();
-  int on_wall = 0, on_floor = 0, on_ceiling = 0;
+  *on_wall = *on_floor = *on_ceiling = 0;
   for (int v = 0; v < img.height; v += 7) {
     for (int u = 0; u < img.width; u += 7) {
       const uint16_t mm = img.depth_mm[v * img.width + u];
@@ -54,21 +59,32 @@ TEST(CameraRender, EveryDepthPixelLiesOnAWallFloorOrCeiling) {
       const double wall = std::abs(p.x() + p.y() - 4.0) / std::sqrt(2.0);
       const double tol = 0.002 + 0.0005 * mm / 1000.0;  // mm rounding, at grazing angles a bit more
       const bool room_wall = std::abs(std::abs(p.x()) - 5.0) < 0.01 || std::abs(std::abs(p.y()) - 5.0) < 0.01;
-      if (wall < 0.01) ++on_wall;
+      if (wall < 0.01) ++*on_wall;
       else if (room_wall) continue;
-      else if (std::abs(p.z()) < tol) ++on_floor;
-      else if (std::abs(p.z() - 2.6) < tol) ++on_ceiling;
-      else ADD_FAILURE() << "pixel " << u << "," << v << " at " << p.transpose();
+      else if (std::abs(p.z()) < tol) ++*on_floor;
+      else if (std::abs(p.z() - 2.6) < tol) ++*on_ceiling;
+      else ADD_FAILURE() << "pitch " << pitch << ", pixel " << u << "," << v << " at " << p.transpose();
     }
   }
-  EXPECT_GT(on_wall, 1000);
-  EXPECT_GT(on_floor, 100);
-  EXPECT_GT(on_ceiling, 10);
+}
+
+TEST(CameraRender, EveryDepthPixelLiesOnAWallFloorOrCeiling) {
+  int wall = 0, floor = 0, ceiling = 0;
+  checkPixelsOnSurfaces(0.0, &wall, &floor, &ceiling);  // level
+  EXPECT_GT(wall, 1000);
+  EXPECT_GT(floor, 100);
+  EXPECT_GT(ceiling, 10);
+  checkPixelsOnSurfaces(0.35, &wall, &floor, &ceiling);  // looking down: more floor, no ceiling
+  EXPECT_GT(wall, 1000);
+  EXPECT_GT(floor, 1000);
+  checkPixelsOnSurfaces(-0.3, &wall, &floor, &ceiling);  // looking up
+  EXPECT_GT(wall, 1000);
+  EXPECT_GT(ceiling, 1000);
 }
 
 TEST(CameraRender, FloorDepthFollowsTheCameraHeight) {
   Simulator sim;
-  initOrDie(&sim, wallWorld(4.9), exactConfig());
+  initOrDie(&sim, wallWorld(4.9), levelConfig());
   RgbdImage img;
   sim.renderCamera(&img);
   const CameraModel m = sim.cameraModel();
@@ -80,7 +96,8 @@ TEST(CameraRender, FloorDepthFollowsTheCameraHeight) {
 }
 
 TEST(CameraRender, DepthOutOfRangeIsZeroAndNoiseGrowsWithDistance) {
-  SimulatorConfig noisy;  // default noise model
+  SimulatorConfig noisy;  // default noise model, level camera
+  noisy.camera.pitch = 0.0;
   double sd_near = 0.0, sd_far = 0.0;
   for (double x : {1.6, 4.1}) {
     Simulator sim;
@@ -106,7 +123,7 @@ TEST(CameraRender, DepthOutOfRangeIsZeroAndNoiseGrowsWithDistance) {
   }
   EXPECT_GT(sd_far, 3.0 * sd_near);
   Simulator far;
-  initOrDie(&far, wallWorld(4.8), exactConfig());  // wall at 4.7 m > depth_max 4.5
+  initOrDie(&far, wallWorld(4.8), levelConfig());  // wall at 4.7 m > depth_max 4.5
   RgbdImage img;
   far.renderCamera(&img);
   EXPECT_EQ(img.depth_mm[240 * 640 + 320], 0);
@@ -138,7 +155,7 @@ TEST(Laser, SeesPeopleAndDoorsButNotLowObstacles) {
       "people:\n  - {name: p, speed: 0.5, waypoints: [[2.0, -1.0], [2.0, -1.01]]}\n"
       "doors:\n  - {name: d, hinge: [1.0, 0.5], end: [1.0, 1.5], texture: wood, open: false, open_angle: -90}\n";
   Simulator sim;
-  initOrDie(&sim, wallWorld(3.0, extra), exactConfig());
+  initOrDie(&sim, wallWorld(3.0, extra), levelConfig());
   LaserScanData scan;
   sim.scan(&scan);
   EXPECT_NEAR(scan.ranges[341], 2.85, 1e-6);  // the 0.2 m box is below the 0.4 m scan plane
@@ -184,7 +201,7 @@ TEST(Textures, HitCoordinateIsTheSameFromAnyViewpoint) {
 TEST(Textures, PosterPixelsMoveWithTheWallNotWithTheCamera) {
   // The camera slides along the wall by exactly 20 px of image motion (dy = 20 z / fx): each
   // point of the poster must appear 20 px further right, with the same colour.
-  SimulatorConfig c = exactConfig();
+  SimulatorConfig c = levelConfig();
   Simulator a, b;
   initOrDie(&a, wallWorld(3.0), c);
   initOrDie(&b, wallWorld(3.0), c);
