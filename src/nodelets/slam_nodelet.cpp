@@ -69,6 +69,7 @@ void SlamNodelet::onInit() {
   label_srv_ = nh.advertiseService("label_current_node", &SlamNodelet::labelNode, this);
   pause_srv_ = nh.advertiseService("set_paused", &SlamNodelet::setPaused, this);
   save_srv_ = nh.advertiseService("save_database", &SlamNodelet::saveDatabase, this);
+  setupPlanning(nh);
   worker_ = std::thread([this] { work(); });
   tf_timer_ = nh.createTimer(ros::Duration(1.0 / std::max(1.0, tf_rate_)), &SlamNodelet::publishTf, this);
   if (subscribe_scan_) scan_sub_ = nh.subscribe("scan", 5, &SlamNodelet::onScan, this);
@@ -206,6 +207,7 @@ void SlamNodelet::work() {
     {
       std::lock_guard<std::mutex> lock(engine_mutex_);
       if (!engine_) continue;
+      applyPlannedPath();
       st = engine_->process(*frame);
     }
     for (const std::string& w : st.warnings) NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: %s", w.c_str());

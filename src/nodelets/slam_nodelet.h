@@ -7,7 +7,9 @@
 //  - one worker thread of this nodelet runs Engine::process (ICP, optimization, SQLite I/O) and
 //    publishes the iteration's outputs;
 //  - a timer republishes tf map -> odom at tf_rate from the latest correction;
-//  - service callbacks take the engine lock, so they wait at most for the iteration in progress.
+//  - service callbacks take the engine lock, so they wait at most for the iteration in progress;
+//  - planning hooks (slam_nodelet_planning.cpp): `upcoming_nodes` callbacks only store the list,
+//    which the worker hands to the engine (Heuristic 2) before its next iteration.
 #pragma once
 
 #include <atomic>
@@ -33,7 +35,9 @@
 #include <splam_mm/LabelNode.h>
 #include <splam_mm/NewSession.h>
 #include <splam_mm/SaveDatabase.h>
+#include <splam_mm/PlannedPath.h>
 #include <splam_mm/SetPaused.h>
+#include <splam_mm/TemporaryLink.h>
 
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/memory/sqlite_store.h"
@@ -62,6 +66,11 @@ class SlamNodelet : public nodelet::Nodelet {
   bool labelNode(LabelNode::Request& req, LabelNode::Response& res);
   bool setPaused(SetPaused::Request& req, SetPaused::Response& res);
   bool saveDatabase(SaveDatabase::Request& req, SaveDatabase::Response& res);
+  // Planning hooks (slam_nodelet_planning.cpp).
+  void setupPlanning(ros::NodeHandle& nh);
+  void onUpcoming(const PlannedPath::ConstPtr& msg);
+  void applyPlannedPath();  // worker thread, engine lock held
+  bool temporaryLink(TemporaryLink::Request& req, TemporaryLink::Response& res);
 
   std::string map_frame_ = "map", odom_frame_ = "odom", base_frame_ = "base_link";
   std::string database_path_;
@@ -101,6 +110,12 @@ class SlamNodelet : public nodelet::Nodelet {
   ros::Publisher grid_pub_, graph_pub_, markers_pub_, info_pub_;
   ros::ServiceServer get_map_srv_, new_session_srv_, label_srv_, pause_srv_, save_srv_;
   ros::Timer tf_timer_;
+  ros::Subscriber upcoming_sub_;
+  ros::ServiceServer temporary_link_srv_;
+  std::mutex upcoming_mutex_;
+  bool upcoming_pending_ = false;
+  std::vector<core::PathNode> upcoming_;  // map frame
+  core::Pose2D upcoming_robot_;
 };
 
 }  // namespace nodelets
