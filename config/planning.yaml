@@ -57,3 +57,23 @@ obstacles:
   min_neighbors: 5
   decimation: 4                  # one depth pixel per 4 x 4 block
   max_depth: 4.0                 # m
+
+# ---- MetricPlanner: MetricControllerConfig (the control loop around A* and DWA) ----
+stale_timeout: 1.0               # s: a scan or robot pose older than this stops the robot (zero cmd_vel)
+controller:
+  lookahead: 1.0                 # m along the global path: the DWA's goal point
+  goal_tolerance: 0.2            # m: the move_base goal is reached
+  replan_period: 2.0             # s: the global path is re-planned at least this often
+  stuck_time: 8.0                # s without progress_distance closer to the goal: recovery
+  progress_distance: 0.2         # m
+  blocked_time: 1.5              # s without an admissible DWA velocity: recovery
+recovery:
+  rotate_time: 3.0               # s of rotation in place ...
+  rotate_speed: 0.8              # ... at this rad/s
+  backup_distance: 0.3           # m backed up (only when the cells behind are free) ...
+  backup_speed: 0.15             # ... at this m/s
+  max_recoveries: 3              # then the goal fails (move_base result ABORTED)
+
+# ---- TopologicalPlanner (nodelet) ----
+set_goal_timeout: 30.0           # s: set_goal waits this long for the global map and the plan
+use_move_base: true              # send the targets to the move_base action (MetricPlanner)

@@ -1,0 +1,62 @@
+<!-- All splam_mm nodelets of the SPLAM job in one (existing) manager: Slam, TopologicalPlanner,
+     MetricPlanner, ObstacleDetection and Patrol. Shared by azimut3.launch (the robot) and
+     sim_patrol.launch (the simulator), so what is tested in simulation is what runs on the robot.
+     Topic args name the sensor topics; the rest of the interface is relative (DESIGN.md §4). -->
+<launch>
+  <arg name="manager"/>
+  <arg name="database_path" default="$(env HOME)/.ros/splam_mm.db"/>
+  <arg name="delete_database_on_start" default="false"/>
+  <arg name="subscribe_rgbd" default="true"/>
+  <arg name="obstacle_detection" default="true"/>
+  <arg name="patrol" default="true"/>
+  <arg name="base_frame" default="base_link"/>
+  <arg name="scan_topic" default="scan"/>
+  <arg name="rgb_topic" default="rgb/image"/>
+  <arg name="depth_topic" default="depth/image"/>
+  <arg name="camera_info_topic" default="rgb/camera_info"/>
+  <arg name="cmd_vel_topic" default="cmd_vel"/>
+  <arg name="slam_config" default="$(find splam_mm)/config/slam.yaml"/>
+  <arg name="planning_config" default="$(find splam_mm)/config/planning.yaml"/>
+  <arg name="waypoints" default="[]"/>  <!-- patrol waypoints (ids or labels), e.g. "[wp1, wp2]" -->
+  <arg name="autostart_patrol" default="false"/>
+
+  <node pkg="nodelet" type="nodelet" name="slam" args="load splam_mm/Slam $(arg manager)" output="screen">
+    <rosparam command="load" file="$(arg slam_config)"/>
+    <param name="database_path" value="$(arg database_path)"/>
+    <param name="delete_database_on_start" value="$(arg delete_database_on_start)"/>
+    <param name="subscribe_rgbd" value="$(arg subscribe_rgbd)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+    <remap from="scan" to="$(arg scan_topic)"/>
+    <remap from="rgb/image" to="$(arg rgb_topic)"/>
+    <remap from="depth/image" to="$(arg depth_topic)"/>
+    <remap from="rgb/camera_info" to="$(arg camera_info_topic)"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="topological_planner"
+        args="load splam_mm/TopologicalPlanner $(arg manager)" output="screen">
+    <rosparam command="load" file="$(arg planning_config)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="metric_planner"
+        args="load splam_mm/MetricPlanner $(arg manager)" output="screen">
+    <rosparam command="load" file="$(arg planning_config)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+    <remap from="scan" to="$(arg scan_topic)"/>
+    <remap from="cmd_vel" to="$(arg cmd_vel_topic)"/>
+  </node>
+
+  <node if="$(arg obstacle_detection)" pkg="nodelet" type="nodelet" name="obstacle_detection"
+        args="load splam_mm/ObstacleDetection $(arg manager)" output="screen">
+    <rosparam command="load" file="$(arg planning_config)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+    <remap from="depth/image" to="$(arg depth_topic)"/>
+    <remap from="rgb/camera_info" to="$(arg camera_info_topic)"/>
+  </node>
+
+  <node if="$(arg patrol)" pkg="nodelet" type="nodelet" name="patrol"
+        args="load splam_mm/Patrol $(arg manager)" output="screen">
+    <rosparam param="waypoints" subst_value="true">$(arg waypoints)</rosparam>
+    <param name="autostart" value="$(arg autostart_patrol)"/>
+  </node>
+</launch>

@@ -1,0 +1,33 @@
+<!-- The built-in simulator and every splam_mm nodelet (launch/include/splam_mm_nodelets.launch,
+     the same include as azimut3.launch) in one manager: map with scripts/teleop or a route, label
+     waypoints (rosservice call /label_waypoint wp1), then patrol (set_waypoints with start: true). -->
+<launch>
+  <arg name="route" default=""/>
+  <arg name="clock_mode" default="scaled"/>
+  <arg name="speed" default="1.0"/>
+  <arg name="seed" default="1"/>
+  <arg name="database_path" default="/tmp/splam_sim_patrol.db"/>
+  <arg name="subscribe_rgbd" default="true"/>
+  <arg name="obstacle_detection" default="true"/>
+  <arg name="camera_width" default="320"/>
+  <arg name="camera_height" default="240"/>
+  <arg name="waypoints" default="[]"/>
+  <arg name="autostart_patrol" default="false"/>
+  <include file="$(find splam_mm)/launch/sim_only.launch">
+    <arg name="route" value="$(arg route)"/>
+    <arg name="clock_mode" value="$(arg clock_mode)"/>
+    <arg name="speed" value="$(arg speed)"/>
+    <arg name="seed" value="$(arg seed)"/>
+  </include>
+  <param name="simulator/camera/width" value="$(arg camera_width)"/>
+  <param name="simulator/camera/height" value="$(arg camera_height)"/>
+  <include file="$(find splam_mm)/launch/include/splam_mm_nodelets.launch">
+    <arg name="manager" value="sim_manager"/>
+    <arg name="database_path" value="$(arg database_path)"/>
+    <arg name="delete_database_on_start" value="true"/>
+    <arg name="subscribe_rgbd" value="$(arg subscribe_rgbd)"/>
+    <arg name="obstacle_detection" value="$(arg obstacle_detection)"/>
+    <arg name="waypoints" value="$(arg waypoints)"/>
+    <arg name="autostart_patrol" value="$(arg autostart_patrol)"/>
+  </include>
+</launch>

@@ -1,0 +1,280 @@
+#include "metric_planner_nodelet.h"
+
+#include <cmath>
+
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/Path.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <sensor_msgs/point_cloud2_iterator.h>
+#include <tf2/exceptions.h>
+
+#include "splam_mm/bridge/msg_conversions.h"
+#include "splam_mm/bridge/planning_params.h"
+
+namespace splam_mm {
+namespace nodelets {
+namespace {
+
+core::Pose2D fromPoseMsg(const geometry_msgs::Pose& p) {
+  const auto& q = p.orientation;
+  return core::Pose2D(p.position.x, p.position.y,
+                      std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)));
+}
+
+std::vector<Eigen::Vector2d> cloudInMap(const sensor_msgs::PointCloud2& cloud, const core::Pose2D& sensor) {
+  std::vector<Eigen::Vector2d> out;
+  if (cloud.width * cloud.height == 0) return out;
+  try {
+    sensor_msgs::PointCloud2ConstIterator<float> x(cloud, "x"), y(cloud, "y");
+    for (; x != x.end(); ++x, ++y) {
+      if (std::isfinite(*x) && std::isfinite(*y)) out.push_back(sensor.transformPoint(Eigen::Vector2d(*x, *y)));
+    }
+  } catch (const std::runtime_error&) {
+    out.clear();  // no x/y fields: ignored (the caller warns)
+  }
+  return out;
+}
+
+}  // namespace
+
+MetricPlannerNodelet::~MetricPlannerNodelet() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+void MetricPlannerNodelet::onInit() {
+  ros::NodeHandle& nh = getNodeHandle();
+  ros::NodeHandle& pnh = getPrivateNodeHandle();
+  pnh.param("map_frame", map_frame_, map_frame_);
+  pnh.param("base_frame", base_frame_, base_frame_);
+  pnh.param("stale_timeout", stale_timeout_, stale_timeout_);
+  core::Status s = bridge::readMetricConfig(pnh, &config_, &local_config_);
+  if (s.ok()) s = local_.init(local_config_);
+  if (s.ok()) {
+    controller_ = core::MetricController(config_);
+    s = controller_.init();
+  }
+  if (!s.ok()) {
+    NODELET_ERROR("splam_mm/MetricPlanner: %s; the nodelet stays idle", s.message().c_str());
+    return;
+  }
+  tf_buffer_.reset(new tf2_ros::Buffer());
+  tf_listener_.reset(new tf2_ros::TransformListener(*tf_buffer_));
+  cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+  path_pub_ = nh.advertise<nav_msgs::Path>("metric_path", 1, true);
+  grid_sub_ = nh.subscribe<nav_msgs::OccupancyGrid>("grid_map", 1, [this](const nav_msgs::OccupancyGrid::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    grid_ = m;
+  });
+  scan_sub_ = nh.subscribe<sensor_msgs::LaserScan>("scan", 1, [this](const sensor_msgs::LaserScan::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    scan_ = m;
+  });
+  obstacles_sub_ = nh.subscribe<sensor_msgs::PointCloud2>("obstacles", 1, [this](const sensor_msgs::PointCloud2::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    obstacles_ = m;
+  });
+  ground_sub_ = nh.subscribe<sensor_msgs::PointCloud2>("ground", 1, [this](const sensor_msgs::PointCloud2::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ground_ = m;
+  });
+  simple_goal_sub_ = nh.subscribe("move_base_simple/goal", 1, &MetricPlannerNodelet::onSimpleGoal, this);
+  server_.reset(new Server(nh, "move_base", false));
+  server_->registerGoalCallback(boost::bind(&MetricPlannerNodelet::onGoal, this));
+  server_->registerPreemptCallback(boost::bind(&MetricPlannerNodelet::onPreempt, this));
+  server_->start();
+  thread_ = std::thread([this] { loop(); });
+  NODELET_INFO("splam_mm/MetricPlanner: robot radius %.2f m, max %.2f m/s, %.1f Hz",
+               config_.local_planner.costmap.robot_radius, config_.local_planner.max_v,
+               1.0 / config_.local_planner.control_period);
+}
+
+void MetricPlannerNodelet::onGoal() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto goal = server_->acceptNewGoal();
+  if (!goal) return;
+  pending_goal_ = goal->target_pose;
+  goal_pending_ = action_goal_ = true;
+}
+
+void MetricPlannerNodelet::onPreempt() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  server_->setPreempted();
+  cancel_pending_ = true;
+}
+
+void MetricPlannerNodelet::onSimpleGoal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (server_->isActive()) server_->setPreempted(move_base_msgs::MoveBaseResult(), "replaced by move_base_simple/goal");
+  pending_goal_ = *msg;
+  goal_pending_ = true;
+  action_goal_ = false;
+}
+
+void MetricPlannerNodelet::loop() {
+  ros::Rate rate(1.0 / config_.local_planner.control_period);
+  while (!stop_ && ros::ok()) {
+    controlStep();
+    rate.sleep();
+  }
+}
+
+bool MetricPlannerNodelet::lookup(const std::string& target, const std::string& source, const ros::Time& t,
+                                  core::Pose2D* pose) {
+  try {
+    const std::string s = !source.empty() && source[0] == '/' ? source.substr(1) : source;
+    *pose = bridge::fromTransform(tf_buffer_->lookupTransform(target, s, t).transform);
+    return pose->isFinite();
+  } catch (const tf2::TransformException& e) {
+    NODELET_WARN_THROTTLE(10.0, "splam_mm/MetricPlanner: no tf %s -> %s: %s", target.c_str(), source.c_str(), e.what());
+    return false;
+  }
+}
+
+bool MetricPlannerNodelet::takeGoal(core::Pose2D* goal, bool* cancel) {
+  geometry_msgs::PoseStamped g;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    *cancel = cancel_pending_;
+    cancel_pending_ = false;
+    if (!goal_pending_) return false;
+    goal_pending_ = false;
+    from_action_ = action_goal_;
+    g = pending_goal_;
+  }
+  core::Pose2D frame;  // the goal's frame in the map frame
+  const std::string& f = g.header.frame_id;
+  if (f.empty() || f == map_frame_) {
+    frame = core::Pose2D();
+  } else if (!lookup(map_frame_, f, ros::Time(0), &frame)) {
+    if (from_action_) server_->setAborted(move_base_msgs::MoveBaseResult(), "goal frame " + f + " unknown");
+    return false;
+  }
+  *goal = frame * fromPoseMsg(g.pose);
+  return true;
+}
+
+void MetricPlannerNodelet::updateCostmaps(const core::Pose2D& robot) {
+  nav_msgs::OccupancyGrid::ConstPtr grid;
+  sensor_msgs::LaserScan::ConstPtr scan;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    grid.swap(grid_);
+    scan.swap(scan_);
+  }
+  if (grid) {
+    core::OccupancyGrid g;
+    g.resolution = grid->info.resolution;
+    g.width = static_cast<int>(grid->info.width);
+    g.height = static_cast<int>(grid->info.height);
+    g.origin_x = grid->info.origin.position.x;
+    g.origin_y = grid->info.origin.position.y;
+    g.cells.assign(grid->data.begin(), grid->data.end());
+    core::Costmap c;
+    const core::Status s = core::buildCostmap(g, config_.global_planner.costmap, &c);
+    if (s.ok()) controller_.setGlobalCostmap(c);
+    else NODELET_WARN_THROTTLE(5.0, "splam_mm/MetricPlanner: grid_map unusable: %s", s.message().c_str());
+  }
+  local_.recenter(robot.x, robot.y);
+  if (scan) {
+    core::Pose2D laser;
+    if (lookup(map_frame_, scan->header.frame_id, ros::Time(0), &laser)) {
+      core::PlanarScan p;
+      p.sensor_pose = laser;
+      p.angle_min = scan->angle_min;
+      p.angle_increment = scan->angle_increment;
+      p.range_min = scan->range_min;
+      p.range_max = scan->range_max;
+      p.ranges = scan->ranges;
+      const core::Status s = local_.addScan(p);
+      if (s.ok()) last_scan_stamp_ = scan->header.stamp;
+      else NODELET_WARN_THROTTLE(5.0, "splam_mm/MetricPlanner: scan: %s", s.message().c_str());
+    }
+  }
+  addClouds();
+}
+
+void MetricPlannerNodelet::addClouds() {
+  sensor_msgs::PointCloud2::ConstPtr obstacles, ground;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    obstacles.swap(obstacles_);
+    ground.swap(ground_);
+  }
+  std::vector<Eigen::Vector2d> o, g;
+  core::Pose2D sensor;
+  if (obstacles && lookup(map_frame_, obstacles->header.frame_id, ros::Time(0), &sensor)) o = cloudInMap(*obstacles, sensor);
+  if (ground && lookup(map_frame_, ground->header.frame_id, ros::Time(0), &sensor)) g = cloudInMap(*ground, sensor);
+  if (!o.empty() || !g.empty()) local_.addDepthPoints(o, g);
+}
+
+void MetricPlannerNodelet::publish(double v, double w) {
+  geometry_msgs::Twist t;
+  t.linear.x = v_ = v;
+  t.angular.z = w_ = w;
+  cmd_pub_.publish(t);
+}
+
+void MetricPlannerNodelet::finish(const core::MetricCommand& c) {
+  active_ = false;
+  publish(0.0, 0.0);
+  if (c.state == core::MetricState::kSucceeded) {
+    NODELET_INFO("splam_mm/MetricPlanner: goal reached");
+    if (from_action_ && server_->isActive()) server_->setSucceeded();
+  } else {
+    NODELET_WARN("splam_mm/MetricPlanner: goal failed: %s", c.reason.c_str());
+    if (from_action_ && server_->isActive()) server_->setAborted(move_base_msgs::MoveBaseResult(), c.reason);
+  }
+}
+
+void MetricPlannerNodelet::controlStep() {
+  core::Pose2D goal;
+  bool cancel = false;
+  const bool new_goal = takeGoal(&goal, &cancel);
+  if (cancel && !new_goal) {
+    controller_.cancel();
+    if (active_) publish(0.0, 0.0);
+    active_ = false;
+  }
+  if (new_goal) {
+    const core::Status s = controller_.setGoal(goal);
+    active_ = s.ok();
+    if (!s.ok() && from_action_) server_->setAborted(move_base_msgs::MoveBaseResult(), s.message());
+  }
+  core::Pose2D robot;
+  const bool have_pose = lookup(map_frame_, base_frame_, ros::Time(0), &robot);
+  if (have_pose) updateCostmaps(robot);
+  if (!active_) return;
+  const double now = ros::Time::now().toSec();
+  if (!have_pose || last_scan_stamp_.isZero() || now - last_scan_stamp_.toSec() > stale_timeout_) {
+    NODELET_WARN_THROTTLE(5.0, "splam_mm/MetricPlanner: %s: stopped", have_pose ? "the scan is stale" : "no robot pose");
+    publish(0.0, 0.0);
+    return;
+  }
+  const core::MetricCommand c = controller_.step(local_.costmap(), robot, v_, w_, now);
+  if (c.replanned) {
+    nav_msgs::Path path;
+    path.header.stamp = ros::Time::now();
+    path.header.frame_id = map_frame_;
+    for (const core::Pose2D& p : controller_.path().poses) {
+      geometry_msgs::PoseStamped s;
+      s.header = path.header;
+      s.pose.position.x = p.x;
+      s.pose.position.y = p.y;
+      s.pose.orientation.z = std::sin(p.theta / 2);
+      s.pose.orientation.w = std::cos(p.theta / 2);
+      path.poses.push_back(s);
+    }
+    path_pub_.publish(path);
+  }
+  if (c.state == core::MetricState::kSucceeded || c.state == core::MetricState::kFailed) return finish(c);
+  if (c.state != last_state_ && (c.state == core::MetricState::kRotating))
+    NODELET_WARN("splam_mm/MetricPlanner: recovery (%s)", c.reason.c_str());
+  last_state_ = c.state;
+  publish(c.v, c.w);
+}
+
+}  // namespace nodelets
+}  // namespace splam_mm
+
+PLUGINLIB_EXPORT_CLASS(splam_mm::nodelets::MetricPlannerNodelet, nodelet::Nodelet)

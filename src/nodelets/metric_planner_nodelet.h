@@ -1,0 +1,87 @@
+// splam_mm/MetricPlanner (issue 7, DESIGN.md §1 "Planning on top"), move_base-like: thin adapter of
+// the core MetricController (A* on the global costmap, DWA on the local one, recovery).
+//
+// In: `grid_map` (nav_msgs/OccupancyGrid from the Slam nodelet: the global costmap, inflated),
+// `scan` (local costmap, marking and clearing), `obstacles` and `ground` (sensor_msgs/PointCloud2
+// from ObstacleDetection), tf map -> base_link; goals from the `move_base` action
+// (move_base_msgs/MoveBaseAction) or `move_base_simple/goal` (geometry_msgs/PoseStamped, rviz).
+// Out: `cmd_vel` (geometry_msgs/Twist), `metric_path` (nav_msgs/Path), the action's feedback/result.
+//
+// Threading: callbacks only store the latest message; one control thread of this nodelet runs at
+// 1 / local_planner/control_period (ROS time, so the simulator's clock paces it): costmap build,
+// A*, DWA and the watchdog (zero cmd_vel while a goal is active and the scan or the robot pose is
+// older than ~stale_timeout, or when planning fails).
+#pragma once
+
+#include <actionlib/server/simple_action_server.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <move_base_msgs/MoveBaseAction.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nodelet/nodelet.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "splam_mm/core/planning/local_costmap.h"
+#include "splam_mm/core/planning/metric_controller.h"
+
+namespace splam_mm {
+namespace nodelets {
+
+class MetricPlannerNodelet : public nodelet::Nodelet {
+ public:
+  ~MetricPlannerNodelet() override;
+
+ private:
+  using Server = actionlib::SimpleActionServer<move_base_msgs::MoveBaseAction>;
+  void onInit() override;
+  void onGoal();
+  void onPreempt();
+  void onSimpleGoal(const geometry_msgs::PoseStamped::ConstPtr& msg);
+  void loop();
+  void controlStep();
+  bool takeGoal(core::Pose2D* goal, bool* cancel);
+  bool lookup(const std::string& target, const std::string& source, const ros::Time& t, core::Pose2D* pose);
+  void updateCostmaps(const core::Pose2D& robot);
+  void addClouds();
+  void publish(double v, double w);
+  void finish(const core::MetricCommand& c);
+
+  std::string map_frame_ = "map", base_frame_ = "base_link";
+  double stale_timeout_ = 1.0;  // s
+  core::MetricControllerConfig config_;
+  core::LocalCostmapConfig local_config_;
+  core::MetricController controller_;  // control thread only
+  core::LocalCostmap local_;           // control thread only
+
+  std::mutex mutex_;  // the inputs below
+  nav_msgs::OccupancyGrid::ConstPtr grid_;
+  sensor_msgs::LaserScan::ConstPtr scan_;
+  sensor_msgs::PointCloud2::ConstPtr obstacles_, ground_;
+  bool goal_pending_ = false, cancel_pending_ = false, action_goal_ = false;
+  geometry_msgs::PoseStamped pending_goal_;
+
+  // control thread only
+  ros::Time last_scan_stamp_;
+  double v_ = 0.0, w_ = 0.0;
+  bool active_ = false, from_action_ = false;
+  core::MetricState last_state_ = core::MetricState::kIdle;
+
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<Server> server_;
+  ros::Publisher cmd_pub_, path_pub_;
+  ros::Subscriber grid_sub_, scan_sub_, obstacles_sub_, ground_sub_, simple_goal_sub_;
+};
+
+}  // namespace nodelets
+}  // namespace splam_mm
