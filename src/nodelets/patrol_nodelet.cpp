@@ -4,6 +4,8 @@
 // after REACHED or FAILED (or CANCELED, counted as a failure) the next, after the last the first.
 // label_waypoint labels the robot's current node (the Slam nodelet's label_current_node) and
 // appends it, so a user can teleoperate once and then patrol. Out: `patrol_status` (PatrolStatus).
+// Parameters: ~waypoints (list of ids or labels), ~autostart (false), ~dwell_time (1 s at each
+// waypoint), ~retry_delay (2 s after a refused goal).
 // Threading: the `status` callback only records terminal states; one worker thread sends the goals
 // (set_goal waits for the planner); the service callbacks take the lock for short updates, and
 // label_waypoint calls label_current_node (which waits at most for one SLAM iteration).
@@ -54,6 +56,7 @@ class PatrolNodelet : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     pnh_.param("retry_delay", retry_delay_, retry_delay_);
+    pnh_.param("dwell_time", dwell_time_, dwell_time_);
     std::vector<std::string> stored;
     pnh_.param("waypoints", stored, stored);
     std::vector<core::PatrolWaypoint> waypoints;
@@ -114,6 +117,7 @@ class PatrolNodelet : public nodelet::Nodelet {
       goal_seq_ = 0;
       lock.unlock();
       publishStatus();
+      if (dwell_time_ > 0.0) ros::Duration(dwell_time_).sleep();  // at the waypoint
     }
   }
 
@@ -203,7 +207,8 @@ class PatrolNodelet : public nodelet::Nodelet {
   }
 
   ros::NodeHandle pnh_;
-  double retry_delay_ = 2.0;  // s after a refused goal
+  double retry_delay_ = 2.0;  // s (ROS time) after a refused goal
+  double dwell_time_ = 1.0;   // s (ROS time) spent at a waypoint before the next
   std::mutex mutex_;
   std::condition_variable cv_;
   core::PatrolSequencer patrol_;

@@ -212,6 +212,7 @@ void TopologicalPlannerNodelet::plan(const core::TopologicalGoal& goal, GoalRequ
   } else {
     st.state = PlannerStatus::FAILED;
     st.reason = s.message();
+    follower_->cancel();  // the previous goal (if any) ends: the next update stops the robot
     NODELET_WARN("splam_mm/TopologicalPlanner: goal refused: %s", s.message().c_str());
   }
   res.status = s.ok() ? 0 : static_cast<int32_t>(s.code());
@@ -219,7 +220,6 @@ void TopologicalPlannerNodelet::plan(const core::TopologicalGoal& goal, GoalRequ
   std::lock_guard<std::mutex> lock(mutex_);
   st.goal_seq = status_.goal_seq + 1;
   status_ = st;
-  if (!s.ok()) published_terminal_seq_ = st.goal_seq;  // nothing to follow
   status_pub_.publish(status_);
   res.planner = status_;
   if (request_ == request) {
@@ -231,9 +231,11 @@ void TopologicalPlannerNodelet::plan(const core::TopologicalGoal& goal, GoalRequ
 }
 
 void TopologicalPlannerNodelet::follow(const MapGraph& local) {
+  bool plan_failed = false;  // a refused goal: stop the previous one, keep the refusal as the status
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (status_.goal_seq == 0 || published_terminal_seq_ == status_.goal_seq) return;
+    plan_failed = status_.state == PlannerStatus::FAILED;
   }
   core::FollowerInput in;
   if (!robotPose(&in.robot)) in.robot = core::Pose2D(std::nan(""), std::nan(""), std::nan(""));
@@ -251,6 +253,10 @@ void TopologicalPlannerNodelet::follow(const MapGraph& local) {
     sendTarget(out);
   }
   std::lock_guard<std::mutex> lock(mutex_);
+  if (plan_failed) {
+    published_terminal_seq_ = status_.goal_seq;
+    return;
+  }
   status_.header.stamp = ros::Time::now();
   status_.state = toMsgState(out.state);
   status_.reason = out.reason;

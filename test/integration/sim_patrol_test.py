@@ -20,7 +20,7 @@ import rospy
 import rostest
 from nav_msgs.msg import Odometry
 from splam_mm.msg import Info, PatrolStatus, PlannerStatus, Waypoint
-from splam_mm.srv import LabelWaypoint, SetWaypoints
+from splam_mm.srv import CancelGoal, LabelWaypoint, SetGoal, SetWaypoints
 
 D = 0.5
 LABEL_X = [(3.3, "wp1"), (10.0, "wp2"), (17.0, "wp3")]  # wp4: where the route ends (x 25)
@@ -113,7 +113,24 @@ class SimPatrol(unittest.TestCase):
         rospy.loginfo("from (%.2f, %.2f) back to wp1: true distance to wp1 at REACHED %.3f m (D = %.1f m)",
                       start[0], start[1], err, D)
         self.assertLessEqual(err, D)
-        self.assertEqual(self.patrol.successes, 1)
+        self.assertGreaterEqual(self.patrol.successes, 1)
+        self.assertEqual(self.patrol.failures, 0)
+        self.bad_input(set_wp)
+
+    def bad_input(self, set_wp):
+        """Unknown goals and an empty waypoint list: a status with a reason, nothing crashes."""
+        self.assertNotEqual(set_wp([], True, False).status, 0)  # empty list refused, patrol unchanged
+        set_wp([Waypoint(0, "wp1")], False, False)               # stop patrolling
+        set_goal = rospy.ServiceProxy("set_goal", SetGoal)
+        for req in ((0, "no_such_label"), (987654, ""), (0, "")):
+            r = set_goal(*req)
+            self.assertNotEqual(r.status, 0, "set_goal%s accepted" % (req,))
+            self.assertEqual(r.planner.state, PlannerStatus.FAILED)
+            self.assertTrue(r.planner.reason)
+        self.assertEqual(rospy.ServiceProxy("cancel_goal", CancelGoal)().status, 1)  # nothing to cancel
+        r = set_goal(0, "wp3")  # still planning after bad requests
+        self.assertEqual(r.status, 0, r.message)
+        self.assertEqual(rospy.ServiceProxy("cancel_goal", CancelGoal)().status, 0)
 
 
 if __name__ == "__main__":
