@@ -15,6 +15,7 @@
 // finished with, processed or skipped; ~lockstep_timeout wall seconds (0: forever) then it goes on).
 // With /use_sim_time true the simulator publishes /clock and stamps with sim time (starting at
 // ~start_time s); otherwise stamps are wall time and only "real" is possible.
+// `collisions` (std_msgs/UInt32, latched): the number of collisions so far, published on each new one.
 #include <ros/ros.h>
 
 #include <atomic>
@@ -28,6 +29,7 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <rosgraph_msgs/Clock.h>
 #include <std_msgs/Time.h>
+#include <std_msgs/UInt32.h>
 #include <geometry_msgs/Twist.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -60,6 +62,9 @@ class SimulatorNodelet : public nodelet::Nodelet {
     if (!configure(pnh)) return;  // errors logged; the nodelet stays loaded but idle
     odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
     truth_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth", 10);
+    collisions_pub_ = nh.advertise<std_msgs::UInt32>("collisions", 1, true);
+    std_msgs::UInt32 none;
+    collisions_pub_.publish(none);
     scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan", 5);
     rgb_pub_ = nh.advertise<sensor_msgs::Image>("rgb/image", 2);
     depth_pub_ = nh.advertise<sensor_msgs::Image>("depth/image", 2);
@@ -220,6 +225,9 @@ class SimulatorNodelet : public nodelet::Nodelet {
     if (sim_.collisions() != collisions_) {
       collisions_ = sim_.collisions();
       NODELET_WARN_THROTTLE(2.0, "Simulator: collision (%d so far)", collisions_);
+      std_msgs::UInt32 count;
+      count.data = static_cast<uint32_t>(collisions_);
+      collisions_pub_.publish(count);
     }
   }
 
@@ -304,7 +312,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   ros::Time wall_origin_;
   int collisions_ = 0;
   std::string odom_frame_, base_frame_, laser_frame_, camera_frame_, world_frame_;
-  ros::Publisher odom_pub_, truth_pub_, scan_pub_, rgb_pub_, depth_pub_, info_pub_, clock_pub_;
+  ros::Publisher odom_pub_, truth_pub_, collisions_pub_, scan_pub_, rgb_pub_, depth_pub_, info_pub_, clock_pub_;
   ros::Subscriber cmd_sub_, ack_sub_;
   ros::ServiceServer teleport_srv_, reset_srv_, door_srv_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
