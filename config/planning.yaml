@@ -77,3 +77,9 @@ recovery:
 # ---- TopologicalPlanner (nodelet) ----
 set_goal_timeout: 30.0           # s: set_goal waits this long for the global map and the plan
 use_move_base: true              # send the targets to the move_base action (MetricPlanner)
+
+# ---- Patrol (nodelet) ----
+dwell_time: 1.0                  # s spent at a reached (or failed) waypoint before the next
+retry_delay: 2.0                 # s after a goal the planner refused
+# waypoints: [wp1, wp2]          # ids or labels, set by the launch arg `waypoints` or set_waypoints (persist: true)
+# autostart: false               # patrol the stored waypoints at start-up

@@ -56,6 +56,7 @@
 
   <node if="$(arg patrol)" pkg="nodelet" type="nodelet" name="patrol"
         args="load splam_mm/Patrol $(arg manager)" output="screen">
+    <rosparam command="load" file="$(arg planning_config)"/>
     <rosparam param="waypoints" subst_value="true">$(arg waypoints)</rosparam>
     <param name="autostart" value="$(arg autostart_patrol)"/>
   </node>

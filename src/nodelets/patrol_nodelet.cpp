@@ -8,7 +8,10 @@
 // waypoint), ~retry_delay (2 s after a refused goal).
 // Threading: the `status` callback only records terminal states; one worker thread sends the goals
 // (set_goal waits for the planner); the service callbacks take the lock for short updates, and
-// label_waypoint calls label_current_node (which waits at most for one SLAM iteration).
+// label_waypoint calls label_current_node (which waits at most for one SLAM iteration). The
+// services are served by this nodelet's own spinner thread, never by the manager's pool: a pool
+// thread waiting for label_current_node could hold the very thread the Slam nodelet's queue needs.
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include <atomic>
@@ -46,6 +49,7 @@ Waypoint toMsg(const core::PatrolWaypoint& w) {
 class PatrolNodelet : public nodelet::Nodelet {
  public:
   ~PatrolNodelet() override {
+    if (service_spinner_) service_spinner_->stop();
     stop_ = true;
     cv_.notify_all();
     if (worker_.joinable()) worker_.join();
@@ -73,9 +77,13 @@ class PatrolNodelet : public nodelet::Nodelet {
     set_goal_ = nh.serviceClient<SetGoal>("set_goal");
     label_ = nh.serviceClient<LabelNode>("label_current_node");
     planner_sub_ = nh.subscribe("status", 20, &PatrolNodelet::onPlannerStatus, this);
-    set_srv_ = nh.advertiseService("set_waypoints", &PatrolNodelet::setWaypoints, this);
-    get_srv_ = nh.advertiseService("get_waypoints", &PatrolNodelet::getWaypoints, this);
-    label_srv_ = nh.advertiseService("label_waypoint", &PatrolNodelet::labelWaypoint, this);
+    ros::NodeHandle service_nh(nh);
+    service_nh.setCallbackQueue(&service_queue_);
+    set_srv_ = service_nh.advertiseService("set_waypoints", &PatrolNodelet::setWaypoints, this);
+    get_srv_ = service_nh.advertiseService("get_waypoints", &PatrolNodelet::getWaypoints, this);
+    label_srv_ = service_nh.advertiseService("label_waypoint", &PatrolNodelet::labelWaypoint, this);
+    service_spinner_.reset(new ros::AsyncSpinner(1, &service_queue_));
+    service_spinner_->start();
     worker_ = std::thread([this] { work(); });
     publishStatus();
   }
@@ -221,6 +229,8 @@ class PatrolNodelet : public nodelet::Nodelet {
   ros::Publisher status_pub_;
   ros::ServiceClient set_goal_, label_;
   ros::Subscriber planner_sub_;
+  ros::CallbackQueue service_queue_;
+  std::unique_ptr<ros::AsyncSpinner> service_spinner_;
   ros::ServiceServer set_srv_, get_srv_, label_srv_;
 };
 

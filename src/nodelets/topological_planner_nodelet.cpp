@@ -48,6 +48,7 @@ uint8_t toMsgState(core::PlanState s) {
 }  // namespace
 
 TopologicalPlannerNodelet::~TopologicalPlannerNodelet() {
+  if (service_spinner_) service_spinner_->stop();
   stop_ = true;
   cv_.notify_all();
   if (worker_.joinable()) worker_.join();
@@ -80,8 +81,12 @@ void TopologicalPlannerNodelet::onInit() {
   if (use_move_base_) move_base_.reset(new MoveBaseClient(nh, "move_base", false));
   worker_ = std::thread([this] { work(); });
   local_sub_ = nh.subscribe("local_graph", 2, &TopologicalPlannerNodelet::onLocalGraph, this);
-  set_goal_srv_ = nh.advertiseService("set_goal", &TopologicalPlannerNodelet::setGoal, this);
-  cancel_srv_ = nh.advertiseService("cancel_goal", &TopologicalPlannerNodelet::cancelGoal, this);
+  ros::NodeHandle service_nh(nh);
+  service_nh.setCallbackQueue(&service_queue_);
+  set_goal_srv_ = service_nh.advertiseService("set_goal", &TopologicalPlannerNodelet::setGoal, this);
+  cancel_srv_ = service_nh.advertiseService("cancel_goal", &TopologicalPlannerNodelet::cancelGoal, this);
+  service_spinner_.reset(new ros::AsyncSpinner(1, &service_queue_));
+  service_spinner_->start();
   NODELET_INFO("splam_mm/TopologicalPlanner: D = %.2f m, F = %d, R = %.1f m", follower_config_.goal_radius,
                follower_config_.stuck_iterations, follower_config_.radius);
 }

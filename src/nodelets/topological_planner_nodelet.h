@@ -9,12 +9,15 @@
 //
 // Threading: callbacks only store (the latest local graph, the goal request); one worker thread of
 // this nodelet fetches the global map, plans, steps the follower and calls the services. set_goal
-// waits (at most ~set_goal_timeout s) for the worker's answer so that it can return the status.
+// waits (at most ~set_goal_timeout s) for the worker's answer so that it can return the status; so
+// that this wait never holds a thread of the manager's pool (where the Slam nodelet's get_map may be
+// queued behind it: a deadlock), set_goal and cancel_goal are served by this nodelet's own spinner.
 #pragma once
 
 #include <actionlib/client/simple_action_client.h>
 #include <move_base_msgs/MoveBaseAction.h>
 #include <nodelet/nodelet.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -92,6 +95,8 @@ class TopologicalPlannerNodelet : public nodelet::Nodelet {
   std::unique_ptr<MoveBaseClient> move_base_;
   ros::Publisher path_pub_, planned_pub_, upcoming_pub_, status_pub_, target_pub_;
   ros::Subscriber local_sub_;
+  ros::CallbackQueue service_queue_;
+  std::unique_ptr<ros::AsyncSpinner> service_spinner_;
   ros::ServiceServer set_goal_srv_, cancel_srv_;
   ros::ServiceClient get_map_client_, temporary_link_client_;
 };
