@@ -8,7 +8,9 @@
   <arg name="seed" default="1"/>
   <arg name="database_path" default="/tmp/splam_sim_patrol.db"/>
   <arg name="subscribe_rgbd" default="true"/>
-  <arg name="obstacle_detection" default="true"/>
+  <!-- off by default: on the simulator's 320x240 depth, floor points get tilted normals (sparse
+       neighbourhoods) and are marked as obstacles, which blocks the local costmap (see README) -->
+  <arg name="obstacle_detection" default="false"/>
   <arg name="camera_width" default="320"/>
   <arg name="camera_height" default="240"/>
   <arg name="waypoints" default="[]"/>

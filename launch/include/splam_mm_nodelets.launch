@@ -7,7 +7,9 @@
   <arg name="database_path" default="$(env HOME)/.ros/splam_mm.db"/>
   <arg name="delete_database_on_start" default="false"/>
   <arg name="subscribe_rgbd" default="true"/>
-  <arg name="obstacle_detection" default="true"/>
+  <!-- off by default: on the simulator's 320x240 depth, floor points get tilted normals (sparse
+       neighbourhoods) and are marked as obstacles, which blocks the local costmap (see README) -->
+  <arg name="obstacle_detection" default="false"/>
   <arg name="patrol" default="true"/>
   <arg name="base_frame" default="base_link"/>
   <arg name="scan_topic" default="scan"/>

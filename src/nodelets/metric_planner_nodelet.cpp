@@ -62,6 +62,7 @@ void MetricPlannerNodelet::onInit() {
   tf_listener_.reset(new tf2_ros::TransformListener(*tf_buffer_));
   cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
   path_pub_ = nh.advertise<nav_msgs::Path>("metric_path", 1, true);
+  costmap_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("local_costmap", 1);
   grid_sub_ = nh.subscribe<nav_msgs::OccupancyGrid>("grid_map", 1, [this](const nav_msgs::OccupancyGrid::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     grid_ = m;
@@ -227,6 +228,28 @@ void MetricPlannerNodelet::finish(const core::MetricCommand& c) {
   }
 }
 
+void MetricPlannerNodelet::publishCostmap(const core::Costmap& c) {
+  const ros::Time now = ros::Time::now();
+  if (costmap_pub_.getNumSubscribers() == 0 || (now - last_costmap_pub_).toSec() < 1.0) return;
+  last_costmap_pub_ = now;
+  nav_msgs::OccupancyGrid g;
+  g.header.stamp = now;
+  g.header.frame_id = map_frame_;
+  g.info.resolution = c.resolution;
+  g.info.width = c.width;
+  g.info.height = c.height;
+  g.info.origin.position.x = c.origin_x;
+  g.info.origin.position.y = c.origin_y;
+  g.info.origin.orientation.w = 1.0;
+  g.data.resize(c.cost.size());
+  for (size_t i = 0; i < c.cost.size(); ++i) {  // costmap_2d's convention: 0..252 -> 0..98, 253 99, 254 100
+    const uint8_t v = c.cost[i];
+    g.data[i] = v == core::Costmap::kUnknownCost ? -1 : v >= core::Costmap::kLethal ? 100
+              : v == core::Costmap::kInscribed ? 99 : static_cast<int8_t>(v * 98 / 252);
+  }
+  costmap_pub_.publish(g);
+}
+
 void MetricPlannerNodelet::controlStep() {
   core::Pose2D goal;
   bool cancel = false;
@@ -244,6 +267,8 @@ void MetricPlannerNodelet::controlStep() {
   core::Pose2D robot;
   const bool have_pose = lookup(map_frame_, base_frame_, ros::Time(0), &robot);
   if (have_pose) updateCostmaps(robot);
+  const core::Costmap local = have_pose ? local_.costmap() : core::Costmap();
+  if (have_pose) publishCostmap(local);
   if (!active_) return;
   const double now = ros::Time::now().toSec();
   if (!have_pose || last_scan_stamp_.isZero() || now - last_scan_stamp_.toSec() > stale_timeout_) {
@@ -251,7 +276,7 @@ void MetricPlannerNodelet::controlStep() {
     publish(0.0, 0.0);
     return;
   }
-  const core::MetricCommand c = controller_.step(local_.costmap(), robot, v_, w_, now);
+  const core::MetricCommand c = controller_.step(local, robot, v_, w_, now);
   if (c.replanned) {
     nav_msgs::Path path;
     path.header.stamp = ros::Time::now();

@@ -5,7 +5,8 @@
 // `scan` (local costmap, marking and clearing), `obstacles` and `ground` (sensor_msgs/PointCloud2
 // from ObstacleDetection), tf map -> base_link; goals from the `move_base` action
 // (move_base_msgs/MoveBaseAction) or `move_base_simple/goal` (geometry_msgs/PoseStamped, rviz).
-// Out: `cmd_vel` (geometry_msgs/Twist), `metric_path` (nav_msgs/Path), the action's feedback/result.
+// Out: `cmd_vel` (geometry_msgs/Twist), `metric_path` (nav_msgs/Path), `local_costmap`
+// (nav_msgs/OccupancyGrid, the inflated local window at 1 Hz while subscribed), the action's result.
 //
 // Threading: callbacks only store the latest message; one control thread of this nodelet runs at
 // 1 / local_planner/control_period (ROS time, so the simulator's clock paces it): costmap build,
@@ -53,6 +54,7 @@ class MetricPlannerNodelet : public nodelet::Nodelet {
   void addClouds();
   void publish(double v, double w);
   void finish(const core::MetricCommand& c);
+  void publishCostmap(const core::Costmap& c);
 
   std::string map_frame_ = "map", base_frame_ = "base_link";
   double stale_timeout_ = 1.0;  // s
@@ -79,7 +81,8 @@ class MetricPlannerNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<Server> server_;
-  ros::Publisher cmd_pub_, path_pub_;
+  ros::Publisher cmd_pub_, path_pub_, costmap_pub_;
+  ros::Time last_costmap_pub_;
   ros::Subscriber grid_sub_, scan_sub_, obstacles_sub_, ground_sub_, simple_goal_sub_;
 };
 

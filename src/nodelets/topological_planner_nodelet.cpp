@@ -61,6 +61,7 @@ void TopologicalPlannerNodelet::onInit() {
   pnh.param("base_frame", base_frame_, base_frame_);
   pnh.param("set_goal_timeout", set_goal_timeout_, set_goal_timeout_);
   pnh.param("use_move_base", use_move_base_, use_move_base_);
+  pnh.param("update_period", update_period_, update_period_);
   const core::Status s = bridge::readTopologicalConfig(pnh, &planner_config_, &follower_config_);
   if (!s.ok()) {
     NODELET_ERROR("splam_mm/TopologicalPlanner: %s; the nodelet stays idle", s.message().c_str());
@@ -140,7 +141,10 @@ void TopologicalPlannerNodelet::work() {
     bool cancel = false;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      cv_.wait(lock, [this] { return stop_ || local_ || request_ || cancel_; });
+      // woken by a new local map, a goal or a cancel; otherwise every update_period (the SLAM
+      // engine makes no node while the robot stands still, but the follower must go on counting)
+      cv_.wait_for(lock, std::chrono::duration<double>(update_period_),
+                   [this] { return stop_ || local_ || request_ || cancel_; });
       if (stop_) return;
       request = request_;
       if (request) goal = request->goal;

@@ -69,6 +69,7 @@ class TopologicalPlannerNodelet : public nodelet::Nodelet {
 
   std::string map_frame_ = "map", base_frame_ = "base_link";
   double set_goal_timeout_ = 30.0;
+  double update_period_ = 1.0;  // s (wall): the follower steps at least this often
   bool use_move_base_ = true;
   core::TopologicalPlannerConfig planner_config_;
   core::PathFollowerConfig follower_config_;
