@@ -109,6 +109,10 @@ bool PathFollower::chooseTarget(const FollowerInput& in, size_t /*window_end*/, 
   }
   size_t last = reached_;
   while (last + 1 < ids_.size() && inLocalMap(last + 1, in)) ++last;
+  // The next path node is not in the local map (still in LTM: Heuristic 2 brings it back): head for
+  // its planned pose instead of the last reached node, where the robot would stand still and the
+  // engine, making no node without motion, would retrieve nothing.
+  if (last == reached_ && reached_ + 1 < ids_.size()) last = reached_ + 1;
   const size_t first = last > reached_ ? reached_ + 1 : reached_;
   for (size_t j = last + 1; j-- > first;) {
     if (unreachable_.count(j)) continue;

@@ -74,6 +74,18 @@ TEST(PathFollower, TargetIsTheFarthestContiguousLocalNodeAndUpcomingStopsAtR) {
   EXPECT_FALSE(out.target_changed);
 }
 
+TEST(PathFollower, NextNodeNotInTheLocalMapIsTargetedAtItsPlannedPose) {
+  PathFollower f;
+  std::vector<Pose2D> planned = pathPoses();
+  planned[1] = Pose2D(1.0, 0.3, 0.1);  // node 2 as planned (global map), not in the local map
+  ASSERT_TRUE(f.setPath(pathIds(), planned).ok());
+  const FollowerOutput out = f.update(localMap(0.0, 1, 1));  // only node 1 (the robot's) is local
+  ASSERT_TRUE(out.has_target);
+  EXPECT_EQ(out.target_id, 2);
+  EXPECT_DOUBLE_EQ(out.target_pose.y, 0.3);
+  EXPECT_EQ(out.state, PlanState::kExecuting);
+}
+
 TEST(PathFollower, NoTargetWhileTheLastReachedNodeIsNotInTheLocalMap) {
   PathFollower f(testConfig());
   ASSERT_TRUE(f.setPath(pathIds(), pathPoses()).ok());

@@ -2,6 +2,8 @@
 // machine the TPP nodelet steps once per SLAM iteration with the local map. It decides
 //  - the MPP target: the farthest path node, from the last reached node on, such that it and every
 //    path node before it (from the last reached one) are in the local map (the grid covers them);
+//    when the node after the last reached one is not in the local map, that next node at its
+//    planned pose (the robot moves on while it comes back from LTM);
 //  - the upcoming nodes for Heuristic 2: from the last reached node to the farthest path node within
 //    R of the robot (contiguous, stops at the first one beyond R);
 //  - the temporary link: between the current node and the closest path node when no real link
