@@ -92,7 +92,9 @@ void PathFollower::advanceReached(const FollowerInput& in, size_t window_end) {
   const size_t end = best_d > config_.radius ? ids_.size() - 1 : window_end;
   for (size_t i = reached_ + 1; i <= end; ++i) {
     const double d = translationDistance(poseOf(i, in), in.robot);
-    if (d < best_d) {
+    // nearer, or where the robot is (within D / 2): a later node mapped at the same place (another
+    // pass) counts as reached, else the metric planner, already there, would have nowhere to go
+    if (d < best_d || d <= 0.5 * config_.goal_radius) {
       best_d = d;
       best = i;
     }

@@ -86,6 +86,19 @@ TEST(PathFollower, NextNodeNotInTheLocalMapIsTargetedAtItsPlannedPose) {
   EXPECT_EQ(out.state, PlanState::kExecuting);
 }
 
+TEST(PathFollower, LaterNodeAtTheRobotsPlaceCountsAsReached) {
+  PathFollower f;
+  std::vector<Pose2D> planned = pathPoses();
+  planned[1] = Pose2D(0.15, 0.0, 0.0);  // node 2 mapped 0.15 m from node 1 (another pass)
+  ASSERT_TRUE(f.setPath(pathIds(), planned).ok());
+  FollowerInput in = localMap(0.0, 1, 11);
+  in.local_poses[2] = planned[1];
+  const FollowerOutput out = f.update(in);  // the robot exactly at node 1, node 2 within D / 2
+  EXPECT_EQ(f.lastReachedIndex(), 1u);
+  ASSERT_TRUE(out.has_target);
+  EXPECT_NE(out.target_id, 2);
+}
+
 TEST(PathFollower, NoTargetWhileTheLastReachedNodeIsNotInTheLocalMap) {
   PathFollower f(testConfig());
   ASSERT_TRUE(f.setPath(pathIds(), pathPoses()).ok());

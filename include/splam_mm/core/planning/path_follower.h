@@ -16,7 +16,8 @@
 //  - success: the robot within D of the goal node.
 // "Last reached node" = the path node nearest the robot among those from the last reached one to
 // the farthest within R (or among all the remaining ones when the last reached node is farther than
-// R from the robot); it never moves backwards.
+// R from the robot), or the farthest of them within D / 2 of the robot (nodes of several passes at
+// one place); it never moves backwards.
 #pragma once
 
 #include <map>
