@@ -104,11 +104,8 @@ void PathFollower::advanceReached(const FollowerInput& in, size_t window_end) {
 
 // False when every candidate is marked unreachable (the path fails).
 bool PathFollower::chooseTarget(const FollowerInput& in, size_t /*window_end*/, FollowerOutput* out) {
-  if (!inLocalMap(reached_, in)) {
-    out->reason = "waiting for path node " + std::to_string(ids_[reached_]) + " to be in the local map";
-    has_target_ = false;
-    return true;
-  }
+  // The last reached node itself may be in LTM (reached at its planned pose): the robot does not
+  // wait for it (standing still, the engine makes no node and retrieves nothing) but goes on.
   size_t last = reached_;
   while (last + 1 < ids_.size() && inLocalMap(last + 1, in)) ++last;
   // The next path node is not in the local map (still in LTM: Heuristic 2 brings it back): head for

@@ -99,14 +99,14 @@ TEST(PathFollower, LaterNodeAtTheRobotsPlaceCountsAsReached) {
   EXPECT_NE(out.target_id, 2);
 }
 
-TEST(PathFollower, NoTargetWhileTheLastReachedNodeIsNotInTheLocalMap) {
+TEST(PathFollower, LastReachedNodeNotInTheLocalMapDoesNotStopTheRobot) {
   PathFollower f(testConfig());
   ASSERT_TRUE(f.setPath(pathIds(), pathPoses()).ok());
-  FollowerOutput out = f.update(localMap(0.0, 2, 7));
+  FollowerOutput out = f.update(localMap(0.0, 2, 7));  // node 1 (the robot's) still in LTM
   EXPECT_EQ(out.state, PlanState::kExecuting);
-  EXPECT_FALSE(out.has_target);
-  EXPECT_NE(out.reason.find("path node 1"), std::string::npos) << out.reason;
-  EXPECT_EQ(ids(out.upcoming), (std::vector<NodeId>{1, 2, 3, 4, 5}));  // to be retrieved
+  ASSERT_TRUE(out.has_target);
+  EXPECT_EQ(out.target_id, 7);  // the farthest contiguous local node after it
+  EXPECT_EQ(ids(out.upcoming), (std::vector<NodeId>{1, 2, 3, 4, 5}));  // node 1 to be retrieved
 }
 
 TEST(PathFollower, ReachedWithinD) {

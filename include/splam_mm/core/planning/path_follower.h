@@ -1,7 +1,8 @@
 // Path follower of the topological planner (issue 7, DESIGN.md §1 "Planning on top"): a pure state
 // machine the TPP nodelet steps once per SLAM iteration with the local map. It decides
-//  - the MPP target: the farthest path node, from the last reached node on, such that it and every
-//    path node before it (from the last reached one) are in the local map (the grid covers them);
+//  - the MPP target: the farthest path node after the last reached node such that it and every
+//    path node between them are in the local map (the grid covers them); the last reached node
+//    itself may still be in LTM;
 //    when the node after the last reached one is not in the local map, that next node at its
 //    planned pose (the robot moves on while it comes back from LTM);
 //  - the upcoming nodes for Heuristic 2: from the last reached node to the farthest path node within
