@@ -92,7 +92,9 @@ void PathFollower::advanceReached(const FollowerInput& in, size_t window_end) {
   const size_t end = best_d > config_.radius ? ids_.size() - 1 : window_end;
   for (size_t i = reached_ + 1; i <= end; ++i) {
     const double d = translationDistance(poseOf(i, in), in.robot);
-    if (d < best_d) {
+    // nearer, or where the robot is (within D / 2): a later node mapped at the same place (another
+    // pass) counts as reached, else the metric planner, already there, would have nowhere to go
+    if (d < best_d || d <= 0.5 * config_.goal_radius) {
       best_d = d;
       best = i;
     }
@@ -102,13 +104,14 @@ void PathFollower::advanceReached(const FollowerInput& in, size_t window_end) {
 
 // False when every candidate is marked unreachable (the path fails).
 bool PathFollower::chooseTarget(const FollowerInput& in, size_t /*window_end*/, FollowerOutput* out) {
-  if (!inLocalMap(reached_, in)) {
-    out->reason = "waiting for path node " + std::to_string(ids_[reached_]) + " to be in the local map";
-    has_target_ = false;
-    return true;
-  }
+  // The last reached node itself may be in LTM (reached at its planned pose): the robot does not
+  // wait for it (standing still, the engine makes no node and retrieves nothing) but goes on.
   size_t last = reached_;
   while (last + 1 < ids_.size() && inLocalMap(last + 1, in)) ++last;
+  // The next path node is not in the local map (still in LTM: Heuristic 2 brings it back): head for
+  // its planned pose instead of the last reached node, where the robot would stand still and the
+  // engine, making no node without motion, would retrieve nothing.
+  if (last == reached_ && reached_ + 1 < ids_.size()) last = reached_ + 1;
   const size_t first = last > reached_ ? reached_ + 1 : reached_;
   for (size_t j = last + 1; j-- > first;) {
     if (unreachable_.count(j)) continue;

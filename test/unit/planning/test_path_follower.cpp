@@ -74,14 +74,39 @@ TEST(PathFollower, TargetIsTheFarthestContiguousLocalNodeAndUpcomingStopsAtR) {
   EXPECT_FALSE(out.target_changed);
 }
 
-TEST(PathFollower, NoTargetWhileTheLastReachedNodeIsNotInTheLocalMap) {
+TEST(PathFollower, NextNodeNotInTheLocalMapIsTargetedAtItsPlannedPose) {
+  PathFollower f;
+  std::vector<Pose2D> planned = pathPoses();
+  planned[1] = Pose2D(1.0, 0.3, 0.1);  // node 2 as planned (global map), not in the local map
+  ASSERT_TRUE(f.setPath(pathIds(), planned).ok());
+  const FollowerOutput out = f.update(localMap(0.0, 1, 1));  // only node 1 (the robot's) is local
+  ASSERT_TRUE(out.has_target);
+  EXPECT_EQ(out.target_id, 2);
+  EXPECT_DOUBLE_EQ(out.target_pose.y, 0.3);
+  EXPECT_EQ(out.state, PlanState::kExecuting);
+}
+
+TEST(PathFollower, LaterNodeAtTheRobotsPlaceCountsAsReached) {
+  PathFollower f;
+  std::vector<Pose2D> planned = pathPoses();
+  planned[1] = Pose2D(0.15, 0.0, 0.0);  // node 2 mapped 0.15 m from node 1 (another pass)
+  ASSERT_TRUE(f.setPath(pathIds(), planned).ok());
+  FollowerInput in = localMap(0.0, 1, 11);
+  in.local_poses[2] = planned[1];
+  const FollowerOutput out = f.update(in);  // the robot exactly at node 1, node 2 within D / 2
+  EXPECT_EQ(f.lastReachedIndex(), 1u);
+  ASSERT_TRUE(out.has_target);
+  EXPECT_NE(out.target_id, 2);
+}
+
+TEST(PathFollower, LastReachedNodeNotInTheLocalMapDoesNotStopTheRobot) {
   PathFollower f(testConfig());
   ASSERT_TRUE(f.setPath(pathIds(), pathPoses()).ok());
-  FollowerOutput out = f.update(localMap(0.0, 2, 7));
+  FollowerOutput out = f.update(localMap(0.0, 2, 7));  // node 1 (the robot's) still in LTM
   EXPECT_EQ(out.state, PlanState::kExecuting);
-  EXPECT_FALSE(out.has_target);
-  EXPECT_NE(out.reason.find("path node 1"), std::string::npos) << out.reason;
-  EXPECT_EQ(ids(out.upcoming), (std::vector<NodeId>{1, 2, 3, 4, 5}));  // to be retrieved
+  ASSERT_TRUE(out.has_target);
+  EXPECT_EQ(out.target_id, 7);  // the farthest contiguous local node after it
+  EXPECT_EQ(ids(out.upcoming), (std::vector<NodeId>{1, 2, 3, 4, 5}));  // node 1 to be retrieved
 }
 
 TEST(PathFollower, ReachedWithinD) {

@@ -1,7 +1,10 @@
 // Path follower of the topological planner (issue 7, DESIGN.md §1 "Planning on top"): a pure state
 // machine the TPP nodelet steps once per SLAM iteration with the local map. It decides
-//  - the MPP target: the farthest path node, from the last reached node on, such that it and every
-//    path node before it (from the last reached one) are in the local map (the grid covers them);
+//  - the MPP target: the farthest path node after the last reached node such that it and every
+//    path node between them are in the local map (the grid covers them); the last reached node
+//    itself may still be in LTM;
+//    when the node after the last reached one is not in the local map, that next node at its
+//    planned pose (the robot moves on while it comes back from LTM);
 //  - the upcoming nodes for Heuristic 2: from the last reached node to the farthest path node within
 //    R of the robot (contiguous, stops at the first one beyond R);
 //  - the temporary link: between the current node and the closest path node when no real link
@@ -14,7 +17,8 @@
 //  - success: the robot within D of the goal node.
 // "Last reached node" = the path node nearest the robot among those from the last reached one to
 // the farthest within R (or among all the remaining ones when the last reached node is farther than
-// R from the robot); it never moves backwards.
+// R from the robot), or the farthest of them within D / 2 of the robot (nodes of several passes at
+// one place); it never moves backwards.
 #pragma once
 
 #include <map>
