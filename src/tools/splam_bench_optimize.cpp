@@ -1,5 +1,6 @@
 // Optimizer benchmark (issue 4). Run from anywhere; reads ../shared/data/pose_graphs in place.
 //   splam_bench_optimize [--quick] [--only files|local|loops] [--repeat N] [--epsilon E (exact back end)]
+//                        [--file-iterations N (toro passes in 1)] [--toro-recompute-preconditioner]
 // 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
 //    odometry where there is none): each back end / objective, final chi2 (g2o), chi2_node_frame,
 //    SE-Sync cost, median (and min) wall time and median process CPU time over --repeat N runs
@@ -26,6 +27,8 @@ namespace {
 
 const std::string kDir = std::string(SPLAM_DATA_DIR) + "/pose_graphs/";
 double g_epsilon = OptimizerConfig().epsilon;
+bool g_recompute = false;  // --toro-recompute-preconditioner: M rebuilt before every toro pass
+int g_file_iterations = OptimizerConfig().iterations;  // --file-iterations: toro passes on the files
 
 double pct(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -38,6 +41,7 @@ OptimizerConfig cfg(OptimizerBackend b, Objective o, double reject = 0.0) {
   c.objective = o;
   c.max_link_chi2 = reject;
   c.epsilon = g_epsilon;
+  c.toro_recompute_preconditioner = g_recompute;
   return c;
 }
 
@@ -61,6 +65,7 @@ void benchFiles(int repeats) {
       OptimizationResult r;
       OptimizerConfig c = cfg(run.first, run.second);
       c.toro_constant_step = k == 5;  // last line: toro chi2_node_frame with the constant step
+      if (run.first == OptimizerBackend::kToro) c.iterations = g_file_iterations;
       std::vector<double> ms, cpu;
       for (int rep = 0; rep < repeats; ++rep) {
         const std::clock_t c0 = std::clock();
@@ -177,6 +182,8 @@ int main(int argc, char** argv) {
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
     else if (a == "--epsilon" && i + 1 < argc) g_epsilon = std::atof(argv[++i]);
     else if (a == "--repeat" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--file-iterations" && i + 1 < argc) g_file_iterations = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--toro-recompute-preconditioner") g_recompute = true;
   }
   if (only.empty() || only == "files") benchFiles(repeats);
   if (only.empty() || only == "local") benchLocalMap(quick ? 3 : 21);

@@ -122,8 +122,9 @@ class SubtreeShifts {
 
 class Toro {
  public:
-  Toro(const Problem& p, const std::vector<Pose2D>& init, Objective objective, bool constant_step)
-      : p_(p), objective_(objective), constant_step_(constant_step), tree_(buildTree(p)), shifts_(init.size()) {
+  Toro(const Problem& p, const std::vector<Pose2D>& init, const OptimizerConfig& config)
+      : p_(p), objective_(config.objective), constant_step_(config.toro_constant_step),
+        recompute_(config.toro_recompute_preconditioner), tree_(buildTree(p)), shifts_(init.size()) {
     const int n = static_cast<int>(init.size());
     base_.resize(n);
     for (int i = 0; i < n; ++i) base_[i] = vec(init[i]);
@@ -135,6 +136,7 @@ class Toro {
   }
 
   void iterate(int iteration) {
+    if (recompute_ && iteration > 1) computePreconditioner();
     for (const EdgePath& path : paths_) {
       if (path.length() == 0) continue;
       const Problem::Edge& e = p_.edges[path.edge];
@@ -202,16 +204,25 @@ class Toro {
     }
   }
 
+  // M_u = sum of the (diagonal, rotated) information of the constraints whose path contains u.
+  // With each constraint marking +w at its two ends and -2w at the top of its path, M_u is the
+  // sum of the marks in u's subtree: O(nodes + constraints), cheap enough for every iteration.
+  // The rotation uses the current heading of node i (TORO recomputes M every iteration).
   void computePreconditioner() {
     const double inf = std::numeric_limits<double>::max();
     gamma_ = Vec3(inf, inf, inf);
     m_.assign(base_.size(), Vec3::Zero());
     for (const EdgePath& path : paths_) {
+      if (path.length() == 0) continue;
       const Problem::Edge& e = p_.edges[path.edge];
-      const Vec3 w = globalInformation(*e.link, base_[e.i](2), objective_).diagonal();
-      for (int u : path.side_i) m_[u] += w;
-      for (int u : path.side_j) m_[u] += w;
-      if (path.length() > 0) gamma_ = gamma_.cwiseMin(w);
+      const Vec3 w = globalInformation(*e.link, pose(e.i)(2), objective_).diagonal();
+      m_[e.i] += w;
+      m_[e.j] += w;
+      m_[path.top] -= 2.0 * w;
+      gamma_ = gamma_.cwiseMin(w);
+    }
+    for (auto it = tree_.order.rbegin(); it != tree_.order.rend(); ++it) {  // children before parents
+      if (tree_.parent[*it] >= 0) m_[tree_.parent[*it]] += m_[*it];
     }
     for (auto& m : m_) m = m.cwiseMax(Vec3::Constant(1e-12));
     for (int k = 0; k < 3; ++k) {
@@ -221,7 +232,7 @@ class Toro {
     Vec3 sum = Vec3::Zero();
     int count = 0;
     for (const EdgePath& path : paths_) {
-      if (path.length() == 0) continue;
+      if (path.length() == 0 || !constant_step_) continue;
       sum += Vec3::Constant(path.length()).cwiseQuotient(inverseSum(path));
       ++count;
     }
@@ -230,7 +241,7 @@ class Toro {
 
   const Problem& p_;
   const Objective objective_;
-  const bool constant_step_;
+  const bool constant_step_, recompute_;
   Tree tree_;
   SubtreeShifts shifts_;
   std::vector<Vec3> base_, m_;
@@ -256,7 +267,7 @@ std::vector<Pose2D> spanningTreePoses(const Problem& problem) {
 Status runToro(const Problem& problem, const OptimizerConfig& config, BackendResult* result) {
   const std::vector<Pose2D> init =
       config.toro_init == TreeInitialization::kSpanningTree ? spanningTreePoses(problem) : problem.poses;
-  Toro toro(problem, init, config.objective, config.toro_constant_step);
+  Toro toro(problem, init, config);
   for (int it = 1; it <= config.iterations; ++it) toro.iterate(it);
   result->poses = toro.poses();
   result->iterations = config.iterations;

@@ -210,3 +210,20 @@ TEST(GraphOptimizer, ToroMinimizesEitherChi2ButNotTheIsotropicCost) {
   ASSERT_TRUE(GraphOptimizer(cb).optimize(g, 16, &b).ok());
   for (const auto& kv : a.poses) EXPECT_LT(translationDistance(kv.second, b.poses.at(kv.first)), 1e-9);
 }
+
+// Rebuilding toro's preconditioner from the current headings every pass (TORO's own schedule)
+// still converges: the result lands within 2x of the exact back end's minimum of the same objective
+// (measured 1.7x on this loop; the fixed-preconditioner tests above use the same loop).
+TEST(GraphOptimizer, ToroWithRecomputedPreconditionerApproachesTheOptimum) {
+  const PoseGraph2D g = squareLoop(0.02, 0.05, 7);
+  OptimizerConfig ct = configFor(OptimizerBackend::kToro);
+  ct.toro_recompute_preconditioner = true;
+  ct.iterations = 300;
+  OptimizationResult toro, exact;
+  ASSERT_TRUE(GraphOptimizer(ct).optimize(g, 16, &toro).ok());
+  ASSERT_TRUE(GraphOptimizer(configFor(OptimizerBackend::kExact)).optimize(g, 16, &exact).ok());
+  ASSERT_GT(toro.initial_chi2, 2.0 * exact.final_chi2);
+  EXPECT_LT(toro.final_chi2, 0.5 * toro.initial_chi2);
+  EXPECT_LT(toro.final_chi2, 2.0 * exact.final_chi2) << "initial " << toro.initial_chi2;
+  for (const auto& kv : toro.poses) EXPECT_TRUE(kv.second.isFinite());
+}

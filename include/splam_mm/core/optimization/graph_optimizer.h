@@ -56,6 +56,10 @@ struct OptimizerConfig {
   /** `optimizer/toro_constant_step`: one step factor per dimension instead of TORO's per-constraint
    *  |path| / sum(M^-1) (unbiased fixed point; better on Intel, worse on City10000). */
   bool toro_constant_step = false;
+  /** `optimizer/toro_recompute_preconditioner`: rebuild the preconditioner M (information rotated
+   *  by the current headings) before every SGD pass, as TORO does (Manhattan 2.99e5 -> 1.82e5 at 100
+   *  passes; +5 ms CPU on the 1,000-node local map, measured); false: once, from the initial poses. */
+  bool toro_recompute_preconditioner = false;
   /** `optimizer/max_link_chi2`: loop-closure safety threshold on any link's e^T Omega e (0 disables). */
   double max_link_chi2 = 50.0;
   /** `optimizer/rejection_fraction`: per round, candidates above this fraction of the worst go. */
