@@ -7,6 +7,7 @@ optimizer:
   epsilon: 1.0e-6             # exact: stop when an iteration's relative cost decrease is below this
   toro_constant_step: false   # toro: one step factor per dimension instead of TORO's per-constraint |path|/sum(M^-1) (unbiased; Intel better, City10000 worse)
   toro_init: given            # toro initial guess: given (the input poses) | tree (links composed along the BFS tree from the root)
+  toro_refine_iterations: 0   # toro: extra passes with the constant step after `iterations` (Intel/City10000/Manhattan far better; ~4x time at 300)
   toro_recompute_preconditioner: false  # toro: rebuild M (information rotated by the current headings) before every pass, as TORO does (Manhattan better; +5 ms on a 1,000-node local map)
   # Loop-closure safety check (only when the plain solution has a link beyond max_link_chi2):
   max_link_chi2: 50.0         # a link whose e^T Omega e exceeds this triggers the check; loop links above it are rejected (0 disables)

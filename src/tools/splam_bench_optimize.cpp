@@ -1,6 +1,7 @@
 // Optimizer benchmark (issue 4). Run from anywhere; reads ../shared/data/pose_graphs in place.
 //   splam_bench_optimize [--quick] [--only files|local|loops] [--repeat N] [--epsilon E (exact back end)]
 //                        [--file-iterations N (toro passes in 1)] [--toro-recompute-preconditioner]
+//                        [--toro-refine N (constant-step passes of the "(r)" line in 1, default 900)]
 // 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
 //    odometry where there is none): each back end / objective, final chi2 (g2o), chi2_node_frame,
 //    SE-Sync cost, median (and min) wall time and median process CPU time over --repeat N runs
@@ -29,6 +30,7 @@ const std::string kDir = std::string(SPLAM_DATA_DIR) + "/pose_graphs/";
 double g_epsilon = OptimizerConfig().epsilon;
 bool g_recompute = false;  // --toro-recompute-preconditioner: M rebuilt before every toro pass
 int g_file_iterations = OptimizerConfig().iterations;  // --file-iterations: toro passes on the files
+int g_refine = 900;  // --toro-refine: constant-step passes of the "(r)" line
 
 double pct(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -64,8 +66,8 @@ void benchFiles(int repeats) {
       const auto& run = runs[k < 5 ? k : 1];
       OptimizationResult r;
       OptimizerConfig c = cfg(run.first, run.second);
-      c.toro_constant_step = k == 5;  // last line: toro chi2_node_frame with the constant step
       if (run.first == OptimizerBackend::kToro) c.iterations = g_file_iterations;
+      if (k == 5) c.toro_refine_iterations = g_refine;  // last line "(r)": toro chi2_node_frame refined
       std::vector<double> ms, cpu;
       for (int rep = 0; rep < repeats; ++rep) {
         const std::clock_t c0 = std::clock();
@@ -77,7 +79,7 @@ void benchFiles(int repeats) {
       const PoseGraph2D out{r.poses, g.links};
       const double cn = chi2NodeFrame(out), cs = sesyncCost(out);
       std::printf("  %-5s%s %-15s it %3d time %8.1f ms (min %7.1f, cpu %7.1f) | chi2 %12.4f chi2_node_frame %12.4f (%+.3f%% vs best) | "
-                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), k == 5 ? "(c)" : "   ", objectiveName(run.second), r.iterations,
+                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), k == 5 ? "(r)" : "   ", objectiveName(run.second), r.iterations,
                   pct(ms, 0.5), pct(ms, 0.0), pct(cpu, 0.5), chi2(out), cn, 100 * (cn - f.chi2_best) / f.chi2_best, cs, 100 * (cs - f.fstar) / f.fstar);
     }
   }
@@ -184,6 +186,7 @@ int main(int argc, char** argv) {
     else if (a == "--repeat" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
     else if (a == "--file-iterations" && i + 1 < argc) g_file_iterations = std::max(1, std::atoi(argv[++i]));
     else if (a == "--toro-recompute-preconditioner") g_recompute = true;
+    else if (a == "--toro-refine" && i + 1 < argc) g_refine = std::max(0, std::atoi(argv[++i]));
   }
   if (only.empty() || only == "files") benchFiles(repeats);
   if (only.empty() || only == "local") benchLocalMap(quick ? 3 : 21);

@@ -15,6 +15,13 @@
 // true objective (up to the rotation-translation coupling the parameterization ignores). Measured:
 // Intel 58.2 -> 47.8 at 100 iterations, but City10000 997 -> 3.1e5 and the 1,000-node local map
 // 790 -> 2336: the constant over-steps short-path constraints, hence off by default.
+//
+// Option `toro_refine_iterations` (0 by default): after the `iterations` passes with TORO's step,
+// that many more passes with the constant step, the learning rate 1/(gamma * iteration) going on
+// decaying. From TORO's settled map the constant step no longer over-steps and moves the fixed
+// point to the true objective's. Measured (chi2_node_frame, 100 + 300 passes): Intel 58.15 -> 46.77,
+// Manhattan 2.99e5 -> 8.1e4, City10000 997 -> 626; the 1,000-node local map 790 -> 607.5 but
+// ~5x the time (hence 0 by default: the engine's local map has a 20 ms budget).
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -160,6 +167,11 @@ class Toro {
     }
   }
 
+  void useConstantStep() {
+    constant_step_ = true;
+    computePreconditioner();
+  }
+
   std::vector<Pose2D> poses() const {
     std::vector<Pose2D> out(base_.size());
     for (size_t i = 0; i < base_.size(); ++i) {
@@ -241,7 +253,8 @@ class Toro {
 
   const Problem& p_;
   const Objective objective_;
-  const bool constant_step_, recompute_;
+  bool constant_step_;
+  const bool recompute_;
   Tree tree_;
   SubtreeShifts shifts_;
   std::vector<Vec3> base_, m_;
@@ -269,8 +282,11 @@ Status runToro(const Problem& problem, const OptimizerConfig& config, BackendRes
       config.toro_init == TreeInitialization::kSpanningTree ? spanningTreePoses(problem) : problem.poses;
   Toro toro(problem, init, config);
   for (int it = 1; it <= config.iterations; ++it) toro.iterate(it);
+  if (config.toro_refine_iterations > 0) toro.useConstantStep();  // the learning rate keeps decaying
+  const int total = config.iterations + config.toro_refine_iterations;
+  for (int it = config.iterations + 1; it <= total; ++it) toro.iterate(it);
   result->poses = toro.poses();
-  result->iterations = config.iterations;
+  result->iterations = config.iterations + config.toro_refine_iterations;
   return Status::Ok();
 }
 

@@ -60,6 +60,9 @@ struct OptimizerConfig {
    *  by the current headings) before every SGD pass, as TORO does (Manhattan 2.99e5 -> 1.82e5 at 100
    *  passes; +5 ms CPU on the 1,000-node local map, measured); false: once, from the initial poses. */
   bool toro_recompute_preconditioner = false;
+  /** `optimizer/toro_refine_iterations`: toro passes with the constant step after the `iterations`
+   *  passes with TORO's own (0: none). Better maps, proportionally more time (toro_backend.cpp). */
+  int toro_refine_iterations = 0;
   /** `optimizer/max_link_chi2`: loop-closure safety threshold on any link's e^T Omega e (0 disables). */
   double max_link_chi2 = 50.0;
   /** `optimizer/rejection_fraction`: per round, candidates above this fraction of the worst go. */
