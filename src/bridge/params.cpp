@@ -64,6 +64,14 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   }
   readParam(nh, "optimizer/iterations", &c->optimizer.iterations);
   readParam(nh, "optimizer/max_link_chi2", &c->optimizer.max_link_chi2);
+  readParam(nh, "optimizer/epsilon", &c->optimizer.epsilon);
+  readParam(nh, "optimizer/toro_constant_step", &c->optimizer.toro_constant_step);
+  readParam(nh, "optimizer/toro_refine_iterations", &c->optimizer.toro_refine_iterations);
+  readParam(nh, "optimizer/toro_recompute_preconditioner",
+            &c->optimizer.toro_recompute_preconditioner);
+  readParam(nh, "optimizer/robust_phi", &c->optimizer.robust_phi);
+  readParam(nh, "optimizer/rejection_fraction", &c->optimizer.rejection_fraction);
+  readParam(nh, "optimizer/max_rejection_rounds", &c->optimizer.max_rejection_rounds);
   return core::Status::Ok();
 }
 
