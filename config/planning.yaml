@@ -53,8 +53,11 @@ obstacles:
   ground_max_angle: 0.1          # Z (rad): ground normals are within this of the z axis
   max_height: 0.4                # U (m): points above are ignored
   max_ground_height: 0.05        # m: horizontal surfaces higher than this are obstacles
-  normal_radius: 0.08            # m, normal estimation neighbourhood
-  min_neighbors: 5
+  normal_step: 4                 # px: the depth image's normals are least-squares planes of the pixels
+                                 # within this many pixels (organized grid, (2 step + 1)^2 window)
+  max_depth_jump: 0.05           # a neighbour whose depth differs by more than this fraction is across an edge
+  normal_radius: 0.08            # m, PCA neighbourhood of segmentGround (unorganized points only)
+  min_neighbors: 5               # fewer neighbours (radius or window): no reliable normal
   decimation: 4                  # one depth pixel per 4 x 4 block
   max_depth: 4.0                 # m
 

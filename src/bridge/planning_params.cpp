@@ -89,6 +89,8 @@ core::Status readGroundSegmentationConfig(const ros::NodeHandle& nh, core::Groun
   readParam(nh, "obstacles/min_neighbors", &c->min_neighbors);
   readParam(nh, "obstacles/decimation", &c->decimation);
   readParam(nh, "obstacles/max_depth", &c->max_depth);
+  readParam(nh, "obstacles/normal_step", &c->normal_step);
+  readParam(nh, "obstacles/max_depth_jump", &c->max_depth_jump);
   return c->validate();
 }
 

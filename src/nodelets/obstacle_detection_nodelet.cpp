@@ -4,7 +4,7 @@
 // local costmap. In: `depth/image` (16UC1 mm or 32FC1 m), `rgb/camera_info` (the depth's intrinsics,
 // registered), tf base_frame -> camera optical frame.
 // Threading: the depth callback only leaves the image in a one-slot mailbox (a newer one replaces
-// it); a worker thread of this nodelet runs the segmentation (PCL normals) and publishes.
+// it); a worker thread of this nodelet runs the segmentation (normals on the organized depth grid) and publishes.
 #include <ros/ros.h>
 
 #include <atomic>
@@ -96,10 +96,8 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
       NODELET_WARN_THROTTLE(10.0, "splam_mm/ObstacleDetection: no tf for the camera: %s", e.what());
       return;
     }
-    std::vector<Eigen::Vector3f> points;
     core::GroundSegmentation seg;
-    if (s.ok()) s = core::depthToBasePoints(depth, camera, config_, &points);
-    if (s.ok()) s = core::segmentGround(points, config_, &seg);
+    if (s.ok()) s = core::segmentDepthImage(depth, camera, config_, &seg);
     if (!s.ok()) {
       NODELET_WARN_THROTTLE(10.0, "splam_mm/ObstacleDetection: %s", s.message().c_str());
       return;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 #include <pcl/features/normal_3d.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -23,6 +25,94 @@ Status GroundSegmentationConfig::validate() const {
   if (min_neighbors < 3) return Status(StatusCode::kInvalidArgument, "obstacles/min_neighbors must be >= 3");
   if (decimation < 1) return Status(StatusCode::kInvalidArgument, "obstacles/decimation must be >= 1");
   if (!(max_depth > 0.0)) return Status(StatusCode::kInvalidArgument, "obstacles/max_depth must be > 0");
+  if (normal_step < 1) return Status(StatusCode::kInvalidArgument, "obstacles/normal_step must be >= 1");
+  if (!(max_depth_jump > 0.0)) return Status(StatusCode::kInvalidArgument, "obstacles/max_depth_jump must be > 0");
+  return Status::Ok();
+}
+
+namespace {
+
+/** The organized grid of base-frame points of one depth image (NaN where the depth is invalid). */
+class DepthGrid {
+ public:
+  DepthGrid(const DepthImage& depth, const CameraModel& camera, const GroundSegmentationConfig& config)
+      : depth_(depth), camera_(camera), config_(config) {}
+
+  bool valid(int u, int v) const {
+    if (u < 0 || v < 0 || u >= depth_.width || v >= depth_.height) return false;
+    const float d = at(u, v);
+    return d > 0.0f && d <= config_.max_depth;
+  }
+  float at(int u, int v) const { return depth_.meters[static_cast<size_t>(v) * depth_.width + u]; }
+  Eigen::Vector3f point(int u, int v) const {
+    const double d = at(u, v);
+    const Eigen::Vector3d optical((u - camera_.cx) * d / camera_.fx, (v - camera_.cy) * d / camera_.fy, d);
+    return (camera_.local_transform * optical).cast<float>();
+  }
+  /** Unit normal of the pixels within normal_step of (u, v) on the same surface (no depth edge
+   *  between them and the centre): the smallest-eigenvalue direction of their covariance (a
+   *  least-squares plane); false with fewer than min_neighbors of them. */
+  bool normal(int u, int v, Eigen::Vector3f* n) const {
+    const int s = config_.normal_step;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    int count = 0;
+    for (int nv = v - s; nv <= v + s; ++nv) {
+      for (int nu = u - s; nu <= u + s; ++nu) {
+        if (!continuous(u, v, nu, nv)) continue;
+        const Eigen::Vector3d q = point(nu, nv).cast<double>();
+        sum += q;
+        outer += q * q.transpose();
+        ++count;
+      }
+    }
+    if (count < config_.min_neighbors) return false;
+    const Eigen::Vector3d mean = sum / count;
+    const Eigen::Matrix3d covariance = outer / count - mean * mean.transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+    if (solver.info() != Eigen::Success || !(solver.eigenvalues()(1) > 1e-12)) return false;  // collinear
+    *n = solver.eigenvectors().col(0).cast<float>();
+    return n->allFinite();
+  }
+
+ private:
+  bool continuous(int u, int v, int nu, int nv) const {
+    return valid(nu, nv) && std::fabs(at(nu, nv) - at(u, v)) <= config_.max_depth_jump * at(u, v);
+  }
+  const DepthImage& depth_;
+  const CameraModel& camera_;
+  const GroundSegmentationConfig& config_;
+};
+
+/** Ground if low and (vertical normal or no reliable normal); obstacle otherwise. */
+void classify(const Eigen::Vector3f& p, bool reliable, float nz, const GroundSegmentationConfig& config,
+              GroundSegmentation* out) {
+  const bool low = p.z() <= config.max_ground_height;
+  const bool vertical_normal = reliable && std::fabs(nz) >= std::cos(config.ground_max_angle);
+  (low && (vertical_normal || !reliable) ? out->ground : out->obstacles).push_back(p);
+}
+
+}  // namespace
+
+Status segmentDepthImage(const DepthImage& depth, const CameraModel& camera, const GroundSegmentationConfig& config,
+                         GroundSegmentation* out) {
+  *out = GroundSegmentation();
+  Status st = config.validate();
+  if (!st.ok()) return st;
+  if (depth.empty() || !depth.isConsistent() || !camera.isValid()) {
+    return Status(StatusCode::kInvalidArgument, "depth image or camera model is empty or inconsistent");
+  }
+  const DepthGrid grid(depth, camera, config);
+  for (int v = 0; v < depth.height; v += config.decimation) {
+    for (int u = 0; u < depth.width; u += config.decimation) {
+      if (!grid.valid(u, v)) continue;
+      const Eigen::Vector3f p = grid.point(u, v);
+      if (!p.allFinite() || p.z() > config.max_height) continue;
+      Eigen::Vector3f n;
+      const bool reliable = grid.normal(u, v, &n);
+      classify(p, reliable, reliable ? n.z() : 0.0f, config, out);
+    }
+  }
   return Status::Ok();
 }
 
@@ -62,19 +152,14 @@ Status segmentGround(const std::vector<Eigen::Vector3f>& points, const GroundSeg
   estimation.setRadiusSearch(config.normal_radius);
   pcl::PointCloud<pcl::Normal> normals;
   estimation.compute(normals);
-  const double min_cos = std::cos(config.ground_max_angle);
   std::vector<int> neighbors;
   std::vector<float> distances;
   for (size_t i = 0; i < cloud->size(); ++i) {
     const pcl::PointXYZ& p = (*cloud)[i];
-    const Eigen::Vector3f point(p.x, p.y, p.z);
-    const bool low = p.z <= config.max_ground_height;
     const float nz = normals[i].normal_z;
     bool reliable = std::isfinite(nz);
     if (reliable) reliable = tree->radiusSearch(p, config.normal_radius, neighbors, distances) >= config.min_neighbors;
-    const bool vertical_normal = reliable && std::fabs(nz) >= min_cos;
-    const bool ground = low && (vertical_normal || !reliable);
-    (ground ? out->ground : out->obstacles).push_back(point);
+    classify(Eigen::Vector3f(p.x, p.y, p.z), reliable, nz, config, out);
   }
   return Status::Ok();
 }

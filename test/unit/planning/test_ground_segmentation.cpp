@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
+
+#include <Eigen/Geometry>
 
 #include "splam_mm/core/planning/ground_segmentation.h"
 
@@ -109,4 +113,146 @@ TEST(GroundSegmentation, DepthToBaseFrame) {
   EXPECT_FALSE(config.validate().ok());
   GroundSegmentation out;
   EXPECT_EQ(segmentGround(points, config, &out).code(), StatusCode::kInvalidArgument);
+}
+
+namespace {
+
+// A 320x240 camera (hfov 62 deg) 1 m above the floor, pitched 0.2 rad down (the simulator's mount),
+// looking along +x at a floor and a 0.3 m box at x in [2, 2.4], y in [-0.2, 0.2]; depth with the
+// simulator's noise model (std 0.001 + 0.0019 z^2, seeded). Each pixel's true surface comes from
+// the ray cast, independently of the segmentation.
+enum class Surface { kNone, kFloor, kBox };
+
+struct Rendered {
+  DepthImage depth;
+  CameraModel camera;
+  std::vector<Surface> surface;
+  std::vector<Eigen::Vector3f> truth;  // true hit point (base frame)
+};
+
+// Ray (origin o, direction d) against the axis-aligned box [lo, hi]: the entry distance or -1.
+double hitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  double t0 = 0.0, t1 = 1e9;
+  for (int i = 0; i < 3; ++i) {
+    if (std::fabs(d(i)) < 1e-12) {
+      if (o(i) < lo(i) || o(i) > hi(i)) return -1.0;
+      continue;
+    }
+    double a = (lo(i) - o(i)) / d(i), b = (hi(i) - o(i)) / d(i);
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  return t0 <= t1 ? t0 : -1.0;
+}
+
+Rendered renderPitched(double noise_scale) {
+  Rendered r;
+  CameraModel& c = r.camera;
+  c.width = 320;
+  c.height = 240;
+  c.fx = c.fy = 160.0 / std::tan(31.0 * M_PI / 180.0);
+  c.cx = 159.5;
+  c.cy = 119.5;
+  Eigen::Matrix3d optical_to_level;  // optical x = -y, optical y = -z, optical z = x
+  optical_to_level << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  const Eigen::Matrix3d rotation = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()).toRotationMatrix() * optical_to_level;
+  c.local_transform = Rigid3(Eigen::Quaterniond(rotation), Eigen::Vector3d(0.1, 0, 1.0));
+  r.depth.width = c.width;
+  r.depth.height = c.height;
+  r.depth.meters.assign(c.width * c.height, 0.0f);
+  r.surface.assign(c.width * c.height, Surface::kNone);
+  r.truth.assign(c.width * c.height, Eigen::Vector3f::Zero());
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const Eigen::Vector3d o(0.1, 0, 1.0), lo(2.0, -0.2, 0.0), hi(2.4, 0.2, 0.3);
+  for (int v = 0; v < c.height; ++v)
+    for (int u = 0; u < c.width; ++u) {
+      const Eigen::Vector3d ray_optical((u - c.cx) / c.fx, (v - c.cy) / c.fy, 1.0);  // optical z = 1
+      const Eigen::Vector3d d = rotation * ray_optical;
+      const double t_floor = d.z() < 0 ? -o.z() / d.z() : -1.0, t_box = hitBox(o, d, lo, hi);
+      double t = -1.0;
+      Surface s = Surface::kNone;
+      if (t_box > 0) t = t_box, s = Surface::kBox;
+      else if (t_floor > 0) t = t_floor, s = Surface::kFloor;
+      if (t <= 0 || t > 4.5) continue;  // t is the optical depth since ray_optical.z = 1
+      const size_t i = static_cast<size_t>(v) * c.width + u;
+      r.depth.meters[i] = static_cast<float>(t + noise_scale * (0.001 + 0.0019 * t * t) * gauss(rng));
+      r.surface[i] = s;
+      r.truth[i] = (o + t * d).cast<float>();
+    }
+  return r;
+}
+
+struct Counts {
+  size_t floor = 0, floor_ground = 0, box = 0, box_obstacle = 0;
+};
+
+// Classifies each decimated pixel's own point (recomputed here from its depth) by where it landed.
+Counts countPitched(const Rendered& r, const GroundSegmentation& out, const GroundSegmentationConfig& config) {
+  auto inside = [](const std::vector<Eigen::Vector3f>& set, const Eigen::Vector3f& p) {
+    for (const auto& q : set)
+      if ((q - p).squaredNorm() < 1e-10f) return true;
+    return false;
+  };
+  Counts n;
+  for (int v = 0; v < r.depth.height; v += config.decimation)
+    for (int u = 0; u < r.depth.width; u += config.decimation) {
+      const size_t i = static_cast<size_t>(v) * r.depth.width + u;
+      const float d = r.depth.meters[i];
+      if (r.surface[i] == Surface::kNone || d > config.max_depth) continue;
+      const Eigen::Vector3f p = (r.camera.local_transform *
+                                 Eigen::Vector3d((u - r.camera.cx) * d / r.camera.fx, (v - r.camera.cy) * d / r.camera.fy, d))
+                                    .cast<float>();
+      const Eigen::Vector3f& t = r.truth[i];
+      if (r.surface[i] == Surface::kFloor) {
+        // Floor farther than 0.15 m from the box's footprint: ground.
+        if (t.x() > 1.85f && t.x() < 2.55f && std::fabs(t.y()) < 0.35f) continue;
+        ++n.floor;
+        n.floor_ground += inside(out.ground, p);
+      } else {
+        ++n.box;
+        n.box_obstacle += inside(out.obstacles, p);
+      }
+    }
+  return n;
+}
+
+}  // namespace
+
+TEST(GroundSegmentation, PitchedCameraDepthImageFloorIsGroundBoxIsObstacle) {
+  GroundSegmentationConfig config;  // Z = 0.1 rad, U = 0.4 m, decimation 4, normal_step 4
+  for (double noise : {0.0, 1.0}) {
+    const Rendered r = renderPitched(noise);
+    GroundSegmentation out;
+    ASSERT_TRUE(segmentDepthImage(r.depth, r.camera, config, &out).ok());
+    const Counts n = countPitched(r, out, config);
+    ASSERT_GT(n.floor, 1000u);
+    ASSERT_GT(n.box, 50u);
+    // Noise-free: every floor pixel is ground and every box pixel is an obstacle; with the
+    // simulator's noise at most 1 % of the floor is lost.
+    if (noise == 0.0) {
+      EXPECT_EQ(n.floor_ground, n.floor);
+    } else {
+      EXPECT_GE(n.floor_ground, 0.99 * n.floor) << n.floor_ground << " of " << n.floor;
+    }
+    EXPECT_EQ(n.box_obstacle, n.box);
+    // The old pipeline (PCA over radius neighbourhoods of the decimated points), for comparison.
+    std::vector<Eigen::Vector3f> points;
+    ASSERT_TRUE(depthToBasePoints(r.depth, r.camera, config, &points).ok());
+    GroundSegmentation pca;
+    ASSERT_TRUE(segmentGround(points, config, &pca).ok());
+    const Counts m = countPitched(r, pca, config);
+    std::printf("noise x%.0f: grid normals: floor ground %zu / %zu, box obstacle %zu / %zu; "
+                "radius PCA: floor ground %zu / %zu, box obstacle %zu / %zu\n",
+                noise, n.floor_ground, n.floor, n.box_obstacle, n.box, m.floor_ground, m.floor, m.box_obstacle, m.box);
+  }
+  // Bad input: an image whose size does not match its data, a zero camera.
+  Rendered r = renderPitched(0.0);
+  GroundSegmentation out;
+  r.depth.meters.pop_back();
+  EXPECT_EQ(segmentDepthImage(r.depth, r.camera, config, &out).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(segmentDepthImage(DepthImage(), r.camera, config, &out).code(), StatusCode::kInvalidArgument);
+  config.normal_step = 0;
+  EXPECT_FALSE(config.validate().ok());
 }

@@ -2,7 +2,11 @@
 // in the base frame (z up, the floor at z = 0); a point is ground when its surface normal is within
 // Z (`obstacles/ground_max_angle`) of the z axis and it lies at most max_ground_height above the
 // floor; the other points below U (`obstacles/max_height`) are obstacles (higher ones are above the
-// robot and ignored). Normals come from PCL (radius neighbourhood, PCA); PCL stays in the .cpp.
+// robot and ignored). segmentDepthImage (what ObstacleDetection uses) estimates the normals on the
+// organized depth grid: a least-squares plane (covariance) of the pixels within normal_step pixels
+// on the same surface, which stays well defined on a floor seen at grazing angles where radius
+// neighbourhoods of decimated points are sparse and nearly collinear. segmentGround (unorganized
+// points) uses PCL's radius PCA; PCL stays in the .cpp.
 #pragma once
 
 #include <vector>
@@ -26,13 +30,18 @@ struct GroundSegmentationConfig {
   double max_ground_height = 0.05;
   /** `obstacles/normal_radius` (m): neighbourhood of the normal estimation. */
   double normal_radius = 0.08;
-  /** `obstacles/min_neighbors`: points with fewer neighbours (no reliable normal) are obstacles if
+  /** `obstacles/min_neighbors`: points with fewer neighbours (in the radius, or in the window) (no reliable normal) are obstacles if
    *  above max_ground_height, ground otherwise. */
   int min_neighbors = 5;
   /** `obstacles/decimation`: one depth pixel of decimation x decimation. */
   int decimation = 4;
   /** `obstacles/max_depth` (m): farther depth readings are dropped. */
   double max_depth = 4.0;
+  /** `obstacles/normal_step` (px): segmentDepthImage's normal window is (2 step + 1)^2 pixels. */
+  int normal_step = 4;
+  /** `obstacles/max_depth_jump`: a neighbour whose depth differs from the pixel's by more than this
+   *  fraction of it is across an edge and is not used for the normal. */
+  double max_depth_jump = 0.05;
   Status validate() const;
 };
 
@@ -45,6 +54,11 @@ struct GroundSegmentation {
  *  one per decimation block, 0/NaN/too far readings dropped. */
 Status depthToBasePoints(const DepthImage& depth, const CameraModel& camera, const GroundSegmentationConfig& config,
                          std::vector<Eigen::Vector3f>* points);
+
+/** Segments an organized depth image (one pixel per decimation block) with grid normals; pixels
+ *  whose normal has no valid neighbour pair are classified like unreliable normals (ground if low). */
+Status segmentDepthImage(const DepthImage& depth, const CameraModel& camera, const GroundSegmentationConfig& config,
+                         GroundSegmentation* out);
 
 /** Segments base-frame points (non-finite ones are dropped). */
 Status segmentGround(const std::vector<Eigen::Vector3f>& points, const GroundSegmentationConfig& config,
