@@ -88,6 +88,8 @@ struct Vocabulary::Impl {
 
  private:
   void ensureIndex();
+  /** The descriptors of `ids` (active words), one row each. */
+  std::vector<uint8_t> rowsOf(const std::vector<WordId>& ids) const;
   void rebuild();
   void appendTo(WordIndex* target, std::vector<WordId>* to_word, bool side_index);
   void startBackgroundBuild();

@@ -94,17 +94,27 @@ void Vocabulary::Impl::ensureIndex() {
   if (!index) index = vision_internal::makeWordIndex(config, dim);
 }
 
+std::vector<uint8_t> Vocabulary::Impl::rowsOf(const std::vector<WordId>& ids) const {
+  std::unordered_map<WordId, const uint8_t*> fresh;  // pending words: one lookup each, not a scan
+  for (const auto& p : pending) fresh[p.first] = p.second.data();
+  std::vector<uint8_t> rows(ids.size() * dim);
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const Word& w = words.at(ids[i]);
+    const uint8_t* d = w.index_id == kNotIndexed && w.side_id == kNotIndexed
+                           ? fresh.at(ids[i])
+                           : descriptorOf(ids[i], w);
+    std::copy(d, d + dim, rows.begin() + i * dim);
+  }
+  return rows;
+}
+
 void Vocabulary::Impl::rebuild() {
   ensureIndex();
   std::vector<WordId> ids;
   ids.reserve(words.size());
   for (const auto& kv : words) ids.push_back(kv.first);
   std::sort(ids.begin(), ids.end());
-  std::vector<uint8_t> rows(ids.size() * dim);
-  for (size_t i = 0; i < ids.size(); ++i) {
-    const uint8_t* d = descriptorOf(ids[i], words[ids[i]]);
-    std::copy(d, d + dim, rows.begin() + i * dim);
-  }
+  const std::vector<uint8_t> rows = rowsOf(ids);
   index->build(rows.data(), ids.size());  // the old rows are dropped only now
   for (size_t i = 0; i < ids.size(); ++i) words[ids[i]].index_id = i;
   index_to_word = ids;
@@ -130,11 +140,7 @@ void Vocabulary::Impl::startBackgroundBuild() {
   for (const auto& kv : words)
     if (kv.second.index_id != kNotIndexed) b->ids.push_back(kv.first);
   std::sort(b->ids.begin(), b->ids.end());
-  std::vector<uint8_t> rows(b->ids.size() * dim);
-  for (size_t i = 0; i < b->ids.size(); ++i) {
-    const uint8_t* d = index->row(words[b->ids[i]].index_id);
-    std::copy(d, d + dim, rows.begin() + i * dim);
-  }
+  std::vector<uint8_t> rows = rowsOf(b->ids);
   const size_t n = b->ids.size();
   b->result = std::async(std::launch::async, [cfg = config, d = dim, rows = std::move(rows), n] {
     std::unique_ptr<WordIndex> fresh = vision_internal::makeWordIndex(cfg, d);
@@ -165,11 +171,7 @@ std::vector<WordId> Vocabulary::Impl::indexedSince(
 }
 
 void Vocabulary::Impl::catchUp(std::unique_ptr<WordIndex> fresh, const std::vector<WordId>& later) {
-  std::vector<uint8_t> rows(later.size() * dim);
-  for (size_t k = 0; k < later.size(); ++k) {
-    const uint8_t* d = descriptorOf(later[k], words[later[k]]);
-    std::copy(d, d + dim, rows.begin() + k * dim);
-  }
+  std::vector<uint8_t> rows = rowsOf(later);
   building->ids.insert(building->ids.end(), later.begin(), later.end());
   const size_t n = later.size();
   building->result = std::async(
