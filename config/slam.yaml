@@ -61,6 +61,13 @@ optimizer:
   backend: toro                  # toro | exact
   iterations: 100
   max_link_chi2: 50.0            # loop-closure safety threshold (0 disables)
+# The global map (get_map global, the planner's input, the global grid): LTM nodes start at the pose
+# the local map's optimizer gave them when they left WM (stored in the database, schema 3), placed
+# along a tree grown from the local map; then re-optimized if not larger than optimize_max_nodes.
+global_map:
+  optimize_max_nodes: 2000       # 0: never; larger maps are served as assembled (24,002 nodes: 10 ms CPU
+                                 # to assemble vs 9 s for an exact optimization, splam_bench_planning)
+  backend: exact                 # toro | exact, for that re-optimization
 grid:
   resolution: 0.05               # m per cell
 # 3D outputs, built lazily on their own thread only while cloud_map / octomap_occupied have a

@@ -72,6 +72,13 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   readParam(nh, "optimizer/robust_phi", &c->optimizer.robust_phi);
   readParam(nh, "optimizer/rejection_fraction", &c->optimizer.rejection_fraction);
   readParam(nh, "optimizer/max_rejection_rounds", &c->optimizer.max_rejection_rounds);
+  readParam(nh, "global_map/optimize_max_nodes", &c->global_map.optimize_max_nodes);
+  std::string global_backend = core::backendName(c->global_map.backend);
+  readParam(nh, "global_map/backend", &global_backend);
+  if (!core::parseBackend(global_backend, &c->global_map.backend)) {
+    return core::Status(core::StatusCode::kInvalidArgument,
+                        "parameter global_map/backend must be toro or exact, not '" + global_backend + "'");
+  }
   return core::Status::Ok();
 }
 

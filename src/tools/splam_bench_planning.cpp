@@ -7,7 +7,9 @@
 //    or proximity, 1 in 14 skipped): ~4.6 links per node, 110,923 at 24,002 nodes. Start: the newest
 //    node; goal: the far side of the first lap. Median and max of 5 runs (the paper: 2.4 s at 24,002
 //    nodes; target <= 50 ms).
-// 2) A* (planGridPath) on a 400 x 400 costmap (0.05 m, seeded random boxes, inflated), corner to
+// 2) The global map behind a planning request (Engine::globalMap, what the TPP waits for before it
+//    plans) on the same maps: assembling it from stored map poses, and a full optimization.
+// 3) A* (planGridPath) on a 400 x 400 costmap (0.05 m, seeded random boxes, inflated), corner to
 //    corner; buildCostmap time; DWA command time on that costmap.
 #include <algorithm>
 #include <chrono>
@@ -15,9 +17,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <random>
 #include <vector>
 
+#include "splam_mm/core/optimization/global_guess.h"
+#include "splam_mm/core/optimization/graph_optimizer.h"
 #include "splam_mm/core/planning/dwa.h"
 #include "splam_mm/core/planning/grid_planner.h"
 #include "splam_mm/core/planning/topological_planner.h"
@@ -109,6 +114,59 @@ void benchTpp(bool quick) {
   }
 }
 
+// Engine::globalMap on the synthetic maps: the newest 300 nodes are the local map (current poses),
+// the others are in LTM with their stored map poses. Assembling the guess (what is served above
+// global_map/optimize_max_nodes), then each back end's full optimization (served below it).
+void benchGlobalMap(bool quick) {
+  std::printf("Global map as Engine::globalMap (300 local-map nodes, the rest LTM with stored map poses; 3 runs): "
+              "nodes | stage | wall ms median max | CPU ms median\n");
+  std::vector<int> sizes = {1002, 6002, 24002};
+  if (quick) sizes = {1002};
+  for (int n : sizes) {
+    GraphSnapshot graph;
+    std::map<NodeId, Pose2D> truth, known;
+    buildMap(n, &graph, &truth);
+    for (auto& kv : graph.nodes) {
+      if (kv.first > n - 300) {
+        known[kv.first] = truth.at(kv.first);
+      } else {
+        kv.second.has_map_pose = true;
+        kv.second.map_pose = truth.at(kv.first);
+      }
+    }
+    std::map<NodeId, Pose2D> guess;
+    auto run = [&](const char* stage, const std::function<void()>& f) {
+      std::vector<double> wall, cpu;
+      for (int r = 0; r < 3; ++r) {
+        const double c0 = threadCpuMs();
+        const auto t0 = Clock::now();
+        f();
+        wall.push_back(msSince(t0));
+        cpu.push_back(threadCpuMs() - c0);
+      }
+      std::sort(wall.begin(), wall.end());
+      std::sort(cpu.begin(), cpu.end());
+      std::printf("  %6d | %-22s | %8.1f %8.1f | %8.1f\n", n, stage, wall[1], wall[2], cpu[1]);
+    };
+    run("assemble (served)", [&] { guess = assembleGlobalPoses(graph, known); });
+    PoseGraph2D g = PoseGraph2D::fromSnapshot(graph);
+    for (auto& kv : g.poses) kv.second = guess.at(kv.first);
+    for (OptimizerBackend backend : {OptimizerBackend::kExact, OptimizerBackend::kToro}) {
+      OptimizerConfig cfg;
+      cfg.backend = backend;
+      cfg.toro_init = TreeInitialization::kGiven;
+      cfg.max_link_chi2 = 0.0;
+      OptimizationResult r;
+      const bool exact = backend == OptimizerBackend::kExact;
+      if (!exact && n > 6002) {
+        std::printf("  %6d | %-22s | (skipped: ~32 s CPU per run at 24,002 nodes, measured once)\n", n, "+ toro optimization");
+        continue;
+      }
+      run(exact ? "+ exact optimization" : "+ toro optimization", [&] { GraphOptimizer(cfg).optimize(g, n, &r); });
+    }
+  }
+}
+
 void benchGrid() {
   OccupancyGrid g;
   g.resolution = 0.05;
@@ -154,6 +212,7 @@ void benchGrid() {
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   benchTpp(quick);
+  benchGlobalMap(quick);
   benchGrid();
   return 0;
 }

@@ -23,6 +23,19 @@
 namespace splam_mm {
 namespace core {
 
+/** The global map (WM + LTM) served to the planner and the map outputs. Its initial guess is
+ *  assembled from the local map's current poses and the poses stored with the LTM nodes
+ *  (assembleGlobalPoses); a full optimization of the global graph runs only up to a size. */
+struct GlobalMapConfig {
+  /** `global_map/optimize_max_nodes`: global maps of at most this many nodes are re-optimized
+   *  (0: never; larger ones are served as assembled). */
+  int optimize_max_nodes = 2000;
+  /** `global_map/backend`: toro | exact, for that optimization (exact: 5 ms CPU at 1,002 nodes and
+   *  0.2 s at 6,002 against toro's 0.19 s and 4.4 s, CPU, splam_bench_planning). */
+  OptimizerBackend backend = OptimizerBackend::kExact;
+  Status validate() const;
+};
+
 struct EngineConfig {
   /** A (`acquisition_period`, s): frames closer than this to the last processed one are dropped. */
   double acquisition_period = 1.0;
@@ -55,6 +68,7 @@ struct EngineConfig {
   FeatureConfig features;
   RegistrationConfig registration;
   OccupancyGridConfig grid;
+  GlobalMapConfig global_map;
   Status validate() const;
 };
 

@@ -7,6 +7,13 @@
 
 namespace splam_mm {
 namespace core {
+Status GlobalMapConfig::validate() const {
+  if (optimize_max_nodes < 0) {
+    return Status(StatusCode::kInvalidArgument, "parameter global_map/optimize_max_nodes must be >= 0");
+  }
+  return Status::Ok();
+}
+
 Status EngineConfig::validate() const {
   if (!(std::isfinite(acquisition_period) && acquisition_period >= 0.0)) {
     return Status(StatusCode::kInvalidArgument, "parameter acquisition_period must be >= 0 (s)");
@@ -21,7 +28,7 @@ Status EngineConfig::validate() const {
   }
   for (const Status& s : {memory.validate(), icp.validate(), proximity.validate(), optimizer.validate(),
                           loop_closure.validate(), features.validate(), registration.validate(),
-                          grid.validate()}) {
+                          grid.validate(), global_map.validate()}) {
     if (!s.ok()) return s;
   }
   return Status::Ok();
@@ -33,7 +40,9 @@ Engine::Engine(const EngineConfig& config, std::shared_ptr<LongTermStore> store)
   config_.loop_closure.vocabulary.kind = descriptorKindOf(config_.features.detector);
 }
 
-Engine::~Engine() = default;
+Engine::~Engine() {
+  if (memory_) memory_->saveMapPoses();  // best effort: a failure only loses the WM's map poses
+}
 
 Status Engine::init(double stamp) {
   Status s = config_.validate();
@@ -57,6 +66,7 @@ Status Engine::init(double stamp) {
 
 MapId Engine::newSession(double stamp) {
   const std::deque<NodeId> stm = memory_->stm();
+  memory_->saveMapPoses();  // the ending session's WM: a failure is retried with each transfer
   const MapId id = memory_->newSession(stamp);
   if (vision_) {
     for (NodeId n : stm) {
@@ -240,6 +250,7 @@ EngineStatistics Engine::process(const Frame& f) {
   const auto tm = Clock::now();
   // Feature extraction, image encoding and the neighbor ICP cost the same whatever the WM size.
   const double fixed_ms = st.time_ms["features"] + st.time_ms["encoding"] + st.time_ms["icp_neighbor"];
+  memory_->setMapPoses(poses_);  // stored with the nodes that leave WM now
   const IterationResult ir = memory_->endIteration(st.time_ms["total"] / 1000.0, &stored, fixed_ms / 1000.0);
   st.time_ms["memory"] = msSince(tm);
   st.store_status = ir.store_status;

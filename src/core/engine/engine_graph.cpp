@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "engine_vision.h"
+#include "splam_mm/core/optimization/global_guess.h"
 
 namespace splam_mm {
 namespace core {
@@ -92,17 +93,26 @@ void Engine::optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* s
 Status Engine::globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const {
   Status s = memory_->globalMap(graph);
   if (!s.ok() || graph->nodes.empty()) return s;
+  graph->links.erase(std::remove_if(graph->links.begin(), graph->links.end(),
+                                    [](const Link& l) { return l.type == LinkType::kTemporary; }),
+                     graph->links.end());
+  std::map<NodeId, Pose2D> current;  // the local map's nodes: optimized in today's map frame
+  for (const auto& kv : memory_->localMap().nodes) {
+    auto p = poses_.find(kv.first);
+    if (p != poses_.end()) current.emplace(kv.first, p->second);
+  }
+  *poses = assembleGlobalPoses(*graph, current);
+  const GlobalMapConfig& gm = config_.global_map;
+  if (graph->nodes.size() > static_cast<size_t>(gm.optimize_max_nodes)) return Status::Ok();
   PoseGraph2D g = PoseGraph2D::fromSnapshot(*graph);
   for (auto& kv : g.poses) {
-    auto p = poses_.find(kv.first);
-    if (p != poses_.end()) kv.second = p->second;
+    auto p = poses->find(kv.first);
+    if (p != poses->end()) kv.second = p->second;
   }
-  g.links.erase(std::remove_if(g.links.begin(), g.links.end(),
-                               [](const Link& l) { return l.type == LinkType::kTemporary; }),
-                g.links.end());
   OptimizerConfig cfg = config_.optimizer;
-  cfg.toro_init = TreeInitialization::kSpanningTree;  // LTM nodes have no current estimate
-  cfg.max_link_chi2 = 0.0;                            // the local map already applied the check
+  cfg.backend = gm.backend;
+  cfg.toro_init = TreeInitialization::kGiven;  // the assembled guess
+  cfg.max_link_chi2 = 0.0;                     // the local map already applied the check
   OptimizationResult r;
   const NodeId root = graph->nodes.rbegin()->first;
   s = GraphOptimizer(cfg).optimize(g, root, &r);

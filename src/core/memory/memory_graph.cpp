@@ -14,6 +14,8 @@ GraphNode Memory::graphNode(const Node& n) const {
   g.stamp = n.stamp;
   g.label = n.label;
   g.pose = n.pose;
+  g.has_map_pose = n.has_map_pose;
+  g.map_pose = n.map_pose;
   return g;
 }
 

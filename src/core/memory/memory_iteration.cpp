@@ -116,7 +116,29 @@ WriteBatch Memory::pendingBatch(const std::vector<NodeId>& transferred) const {
     if (inRam(id)) b.wm_entered.push_back(id);
   }
   b.wm_left = transferred;
+  for (NodeId id : transferred) {
+    const Node* n = node(id);
+    if (n && n->has_map_pose) b.map_poses.emplace_back(id, n->map_pose);
+  }
   return b;
+}
+
+void Memory::setMapPoses(const std::map<NodeId, Pose2D>& poses) {
+  for (const auto& kv : poses) {
+    auto it = nodes_.find(kv.first);
+    if (it == nodes_.end()) continue;
+    it->second.has_map_pose = true;
+    it->second.map_pose = kv.second;
+  }
+}
+
+Status Memory::saveMapPoses() {
+  if (!store_) return Status::Ok();
+  WriteBatch b;
+  for (const auto& kv : nodes_) {
+    if (kv.second.has_map_pose) b.map_poses.emplace_back(kv.first, kv.second.map_pose);
+  }
+  return store_->commit(b);
 }
 
 void Memory::clearPending() {

@@ -55,6 +55,14 @@ CREATE TABLE working_memory (
   node_id INTEGER PRIMARY KEY);
 )sql";
 
+// Version 3: the last optimized map-frame pose of each node (NULL until the node leaves WM), so
+// the global map starts from the local maps' optimizations instead of chained links.
+const char* kMigration2To3 = R"sql(
+ALTER TABLE nodes ADD COLUMN map_x REAL;
+ALTER TABLE nodes ADD COLUMN map_y REAL;
+ALTER TABLE nodes ADD COLUMN map_theta REAL;
+)sql";
+
 Status hasTables(sqlite3* db, bool* any) {
   Statement st(db, "SELECT count(*) FROM sqlite_master");
   if (!st.valid()) return toStatus(db, st.prepareError(), "reading the schema");
@@ -91,6 +99,7 @@ Status applyMigration(sqlite3* db, int from_version) {
       sql = std::string(kSchemaV1) + "PRAGMA application_id = " + std::to_string(kApplicationId) + ";";
       break;
     case 1: sql = kMigration1To2; break;
+    case 2: sql = kMigration2To3; break;
     default:
       return Status(StatusCode::kInternal, "no migration from version " + std::to_string(from_version));
   }

@@ -14,7 +14,7 @@ namespace splam_mm {
 namespace core {
 namespace sqlite {
 
-constexpr int kSchemaVersion = 2;
+constexpr int kSchemaVersion = 3;
 /** PRAGMA application_id of splam_mm databases ("SPLM"). */
 constexpr int kApplicationId = 0x53504C4D;
 

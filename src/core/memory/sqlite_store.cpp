@@ -217,6 +217,14 @@ Status SqliteStore::commit(const WriteBatch& b) {
     q.wm_leave.bind(1, static_cast<int64_t>(b.wm_left[i]));
     s = sqlite::run(db_, &q.wm_leave, "recording a transfer");
   }
+  for (size_t i = 0; s.ok() && i < b.map_poses.size(); ++i) {
+    const Pose2D& m = b.map_poses[i].second;
+    q.update_map_pose.bind(1, m.x);
+    q.update_map_pose.bind(2, m.y);
+    q.update_map_pose.bind(3, m.theta);
+    q.update_map_pose.bind(4, static_cast<int64_t>(b.map_poses[i].first));
+    s = sqlite::run(db_, &q.update_map_pose, "recording a map pose");
+  }
   if (s.ok()) s = sqlite::exec(db_, "COMMIT");
   if (!s.ok()) {
     sqlite::exec(db_, "ROLLBACK");

@@ -33,7 +33,8 @@ struct SqliteStore::Statements {
         insert_map(db, "INSERT OR REPLACE INTO maps (id, created) VALUES (?,?)"),
         insert_stats(db, "INSERT OR REPLACE INTO statistics (iteration, node_id, stamp, data) "
                          "VALUES (?,?,?,?)"),
-        select_node(db, "SELECT map_id, weight, stamp, label, x, y, theta FROM nodes WHERE id = ?"),
+        select_node(db, "SELECT map_id, weight, stamp, label, x, y, theta, map_x, map_y, map_theta FROM nodes "
+                        "WHERE id = ?"),
         select_data(db, "SELECT rgb, depth, scan, camera FROM sensor_data WHERE node_id = ?"),
         select_node_words(db, "SELECT data FROM node_words WHERE node_id = ?"),
         select_links(db, "SELECT from_id, to_id, type, x, y, theta, information FROM links "
@@ -41,14 +42,15 @@ struct SqliteStore::Statements {
                          "information FROM links WHERE to_id = ?1"),
         select_word(db, "SELECT descriptor FROM words WHERE id = ?"),
         wm_enter(db, "INSERT OR IGNORE INTO working_memory (node_id) VALUES (?)"),
-        wm_leave(db, "DELETE FROM working_memory WHERE node_id = ?") {}
+        wm_leave(db, "DELETE FROM working_memory WHERE node_id = ?"),
+        update_map_pose(db, "UPDATE nodes SET map_x = ?, map_y = ?, map_theta = ? WHERE id = ?") {}
 
   bool valid() const {
     for (const sqlite::Statement* s : {&insert_node, &insert_data, &insert_node_words, &update_node,
                                &delete_node, &delete_data, &delete_node_words, &delete_node_links,
                                &insert_link, &delete_link, &insert_word, &insert_map, &insert_stats,
                                &select_node, &select_data, &select_node_words, &select_links,
-                               &select_word, &wm_enter, &wm_leave}) {
+                               &select_word, &wm_enter, &wm_leave, &update_map_pose}) {
       if (!s->valid()) return false;
     }
     return true;
@@ -57,7 +59,7 @@ struct SqliteStore::Statements {
   sqlite::Statement insert_node, insert_data, insert_node_words, update_node, delete_node, delete_data,
       delete_node_words, delete_node_links, insert_link, delete_link, insert_word, insert_map,
       insert_stats, select_node, select_data, select_node_words, select_links, select_word,
-      wm_enter, wm_leave;
+      wm_enter, wm_leave, update_map_pose;
 };
 
 namespace sqlite_rows {

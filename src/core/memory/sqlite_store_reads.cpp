@@ -60,6 +60,11 @@ Status SqliteStore::loadNodeRow(NodeId id, bool with_data, Node* n, bool* found)
     n->label = q.select_node.columnText(3);
     n->pose = Pose2D(q.select_node.columnDouble(4), q.select_node.columnDouble(5),
                      q.select_node.columnDouble(6));
+    n->has_map_pose = !q.select_node.columnIsNull(7);
+    if (n->has_map_pose) {
+      n->map_pose = Pose2D(q.select_node.columnDouble(7), q.select_node.columnDouble(8),
+                           q.select_node.columnDouble(9));
+    }
   }
   q.select_node.reset();
   if (rc != SQLITE_ROW) return sqlite::toStatus(db_, rc, "loading node " + std::to_string(id));
@@ -127,7 +132,7 @@ Status SqliteStore::loadLinks(NodeId id, std::vector<Link>* links) {
 Status SqliteStore::loadGraph(GraphSnapshot* g) {
   Status s = sqlite::exec(db_, "BEGIN");
   if (!s.ok()) return s;
-  Statement nodes(db_, "SELECT id, map_id, weight, stamp, label, x, y, theta FROM nodes");
+  Statement nodes(db_, "SELECT id, map_id, weight, stamp, label, x, y, theta, map_x, map_y, map_theta FROM nodes");
   Statement links(db_, "SELECT from_id, to_id, type, x, y, theta, information FROM links");
   int rc = SQLITE_DONE;
   auto hint = g->nodes.end();
@@ -141,6 +146,8 @@ Status SqliteStore::loadGraph(GraphSnapshot* g) {
     n.pose.x = nodes.columnDouble(5);
     n.pose.y = nodes.columnDouble(6);
     n.pose.theta = nodes.columnDouble(7);
+    n.has_map_pose = !nodes.columnIsNull(8);
+    if (n.has_map_pose) n.map_pose = Pose2D(nodes.columnDouble(8), nodes.columnDouble(9), nodes.columnDouble(10));
     hint = g->nodes.emplace_hint(hint, n.id, std::move(n));  // rows come in id order
   }
   if (!nodes.valid() || rc != SQLITE_DONE) s = sqlite::toStatus(db_, nodes.valid() ? rc : nodes.prepareError(), "reading nodes");

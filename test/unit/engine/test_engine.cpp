@@ -142,6 +142,61 @@ TEST(Engine, LaserOnlyOnARealSegmentBeatsNoisyOdometry) {
   for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
 }
 
+// With a tight T most nodes go to LTM. Each leaves with the pose the local map's optimizer gave
+// it, so the global map assembled from those poses (no global optimization) is as good as the
+// local maps were, and every node of the run ends with a stored map pose.
+TEST(Engine, GlobalMapFromStoredMapPosesWithoutGlobalOptimization) {
+  std::vector<CarmenScan> scans;
+  ASSERT_TRUE(readCarmenLog(std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz", &scans).ok());
+  scans.resize(std::min<size_t>(scans.size(), 150));
+  const std::string db = "/tmp/splam_engine_mappose_" + std::to_string(::getpid()) + ".db";
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+  Status s;
+  std::shared_ptr<SqliteStore> store(SqliteStore::open(db, SqliteStoreOptions(), &s).release());
+  ASSERT_TRUE(store) << s.toString();
+  EngineConfig c = laserOnly();
+  c.memory.time_limit = 0.001;       // every iteration is over T: WM stays small
+  c.global_map.optimize_max_nodes = 0;  // served as assembled
+  std::map<NodeId, std::pair<Pose2D, Pose2D>> truth_and_odom;
+  {
+    Engine e(c, store);
+    ASSERT_TRUE(e.init(0.0).ok());
+    OdometryNoise noise(OdometryNoiseModel(), 3);
+    int transferred = 0;
+    for (const CarmenScan& sc : scans) {
+      Frame f = frameAt(sc.stamp, noise.apply(sc.odom));
+      f.scan = toLaserScan(sc);
+      const EngineStatistics st = e.process(f);
+      if (!st.processed) continue;
+      transferred += st.transferred;
+      truth_and_odom[st.node_id] = {sc.pose, f.odom};
+    }
+    ASSERT_GT(transferred, 50);
+    ASSERT_GT(e.memory().ltmSize(), 50u);
+    GraphSnapshot g;
+    std::map<NodeId, Pose2D> poses;
+    ASSERT_TRUE(e.globalMap(&g, &poses).ok());
+    ASSERT_EQ(g.nodes.size(), truth_and_odom.size());
+    for (const auto& kv : e.memory().localMap().nodes) {  // the local map is served as it is
+      EXPECT_EQ(poses.at(kv.first).x, e.poses().at(kv.first).x);
+    }
+    std::vector<Pose2D> est, odo, gt;
+    for (const auto& kv : truth_and_odom) {
+      ASSERT_EQ(poses.count(kv.first), 1u);
+      est.push_back(poses.at(kv.first));
+      gt.push_back(kv.second.first);
+      odo.push_back(kv.second.second);
+    }
+    const double ate = absoluteTrajectoryError(est, gt), odom_ate = absoluteTrajectoryError(odo, gt);
+    EXPECT_LT(ate, 0.5 * odom_ate) << "assembled " << ate << " m vs odometry " << odom_ate << " m";
+  }  // the engine stores the map poses of its RAM nodes when it closes
+  GraphSnapshot stored;
+  ASSERT_TRUE(store->loadGraph(&stored).ok());
+  for (const auto& kv : stored.nodes) EXPECT_TRUE(kv.second.has_map_pose) << "node " << kv.first;
+  store.reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+}
+
 /** The stored graph after a laser-only run over the first `n` ACES scans with seeded noise. */
 GraphSnapshot runSegment(size_t n, const std::string& db) {
   std::vector<CarmenScan> scans;

@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
@@ -37,7 +39,7 @@ TEST(SqliteStore, RoundTripsNodesWithDataWordsAndLinks) {
   TempDb tmp("roundtrip");
   auto store = openOk(tmp.path());
   ASSERT_TRUE(store);
-  EXPECT_EQ(store->schemaVersion(), 2);
+  EXPECT_EQ(store->schemaVersion(), 3);
   Node a = makeNode(1.0, 2.0, 0.5, {3, 4, 5});
   a.id = 1;
   a.map_id = 1;
@@ -210,12 +212,12 @@ PRAGMA application_id = 1397771341;
 PRAGMA user_version = 1;
 )sql";
 
-TEST(SqliteStoreMigration, Version1To2KeepsTheGraphAndAddsLabelsAndStatistics) {
+TEST(SqliteStoreMigration, Version1To3KeepsTheGraphAndAddsLabelsStatisticsAndMapPoses) {
   TempDb tmp("migrate");
   execSql(tmp.path(), kFrozenV1);
   auto store = openOk(tmp.path());
   ASSERT_TRUE(store);
-  EXPECT_EQ(store->schemaVersion(), 2);
+  EXPECT_EQ(store->schemaVersion(), 3);
   GraphSnapshot g;
   ASSERT_TRUE(store->loadGraph(&g).ok());
   ASSERT_EQ(g.nodes.size(), 2u);
@@ -236,7 +238,57 @@ TEST(SqliteStoreMigration, Version1To2KeepsTheGraphAndAddsLabelsAndStatistics) {
   std::vector<Node> loaded;
   ASSERT_TRUE(store->loadNodes({3}, true, &loaded).ok());
   EXPECT_EQ(loaded.at(0).label, "door");
+  // Version 3: migrated nodes have no map pose until one is stored.
+  GraphSnapshot before;
+  ASSERT_TRUE(store->loadGraph(&before).ok());
+  EXPECT_FALSE(before.nodes.at(1).has_map_pose);
+  WriteBatch poses;
+  poses.map_poses = {{2, Pose2D(4.0, 5.0, -1.0)}};
+  ASSERT_TRUE(store->commit(poses).ok());
+  GraphSnapshot after;
+  ASSERT_TRUE(store->loadGraph(&after).ok());
+  ASSERT_TRUE(after.nodes.at(2).has_map_pose);
+  EXPECT_EQ(after.nodes.at(2).map_pose.y, 5.0);
+  EXPECT_EQ(after.nodes.at(2).pose.x, 1.0);  // the odometry pose is untouched
   EXPECT_TRUE(store->checkIntegrity().ok());
+}
+
+TEST(SqliteStore, MapPosesOfTransferredNodesAreStoredAndReadBack) {
+  TempDb tmp("mappose");
+  std::shared_ptr<SqliteStore> store = openOk(tmp.path());
+  ASSERT_TRUE(store);
+  MemoryConfig cfg;
+  cfg.stm_size = 1;  // nodes 1..3 reach WM and can be transferred
+  Memory memory(cfg, store);
+  ASSERT_TRUE(memory.init(0.0).ok());
+  for (int i = 0; i < 4; ++i) ASSERT_TRUE(memory.addNode(makeNode(i, 0, 0)).added);
+  memory.setMapPoses({{1, Pose2D(10, 1, 0.1)}, {2, Pose2D(11, 1, 0.2)}, {77, Pose2D(1, 1, 1)}});
+  ASSERT_TRUE(memory.endIteration(0.0).store_status.ok());
+  GraphSnapshot g;
+  ASSERT_TRUE(store->loadGraph(&g).ok());
+  EXPECT_FALSE(g.nodes.at(1).has_map_pose);  // written only when a node leaves WM (or by save)
+  ASSERT_TRUE(memory.saveMapPoses().ok());
+  g = GraphSnapshot();
+  ASSERT_TRUE(store->loadGraph(&g).ok());
+  ASSERT_TRUE(g.nodes.at(2).has_map_pose);
+  EXPECT_EQ(g.nodes.at(2).map_pose.x, 11.0);
+  EXPECT_NEAR(g.nodes.at(2).map_pose.theta, 0.2, 1e-12);
+  EXPECT_FALSE(g.nodes.at(3).has_map_pose);
+  std::vector<Node> loaded;
+  ASSERT_TRUE(store->loadNodes({1}, false, &loaded).ok());
+  ASSERT_TRUE(loaded.at(0).has_map_pose);
+  EXPECT_EQ(loaded.at(0).map_pose.x, 10.0);
+  // A transfer writes the pose with the node's departure from WM (an iteration far over T):
+  // node 1 (oldest, same weight) goes first and its newer pose replaces the saved one.
+  memory.setMapPoses({{1, Pose2D(20, 3, 0.4)}});
+  const IterationResult r = memory.endIteration(100.0);
+  ASSERT_TRUE(r.store_status.ok());
+  ASSERT_NE(std::find(r.transferred.begin(), r.transferred.end(), 1), r.transferred.end());
+  EXPECT_FALSE(memory.inRam(1));
+  g = GraphSnapshot();
+  ASSERT_TRUE(store->loadGraph(&g).ok());
+  EXPECT_EQ(g.nodes.at(1).map_pose.x, 20.0);
+  EXPECT_NEAR(g.nodes.at(1).map_pose.theta, 0.4, 1e-12);
 }
 
 TEST(SqliteStore, ReadOnlyDatabaseRefusesWritesAndMemoryKeepsNodes) {

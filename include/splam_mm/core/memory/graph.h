@@ -18,6 +18,10 @@ struct GraphNode {
   double stamp = 0.0;  // s
   std::string label;
   Pose2D pose;  // odometry pose in its session's odom frame (m, rad)
+  /** Last optimized pose in the map frame (m, rad), as the local map had it when the node left
+   *  WM (or when the map was closed); `has_map_pose` false for nodes never stored with one. */
+  bool has_map_pose = false;
+  Pose2D map_pose;
 };
 
 struct GraphSnapshot {

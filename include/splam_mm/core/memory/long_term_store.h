@@ -40,6 +40,8 @@ struct WriteBatch {
   std::vector<IterationStatistics> statistics;
   std::vector<NodeId> wm_entered;  // nodes now in WM (new or retrieved), restored on the next start
   std::vector<NodeId> wm_left;     // nodes transferred to LTM
+  /** Last optimized map-frame poses of stored nodes (those leaving WM, or all of RAM at close). */
+  std::vector<std::pair<NodeId, Pose2D>> map_poses;
   bool empty() const;
 };
 

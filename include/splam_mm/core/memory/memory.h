@@ -96,6 +96,13 @@ class Memory {
   IterationResult endIteration(double iteration_time, const IterationStatistics* statistics = nullptr,
                                double fixed_time = 0.0);
 
+  /** The local map's optimized poses (map frame, m, rad), kept on the RAM nodes and stored with a
+   *  node when it leaves WM, so that the global map can start from them (see GraphNode::map_pose). */
+  void setMapPoses(const std::map<NodeId, Pose2D>& poses);
+  /** Stores the map poses of every RAM node now (one commit), e.g. when a session ends, so that
+   *  they survive into the next run. No-op without a store. */
+  Status saveMapPoses();
+
   /** New session: the STM nodes move to WM, the next node starts a new map with no link to the
    *  previous one. */
   MapId newSession(double stamp);

@@ -75,6 +75,10 @@ struct Node {
   std::string label;   // empty when unlabeled
   /** Odometry pose in the odom frame of its session (m, rad). */
   Pose2D pose;
+  /** Last optimized pose in the map frame (m, rad), handed over by the engine (Memory::setMapPoses)
+   *  and stored when the node leaves WM; `has_map_pose` false until then. */
+  bool has_map_pose = false;
+  Pose2D map_pose;
   std::vector<VisualWord> words;
   SensorData data;
   /** False when the node was loaded without its sensor data. */
