@@ -38,6 +38,16 @@ void readLaser(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "grid/resolution", &c->grid.resolution);
 }
 
+core::Status readBackend(const ros::NodeHandle& nh, const std::string& name, core::OptimizerBackend* backend) {
+  std::string text = core::backendName(*backend);
+  readParam(nh, name, &text);
+  if (!core::parseBackend(text, backend)) {
+    return core::Status(core::StatusCode::kInvalidArgument,
+                        "parameter " + name + " must be toro or exact, not '" + text + "'");
+  }
+  return core::Status::Ok();
+}
+
 core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "vision/enabled", &c->use_vision);
   std::string detector = core::detectorTypeName(c->features.detector);
@@ -56,12 +66,7 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   readParam(nh, "loop_closure/threshold", &c->loop_closure.threshold);
   readParam(nh, "loop_closure/icp_refinement", &c->refine_loop_closures);
   readParam(nh, "registration/min_inliers", &c->registration.min_inliers);
-  std::string backend = core::backendName(c->optimizer.backend);
-  readParam(nh, "optimizer/backend", &backend);
-  if (!core::parseBackend(backend, &c->optimizer.backend)) {
-    return core::Status(core::StatusCode::kInvalidArgument,
-                        "parameter optimizer/backend must be toro or exact, not '" + backend + "'");
-  }
+  if (!(s = readBackend(nh, "optimizer/backend", &c->optimizer.backend)).ok()) return s;
   readParam(nh, "optimizer/iterations", &c->optimizer.iterations);
   readParam(nh, "optimizer/max_link_chi2", &c->optimizer.max_link_chi2);
   readParam(nh, "optimizer/epsilon", &c->optimizer.epsilon);
@@ -73,12 +78,7 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   readParam(nh, "optimizer/rejection_fraction", &c->optimizer.rejection_fraction);
   readParam(nh, "optimizer/max_rejection_rounds", &c->optimizer.max_rejection_rounds);
   readParam(nh, "global_map/optimize_max_nodes", &c->global_map.optimize_max_nodes);
-  std::string global_backend = core::backendName(c->global_map.backend);
-  readParam(nh, "global_map/backend", &global_backend);
-  if (!core::parseBackend(global_backend, &c->global_map.backend)) {
-    return core::Status(core::StatusCode::kInvalidArgument,
-                        "parameter global_map/backend must be toro or exact, not '" + global_backend + "'");
-  }
+  if (!(s = readBackend(nh, "global_map/backend", &c->global_map.backend)).ok()) return s;
   return core::Status::Ok();
 }
 

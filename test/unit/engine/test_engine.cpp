@@ -92,6 +92,20 @@ TEST(Engine, RejectsAnInvalidConfiguration) {
   EXPECT_EQ(Engine(c, nullptr).init(0.0).code(), StatusCode::kInvalidArgument);
 }
 
+/** The ATE of `poses` against the ground truth is below half that of the noisy odometry. */
+void expectHalfTheOdometryAte(const std::map<NodeId, Pose2D>& poses,
+                              const std::map<NodeId, std::pair<Pose2D, Pose2D>>& truth_and_odom, const char* what) {
+  std::vector<Pose2D> est, odo, gt;
+  for (const auto& kv : truth_and_odom) {
+    ASSERT_EQ(poses.count(kv.first), 1u) << "node " << kv.first;
+    est.push_back(poses.at(kv.first));
+    gt.push_back(kv.second.first);
+    odo.push_back(kv.second.second);
+  }
+  const double ate = absoluteTrajectoryError(est, gt), odom_ate = absoluteTrajectoryError(odo, gt);
+  EXPECT_LT(ate, 0.5 * odom_ate) << what << " " << ate << " m vs odometry " << odom_ate << " m";
+}
+
 TEST(Engine, LaserOnlyOnARealSegmentBeatsNoisyOdometry) {
   std::vector<CarmenScan> scans;
   ASSERT_TRUE(readCarmenLog(std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz", &scans).ok());
@@ -119,15 +133,7 @@ TEST(Engine, LaserOnlyOnARealSegmentBeatsNoisyOdometry) {
   GraphSnapshot g;
   std::map<NodeId, Pose2D> poses;
   ASSERT_TRUE(e.globalMap(&g, &poses).ok());
-  std::vector<Pose2D> est, odo, gt;
-  for (const auto& kv : truth_and_odom) {
-    ASSERT_EQ(poses.count(kv.first), 1u);
-    est.push_back(poses.at(kv.first));
-    gt.push_back(kv.second.first);
-    odo.push_back(kv.second.second);
-  }
-  const double ate = absoluteTrajectoryError(est, gt), odom_ate = absoluteTrajectoryError(odo, gt);
-  EXPECT_LT(ate, 0.5 * odom_ate) << "optimized " << ate << " m vs odometry " << odom_ate << " m";
+  expectHalfTheOdometryAte(poses, truth_and_odom, "optimized");
   StoreSummary sum;
   ASSERT_TRUE(store->summary(&sum).ok());
   EXPECT_EQ(static_cast<size_t>(sum.nodes), truth_and_odom.size());
@@ -180,15 +186,7 @@ TEST(Engine, GlobalMapFromStoredMapPosesWithoutGlobalOptimization) {
     for (const auto& kv : e.memory().localMap().nodes) {  // the local map is served as it is
       EXPECT_EQ(poses.at(kv.first).x, e.poses().at(kv.first).x);
     }
-    std::vector<Pose2D> est, odo, gt;
-    for (const auto& kv : truth_and_odom) {
-      ASSERT_EQ(poses.count(kv.first), 1u);
-      est.push_back(poses.at(kv.first));
-      gt.push_back(kv.second.first);
-      odo.push_back(kv.second.second);
-    }
-    const double ate = absoluteTrajectoryError(est, gt), odom_ate = absoluteTrajectoryError(odo, gt);
-    EXPECT_LT(ate, 0.5 * odom_ate) << "assembled " << ate << " m vs odometry " << odom_ate << " m";
+    expectHalfTheOdometryAte(poses, truth_and_odom, "assembled");
   }  // the engine stores the map poses of its RAM nodes when it closes
   GraphSnapshot stored;
   ASSERT_TRUE(store->loadGraph(&stored).ok());
