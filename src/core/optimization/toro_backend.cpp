@@ -27,6 +27,8 @@
 #include <deque>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+
 #include "optimization/backends.h"
 
 namespace splam_mm {
@@ -97,7 +99,11 @@ EdgePath pathOf(const Tree& t, const Problem& p, int e) {
 }
 
 // Information in the global frame, rotated by the heading the objective expresses it in.
+// Isotropic translation information without cross terms is rotation invariant: returned as is
+// (exactly diagonal, so clampedStep takes TORO's per-axis clamp).
 Eigen::Matrix3d globalInformation(const Link& link, double theta_i, Objective objective) {
+  const Eigen::Matrix3d& o = link.information;
+  if (o(0, 0) == o(1, 1) && o(0, 1) == 0.0 && o(0, 2) == 0.0 && o(1, 2) == 0.0) return o;
   const double theta = objective == Objective::kChi2 ? theta_i + link.transform.theta : theta_i;
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   r.topLeftCorner<2, 2>() << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
@@ -127,6 +133,30 @@ class SubtreeShifts {
   std::vector<Vec3> tree_;
 };
 
+// Total correction of a constraint along its path: beta = diag(rate) W r, "a fraction of the
+// residual never above 1". TORO clamps each global axis: |beta_k| <= |r_k|. That is right when W is
+// diagonal, but a rotated anisotropic W (information ~1e6 along one direction, ~40 across, as on
+// manhattan_sesync) has off-diagonal terms: its strong direction clamps both axes, so the weak
+// direction is corrected fully too (the constraint overrides its neighbours where it should yield),
+// and a component can even change sign. Here the clamp is on the eigenvalues of the symmetric
+// S = D^1/2 W D^1/2 (D = diag(rate)): beta = D^1/2 min(S, 1) D^-1/2 r, i.e. at most the full
+// correction along each principal direction. For a diagonal W this is exactly TORO's clamp.
+Vec3 clampedStep(const Eigen::Matrix3d& w, const Vec3& rate, const Vec3& r) {
+  const bool diagonal = w(0, 1) == 0.0 && w(0, 2) == 0.0 && w(1, 2) == 0.0;
+  if (diagonal) {  // TORO's own clamp, per axis
+    Vec3 beta;
+    for (int k = 0; k < 3; ++k) beta(k) = std::min(rate(k) * w(k, k), 1.0) * r(k);
+    return beta;
+  }
+  const Vec3 sq = rate.cwiseSqrt();
+  const Eigen::Matrix3d s = sq.asDiagonal() * w * sq.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(s);
+  const Vec3 f = es.eigenvalues().cwiseMax(0.0).cwiseMin(1.0);
+  const Vec3 y = es.eigenvectors().transpose() * sq.cwiseInverse().cwiseProduct(r);
+  return sq.cwiseProduct(es.eigenvectors() * f.cwiseProduct(y));
+}
+
 class Toro {
  public:
   Toro(const Problem& p, const std::vector<Pose2D>& init, const OptimizerConfig& config)
@@ -151,17 +181,17 @@ class Toro {
       const Pose2D xi(vi(0), vi(1), vi(2));
       const Pose2D pred = xi * e.link->transform;
       const Vec3 r(pred.x - vj(0), pred.y - vj(1), normalizeAngle(pred.theta - vj(2)));
-      Vec3 d = 2.0 * globalInformation(*e.link, xi.theta, objective_) * r;
+      Eigen::Matrix3d w = globalInformation(*e.link, xi.theta, objective_);
       if (e.robust && p_.robust_phi > 0.0) {  // DCS: scale by rho'(chi2) at the current poses
-        d *= dcsWeight(edgeCost(*e.link, xi, Pose2D(vj(0), vj(1), vj(2)), objective_), p_.robust_phi);
+        w *= dcsWeight(edgeCost(*e.link, xi, Pose2D(vj(0), vj(1), vj(2)), objective_), p_.robust_phi);
       }
       const Vec3 tw = inverseSum(path);
-      Vec3 beta;  // total correction along the path; node u takes the share M_u^-1 / tw
+      Vec3 rate;  // step = diag(rate) * 2 W r: TORO's l / (gamma * iteration) per dimension
       for (int k = 0; k < 3; ++k) {
         const double factor = constant_step_ ? scale_(k) * tw(k) : path.length();  // TORO: |path|
-        beta(k) = factor * d(k) / (gamma_(k) * iteration);
-        if (std::abs(beta(k)) > std::abs(r(k))) beta(k) = r(k);
+        rate(k) = 2.0 * factor / (gamma_(k) * iteration);
       }
+      const Vec3 beta = clampedStep(w, rate, r);  // node u takes the share M_u^-1 / tw
       for (int u : path.side_i) shift(u, -beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
       for (int u : path.side_j) shift(u, beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
     }

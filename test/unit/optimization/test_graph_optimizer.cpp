@@ -227,3 +227,37 @@ TEST(GraphOptimizer, ToroWithRecomputedPreconditionerApproachesTheOptimum) {
   EXPECT_LT(toro.final_chi2, 2.0 * exact.final_chi2) << "initial " << toro.initial_chi2;
   for (const auto& kv : toro.poses) EXPECT_TRUE(kv.second.isFinite());
 }
+
+// Two measurements of the same relative pose (node 1 -> 2, in node 1's frame): A is very sure
+// along u = (1, 1)/sqrt2 (information 1e6) and unsure across it (v: 1), B is isotropic (100);
+// they disagree by 0.1414 m along v only. The minimum (both chi2 conventions coincide: no
+// relative rotation) is z_A + 100/101 (z_B - z_A): A fixes u, B fixes v. TORO's per-axis clamp
+// let A's strong direction clamp both axes, so A reset node 2 to z_A on every pass (measured
+// 0.134 m off the minimum after 300 passes); clamping along A's principal directions does not.
+TEST(GraphOptimizer, ToroYieldsAlongTheWeakDirectionOfAnisotropicInformation) {
+  const double c = std::sqrt(0.5);
+  Eigen::Matrix2d rot;
+  rot << c, -c, c, c;  // columns u, v
+  Eigen::Matrix3d info_a = Eigen::Matrix3d::Zero();
+  info_a.topLeftCorner<2, 2>() = rot * Eigen::Vector2d(1e6, 1.0).asDiagonal() * rot.transpose();
+  info_a(2, 2) = 100.0;
+  const Eigen::Matrix3d info_b = Eigen::Vector3d(100, 100, 100).asDiagonal();
+  const Pose2D z_a(1.0, 0.0, 0.0), z_b(1.1, -0.1, 0.0);  // z_b - z_a = 0.1414 v
+  const Pose2D root(2.0, -1.0, 0.5);  // node 1: a heading, so the information has to be rotated
+  PoseGraph2D g;
+  g.poses[1] = root;
+  g.poses[2] = root * z_a;
+  g.links.emplace_back(1, 2, LinkType::kNeighbor, z_a, info_a);
+  g.links.emplace_back(1, 2, LinkType::kLoopClosure, z_b, info_b);
+  const Pose2D best = root * Pose2D(1.0 + 0.1 * 100.0 / 101.0, -0.1 * 100.0 / 101.0, 0.0);
+  for (Objective o : {Objective::kChi2, Objective::kChi2NodeFrame}) {
+    OptimizerConfig cfg = configFor(OptimizerBackend::kToro);
+    cfg.objective = o;
+    cfg.max_link_chi2 = 0.0;
+    OptimizationResult r;
+    ASSERT_TRUE(GraphOptimizer(cfg).optimize(g, 1, &r).ok());
+    EXPECT_LT(translationDistance(r.poses.at(2), best), 0.005) << objectiveName(o);
+    EXPECT_NEAR(r.poses.at(2).theta, best.theta, 1e-6) << objectiveName(o);
+    EXPECT_NEAR(r.poses.at(1).x, root.x, 1e-12);
+  }
+}
