@@ -67,6 +67,7 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   readParam(nh, "optimizer/epsilon", &c->optimizer.epsilon);
   readParam(nh, "optimizer/toro_constant_step", &c->optimizer.toro_constant_step);
   readParam(nh, "optimizer/toro_refine_iterations", &c->optimizer.toro_refine_iterations);
+  readParam(nh, "optimizer/toro_refine_rate", &c->optimizer.toro_refine_rate);
   readParam(nh, "optimizer/toro_recompute_preconditioner",
             &c->optimizer.toro_recompute_preconditioner);
   readParam(nh, "optimizer/robust_phi", &c->optimizer.robust_phi);

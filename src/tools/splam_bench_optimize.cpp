@@ -1,7 +1,8 @@
 // Optimizer benchmark (issue 4). Run from anywhere; reads ../shared/data/pose_graphs in place.
 //   splam_bench_optimize [--quick] [--only files|local|loops] [--repeat N] [--epsilon E (exact back end)]
 //                        [--file-iterations N (toro passes in 1)] [--toro-recompute-preconditioner]
-//                        [--toro-refine N (constant-step passes of the "(r)" line in 1, default 900)]
+//                        [--toro-refine N (refinement passes of the "(r)" line in 1, default 200)]
+//                        [--toro-refine-rate C (their rate c, default OptimizerConfig's)]
 // 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
 //    odometry where there is none): each back end / objective, final chi2 (g2o), chi2_node_frame,
 //    SE-Sync cost, median (and min) wall time and median process CPU time over --repeat N runs
@@ -30,7 +31,8 @@ const std::string kDir = std::string(SPLAM_DATA_DIR) + "/pose_graphs/";
 double g_epsilon = OptimizerConfig().epsilon;
 bool g_recompute = false;  // --toro-recompute-preconditioner: M rebuilt before every toro pass
 int g_file_iterations = OptimizerConfig().iterations;  // --file-iterations: toro passes on the files
-int g_refine = 900;  // --toro-refine: constant-step passes of the "(r)" line
+int g_refine = 200;  // --toro-refine: refinement passes of the "(r)" line
+double g_refine_rate = OptimizerConfig().toro_refine_rate;  // --toro-refine-rate
 
 double pct(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -68,6 +70,7 @@ void benchFiles(int repeats) {
       OptimizerConfig c = cfg(run.first, run.second);
       if (run.first == OptimizerBackend::kToro) c.iterations = g_file_iterations;
       if (k == 5) c.toro_refine_iterations = g_refine;  // last line "(r)": toro chi2_node_frame refined
+      c.toro_refine_rate = g_refine_rate;
       std::vector<double> ms, cpu;
       for (int rep = 0; rep < repeats; ++rep) {
         const std::clock_t c0 = std::clock();
@@ -187,6 +190,7 @@ int main(int argc, char** argv) {
     else if (a == "--file-iterations" && i + 1 < argc) g_file_iterations = std::max(1, std::atoi(argv[++i]));
     else if (a == "--toro-recompute-preconditioner") g_recompute = true;
     else if (a == "--toro-refine" && i + 1 < argc) g_refine = std::max(0, std::atoi(argv[++i]));
+    else if (a == "--toro-refine-rate" && i + 1 < argc) g_refine_rate = std::atof(argv[++i]);
   }
   if (only.empty() || only == "files") benchFiles(repeats);
   if (only.empty() || only == "local") benchLocalMap(quick ? 3 : 21);

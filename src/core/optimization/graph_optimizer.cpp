@@ -24,6 +24,7 @@ Status OptimizerConfig::validate() const {
   auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
   if (iterations < 1) return bad("optimizer/iterations must be >= 1");
   if (toro_refine_iterations < 0) return bad("optimizer/toro_refine_iterations must be >= 0");
+  if (!(toro_refine_rate > 0.0)) return bad("optimizer/toro_refine_rate must be > 0");
   if (!(epsilon >= 0.0)) return bad("optimizer/epsilon must be >= 0");
   if (!(max_link_chi2 >= 0.0)) return bad("optimizer/max_link_chi2 must be >= 0 (0 disables)");
   if (!(rejection_fraction > 0.0 && rejection_fraction <= 1.0)) {

@@ -17,11 +17,16 @@
 // 790 -> 2336: the constant over-steps short-path constraints, hence off by default.
 //
 // Option `toro_refine_iterations` (0 by default): after the `iterations` passes with TORO's step,
-// that many more passes with the constant step, the learning rate 1/(gamma * iteration) going on
-// decaying. From TORO's settled map the constant step no longer over-steps and moves the fixed
-// point to the true objective's. Measured (chi2_node_frame, 100 + 300 passes): Intel 58.15 -> 46.77,
-// Manhattan 2.99e5 -> 8.1e4, City10000 997 -> 626; the 1,000-node local map 790 -> 607.5 but
-// ~5x the time (hence 0 by default: the engine's local map has a 20 ms budget).
+// that many passes of plain preconditioned SGD (Olson et al. 2006): node u moves by
+// (c / k) M_u^-1 W r for each constraint on its path, k counting the refinement passes from 1 and
+// c = `toro_refine_rate`, with the same clamp. Its fixed point is the true objective's (started at
+// manhattan_sesync's optimum, chi2_node_frame 3533.5, 100 such passes end at 3534-3536 for
+// c = 0.3-1, where one pass of TORO's own step at iteration 100 throws it to 1.3e5: the
+// information of its strong loop links is ~1e6 against gamma ~20, so TORO's step for them stays
+// clamped at the full correction for ~1e5 iterations and the passes keep projecting onto them). It
+// is too slow from a poor start (from chained odometry, c = 10: 8.6e6 after 200 passes), hence
+// after TORO's passes, which bring the map's shape in. Measured, 100 + 200 passes, c = 6:
+// Intel 57.89 -> 46.43, Manhattan 1.91e5 -> 4769, City10000 997 -> 636 (README, Optimizer).
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -161,6 +166,7 @@ class Toro {
  public:
   Toro(const Problem& p, const std::vector<Pose2D>& init, const OptimizerConfig& config)
       : p_(p), objective_(config.objective), constant_step_(config.toro_constant_step),
+        refine_rate_(config.toro_refine_rate),
         recompute_(config.toro_recompute_preconditioner), tree_(buildTree(p)), shifts_(init.size()) {
     const int n = static_cast<int>(init.size());
     base_.resize(n);
@@ -189,7 +195,8 @@ class Toro {
       Vec3 rate;  // step = diag(rate) * 2 W r: TORO's l / (gamma * iteration) per dimension
       for (int k = 0; k < 3; ++k) {
         const double factor = constant_step_ ? scale_(k) * tw(k) : path.length();  // TORO: |path|
-        rate(k) = 2.0 * factor / (gamma_(k) * iteration);
+        rate(k) = refine_pass_ > 0 ? refine_rate_ * tw(k) / refine_pass_  // node u: (c/k) M_u^-1 W r
+                                   : 2.0 * factor / (gamma_(k) * iteration);
       }
       const Vec3 beta = clampedStep(w, rate, r);  // node u takes the share M_u^-1 / tw
       for (int u : path.side_i) shift(u, -beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
@@ -197,9 +204,10 @@ class Toro {
     }
   }
 
-  void useConstantStep() {
-    constant_step_ = true;
-    computePreconditioner();
+  /** Switches to the refinement step (plain preconditioned SGD); `pass` counts from 1. */
+  void refinePass(int pass) {
+    if (refine_pass_ == 0 && !recompute_) computePreconditioner();  // M at the settled headings
+    refine_pass_ = pass;
   }
 
   std::vector<Pose2D> poses() const {
@@ -283,7 +291,9 @@ class Toro {
 
   const Problem& p_;
   const Objective objective_;
-  bool constant_step_;
+  const bool constant_step_;
+  const double refine_rate_;
+  int refine_pass_ = 0;  // > 0: refinement pass number
   const bool recompute_;
   Tree tree_;
   SubtreeShifts shifts_;
@@ -312,9 +322,10 @@ Status runToro(const Problem& problem, const OptimizerConfig& config, BackendRes
       config.toro_init == TreeInitialization::kSpanningTree ? spanningTreePoses(problem) : problem.poses;
   Toro toro(problem, init, config);
   for (int it = 1; it <= config.iterations; ++it) toro.iterate(it);
-  if (config.toro_refine_iterations > 0) toro.useConstantStep();  // the learning rate keeps decaying
-  const int total = config.iterations + config.toro_refine_iterations;
-  for (int it = config.iterations + 1; it <= total; ++it) toro.iterate(it);
+  for (int k = 1; k <= config.toro_refine_iterations; ++k) {
+    toro.refinePass(k);
+    toro.iterate(config.iterations + k);
+  }
   result->poses = toro.poses();
   result->iterations = config.iterations + config.toro_refine_iterations;
   return Status::Ok();

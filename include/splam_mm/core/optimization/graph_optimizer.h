@@ -60,9 +60,14 @@ struct OptimizerConfig {
    *  by the current headings) before every SGD pass, as TORO does (Manhattan 2.99e5 -> 1.82e5 at 100
    *  passes; +5 ms CPU on the 1,000-node local map, measured); false: once, from the initial poses. */
   bool toro_recompute_preconditioner = false;
-  /** `optimizer/toro_refine_iterations`: toro passes with the constant step after the `iterations`
-   *  passes with TORO's own (0: none). Better maps, proportionally more time (toro_backend.cpp). */
+  /** `optimizer/toro_refine_iterations`: passes of plain preconditioned SGD (node step
+   *  (c / k) M^-1 W r, k = 1, 2, ...) after the `iterations` passes with TORO's step (0: none).
+   *  Its fixed point is the true objective's; better maps, proportionally more time
+   *  (toro_backend.cpp, README). */
   int toro_refine_iterations = 0;
+  /** `optimizer/toro_refine_rate`: c of the refinement passes (6: measured best for Intel and
+   *  City10000 among 1-8 at 100 + 200 passes; Manhattan prefers 4). */
+  double toro_refine_rate = 6.0;
   /** `optimizer/max_link_chi2`: loop-closure safety threshold on any link's e^T Omega e (0 disables). */
   double max_link_chi2 = 50.0;
   /** `optimizer/rejection_fraction`: per round, candidates above this fraction of the worst go. */
