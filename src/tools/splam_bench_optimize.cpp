@@ -1,11 +1,14 @@
 // Optimizer benchmark (issue 4). Run from anywhere; reads ../shared/data/pose_graphs in place.
 //   splam_bench_optimize [--quick] [--only files|local|loops] [--repeat N] [--epsilon E (exact back end)]
-//                        [--file-iterations N (toro passes in 1)] [--toro-recompute-preconditioner]
+//                        [--file-iterations N (toro passes with TORO's step in 1, default config's)]
+//                        [--toro-recompute-preconditioner]
 //                        [--toro-refine N (refinement passes of the "(r)" line in 1, default 200)]
 //                        [--toro-refine-rate C (their rate c, default OptimizerConfig's)]
+//                        [--local-iterations N --local-refine R (toro passes in 2, default config's)]
 // 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
-//    odometry where there is none): each back end / objective, final chi2 (g2o), chi2_node_frame,
-//    SE-Sync cost, median (and min) wall time and median process CPU time over --repeat N runs
+//    odometry where there is none): each back end / objective (toro with the default passes, then
+//    "(r)" 100 + --toro-refine refinement passes and "(t)" 100 passes of TORO's step alone), final
+//    chi2 (g2o), chi2_node_frame, SE-Sync cost, median (and min) wall time and median process CPU time over --repeat N runs
 //    (default 1; CPU time is the steadier figure on a shared machine); against best known chi2
 //    (44.419, 3533.8, 512.06: minima of the node-frame chi2) and SE-Sync f* (52.35, 6432, 638.6).
 // 2) A 1,000-node local map with 200 loop links (synthetic, seeded): median / p99 time per back end.
@@ -33,6 +36,8 @@ bool g_recompute = false;  // --toro-recompute-preconditioner: M rebuilt before 
 int g_file_iterations = OptimizerConfig().iterations;  // --file-iterations: toro passes on the files
 int g_refine = 200;  // --toro-refine: refinement passes of the "(r)" line
 double g_refine_rate = OptimizerConfig().toro_refine_rate;  // --toro-refine-rate
+int g_local_iterations = OptimizerConfig().iterations;  // --local-iterations
+int g_local_refine = OptimizerConfig().toro_refine_iterations;  // --local-refine
 
 double pct(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -64,12 +69,14 @@ void benchFiles(int repeats) {
         {OptimizerBackend::kToro, Objective::kChi2NodeFrame},
         {OptimizerBackend::kExact, Objective::kChi2}, {OptimizerBackend::kExact, Objective::kChi2NodeFrame},
         {OptimizerBackend::kExact, Objective::kIsotropic}};
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < 7; ++k) {
       const auto& run = runs[k < 5 ? k : 1];
       OptimizationResult r;
       OptimizerConfig c = cfg(run.first, run.second);
       if (run.first == OptimizerBackend::kToro) c.iterations = g_file_iterations;
-      if (k == 5) c.toro_refine_iterations = g_refine;  // last line "(r)": toro chi2_node_frame refined
+      if (k >= 5) c.iterations = 100;  // "(r)": toro chi2_node_frame 100 + --toro-refine passes;
+      if (k == 5) c.toro_refine_iterations = g_refine;  // "(t)": 100 passes of TORO's step alone
+      if (k == 6) c.toro_refine_iterations = 0;
       c.toro_refine_rate = g_refine_rate;
       std::vector<double> ms, cpu;
       for (int rep = 0; rep < repeats; ++rep) {
@@ -82,7 +89,7 @@ void benchFiles(int repeats) {
       const PoseGraph2D out{r.poses, g.links};
       const double cn = chi2NodeFrame(out), cs = sesyncCost(out);
       std::printf("  %-5s%s %-15s it %3d time %8.1f ms (min %7.1f, cpu %7.1f) | chi2 %12.4f chi2_node_frame %12.4f (%+.3f%% vs best) | "
-                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), k == 5 ? "(r)" : "   ", objectiveName(run.second), r.iterations,
+                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), k == 5 ? "(r)" : k == 6 ? "(t)" : "   ", objectiveName(run.second), r.iterations,
                   pct(ms, 0.5), pct(ms, 0.0), pct(cpu, 0.5), chi2(out), cn, 100 * (cn - f.chi2_best) / f.chi2_best, cs, 100 * (cs - f.fstar) / f.fstar);
     }
   }
@@ -121,12 +128,17 @@ void benchLocalMap(int repeats) {
     g.links.emplace_back(a + 1, b + 1, LinkType::kProximity, z, info);
     ++loops;
   }
-  std::printf("== local map: %zu nodes, %d loop links (target <= 20 ms) ==\n", g.poses.size(), loops);
+  std::printf("== local map: %zu nodes, %d loop links (target <= 20 ms); toro %d + %d refinement passes ==\n",
+              g.poses.size(), loops, g_local_iterations, g_local_refine);
   for (OptimizerBackend b : {OptimizerBackend::kToro, OptimizerBackend::kExact}) {
     std::vector<double> ms, cpu;
     OptimizationResult r;
     OptimizerConfig c = cfg(b, Objective::kChi2, 50.0);
-    if (b == OptimizerBackend::kToro) c.iterations = 100;
+    if (b == OptimizerBackend::kToro) {
+      c.iterations = g_local_iterations;
+      c.toro_refine_iterations = g_local_refine;
+      c.toro_refine_rate = g_refine_rate;
+    }
     for (int k = 0; k < repeats; ++k) {
       const std::clock_t c0 = std::clock();
       GraphOptimizer(c).optimize(g, 1000, &r);
@@ -191,6 +203,8 @@ int main(int argc, char** argv) {
     else if (a == "--toro-recompute-preconditioner") g_recompute = true;
     else if (a == "--toro-refine" && i + 1 < argc) g_refine = std::max(0, std::atoi(argv[++i]));
     else if (a == "--toro-refine-rate" && i + 1 < argc) g_refine_rate = std::atof(argv[++i]);
+    else if (a == "--local-iterations" && i + 1 < argc) g_local_iterations = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--local-refine" && i + 1 < argc) g_local_refine = std::max(0, std::atoi(argv[++i]));
   }
   if (only.empty() || only == "files") benchFiles(repeats);
   if (only.empty() || only == "local") benchLocalMap(quick ? 3 : 21);

@@ -2,6 +2,7 @@
 //   splam_optimize INPUT [--backend toro|exact] [--objective chi2|isotropic|chi2_node_frame] [--output OUT.g2o]
 //                  [--gt GROUND_TRUTH] [--json]
 //   extra: [--format auto|g2o|toro|isam] [--iterations N] [--root ID] [--toro-init given|tree]
+//          [--toro-refine N] [--toro-refine-rate C]
 //          [--reject-chi2 X (loop-closure safety threshold, default 0 = off)]
 // INPUT: g2o (VERTEX_SE2/EDGE_SE2), TORO (VERTEX2/EDGE2), iSAM text (EDGE2/ODOMETRY, square-root
 // information); without vertices the initial guess is the chained odometry. The root (fixed node)
@@ -24,7 +25,7 @@ namespace {
 int usage(const char* msg) {
   std::fprintf(stderr, "splam_optimize: %s\nusage: splam_optimize INPUT [--backend toro|exact] "
                "[--objective chi2|isotropic|chi2_node_frame] [--output OUT.g2o] [--gt GROUND_TRUTH] [--json] [--format F] "
-               "[--iterations N] [--root ID] [--toro-init given|tree] [--reject-chi2 X]\n", msg);
+               "[--iterations N] [--root ID] [--toro-init given|tree] [--toro-refine N] [--toro-refine-rate C] [--reject-chi2 X]\n", msg);
   return 2;
 }
 
@@ -78,6 +79,14 @@ int parseArgs(int argc, char** argv, Args* a) {
     } else if (s == "--toro-init") {
       if (!value(&v) || (v != "given" && v != "tree")) return usage("--toro-init needs given or tree");
       a->config.toro_init = v == "tree" ? TreeInitialization::kSpanningTree : TreeInitialization::kGiven;
+    } else if (s == "--toro-refine") {
+      if (!value(&v) || (a->config.toro_refine_iterations = std::atoi(v.c_str())) < 0) {
+        return usage("--toro-refine needs N >= 0");
+      }
+    } else if (s == "--toro-refine-rate") {
+      if (!value(&v) || !((a->config.toro_refine_rate = std::atof(v.c_str())) > 0.0)) {
+        return usage("--toro-refine-rate needs C > 0");
+      }
     } else if (s == "--reject-chi2") {
       if (!value(&v)) return usage("--reject-chi2 needs a value");
       a->config.max_link_chi2 = std::atof(v.c_str());

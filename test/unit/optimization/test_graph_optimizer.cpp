@@ -254,10 +254,62 @@ TEST(GraphOptimizer, ToroYieldsAlongTheWeakDirectionOfAnisotropicInformation) {
     OptimizerConfig cfg = configFor(OptimizerBackend::kToro);
     cfg.objective = o;
     cfg.max_link_chi2 = 0.0;
+    cfg.toro_refine_iterations = 0;  // TORO's own step only
     OptimizationResult r;
     ASSERT_TRUE(GraphOptimizer(cfg).optimize(g, 1, &r).ok());
     EXPECT_LT(translationDistance(r.poses.at(2), best), 0.005) << objectiveName(o);
     EXPECT_NEAR(r.poses.at(2).theta, best.theta, 1e-6) << objectiveName(o);
     EXPECT_NEAR(r.poses.at(1).x, root.x, 1e-12);
   }
+}
+
+// A 300-node random walk on a 10 x 10 m grid revisiting places, 60 loop links (seeded), from
+// chained odometry. TORO's step scales each constraint by |path| / sum(M^-1), so its fixed point
+// minimizes a reweighted objective; the refinement passes (plain preconditioned SGD) move it to
+// the true one's. Measured at the same 100 passes: TORO's step alone 269.3, 50 + 50 refined 208.6,
+// the exact minimum 198.6 (the local-map benchmark, 1,000 nodes: 790 vs 614.5 vs 583.6).
+TEST(GraphOptimizer, ToroRefinementApproachesTheMinimumTorosStepMisses) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Pose2D> truth;
+  Pose2D p;
+  for (int i = 0; i < 300; ++i) {
+    truth.push_back(p);
+    double turn = u(rng) < 0.1 ? (u(rng) < 0.5 ? M_PI / 2 : -M_PI / 2) : 0.0;
+    if (std::abs(p.x) > 4.5 || std::abs(p.y) > 4.5) turn = M_PI / 2;
+    p = p * Pose2D(0.5, 0.0, turn);
+  }
+  const Eigen::Matrix3d info = Eigen::Vector3d(1e4, 1e4, 1.3e4).asDiagonal();
+  auto noisy = [&](int a, int b) {
+    return truth[a].inverse() * truth[b] * Pose2D(0.01 * n(rng), 0.01 * n(rng), 0.009 * n(rng));
+  };
+  PoseGraph2D g;
+  Pose2D est;
+  for (int i = 0; i < 300; ++i) {
+    g.poses[i + 1] = est;
+    if (i + 1 == 300) break;
+    const Pose2D z = noisy(i, i + 1);
+    g.links.emplace_back(i + 1, i + 2, LinkType::kNeighbor, z, info);
+    est = est * z;
+  }
+  for (int loops = 0, tries = 0; loops < 60 && tries < 1000000; ++tries) {
+    const int a = static_cast<int>(u(rng) * 300), b = static_cast<int>(u(rng) * 300);
+    if (std::abs(a - b) < 20 || translationDistance(truth[a], truth[b]) > 1.0) continue;
+    g.links.emplace_back(a + 1, b + 1, LinkType::kProximity, noisy(a, b), info);
+    ++loops;
+  }
+  OptimizerConfig ce = configFor(OptimizerBackend::kExact), ct = configFor(OptimizerBackend::kToro);
+  ce.max_link_chi2 = ct.max_link_chi2 = 0.0;
+  OptimizationResult exact, toro, refined;
+  ASSERT_TRUE(GraphOptimizer(ce).optimize(g, 300, &exact).ok());
+  ct.iterations = 100;
+  ct.toro_refine_iterations = 0;
+  ASSERT_TRUE(GraphOptimizer(ct).optimize(g, 300, &toro).ok());
+  ct.iterations = 50;
+  ct.toro_refine_iterations = 50;
+  ASSERT_TRUE(GraphOptimizer(ct).optimize(g, 300, &refined).ok());
+  EXPECT_GT(toro.final_chi2, 1.2 * exact.final_chi2);  // TORO's step alone: the biased fixed point
+  EXPECT_LT(refined.final_chi2, 1.1 * exact.final_chi2) << "toro " << toro.final_chi2 << " exact " << exact.final_chi2;
+  EXPECT_GE(refined.final_chi2, exact.final_chi2 * (1 - 1e-9));
 }

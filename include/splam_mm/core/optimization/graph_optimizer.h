@@ -47,7 +47,7 @@ struct OptimizerConfig {
   /** `optimizer/objective`: chi2 (g2o), chi2_node_frame or isotropic (SE-Sync, exact only). */
   Objective objective = Objective::kChi2;
   /** `optimizer/iterations`: SGD passes (toro) or maximum LM iterations (exact). */
-  int iterations = 100;
+  int iterations = 50;
   /** `optimizer/epsilon`: exact back end stops when the relative cost decrease of an iteration is
    *  below this (1e-6: the further decrease is < 1e-6 of the cost on the issue-4 files, measured). */
   double epsilon = 1e-6;
@@ -64,7 +64,7 @@ struct OptimizerConfig {
    *  (c / k) M^-1 W r, k = 1, 2, ...) after the `iterations` passes with TORO's step (0: none).
    *  Its fixed point is the true objective's; better maps, proportionally more time
    *  (toro_backend.cpp, README). */
-  int toro_refine_iterations = 0;
+  int toro_refine_iterations = 50;
   /** `optimizer/toro_refine_rate`: c of the refinement passes (6: measured best for Intel and
    *  City10000 among 1-8 at 100 + 200 passes; Manhattan prefers 4). */
   double toro_refine_rate = 6.0;
