@@ -3,11 +3,12 @@
 optimizer:
   backend: toro               # toro (tree parameterization + SGD) | exact (chordal init + sparse Levenberg-Marquardt)
   objective: chi2             # chi2 (g2o) | chi2_node_frame (translation error in node i's frame, TORO's own) | isotropic (SE-Sync; exact only)
-  iterations: 100             # SGD passes (toro) or maximum LM iterations (exact)
+  iterations: 50              # passes of TORO's step (toro, then toro_refine_iterations) or maximum LM iterations (exact)
   epsilon: 1.0e-6             # exact: stop when an iteration's relative cost decrease is below this
   toro_constant_step: false   # toro: one step factor per dimension instead of TORO's per-constraint |path|/sum(M^-1) (unbiased; Intel better, City10000 worse)
   toro_init: given            # toro initial guess: given (the input poses) | tree (links composed along the BFS tree from the root)
-  toro_refine_iterations: 0   # toro: extra passes with the constant step after `iterations` (Intel/City10000/Manhattan far better; ~4x time at 300)
+  toro_refine_iterations: 50  # toro: passes of plain preconditioned SGD after `iterations` (node step (c/k) M^-1 W r; unbiased fixed point). 50 + 50 cost what 100 TORO passes did: local map chi2 790 -> 614.5 (exact 583.6), Manhattan chi2_node_frame 2.99e5 -> 5406
+  toro_refine_rate: 6.0       # toro: c of the refinement passes (Intel best at 8, City10000 at 6, Manhattan at 4, measured at 100 + 200 passes)
   toro_recompute_preconditioner: false  # toro: rebuild M (information rotated by the current headings) before every pass, as TORO does (Manhattan better; +5 ms on a 1,000-node local map)
   # Loop-closure safety check (only when the plain solution has a link beyond max_link_chi2):
   max_link_chi2: 50.0         # a link whose e^T Omega e exceeds this triggers the check; loop links above it are rejected (0 disables)

@@ -58,8 +58,8 @@ vocabulary:
   rebuild_swap_after: 10         # the rebuilt index takes over when done, at least this many nodes later
   rebuild_wait: false            # true: take over exactly then, waiting for the build (reproducible runs)
 optimizer:
-  backend: toro                  # toro | exact
-  iterations: 100
+  backend: toro                  # toro | exact (all optimizer parameters: config/optimizer.yaml)
+  iterations: 50                 # toro: passes of TORO's step, then toro_refine_iterations (50) refinement passes
   max_link_chi2: 50.0            # loop-closure safety threshold (0 disables)
 grid:
   resolution: 0.05               # m per cell

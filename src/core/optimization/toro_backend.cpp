@@ -5,7 +5,8 @@
 // consistently with the objective (by theta_i for chi2_node_frame, TORO's own convention; by
 // theta_i + theta_ij for chi2, the g2o convention), and distributed along its tree path in
 // proportion to the inverse preconditioner M^-1 (diagonal of sum J^T Omega J over the paths), with
-// learning rate 1/(gamma * iteration) and the total correction clamped to the residual.
+// learning rate 1/(gamma * iteration) and the total correction clamped to the residual (along the
+// principal directions of the rotated information, see clampedStep; TORO clamps per global axis).
 //
 // Option `toro_constant_step` (off by default): TORO scales each constraint's step by
 // |path| / sum(M^-1) along its path, a per-constraint weight, so its fixed point minimizes a
@@ -16,17 +17,16 @@
 // Intel 58.2 -> 47.8 at 100 iterations, but City10000 997 -> 3.1e5 and the 1,000-node local map
 // 790 -> 2336: the constant over-steps short-path constraints, hence off by default.
 //
-// Option `toro_refine_iterations` (0 by default): after the `iterations` passes with TORO's step,
-// that many passes of plain preconditioned SGD (Olson et al. 2006): node u moves by
-// (c / k) M_u^-1 W r for each constraint on its path, k counting the refinement passes from 1 and
-// c = `toro_refine_rate`, with the same clamp. Its fixed point is the true objective's (started at
-// manhattan_sesync's optimum, chi2_node_frame 3533.5, 100 such passes end at 3534-3536 for
-// c = 0.3-1, where one pass of TORO's own step at iteration 100 throws it to 1.3e5: the
-// information of its strong loop links is ~1e6 against gamma ~20, so TORO's step for them stays
-// clamped at the full correction for ~1e5 iterations and the passes keep projecting onto them). It
-// is too slow from a poor start (from chained odometry, c = 10: 8.6e6 after 200 passes), hence
-// after TORO's passes, which bring the map's shape in. Measured, 100 + 200 passes, c = 6:
-// Intel 57.89 -> 46.43, Manhattan 1.91e5 -> 4769, City10000 997 -> 636 (README, Optimizer).
+// Refinement (`toro_refine_iterations`, 50 by default after `iterations` 50): passes of plain
+// preconditioned SGD (Olson et al. 2006): node u moves by (c / k) M_u^-1 W r for each constraint
+// on its path, k counting the refinement passes from 1, c = `toro_refine_rate`, same clamp. Its
+// fixed point is the true objective's. Started at manhattan_sesync's optimum (chi2_node_frame
+// 3533.5), 100 passes of this step (c = 0.3-1, k = 101..200) end at 3534-3536, where one pass of
+// TORO's own step at iteration 101 throws it to 1.3e5: its strong loop links have information ~1e6
+// against gamma ~20, so TORO's step for them stays clamped at the full correction for ~1e5
+// iterations and every pass projects onto them again. From a poor start the plain step is too
+// slow (chained odometry, c = 10: 8.6e6 after 200 passes), hence after TORO's passes, which bring
+// in the map's shape. Figures: README, "Pose-graph optimizer".
 #include <algorithm>
 #include <cmath>
 #include <deque>

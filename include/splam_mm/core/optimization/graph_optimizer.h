@@ -3,8 +3,9 @@
 // Back ends (`optimizer/backend`):
 //  - toro: tree parameterization + stochastic gradient descent (Grisetti et al. 2007, 2D variant:
 //    incremental global differences along a BFS spanning tree, per-dimension preconditioner,
-//    learning rate 1/(gamma * iteration), corrections clamped to the residual; objective chi2 or
-//    chi2_node_frame, TORO's own; see toro_backend.cpp for the one change to TORO's step).
+//    learning rate 1/(gamma * iteration), corrections clamped to the residual along the principal
+//    directions of the information; objective chi2 or chi2_node_frame, TORO's own), then
+//    refinement passes of plain preconditioned SGD (toro_backend.cpp).
 //  - exact: sparse Levenberg-Marquardt (Eigen SimplicialLDLT, fixed sparsity pattern), started
 //    from a global-quality initialization: chordal relaxation of the rotations, then linear
 //    least squares for the translations (input poses are not used by it).
@@ -46,7 +47,8 @@ struct OptimizerConfig {
   OptimizerBackend backend = OptimizerBackend::kToro;
   /** `optimizer/objective`: chi2 (g2o), chi2_node_frame or isotropic (SE-Sync, exact only). */
   Objective objective = Objective::kChi2;
-  /** `optimizer/iterations`: SGD passes (toro) or maximum LM iterations (exact). */
+  /** `optimizer/iterations`: passes of TORO's step (toro, followed by toro_refine_iterations) or
+   *  maximum LM iterations (exact; it converged in <= 13 on every benchmark graph). */
   int iterations = 50;
   /** `optimizer/epsilon`: exact back end stops when the relative cost decrease of an iteration is
    *  below this (1e-6: the further decrease is < 1e-6 of the cost on the issue-4 files, measured). */
@@ -62,11 +64,11 @@ struct OptimizerConfig {
   bool toro_recompute_preconditioner = false;
   /** `optimizer/toro_refine_iterations`: passes of plain preconditioned SGD (node step
    *  (c / k) M^-1 W r, k = 1, 2, ...) after the `iterations` passes with TORO's step (0: none).
-   *  Its fixed point is the true objective's; better maps, proportionally more time
-   *  (toro_backend.cpp, README). */
+   *  Its fixed point is the true objective's. 50 + 50 take the time 100 passes of TORO's step
+   *  took, with better maps (local map chi2 790 -> 614.5, exact 583.6; README). */
   int toro_refine_iterations = 50;
-  /** `optimizer/toro_refine_rate`: c of the refinement passes (6: measured best for Intel and
-   *  City10000 among 1-8 at 100 + 200 passes; Manhattan prefers 4). */
+  /** `optimizer/toro_refine_rate`: c of the refinement passes (6: a compromise measured at
+   *  100 + 200 passes; Intel did best at 8, City10000 at 6, Manhattan at 4; README). */
   double toro_refine_rate = 6.0;
   /** `optimizer/max_link_chi2`: loop-closure safety threshold on any link's e^T Omega e (0 disables). */
   double max_link_chi2 = 50.0;
