@@ -21,8 +21,8 @@
 // preconditioned SGD (Olson et al. 2006): node u moves by (c / k) M_u^-1 W r for each constraint
 // on its path, k counting the refinement passes from 1, c = `toro_refine_rate`, same clamp. Its
 // fixed point is the true objective's. Started at manhattan_sesync's optimum (chi2_node_frame
-// 3533.5), 100 passes of this step (c = 0.3-1, k = 101..200) end at 3534-3536, where one pass of
-// TORO's own step at iteration 101 throws it to 1.3e5: its strong loop links have information ~1e6
+// 3533.5), 100 passes of this step (c = 0.3-1, k = 101..200) end at 3534-3536, where 25 passes of
+// TORO's own step at iterations 101-125 end at 1.33e5: its strong loop links have information ~1e6
 // against gamma ~20, so TORO's step for them stays clamped at the full correction for ~1e5
 // iterations and every pass projects onto them again. From a poor start the plain step is too
 // slow (chained odometry, c = 10: 8.6e6 after 200 passes), hence after TORO's passes, which bring
