@@ -192,7 +192,7 @@ class Toro {
         w *= dcsWeight(edgeCost(*e.link, xi, Pose2D(vj(0), vj(1), vj(2)), objective_), p_.robust_phi);
       }
       const Vec3 tw = inverseSum(path);
-      Vec3 rate;  // step = diag(rate) * 2 W r: TORO's l / (gamma * iteration) per dimension
+      Vec3 rate;  // beta = diag(rate) W r, clamped: TORO's 2 |path| / (gamma * iteration), or c tw / k
       for (int k = 0; k < 3; ++k) {
         const double factor = constant_step_ ? scale_(k) * tw(k) : path.length();  // TORO: |path|
         rate(k) = refine_pass_ > 0 ? refine_rate_ * tw(k) / refine_pass_  // node u: (c/k) M_u^-1 W r
