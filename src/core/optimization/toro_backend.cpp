@@ -5,7 +5,8 @@
 // consistently with the objective (by theta_i for chi2_node_frame, TORO's own convention; by
 // theta_i + theta_ij for chi2, the g2o convention), and distributed along its tree path in
 // proportion to the inverse preconditioner M^-1 (diagonal of sum J^T Omega J over the paths), with
-// learning rate 1/(gamma * iteration) and the total correction clamped to the residual.
+// learning rate 1/(gamma * iteration) and the total correction clamped to the residual (along the
+// principal directions of the rotated information, see clampedStep; TORO clamps per global axis).
 //
 // Option `toro_constant_step` (off by default): TORO scales each constraint's step by
 // |path| / sum(M^-1) along its path, a per-constraint weight, so its fixed point minimizes a
@@ -16,16 +17,22 @@
 // Intel 58.2 -> 47.8 at 100 iterations, but City10000 997 -> 3.1e5 and the 1,000-node local map
 // 790 -> 2336: the constant over-steps short-path constraints, hence off by default.
 //
-// Option `toro_refine_iterations` (0 by default): after the `iterations` passes with TORO's step,
-// that many more passes with the constant step, the learning rate 1/(gamma * iteration) going on
-// decaying. From TORO's settled map the constant step no longer over-steps and moves the fixed
-// point to the true objective's. Measured (chi2_node_frame, 100 + 300 passes): Intel 58.15 -> 46.77,
-// Manhattan 2.99e5 -> 8.1e4, City10000 997 -> 626; the 1,000-node local map 790 -> 607.5 but
-// ~5x the time (hence 0 by default: the engine's local map has a 20 ms budget).
+// Refinement (`toro_refine_iterations`, 50 by default after `iterations` 50): passes of plain
+// preconditioned SGD (Olson et al. 2006): node u moves by (c / k) M_u^-1 W r for each constraint
+// on its path, k counting the refinement passes from 1, c = `toro_refine_rate`, same clamp. Its
+// fixed point is the true objective's. Started at manhattan_sesync's optimum (chi2_node_frame
+// 3533.5), 100 passes of this step (c = 0.3-1, k = 101..200) end at 3534-3536, where 25 passes of
+// TORO's own step at iterations 101-125 end at 1.33e5: its strong loop links have information ~1e6
+// against gamma ~20, so TORO's step for them stays clamped at the full correction for ~1e5
+// iterations and every pass projects onto them again. From a poor start the plain step is too
+// slow (chained odometry, c = 10: 8.6e6 after 200 passes), hence after TORO's passes, which bring
+// in the map's shape. Figures: README, "Pose-graph optimizer".
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <limits>
+
+#include <Eigen/Eigenvalues>
 
 #include "optimization/backends.h"
 
@@ -97,7 +104,11 @@ EdgePath pathOf(const Tree& t, const Problem& p, int e) {
 }
 
 // Information in the global frame, rotated by the heading the objective expresses it in.
+// Isotropic translation information without cross terms is rotation invariant: returned as is
+// (exactly diagonal, so clampedStep takes TORO's per-axis clamp).
 Eigen::Matrix3d globalInformation(const Link& link, double theta_i, Objective objective) {
+  const Eigen::Matrix3d& o = link.information;
+  if (o(0, 0) == o(1, 1) && o(0, 1) == 0.0 && o(0, 2) == 0.0 && o(1, 2) == 0.0) return o;
   const double theta = objective == Objective::kChi2 ? theta_i + link.transform.theta : theta_i;
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   r.topLeftCorner<2, 2>() << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
@@ -127,10 +138,35 @@ class SubtreeShifts {
   std::vector<Vec3> tree_;
 };
 
+// Total correction of a constraint along its path: beta = diag(rate) W r, "a fraction of the
+// residual never above 1". TORO clamps each global axis: |beta_k| <= |r_k|. That is right when W is
+// diagonal, but a rotated anisotropic W (information ~1e6 along one direction, ~40 across, as on
+// manhattan_sesync) has off-diagonal terms: its strong direction clamps both axes, so the weak
+// direction is corrected fully too (the constraint overrides its neighbours where it should yield),
+// and a component can even change sign. Here the clamp is on the eigenvalues of the symmetric
+// S = D^1/2 W D^1/2 (D = diag(rate)): beta = D^1/2 min(S, 1) D^-1/2 r, i.e. at most the full
+// correction along each principal direction. For a diagonal W this is exactly TORO's clamp.
+Vec3 clampedStep(const Eigen::Matrix3d& w, const Vec3& rate, const Vec3& r) {
+  const bool diagonal = w(0, 1) == 0.0 && w(0, 2) == 0.0 && w(1, 2) == 0.0;
+  if (diagonal) {  // TORO's own clamp, per axis
+    Vec3 beta;
+    for (int k = 0; k < 3; ++k) beta(k) = std::min(rate(k) * w(k, k), 1.0) * r(k);
+    return beta;
+  }
+  const Vec3 sq = rate.cwiseSqrt();
+  const Eigen::Matrix3d s = sq.asDiagonal() * w * sq.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(s);
+  const Vec3 f = es.eigenvalues().cwiseMax(0.0).cwiseMin(1.0);
+  const Vec3 y = es.eigenvectors().transpose() * sq.cwiseInverse().cwiseProduct(r);
+  return sq.cwiseProduct(es.eigenvectors() * f.cwiseProduct(y));
+}
+
 class Toro {
  public:
   Toro(const Problem& p, const std::vector<Pose2D>& init, const OptimizerConfig& config)
       : p_(p), objective_(config.objective), constant_step_(config.toro_constant_step),
+        refine_rate_(config.toro_refine_rate),
         recompute_(config.toro_recompute_preconditioner), tree_(buildTree(p)), shifts_(init.size()) {
     const int n = static_cast<int>(init.size());
     base_.resize(n);
@@ -151,25 +187,27 @@ class Toro {
       const Pose2D xi(vi(0), vi(1), vi(2));
       const Pose2D pred = xi * e.link->transform;
       const Vec3 r(pred.x - vj(0), pred.y - vj(1), normalizeAngle(pred.theta - vj(2)));
-      Vec3 d = 2.0 * globalInformation(*e.link, xi.theta, objective_) * r;
+      Eigen::Matrix3d w = globalInformation(*e.link, xi.theta, objective_);
       if (e.robust && p_.robust_phi > 0.0) {  // DCS: scale by rho'(chi2) at the current poses
-        d *= dcsWeight(edgeCost(*e.link, xi, Pose2D(vj(0), vj(1), vj(2)), objective_), p_.robust_phi);
+        w *= dcsWeight(edgeCost(*e.link, xi, Pose2D(vj(0), vj(1), vj(2)), objective_), p_.robust_phi);
       }
       const Vec3 tw = inverseSum(path);
-      Vec3 beta;  // total correction along the path; node u takes the share M_u^-1 / tw
+      Vec3 rate;  // beta = diag(rate) W r, clamped: TORO's 2 |path| / (gamma * iteration), or c tw / k
       for (int k = 0; k < 3; ++k) {
         const double factor = constant_step_ ? scale_(k) * tw(k) : path.length();  // TORO: |path|
-        beta(k) = factor * d(k) / (gamma_(k) * iteration);
-        if (std::abs(beta(k)) > std::abs(r(k))) beta(k) = r(k);
+        rate(k) = refine_pass_ > 0 ? refine_rate_ * tw(k) / refine_pass_  // node u: (c/k) M_u^-1 W r
+                                   : 2.0 * factor / (gamma_(k) * iteration);
       }
+      const Vec3 beta = clampedStep(w, rate, r);  // node u takes the share M_u^-1 / tw
       for (int u : path.side_i) shift(u, -beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
       for (int u : path.side_j) shift(u, beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
     }
   }
 
-  void useConstantStep() {
-    constant_step_ = true;
-    computePreconditioner();
+  /** Switches to the refinement step (plain preconditioned SGD); `pass` counts from 1. */
+  void refinePass(int pass) {
+    if (refine_pass_ == 0 && !recompute_) computePreconditioner();  // M at the settled headings
+    refine_pass_ = pass;
   }
 
   std::vector<Pose2D> poses() const {
@@ -253,7 +291,9 @@ class Toro {
 
   const Problem& p_;
   const Objective objective_;
-  bool constant_step_;
+  const bool constant_step_;
+  const double refine_rate_;
+  int refine_pass_ = 0;  // > 0: refinement pass number
   const bool recompute_;
   Tree tree_;
   SubtreeShifts shifts_;
@@ -282,9 +322,10 @@ Status runToro(const Problem& problem, const OptimizerConfig& config, BackendRes
       config.toro_init == TreeInitialization::kSpanningTree ? spanningTreePoses(problem) : problem.poses;
   Toro toro(problem, init, config);
   for (int it = 1; it <= config.iterations; ++it) toro.iterate(it);
-  if (config.toro_refine_iterations > 0) toro.useConstantStep();  // the learning rate keeps decaying
-  const int total = config.iterations + config.toro_refine_iterations;
-  for (int it = config.iterations + 1; it <= total; ++it) toro.iterate(it);
+  for (int k = 1; k <= config.toro_refine_iterations; ++k) {
+    toro.refinePass(k);
+    toro.iterate(config.iterations + k);
+  }
   result->poses = toro.poses();
   result->iterations = config.iterations + config.toro_refine_iterations;
   return Status::Ok();

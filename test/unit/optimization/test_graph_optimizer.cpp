@@ -227,3 +227,89 @@ TEST(GraphOptimizer, ToroWithRecomputedPreconditionerApproachesTheOptimum) {
   EXPECT_LT(toro.final_chi2, 2.0 * exact.final_chi2) << "initial " << toro.initial_chi2;
   for (const auto& kv : toro.poses) EXPECT_TRUE(kv.second.isFinite());
 }
+
+// Two measurements of the same relative pose (node 1 -> 2, in node 1's frame): A is very sure
+// along u = (1, 1)/sqrt2 (information 1e6) and unsure across it (v: 1), B is isotropic (100);
+// they disagree by 0.1414 m along v only. The minimum (both chi2 conventions coincide: no
+// relative rotation) is z_A + 100/101 (z_B - z_A): A fixes u, B fixes v. TORO's per-axis clamp
+// let A's strong direction clamp both axes, so A reset node 2 to z_A on every pass (measured
+// 0.134 m off the minimum after 300 passes); clamping along A's principal directions does not.
+TEST(GraphOptimizer, ToroYieldsAlongTheWeakDirectionOfAnisotropicInformation) {
+  const double c = std::sqrt(0.5);
+  Eigen::Matrix2d rot;
+  rot << c, -c, c, c;  // columns u, v
+  Eigen::Matrix3d info_a = Eigen::Matrix3d::Zero();
+  info_a.topLeftCorner<2, 2>() = rot * Eigen::Vector2d(1e6, 1.0).asDiagonal() * rot.transpose();
+  info_a(2, 2) = 100.0;
+  const Eigen::Matrix3d info_b = Eigen::Vector3d(100, 100, 100).asDiagonal();
+  const Pose2D z_a(1.0, 0.0, 0.0), z_b(1.1, -0.1, 0.0);  // z_b - z_a = 0.1414 v
+  const Pose2D root(2.0, -1.0, 0.5);  // node 1: a heading, so the information has to be rotated
+  PoseGraph2D g;
+  g.poses[1] = root;
+  g.poses[2] = root * z_a;
+  g.links.emplace_back(1, 2, LinkType::kNeighbor, z_a, info_a);
+  g.links.emplace_back(1, 2, LinkType::kLoopClosure, z_b, info_b);
+  const Pose2D best = root * Pose2D(1.0 + 0.1 * 100.0 / 101.0, -0.1 * 100.0 / 101.0, 0.0);
+  for (Objective o : {Objective::kChi2, Objective::kChi2NodeFrame}) {
+    OptimizerConfig cfg = configFor(OptimizerBackend::kToro);
+    cfg.objective = o;
+    cfg.max_link_chi2 = 0.0;
+    cfg.toro_refine_iterations = 0;  // TORO's own step only
+    OptimizationResult r;
+    ASSERT_TRUE(GraphOptimizer(cfg).optimize(g, 1, &r).ok());
+    EXPECT_LT(translationDistance(r.poses.at(2), best), 0.005) << objectiveName(o);
+    EXPECT_NEAR(r.poses.at(2).theta, best.theta, 1e-6) << objectiveName(o);
+    EXPECT_NEAR(r.poses.at(1).x, root.x, 1e-12);
+  }
+}
+
+// A 300-node random walk on a 10 x 10 m grid revisiting places, 60 loop links (seeded), from
+// chained odometry. TORO's step scales each constraint by |path| / sum(M^-1), so its fixed point
+// minimizes a reweighted objective; the refinement passes (plain preconditioned SGD) move it to
+// the true one's. Measured at the same 100 passes: TORO's step alone 269.3, 50 + 50 refined 208.6,
+// the exact minimum 198.6 (the local-map benchmark, 1,000 nodes: 790 vs 614.5 vs 583.6).
+TEST(GraphOptimizer, ToroRefinementApproachesTheMinimumTorosStepMisses) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Pose2D> truth;
+  Pose2D p;
+  for (int i = 0; i < 300; ++i) {
+    truth.push_back(p);
+    double turn = u(rng) < 0.1 ? (u(rng) < 0.5 ? M_PI / 2 : -M_PI / 2) : 0.0;
+    if (std::abs(p.x) > 4.5 || std::abs(p.y) > 4.5) turn = M_PI / 2;
+    p = p * Pose2D(0.5, 0.0, turn);
+  }
+  const Eigen::Matrix3d info = Eigen::Vector3d(1e4, 1e4, 1.3e4).asDiagonal();
+  auto noisy = [&](int a, int b) {
+    return truth[a].inverse() * truth[b] * Pose2D(0.01 * n(rng), 0.01 * n(rng), 0.009 * n(rng));
+  };
+  PoseGraph2D g;
+  Pose2D est;
+  for (int i = 0; i < 300; ++i) {
+    g.poses[i + 1] = est;
+    if (i + 1 == 300) break;
+    const Pose2D z = noisy(i, i + 1);
+    g.links.emplace_back(i + 1, i + 2, LinkType::kNeighbor, z, info);
+    est = est * z;
+  }
+  for (int loops = 0, tries = 0; loops < 60 && tries < 1000000; ++tries) {
+    const int a = static_cast<int>(u(rng) * 300), b = static_cast<int>(u(rng) * 300);
+    if (std::abs(a - b) < 20 || translationDistance(truth[a], truth[b]) > 1.0) continue;
+    g.links.emplace_back(a + 1, b + 1, LinkType::kProximity, noisy(a, b), info);
+    ++loops;
+  }
+  OptimizerConfig ce = configFor(OptimizerBackend::kExact), ct = configFor(OptimizerBackend::kToro);
+  ce.max_link_chi2 = ct.max_link_chi2 = 0.0;
+  OptimizationResult exact, toro, refined;
+  ASSERT_TRUE(GraphOptimizer(ce).optimize(g, 300, &exact).ok());
+  ct.iterations = 100;
+  ct.toro_refine_iterations = 0;
+  ASSERT_TRUE(GraphOptimizer(ct).optimize(g, 300, &toro).ok());
+  ct.iterations = 50;
+  ct.toro_refine_iterations = 50;
+  ASSERT_TRUE(GraphOptimizer(ct).optimize(g, 300, &refined).ok());
+  EXPECT_GT(toro.final_chi2, 1.2 * exact.final_chi2);  // TORO's step alone: the biased fixed point
+  EXPECT_LT(refined.final_chi2, 1.1 * exact.final_chi2) << "toro " << toro.final_chi2 << " exact " << exact.final_chi2;
+  EXPECT_GE(refined.final_chi2, exact.final_chi2 * (1 - 1e-9));
+}
