@@ -1,13 +1,17 @@
 // splam_bench_sim: time per frame of the simulator's sensors (RGB-D render, laser scan, physics
 // step) on one core, along the office world's mapping route. Prints figures; not a test.
 // Usage: splam_bench_sim [--world FILE] [--frames N] [--width W --height H] [--pitch RAD] [--save DIR]
-//                       [--pose X,Y,DEG]  (teleports there first, e.g. for --save)
+//                       [--pose X,Y,DEG]  (teleports there first, e.g. for --save) [--reference 1]
+//   --reference 1 times CameraRenderer::renderReference (every pixel's ray against its column's
+//   wedge) instead of the renderer the simulator uses. Render times are wall clock and thread CPU
+//   time (the latter less sensitive to other processes sharing the core).
 //   Also times SIFT feature extraction (FeatureExtractor, 400 features) on every 50th rendered frame (up to 30)
 //   with features/max_width 0 (full image) and 320.
 //   --save DIR writes the first rendered frame (rgb.png, depth.png in mm, depth_view.png 8-bit) and a
 //   top view (top.png).
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -29,6 +33,18 @@ namespace {
 
 double ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * v.size()))];
 }
 
 std::string defaultWorld() {
@@ -97,6 +113,7 @@ void timeFeatures(const std::vector<sim::RgbdImage>& frames, const CameraModel& 
 int main(int argc, char** argv) {
   std::string world_file = defaultWorld(), save_dir, pose_arg;
   int frames = 300;
+  bool reference = false;
   sim::SimulatorConfig config;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -107,6 +124,7 @@ int main(int argc, char** argv) {
     else if (a == "--save") save_dir = argv[i + 1];
     else if (a == "--pitch") config.camera.pitch = std::atof(argv[i + 1]);
     else if (a == "--pose") pose_arg = argv[i + 1];
+    else if (a == "--reference") reference = std::atoi(argv[i + 1]) != 0;
     else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
   }
   sim::World world;
@@ -135,7 +153,8 @@ int main(int argc, char** argv) {
   sim::RgbdImage img;
   sim::LaserScanData scan;
   double t_render = 0, t_laser = 0, t_step = 0;
-  std::vector<double> renders;
+  std::vector<double> renders, render_cpu;
+  sim::CameraRenderer reference_camera(config.camera, 3);
   std::vector<sim::RgbdImage> feature_frames;
   int n_render = 0, n_laser = 0, n_step = 0;
   while (n_render < frames) {
@@ -148,9 +167,12 @@ int main(int argc, char** argv) {
     ++n_step;
     // Measure every sensor every 5th step regardless of its rate, to sample many poses quickly.
     if (n_step % 5 != 0 && !e.camera) continue;
+    const double cpu0 = threadCpuMs();
     const auto b = Clock::now();
-    simulator.renderCamera(&img);
+    if (reference) reference_camera.renderReference(simulator.scene(), simulator.groundTruth(), 1.0, &img);
+    else simulator.renderCamera(&img);
     const auto c = Clock::now();
+    render_cpu.push_back(threadCpuMs() - cpu0);
     simulator.scan(&scan);
     const auto d = Clock::now();
     t_render += ms(b, c);
@@ -171,10 +193,11 @@ int main(int argc, char** argv) {
     }
   }
   const double per_frame = t_render / n_render + t_laser / n_laser;
-  std::sort(renders.begin(), renders.end());
-  std::printf("camera %dx%d, pitch %.2f rad: render %.2f ms/frame mean, median %.2f, p99 %.2f (RGB + depth)\n",
-              config.camera.width, config.camera.height, config.camera.pitch, t_render / n_render,
-              renders[renders.size() / 2], renders[std::min(renders.size() - 1, size_t(0.99 * renders.size()))]);
+  std::printf("camera %dx%d, pitch %.2f rad (%s): render %.2f ms/frame mean, median %.2f, p99 %.2f; thread CPU "
+              "median %.2f, p99 %.2f (RGB + depth)\n", config.camera.width, config.camera.height,
+              config.camera.pitch, reference ? "reference per-pixel cast" : "simulator's renderer",
+              t_render / n_render, percentile(renders, 0.5), percentile(renders, 0.99), percentile(render_cpu, 0.5),
+              percentile(render_cpu, 0.99));
   std::printf("laser %d beams: %.3f ms/scan\n", config.laser.beams, t_laser / n_laser);
   std::printf("physics step: %.4f ms\n", t_step / n_step);
   std::printf("render + laser: %.2f ms/frame = %.1f frames/s on one core (target >= 30)\n", per_frame,

@@ -11,6 +11,8 @@
 
 #include "splam_mm/core/sim/sensors.h"
 
+#include "camera_columns.h"
+
 namespace splam_mm {
 namespace core {
 namespace sim {
@@ -172,8 +174,10 @@ bool trace(const Scene& scene, const std::vector<RayHit>& hits, const Eigen::Vec
 }
 
 /** The same from candidates sorted by distance: the nearest visible one, stopping as soon as the
- *  remaining candidates are all farther than what was found. */
-bool traceNearest(const Scene& scene, const Scene::Candidates& candidates, const Eigen::Vector2d& o,
+ *  remaining candidates are all farther than what was found. for_each(fn) calls fn(item) for each
+ *  candidate in order until fn returns false. */
+template <class ForEach>
+bool traceNearest(const Scene& scene, const ForEach& for_each, const Eigen::Vector2d& o,
                   const Eigen::Vector2d& dir, double zc, double slope, double max_t, Surface* s) {
   const double t_floor = slope > 1e-9 ? zc / slope : 1e30;
   const double t_ceil = slope < -1e-9 ? (zc - scene.ceilingHeight()) / slope : 1e30;
@@ -182,9 +186,9 @@ bool traceNearest(const Scene& scene, const Scene::Candidates& candidates, const
   const double metres_per_t = dir.norm();
   RayHit h, best_hit;
   bool found = false, best_cap = false;
-  for (const Scene::Candidates::Item& c : candidates.items) {
-    if (c.min_distance > best * metres_per_t) break;
-    if (!scene.castRay(o, dir, best, c, &h)) continue;
+  for_each([&](const Scene::Candidates::Item& c) {
+    if (c.min_distance > best * metres_per_t) return false;
+    if (!scene.castRay(o, dir, best, c, &h)) return true;
     bool cap = false;
     const double t = visibleAt(h, zc, slope, &cap);
     if (t > 0.0 && t < best) {
@@ -193,7 +197,8 @@ bool traceNearest(const Scene& scene, const Scene::Candidates& candidates, const
       best_cap = cap;
       found = true;
     }
-  }
+    return true;
+  });
   if (found) return sampleHit(scene, best_hit, best_cap, best, o, dir, zc, slope, s), true;
   if (t_plane > max_t) return false;
   samplePlane(scene, t_plane, t_floor, o, dir, s);
@@ -225,41 +230,92 @@ double wedgeReach(const Scene& scene, const Eigen::Vector2d& o, const Eigen::Vec
 
 }  // namespace
 
+CameraRenderer::~CameraRenderer() = default;
+
 void CameraRenderer::render(const Scene& scene, const Pose2D& base_pose, double exposure, RgbdImage* out) {
+  renderWith(Mode::kColumnLists, scene, base_pose, exposure, out);
+}
+
+void CameraRenderer::renderReference(const Scene& scene, const Pose2D& base_pose, double exposure, RgbdImage* out) {
+  renderWith(Mode::kReference, scene, base_pose, exposure, out);
+}
+
+struct CameraRenderer::Frame {
+  Eigen::Vector2d c, forward, right;
+  bool level = false;  // one vertical plane per column: one 2D cast per column
+  bool lists = false;  // pitched: per-pixel casts against the column's spans (ColumnLists)
+  float gain = 1.f;
+};
+
+void CameraRenderer::renderWith(Mode mode, const Scene& scene, const Pose2D& base_pose, double exposure,
+                                RgbdImage* out) {
   const int W = config_.width, H = config_.height;
   out->width = W;
   out->height = H;
   out->rgb.resize(3 * static_cast<size_t>(W) * H);
   out->depth_mm.resize(static_cast<size_t>(W) * H);
   const Pose2D cam = sensorPose(base_pose, config_.x, config_.y, config_.yaw);
-  const Eigen::Vector2d c = cam.translation();
-  const Eigen::Vector2d forward(std::cos(cam.theta), std::sin(cam.theta));
-  const Eigen::Vector2d right(std::sin(cam.theta), -std::cos(cam.theta));
-  const bool level = config_.pitch == 0.0;  // one vertical plane per column: one cast per column
-  const float gain = static_cast<float>(exposure);
-  const double den_max = std::max(rows_.front().den, rows_.back().den);
+  Frame f;
+  f.c = cam.translation();
+  f.forward = Eigen::Vector2d(std::cos(cam.theta), std::sin(cam.theta));
+  f.right = Eigen::Vector2d(std::sin(cam.theta), -std::cos(cam.theta));
+  f.level = config_.pitch == 0.0 && mode == Mode::kColumnLists;
+  f.lists = !f.level && mode == Mode::kColumnLists;
+  f.gain = static_cast<float>(exposure);
+  if (f.lists) {
+    if (!columns_) columns_ = std::make_unique<ColumnLists>();
+    ColumnCamera cc;
+    cc.centre = Eigen::Vector3d(f.c.x(), f.c.y(), config_.z);
+    cc.forward = f.forward;
+    cc.right = f.right;
+    cc.pitch = config_.pitch;
+    cc.fx = model_.fx;
+    cc.fy = model_.fy;
+    cc.cx = model_.cx;
+    cc.cy = model_.cy;
+    cc.width = W;
+    cc.height = H;
+    columns_->build(scene, cc);
+  }
   uint32_t state = static_cast<uint32_t>(rng_()) | 1u;  // one draw per frame: deterministic
-  for (int u = 0; u < W; ++u) {
-    const double xn = (u - model_.cx) / model_.fx;
-    const Eigen::Vector2d d_top = forward + (xn / rows_.front().den) * right;
-    const Eigen::Vector2d d_bottom = forward + (xn / rows_.back().den) * right;
-    if (level) {
-      scene.castRay(c, d_top, config_.render_distance, &hits_);
+  for (int u = 0; u < W; ++u) renderColumn(scene, f, u, &state, out);
+}
+
+void CameraRenderer::renderColumn(const Scene& scene, const Frame& f, int u, uint32_t* state, RgbdImage* out) {
+  const double xn = (u - model_.cx) / model_.fx;
+  const Eigen::Vector2d d_top = f.forward + (xn / rows_.front().den) * f.right;
+  const Eigen::Vector2d d_bottom = f.forward + (xn / rows_.back().den) * f.right;
+  if (f.level) {
+    scene.castRay(f.c, d_top, config_.render_distance, &hits_);
+  } else if (!f.lists) {
+    const double den_max = std::max(rows_.front().den, rows_.back().den);
+    const double reach = config_.render_distance * den_max * std::max(d_top.norm(), d_bottom.norm());
+    scene.candidates(f.c, d_top, d_bottom, std::min(reach, wedgeReach(scene, f.c, d_top, d_bottom, reach)),
+                     &candidates_);
+  }
+  const std::vector<ColumnSpan>* spans = f.lists ? &columns_->column(u) : nullptr;
+  const std::vector<Scene::Candidates::Item>* items = f.lists ? &columns_->items().items : nullptr;
+  for (int v = 0; v < config_.height; ++v) {
+    const Row& row = rows_[v];
+    const Eigen::Vector2d dir = f.level ? d_top : Eigen::Vector2d(f.forward + (xn / row.den) * f.right);
+    const double max_t = config_.render_distance * row.den;
+    Surface s;
+    bool seen = false;
+    if (f.level) {
+      seen = trace(scene, hits_, f.c, dir, config_.z, row.slope, max_t, &s);
+    } else if (f.lists) {
+      seen = traceNearest(scene, [&](const auto& fn) {
+        for (const ColumnSpan& sp : *spans) {
+          if (v >= sp.v0 && v <= sp.v1 && !fn((*items)[sp.item])) return;
+        }
+      }, f.c, dir, config_.z, row.slope, max_t, &s);
     } else {
-      const double reach = config_.render_distance * den_max * std::max(d_top.norm(), d_bottom.norm());
-      scene.candidates(c, d_top, d_bottom, std::min(reach, wedgeReach(scene, c, d_top, d_bottom, reach)),
-                       &candidates_);
+      seen = traceNearest(scene, [&](const auto& fn) {
+        for (const Scene::Candidates::Item& item : candidates_.items) if (!fn(item)) return;
+      }, f.c, dir, config_.z, row.slope, max_t, &s);
     }
-    for (int v = 0; v < H; ++v) {
-      const Row& row = rows_[v];
-      const Eigen::Vector2d dir = level ? d_top : Eigen::Vector2d(forward + (xn / row.den) * right);
-      const double max_t = config_.render_distance * row.den;
-      Surface s;
-      const bool seen = level ? trace(scene, hits_, c, dir, config_.z, row.slope, max_t, &s)
-                              : traceNearest(scene, candidates_, c, dir, config_.z, row.slope, max_t, &s);
-      if (seen) s.z /= row.den;  // -> depth
-      writePixel(s.z, s.rgb, s.shade, gain, &state, u, v, out);
-    }
+    if (seen) s.z /= row.den;  // -> depth
+    writePixel(s.z, s.rgb, s.shade, f.gain, state, u, v, out);
   }
 }
 

@@ -250,15 +250,11 @@ bool circleInWedge(const Eigen::Vector2d& o, const Eigen::Vector2d& m, double ha
 
 }  // namespace
 
-void Scene::candidates(const Eigen::Vector2d& o, const Eigen::Vector2d& d0, const Eigen::Vector2d& d1,
-                       double max_distance, Candidates* out) const {
+template <class Keep>
+void Scene::gather(const Eigen::Vector2d& o, const Keep& keep, Candidates* out) const {
   out->items.clear();
-  const Eigen::Vector2d u0 = d0.normalized(), u1 = d1.normalized();
-  Eigen::Vector2d m = u0 + u1;
-  m = m.norm() > kEps ? m.normalized() : Eigen::Vector2d(-u0.y(), u0.x());
-  const double half = 0.5 * std::acos(std::clamp(u0.dot(u1), -1.0, 1.0));
   auto add = [&](Candidates::Kind kind, const void* p, const Eigen::Vector2d& c, double r) {
-    if (!circleInWedge(o, m, half, max_distance, c, r)) return;
+    if (!keep(c, r)) return;
     Candidates::Item item;
     item.kind = kind;
     item.primitive = p;
@@ -275,6 +271,54 @@ void Scene::candidates(const Eigen::Vector2d& o, const Eigen::Vector2d& d0, cons
   std::stable_sort(out->items.begin(), out->items.end(), [](const Candidates::Item& x, const Candidates::Item& y) {
     return x.min_distance < y.min_distance;
   });
+}
+
+void Scene::candidates(const Eigen::Vector2d& o, const Eigen::Vector2d& d0, const Eigen::Vector2d& d1,
+                       double max_distance, Candidates* out) const {
+  const Eigen::Vector2d u0 = d0.normalized(), u1 = d1.normalized();
+  Eigen::Vector2d m = u0 + u1;
+  m = m.norm() > kEps ? m.normalized() : Eigen::Vector2d(-u0.y(), u0.x());
+  const double half = 0.5 * std::acos(std::clamp(u0.dot(u1), -1.0, 1.0));
+  gather(o, [&](const Eigen::Vector2d& c, double r) { return circleInWedge(o, m, half, max_distance, c, r); }, out);
+}
+
+void Scene::allPrimitives(const Eigen::Vector2d& o, Candidates* out) const {
+  gather(o, [](const Eigen::Vector2d&, double) { return true; }, out);
+}
+
+int Scene::bounds(const Candidates::Item& c, Eigen::Vector2d corners[4], double* bottom, double* top) const {
+  switch (c.kind) {
+    case Candidates::kSegment: {
+      const Segment& s = *static_cast<const Segment*>(c.primitive);
+      corners[0] = s.a;
+      corners[1] = s.a + s.e;
+      *bottom = s.bottom;
+      *top = s.top;
+      return 2;
+    }
+    case Candidates::kBox: {
+      const Box& b = *static_cast<const Box*>(c.primitive);
+      const Eigen::Vector2d ax(b.cos_yaw * b.hx, b.sin_yaw * b.hx), ay(-b.sin_yaw * b.hy, b.cos_yaw * b.hy);
+      corners[0] = b.c - ax - ay;
+      corners[1] = b.c + ax - ay;
+      corners[2] = b.c + ax + ay;
+      corners[3] = b.c - ax + ay;
+      *bottom = 0.0;
+      *top = b.top;
+      return 4;
+    }
+    case Candidates::kCylinder: {
+      const Cylinder& y = *static_cast<const Cylinder*>(c.primitive);
+      corners[0] = y.c + Eigen::Vector2d(-y.r, -y.r);
+      corners[1] = y.c + Eigen::Vector2d(y.r, -y.r);
+      corners[2] = y.c + Eigen::Vector2d(y.r, y.r);
+      corners[3] = y.c + Eigen::Vector2d(-y.r, y.r);
+      *bottom = y.bottom;
+      *top = y.top;
+      return 4;
+    }
+  }
+  return 0;
 }
 
 bool Scene::castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z, const Candidates::Item& c,

@@ -95,6 +95,11 @@ class Scene {
   /** The crossing of the ray o + z * d (0 < z <= max_z) with one candidate, if any; true if hit. */
   bool castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z, const Candidates::Item& c,
                RayHit* hit) const;
+  /** Every primitive, sorted by the distance from o to its bounding circle (min_distance). */
+  void allPrimitives(const Eigen::Vector2d& o, Candidates* out) const;
+  /** A vertical prism that contains candidate c: its footprint's corners (2 for a wall or door, 4
+   *  for a box or the square around a cylinder) and its height range (m); returns the corner count. */
+  int bounds(const Candidates::Item& c, Eigen::Vector2d corners[4], double* bottom, double* top) const;
 
  private:
   const World* world_ = nullptr;
@@ -106,6 +111,8 @@ class Scene {
   std::vector<ScenePoster> posters_;
   int floor_texture_ = -1, ceiling_texture_ = -1;
   double ceiling_height_ = 2.6;
+  template <class Keep>
+  void gather(const Eigen::Vector2d& o, const Keep& keep, Candidates* out) const;
 };
 
 }  // namespace sim

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -81,11 +82,21 @@ struct RgbdImage {
   std::vector<uint16_t> depth_mm;
 };
 
+class ColumnLists;
+
 class CameraRenderer {
  public:
   CameraRenderer(const CameraConfig& config, uint32_t seed);
-  /** Renders the scene from the robot at base_pose (world frame); exposure multiplies brightness. */
+  ~CameraRenderer();
+  CameraRenderer(const CameraRenderer&) = delete;
+  CameraRenderer& operator=(const CameraRenderer&) = delete;
+  /** Renders the scene from the robot at base_pose (world frame); exposure multiplies brightness.
+   *  Level camera: one 2D cast per column; pitched: each pixel's ray against the primitives whose
+   *  projection covers its row in its column (ColumnLists). */
   void render(const Scene& scene, const Pose2D& base_pose, double exposure, RgbdImage* out);
+  /** The reference for tests: the same image (same noise draws) with each pixel's ray cast against
+   *  every primitive of its column's wedge of directions, at any pitch. Slower. */
+  void renderReference(const Scene& scene, const Pose2D& base_pose, double exposure, RgbdImage* out);
   const CameraConfig& config() const { return config_; }
   const CameraModel& model() const { return model_; }
 
@@ -101,8 +112,13 @@ class CameraRenderer {
   std::mt19937 rng_;
   std::vector<float> gauss_;  // table of N(0, 1) samples, indexed by a per-pixel xorshift
   std::vector<Row> rows_;     // per image row, from the pitch and the intrinsics
+  enum class Mode { kReference, kColumnLists };
+  struct Frame;  // the camera's pose and the casting mode of one frame (camera.cpp)
+  void renderWith(Mode mode, const Scene& scene, const Pose2D& base_pose, double exposure, RgbdImage* out);
+  void renderColumn(const Scene& scene, const Frame& f, int u, uint32_t* rng_state, RgbdImage* out);
   std::vector<RayHit> hits_;
   Scene::Candidates candidates_;
+  std::unique_ptr<ColumnLists> columns_;
 };
 
 /** The base pose of a sensor mounted at (x, y, yaw) on a robot at base_pose. */

@@ -29,8 +29,8 @@ struct Texture {
     const float fy = static_cast<float>((height - 1) - v * (height / height_m) + 0.5);
     const float x0f = std::floor(fx), y0f = std::floor(fy);
     const float ax = fx - x0f, ay = fy - y0f;
-    const int x0 = wrap(static_cast<int>(x0f), width), x1 = wrap(x0 + 1, width);
-    const int y0 = wrap(static_cast<int>(y0f), height), y1 = wrap(y0 + 1, height);
+    const int x0 = wrap(static_cast<int>(x0f), width), x1 = x0 + 1 == width ? 0 : x0 + 1;
+    const int y0 = wrap(static_cast<int>(y0f), height), y1 = y0 + 1 == height ? 0 : y0 + 1;
     const uint8_t* p00 = &rgb[3 * (y0 * width + x0)];
     const uint8_t* p01 = &rgb[3 * (y0 * width + x1)];
     const uint8_t* p10 = &rgb[3 * (y1 * width + x0)];
@@ -44,6 +44,7 @@ struct Texture {
 
  private:
   static int wrap(int i, int n) {
+    if (static_cast<unsigned>(i) < static_cast<unsigned>(n)) return i;  // in the first tile
     i %= n;
     return i < 0 ? i + n : i;
   }
