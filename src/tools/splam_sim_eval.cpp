@@ -22,6 +22,7 @@
 #include "splam_mm/core/sim/route.h"
 #include "splam_mm/core/sim/simulator.h"
 #include "splam_mm/core/sim/world_loader.h"
+#include "splam_mm/core/vision/registration.h"
 
 using namespace splam_mm::core;
 
@@ -90,6 +91,28 @@ Frame makeFrame(sim::Simulator& simulator, const sim::LaserScanData& scan, bool 
   for (size_t k = 0; k < img.depth_mm.size(); ++k) f.depth.meters[k] = img.depth_mm[k] * 0.001f;
   f.camera = simulator.cameraModel();
   return f;
+}
+
+/** Why true revisits were refused: sums over the refused proposals whose hypothesis was a true
+ *  revisit, of each node's words, words with 3D points and the pair's unique common words. */
+struct RefusalStats {
+  int count = 0;
+  double words[2] = {0, 0}, points[2] = {0, 0}, common = 0, common3d = 0;
+};
+
+void describeRefusal(const Engine& engine, NodeId a, NodeId b, RefusalStats* st) {
+  const Node* na = engine.memory().node(a);
+  const Node* nb = engine.memory().node(b);
+  if (!na || !nb) return;
+  ++st->count;
+  int k = 0;
+  for (const Node* n : {na, nb}) {
+    st->words[k] += n->words.size();
+    for (const VisualWord& w : n->words) st->points[k] += w.has_point;
+    ++k;
+  }
+  st->common += uniqueWordCorrespondences(na->words, nb->words, false).size();
+  st->common3d += uniqueWordCorrespondences(na->words, nb->words, true).size();
 }
 
 struct Truth {
@@ -168,6 +191,7 @@ int main(int argc, char** argv) {
   std::vector<double> times, feature_times;
   size_t wm_max = 0, proximity = 0;
   std::map<std::string, int> rejections;
+  RefusalStats refusals;
   double best_value = 0.0;
   sim::LaserScanData scan;
   for (int session = 0; session < o.sessions; ++session) {
@@ -204,7 +228,15 @@ int main(int argc, char** argv) {
           closure_links[st.node_id] = n->links.at(st.loop_closure_id).transform;  // match in new's frame
         }
       }
-      if (!st.loop_rejection.empty()) ++rejections[st.loop_rejection.substr(0, 40)];
+      if (!st.loop_rejection.empty()) {
+        // Was the refused hypothesis a true revisit (within revisit_radius and 45 deg)?
+        auto h = truth.find(st.highest_hypothesis);
+        const bool same_place = h != truth.end() &&
+                                translationDistance(h->second.pose, simulator.groundTruth()) <= o.revisit_radius &&
+                                angleDistance(h->second.pose, simulator.groundTruth()) <= M_PI / 4;
+        ++rejections[(same_place ? "true place: " : "other place: ") + st.loop_rejection.substr(0, 48)];
+        if (same_place) describeRefusal(engine, st.node_id, st.highest_hypothesis, &refusals);
+      }
       best_value = std::max(best_value, st.highest_value);
     }
   }
@@ -268,6 +300,13 @@ int main(int argc, char** argv) {
   std::printf("highest hypothesis value seen %.3f; refused proposals:", best_value);
   for (const auto& kv : rejections) std::printf(" [%s] x%d", kv.first.c_str(), kv.second);
   std::printf("\n");
+  if (refusals.count > 0) {
+    std::printf("refused true-place proposals: %d; per node pair (mean): words %.1f and %.1f, with 3D points %.1f "
+                "and %.1f, unique common words %.1f, of which with 3D points in both %.1f\n", refusals.count,
+                refusals.words[0] / refusals.count, refusals.words[1] / refusals.count,
+                refusals.points[0] / refusals.count, refusals.points[1] / refusals.count,
+                refusals.common / refusals.count, refusals.common3d / refusals.count);
+  }
   if (o.json) {
     std::printf("{\"nodes\": %zu, \"loop_closures\": %zu, \"true_loop_closures\": %zu, \"true_revisits\": %zu, "
                 "\"precision\": %.4f, \"recall\": %.4f, \"proximity_links\": %zu, \"sessions_joined\": %zu, "

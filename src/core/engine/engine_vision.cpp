@@ -30,7 +30,7 @@ bool Engine::verifyVisual(NodeId from, NodeId to, LinkType type, Link* link, std
   RegistrationResult rr;
   Status s = registerWords3d(a->words, b->words, config_.registration, &rr);
   if (!s.ok() || !rr.accepted) {
-    *why = "visual registration: " + std::to_string(rr.inliers) + " inliers";
+    *why = "visual registration: " + (s.ok() ? rr.reason : s.message());
     return false;
   }
   *link = Link(from, to, type, rr.transform.toPose2D(), rr.information2d);
