@@ -39,8 +39,10 @@ double chainAt(const std::vector<Eigen::Vector2d>& chain, double x, bool want_ma
   return a.y() + s * (b.y() - a.y());
 }
 
+/** x clamped to [lo, hi] as an int; lo when x is NaN (a non-finite pose must not be UB). */
 int clampedIndex(double x, int lo, int hi) {
-  return static_cast<int>(std::clamp(x, static_cast<double>(lo), static_cast<double>(hi)));
+  if (!(x >= lo)) return lo;
+  return x > hi ? hi : static_cast<int>(x);
 }
 
 }  // namespace
@@ -48,6 +50,8 @@ int clampedIndex(double x, int lo, int hi) {
 void ColumnLists::build(const Scene& scene, const ColumnCamera& camera) {
   columns_.resize(camera.width);
   for (auto& c : columns_) c.clear();
+  items_.items.clear();
+  if (!camera.centre.allFinite() || !camera.forward.allFinite() || !std::isfinite(camera.pitch)) return;
   scene.allPrimitives(camera.centre.head<2>(), &items_);
   for (int i = 0; i < static_cast<int>(items_.items.size()); ++i) addPrimitive(scene, camera, i);
 }
@@ -70,7 +74,10 @@ void ColumnLists::addPrimitive(const Scene& scene, const ColumnCamera& cam, int 
   // The prism clipped to zf >= kNear is the hull of its corners in front and of the crossings of
   // the plane zf = kNear with the segments between corners; project them all.
   points_.clear();
-  auto project = [&](const Eigen::Vector3d& p) { points_.emplace_back(p.dot(R) / p.dot(F), p.dot(D) / p.dot(F)); };
+  auto project = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector2d x(p.dot(R) / p.dot(F), p.dot(D) / p.dot(F));
+    if (x.allFinite()) points_.push_back(x);
+  };
   for (int a = 0; a < 2 * n; ++a) {
     if (zf[a] >= kNear) project(q[a]);
     for (int b = a + 1; b < 2 * n; ++b) {

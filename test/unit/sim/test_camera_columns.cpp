@@ -102,6 +102,26 @@ TEST(CameraColumns, SameImageAtCloseRangeWithWallsBehindTheCamera) {
   expectSameImages(world, poses, 0.0);
 }
 
+TEST(CameraColumns, NonFinitePoseGivesAnImageWithoutCrashing) {
+  World world;
+  ASSERT_TRUE(parseWorld(test::wallWorld(2.0), "test.yaml", &world).ok());
+  SimulatorConfig config = test::exactConfig();
+  config.camera.width = 64;
+  config.camera.height = 48;
+  Simulator sim;
+  ASSERT_TRUE(sim.init(world, config).ok());
+  CameraRenderer camera(config.camera, 1);
+  RgbdImage img;
+  camera.render(sim.scene(), Pose2D(std::nan(""), 0.0, 0.0), 1.0, &img);
+  EXPECT_EQ(img.width, 64);
+  EXPECT_EQ(img.depth_mm.size(), 64u * 48u);
+  camera.render(sim.scene(), Pose2D(0.0, 0.0, 0.0), 1.0, &img);  // and renders normally afterwards
+  // Pixel (32, 24) sees the wall x = 2, 1.9 m ahead of the camera: depth 1.9 / (cos p - yn sin p).
+  const CameraModel m = sim.cameraModel();
+  const double yn = (24 - m.cy) / m.fy, p = config.camera.pitch;
+  EXPECT_NEAR(img.depth_mm[24 * 64 + 32] / 1000.0, 1.9 / (std::cos(p) - yn * std::sin(p)), 0.002);
+}
+
 }  // namespace
 }  // namespace sim
 }  // namespace core
