@@ -11,6 +11,7 @@ icp:
   max_rotation: 0.8                     # rad: idem for the rotation (0 disables)
   normal_neighbors: 5                   # reference neighbours used to fit each point's line
   min_sigma: 0.01                       # m: floor of the residual standard deviation in the information matrix
+  information_scale: 1.0                # multiplies the ICP information (calibration, README "Offline replay")
 proximity:
   radius: 4.0                           # R (m): local-map nodes within this distance are candidates (STM excluded)
   close_radius: 0.5                     # L (m): a group counts only if its nearest node is this close; merged scans keep one node per L cluster
@@ -18,3 +19,14 @@ proximity:
     correspondence_ratio: 0.3           # C of the proximity ICP (0.5 on the CARMEN logs, see README)
     initial_correspondence_distance: 1.0  # m (3.0 on the CARMEN logs: long-range lasers, drift before a loop)
     max_translation: 1.0                # m (2.5 on the CARMEN logs)
+    information_scale: 1.0              # multiplies the proximity links' ICP information
+  correlative:                          # capture-range search (Olson 2009 correlative matching) before the proximity ICP
+    mode: 1                             # 0 off, 1 when ICP from the graph's guess is not accepted, 2 always
+    window_translation: 1.0             # m: +- x and y searched around the guess
+    window_rotation: 0.35               # rad: +- theta searched (20 deg)
+    resolution: 0.05                    # m: likelihood grid cell and translation step
+    angular_step: 0.0087                # rad: rotation step (0.5 deg)
+    sigma: 0.05                         # m: standard deviation of the likelihood field around the group's points
+    max_points: 150                     # new-scan points scored (evenly subsampled)
+    min_score: 0.3                      # best mean likelihood (0..1) below which there is no candidate
+    icp_initial_distance: 0.3           # m: initial matching distance of the ICP that refines the correlative pose

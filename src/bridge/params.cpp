@@ -28,12 +28,24 @@ void readLaser(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "icp/max_correspondence_distance", &c->icp.max_correspondence_distance);
   readParam(nh, "icp/initial_correspondence_distance", &c->icp.initial_correspondence_distance);
   readParam(nh, "icp/iterations", &c->icp.max_iterations);
+  readParam(nh, "icp/information_scale", &c->icp.information_scale);
   readParam(nh, "proximity/radius", &c->proximity.radius);
   readParam(nh, "proximity/close_radius", &c->proximity.close_radius);
   c->proximity.icp = c->icp;  // proximity/icp/* override a few for the proximity links
   readParam(nh, "proximity/icp/correspondence_ratio", &c->proximity.icp.correspondence_ratio);
   readParam(nh, "proximity/icp/initial_correspondence_distance", &c->proximity.icp.initial_correspondence_distance);
   readParam(nh, "proximity/icp/max_translation", &c->proximity.icp.max_translation);
+  readParam(nh, "proximity/icp/information_scale", &c->proximity.icp.information_scale);
+  core::CorrelativeConfig& k = c->proximity.correlative;
+  readParam(nh, "proximity/correlative/mode", &k.mode);
+  readParam(nh, "proximity/correlative/window_translation", &k.window_translation);
+  readParam(nh, "proximity/correlative/window_rotation", &k.window_rotation);
+  readParam(nh, "proximity/correlative/resolution", &k.resolution);
+  readParam(nh, "proximity/correlative/angular_step", &k.angular_step);
+  readParam(nh, "proximity/correlative/sigma", &k.sigma);
+  readParam(nh, "proximity/correlative/max_points", &k.max_points);
+  readParam(nh, "proximity/correlative/min_score", &k.min_score);
+  readParam(nh, "proximity/correlative/icp_initial_distance", &c->proximity.correlative_icp_initial_distance);
   c->memory.proximity_radius = c->proximity.radius;  // R is also Heuristic 2's radius
   readParam(nh, "grid/resolution", &c->grid.resolution);
 }

@@ -1,14 +1,12 @@
 // splam_replay: runs the SLAM engine without a ROS master on recorded data.
 //
-//   splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N] [--laser-only]
-//                [--time-limit SECONDS] [--period SECONDS] [--db OUT.db] [--scan-topic T]
-//                [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]
-//                [--link-errors] [--odom-model] [--no-odom-fusion] [--close-radius M] [--proximity-ratio R]
-//                [--proximity-icp-distance M] [--proximity-max-translation M]
+//   splam_replay (--bag BAG | --carmen LOG | --mines LOG) [options]   (replay_options.h lists them)
 //
 // --link-errors prints every link type's error against ground truth; --odom-model sets the engine's
-// odometry covariance from the --odom-noise model (setOdometryModel); the proximity options set L
-// and the proximity ICP's C, initial matching distance and correction limit (README, "Offline replay").
+// odometry covariance from the --odom-noise model (setOdometryModel); --carmen applies the CARMEN
+// proximity profile unless --no-carmen-profile; the proximity options set L, the proximity ICP's C,
+// initial matching distance, correction limit and information scale, and the correlative search
+// (README, "Offline replay").
 //
 // The ground truth of a CARMEN log is its own (corrected) poses when --odom-noise is used. The
 // default noise model is documented in the README (OdometryNoiseModel).
@@ -31,74 +29,19 @@
 #include "splam_mm/core/laser/mines_log.h"
 #include "splam_mm/core/memory/sqlite_store.h"
 #include "replay_link_errors.h"
+#include "replay_options.h"
 
 using namespace splam_mm::core;
 
 namespace {
 
-struct Options {
-  std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
-  std::string trajectory, odom_trajectory, grid;
-  bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_model = false,
-       odom_fusion = true;
-  uint32_t seed = 1;
-  double time_limit = 0.2, period = -1, max_link_chi2 = -1, close_radius = -1, proximity_ratio = -1;
-  double proximity_icp_distance = -1, proximity_max_translation = -1;
-  std::string backend;
-  size_t max_frames = 0;
-};
+using splam_mm::tools::ReplayOptions;
+using Options = ReplayOptions;
 
 struct Input {
   std::vector<Frame> frames;
   std::vector<Pose2D> truth;  // per frame; empty when there is none
 };
-
-int usage(const char* why) {
-  if (why) std::fprintf(stderr, "splam_replay: %s\n", why);
-  std::fprintf(stderr,
-               "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
-               "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
-               "       [--backend toro|exact] [--max-link-chi2 X]\n"
-               "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n"
-               "       [--link-errors] [--odom-model] [--no-odom-fusion] [--close-radius M] [--proximity-ratio R]\n"
-               "       [--proximity-icp-distance M] [--proximity-max-translation M]\n");
-  return 2;
-}
-
-bool parse(int argc, char** argv, Options* o) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    auto value = [&]() { return std::string(argv[++i]); };
-    if (a == "--odom-noise") o->odom_noise = true;
-    else if (a == "--laser-only") o->laser_only = true;
-    else if (a == "--json") o->json = true;
-    else if (a == "--link-errors") o->link_errors = true;
-    else if (a == "--odom-model") o->odom_model = true;
-    else if (a == "--no-odom-fusion") o->odom_fusion = false;
-    else if (!has_value) return false;
-    else if (a == "--bag") o->bag = value();
-    else if (a == "--carmen") o->carmen = value();
-    else if (a == "--mines") o->mines = value();
-    else if (a == "--db") o->db = value();
-    else if (a == "--scan-topic") o->scan_topic = value();
-    else if (a == "--trajectory") o->trajectory = value();
-    else if (a == "--odom-trajectory") o->odom_trajectory = value();
-    else if (a == "--grid") o->grid = value();
-    else if (a == "--seed") o->seed = static_cast<uint32_t>(std::stoul(value()));
-    else if (a == "--time-limit") o->time_limit = std::stod(value());
-    else if (a == "--period") o->period = std::stod(value());
-    else if (a == "--max-link-chi2") o->max_link_chi2 = std::stod(value());
-    else if (a == "--close-radius") o->close_radius = std::stod(value());
-    else if (a == "--proximity-ratio") o->proximity_ratio = std::stod(value());
-    else if (a == "--proximity-icp-distance") o->proximity_icp_distance = std::stod(value());
-    else if (a == "--proximity-max-translation") o->proximity_max_translation = std::stod(value());
-    else if (a == "--backend") o->backend = value();
-    else if (a == "--max-frames") o->max_frames = std::stoul(value());
-    else return false;
-  }
-  return (!o->bag.empty()) + (!o->carmen.empty()) + (!o->mines.empty()) == 1;
-}
 
 Status loadCarmen(const Options& o, Input* in) {
   std::vector<CarmenScan> scans;
@@ -157,16 +100,6 @@ Status loadBag(const Options& o, Input* in) {
   return Status::Ok();
 }
 
-// The engine's odometry covariance from the noise model the replay applies: per-frame sigmas, the
-// systematic errors added to them as if they were random (an upper bound), small floors.
-void setOdometryModel(const OdometryNoiseModel& m, EngineConfig* cfg) {
-  cfg->odometry_linear_variance = 1e-6;
-  cfg->odometry_angular_variance = 1e-7;
-  cfg->odometry_linear_sigma_per_m = m.translation_sigma_ratio + std::abs(m.distance_scale_error);
-  cfg->odometry_angular_sigma_per_rad = m.rotation_sigma_ratio;
-  cfg->odometry_angular_sigma_per_m = m.rotation_sigma_per_meter + std::abs(m.heading_drift_per_meter);
-}
-
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -187,89 +120,75 @@ void progress(size_t i, size_t n, double elapsed_s, bool tty) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  Options o;
-  try {
-    if (!parse(argc, argv, &o)) return usage("give exactly one of --bag, --carmen, --mines");
-  } catch (const std::exception&) {
-    return usage("bad number in the options");
-  }
-  Input in;
-  Status s = !o.carmen.empty() ? loadCarmen(o, &in) : !o.mines.empty() ? loadMines(o, &in) : loadBag(o, &in);
-  if (!s.ok()) return std::fprintf(stderr, "splam_replay: %s\n", s.toString().c_str()), 1;
-  if (o.max_frames && in.frames.size() > o.max_frames) in.frames.resize(o.max_frames);
+namespace {
+
+// Frame count limit, repeated stamps (acquisition period 0), and the odometry noise.
+void prepareInput(Options* o, Input* in) {
+  if (o->max_frames && in->frames.size() > o->max_frames) in->frames.resize(o->max_frames);
   size_t repeated = 0;  // some logs print stamps with too few digits: they never increase
-  for (size_t i = 1; i < in.frames.size(); ++i) repeated += in.frames[i].stamp <= in.frames[i - 1].stamp;
-  if (o.period < 0 && repeated * 2 > in.frames.size()) {
+  for (size_t i = 1; i < in->frames.size(); ++i) repeated += in->frames[i].stamp <= in->frames[i - 1].stamp;
+  if (o->period < 0 && repeated * 2 > in->frames.size()) {
     std::fprintf(stderr, "splam_replay: %zu of %zu stamps do not increase; every frame is processed "
-                         "(acquisition period 0)\n", repeated, in.frames.size());
-    o.period = 0.0;
+                         "(acquisition period 0)\n", repeated, in->frames.size());
+    o->period = 0.0;
   }
-  if (!o.odom_noise) in.truth.clear();  // corrected odometry is its own truth: nothing to score
-  if (o.odom_noise) {
-    OdometryNoise noise(OdometryNoiseModel(), o.seed);
-    for (Frame& f : in.frames) f.odom = noise.apply(f.odom);
+  if (!o->odom_noise) in->truth.clear();  // corrected odometry is its own truth: nothing to score
+  if (o->odom_noise) {
+    OdometryNoise noise(OdometryNoiseModel(), o->seed);
+    for (Frame& f : in->frames) f.odom = noise.apply(f.odom);
   }
-  EngineConfig cfg;
-  cfg.memory.time_limit = o.time_limit;
-  if (o.period >= 0) cfg.acquisition_period = o.period;
-  if (o.max_link_chi2 >= 0) cfg.optimizer.max_link_chi2 = o.max_link_chi2;
-  cfg.fuse_odometry_with_icp = o.odom_fusion;
-  if (o.close_radius > 0) cfg.proximity.close_radius = o.close_radius;
-  if (o.proximity_ratio >= 0) cfg.proximity.icp.correspondence_ratio = o.proximity_ratio;
-  if (o.proximity_icp_distance > 0) cfg.proximity.icp.initial_correspondence_distance = o.proximity_icp_distance;
-  if (o.proximity_max_translation >= 0) cfg.proximity.icp.max_translation = o.proximity_max_translation;
-  if (o.odom_noise && o.odom_model) setOdometryModel(OdometryNoiseModel(), &cfg);
-  if (!o.backend.empty() && !parseBackend(o.backend, &cfg.optimizer.backend)) return usage("--backend toro|exact");
-  cfg.use_vision = false;  // these log formats carry no images (--laser-only is implied)
-  (void)o.laser_only;
-  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());
-  std::shared_ptr<SqliteStore> store(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());
-  if (!store) return std::fprintf(stderr, "splam_replay: %s\n", s.toString().c_str()), 1;
-  Engine engine(cfg, store);
-  if (!(s = engine.init(in.frames.empty() ? 0.0 : in.frames.front().stamp)).ok()) {
-    return std::fprintf(stderr, "splam_replay: %s\n", s.toString().c_str()), 1;
-  }
-  std::map<NodeId, size_t> frame_of;
-  std::vector<double> times;
-  size_t wm_max = 0, loops = 0, proximity = 0, rejected = 0, store_errors = 0, refined = 0;
+}
+
+struct RunStats {
+  std::map<NodeId, size_t> frame_of;  // node -> frame index
+  std::vector<double> times;          // ms per processed iteration
+  size_t wm_max = 0, loops = 0, proximity = 0, correlative = 0, rejected = 0, store_errors = 0, refined = 0;
+};
+
+RunStats run(Engine* engine, const Input& in) {
+  RunStats r;
   const bool tty = isatty(2);
   const auto t0 = std::chrono::steady_clock::now();
   for (size_t i = 0; i < in.frames.size(); ++i) {
-    const EngineStatistics st = engine.process(in.frames[i]);
+    const EngineStatistics st = engine->process(in.frames[i]);
     progress(i + 1, in.frames.size(),
              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), tty);
     if (!st.processed) continue;
-    frame_of[st.node_id] = i;
-    times.push_back(st.time_ms.at("total"));
-    wm_max = std::max(wm_max, st.wm_size);
-    loops += st.loop_closure_id != kNoNode;
-    proximity += st.proximity_links;
-    rejected += st.rejected_links;
-    store_errors += !st.store_status.ok();
-    refined += st.neighbor_refined;
+    r.frame_of[st.node_id] = i;
+    r.times.push_back(st.time_ms.at("total"));
+    r.wm_max = std::max(r.wm_max, st.wm_size);
+    r.loops += st.loop_closure_id != kNoNode;
+    r.proximity += st.proximity_links;
+    r.correlative += st.correlative_links;
+    r.rejected += st.rejected_links;
+    r.store_errors += !st.store_status.ok();
+    r.refined += st.neighbor_refined;
   }
   if (tty) std::fprintf(stderr, "\n");
+  return r;
+}
+
+// Trajectories, link errors and grid of the final global map; returns the scored poses.
+void writeOutputs(const Options& o, const Engine& engine, const Input& in, const RunStats& r,
+                  std::vector<Pose2D>* est, std::vector<Pose2D>* odo, std::vector<Pose2D>* gt) {
   GraphSnapshot graph;
   std::map<NodeId, Pose2D> poses;
-  if (!(s = engine.globalMap(&graph, &poses)).ok()) {
-    std::fprintf(stderr, "splam_replay: global map: %s\n", s.toString().c_str());
-  }
-  std::vector<Pose2D> est, odo, gt;
+  Status s = engine.globalMap(&graph, &poses);
+  if (!s.ok()) std::fprintf(stderr, "splam_replay: global map: %s\n", s.toString().c_str());
   std::vector<StampedPose> est_tum, odo_tum;
-  for (const auto& kv : frame_of) {
+  for (const auto& kv : r.frame_of) {
     auto p = poses.find(kv.first);
     if (p == poses.end()) continue;  // not in the newest node's map
     const Frame& f = in.frames[kv.second];
-    est.push_back(p->second);
-    odo.push_back(f.odom);
+    est->push_back(p->second);
+    odo->push_back(f.odom);
     est_tum.push_back({f.stamp, p->second});
     odo_tum.push_back({f.stamp, f.odom});
-    if (!in.truth.empty()) gt.push_back(in.truth[kv.second]);
+    if (!in.truth.empty()) gt->push_back(in.truth[kv.second]);
   }
   if (o.link_errors && !in.truth.empty()) {
     std::map<NodeId, Pose2D> truth_of, odom_of;
-    for (const auto& kv : frame_of) {
+    for (const auto& kv : r.frame_of) {
       truth_of[kv.first] = in.truth[kv.second];
       odom_of[kv.first] = in.frames[kv.second].odom;
     }
@@ -283,14 +202,18 @@ int main(int argc, char** argv) {
     if (s.ok()) s = writeMapServerFiles(grid, o.grid);
     if (!s.ok()) std::fprintf(stderr, "splam_replay: grid: %s\n", s.toString().c_str());
   }
-  const double med = quantile(times, 0.5), p99 = quantile(times, 0.99);
+}
+
+void printSummary(const Options& o, const Engine& engine, const Input& in, const RunStats& r,
+                  const std::vector<Pose2D>& est, const std::vector<Pose2D>& odo, const std::vector<Pose2D>& gt) {
+  const double med = quantile(r.times, 0.5), p99 = quantile(r.times, 0.99);
   std::printf("frames %zu, iterations %zu, nodes %zu (%zu in the final map), loop closures %zu, "
-              "proximity links %zu, rejected links %zu, store errors %zu\n",
-              in.frames.size(), times.size(), engine.memory().totalNodes(), est.size(), loops, proximity,
-              rejected, store_errors);
-  std::printf("neighbor links refined by ICP: %zu of %zu\n", refined, times.empty() ? 0 : times.size() - 1);
+              "proximity links %zu (%zu by the correlative search), rejected links %zu, store errors %zu\n",
+              in.frames.size(), r.times.size(), engine.memory().totalNodes(), est.size(), r.loops, r.proximity,
+              r.correlative, r.rejected, r.store_errors);
+  std::printf("neighbor links refined by ICP: %zu of %zu\n", r.refined, r.times.empty() ? 0 : r.times.size() - 1);
   std::printf("iteration time: median %.1f ms, p99 %.1f ms (T = %.0f ms); WM max %zu, LTM %zu\n", med, p99,
-              o.time_limit * 1000, wm_max, engine.memory().ltmSize());
+              o.time_limit * 1000, r.wm_max, engine.memory().ltmSize());
   char extra[512] = "";
   if (!gt.empty()) {
     const RelativeError re = relativePoseError(est, gt), ro = relativePoseError(odo, gt);
@@ -307,10 +230,43 @@ int main(int argc, char** argv) {
   std::printf("database: %s\n", o.db.c_str());
   if (o.json) {
     std::printf("{\"iterations\": %zu, \"nodes\": %zu, \"loop_closures\": %zu, \"proximity_links\": %zu, "
-                "\"rejected_links\": %zu, \"time_ms_median\": %.2f, \"time_ms_p99\": %.2f, \"wm_size_max\": %zu, "
-                "\"ltm_size\": %zu%s}\n",
-                times.size(), engine.memory().totalNodes(), loops, proximity, rejected, med, p99, wm_max,
-                engine.memory().ltmSize(), extra);
+                "\"correlative_links\": %zu, \"rejected_links\": %zu, \"time_ms_median\": %.2f, "
+                "\"time_ms_p99\": %.2f, \"wm_size_max\": %zu, \"ltm_size\": %zu%s}\n",
+                r.times.size(), engine.memory().totalNodes(), r.loops, r.proximity, r.correlative, r.rejected, med,
+                p99, r.wm_max, engine.memory().ltmSize(), extra);
   }
-  return store_errors ? 1 : 0;
+}
+
+int fail(const Status& s) {
+  std::fprintf(stderr, "splam_replay: %s\n", s.toString().c_str());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  try {
+    if (!splam_mm::tools::parseReplayOptions(argc, argv, &o)) {
+      return splam_mm::tools::replayUsage("give exactly one of --bag, --carmen, --mines (and known options)");
+    }
+  } catch (const std::exception&) {
+    return splam_mm::tools::replayUsage("bad number in the options");
+  }
+  Input in;
+  Status s = !o.carmen.empty() ? loadCarmen(o, &in) : !o.mines.empty() ? loadMines(o, &in) : loadBag(o, &in);
+  if (!s.ok()) return fail(s);
+  prepareInput(&o, &in);
+  EngineConfig cfg;
+  if (!splam_mm::tools::replayEngineConfig(o, &cfg)) return splam_mm::tools::replayUsage("--backend toro|exact");
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());
+  std::shared_ptr<SqliteStore> store(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());
+  if (!store) return fail(s);
+  Engine engine(cfg, store);
+  if (!(s = engine.init(in.frames.empty() ? 0.0 : in.frames.front().stamp)).ok()) return fail(s);
+  const RunStats r = run(&engine, in);
+  std::vector<Pose2D> est, odo, gt;
+  writeOutputs(o, engine, in, r, &est, &odo, &gt);
+  printSummary(o, engine, in, r, est, odo, gt);
+  return r.store_errors ? 1 : 0;
 }

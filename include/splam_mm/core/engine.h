@@ -81,6 +81,7 @@ struct EngineStatistics {
   int loop_inliers = 0;
   std::string loop_rejection;           // why a proposed closure was refused
   int proximity_links = 0;
+  int correlative_links = 0;            // proposed proximity links found by the correlative search
   int rejected_links = 0;               // removed by the optimizer's loop-closure safety check
   int retrieved = 0, transferred = 0;
   bool neighbor_refined = false;        // ICP accepted on the neighbor link

@@ -48,6 +48,7 @@ void Engine::detectProximity(NodeId id, EngineStatistics* st) {
   ProximityResult pr;
   Status s = core::detectProximity(in, config_.proximity, scans, visual, &pr);
   if (!s.ok()) st->warnings.push_back("proximity: " + s.message());
+  st->correlative_links = pr.correlative_links;
   for (const Link& l : pr.links) {
     if (memory_->addLink(l).ok()) {
       ++st->proximity_links;

@@ -123,6 +123,9 @@ Status IcpConfig::validate() const {
   }
   if (normal_neighbors < 3) return invalid("icp/normal_neighbors must be >= 3");
   if (!(min_sigma > 0.0)) return invalid("icp/min_sigma must be > 0");
+  if (!(information_scale > 0.0 && std::isfinite(information_scale))) {
+    return invalid("icp/information_scale must be finite and > 0");
+  }
   return Status::Ok();
 }
 
@@ -175,7 +178,7 @@ Status Icp2D::align(const LaserScan2D& reference, const LaserScan2D& moving, con
   out.correspondence_ratio = static_cast<double>(fin.matched) / static_cast<double>(mov.size());
   out.rmse = fin.rows > 0 ? std::sqrt(fin.sum_sq / fin.rows) : 0.0;
   out.transform = out.converged ? T : guess;
-  out.information = informationOf(fin, T, config_.min_sigma);
+  out.information = config_.information_scale * informationOf(fin, T, config_.min_sigma);
   const Pose2D correction = guess.inverse() * T;
   if (!out.converged) {
     out.reason = "ICP did not converge in " + std::to_string(config_.max_iterations) + " iterations";

@@ -1,6 +1,7 @@
 #include "splam_mm/core/laser/proximity_detection.h"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
 
 namespace splam_mm {
@@ -11,8 +12,48 @@ Status ProximityConfig::validate() const {
   if (!(close_radius > 0.0 && close_radius <= radius)) {
     return Status(StatusCode::kInvalidArgument, "proximity/close_radius must be in (0, proximity/radius]");
   }
-  return icp.validate();
+  if (!(correlative_icp_initial_distance >= icp.max_correspondence_distance)) {
+    return Status(StatusCode::kInvalidArgument,
+                  "proximity/correlative/icp_initial_distance must be >= the ICP's max_correspondence_distance");
+  }
+  Status s = correlative.validate();
+  return s.ok() ? icp.validate() : s;
 }
+
+namespace {
+
+// ICP of the new scan against the merged scans from the graph's guess and, depending on the
+// correlative mode, from the correlative search's best pose. True when a registration is accepted.
+bool registerGroup(const LaserScan2D& merged, const LaserScan2D& scan, const Pose2D& guess,
+                   const ProximityConfig& config, IcpResult* r, bool* correlative, std::string* why) {
+  *correlative = false;
+  const int mode = config.correlative.mode;
+  if (mode != 2) {
+    const Status st = Icp2D(config.icp).align(merged, scan, guess, r);
+    if (st.ok() && r->accepted) return true;
+    *why = st.ok() ? r->reason : st.message();
+    if (mode == 0) return false;
+  }
+  CorrelativeResult c;
+  const Status cs = CorrelativeMatcher(config.correlative).match(merged, scan, guess, &c);
+  if (!cs.ok() || !c.matched) {
+    *why += (why->empty() ? "" : "; ") + std::string("correlative: ") +
+            (cs.ok() ? "best score " + std::to_string(c.score) + " < min_score" : cs.message());
+    return false;
+  }
+  IcpConfig refine = config.icp;
+  refine.initial_correspondence_distance = config.correlative_icp_initial_distance;
+  const Status st = Icp2D(refine).align(merged, scan, c.transform, r);
+  if (!st.ok() || !r->accepted) {
+    *why += (why->empty() ? "" : "; ") + std::string("ICP from the correlative pose: ") +
+            (st.ok() ? r->reason : st.message());
+    return false;
+  }
+  *correlative = true;
+  return true;
+}
+
+}  // namespace
 
 std::vector<ProximityGroup> proximityGroups(const ProximityInput& in, const ProximityConfig& config) {
   std::set<NodeId> candidates;
@@ -98,7 +139,6 @@ Status detectProximity(const ProximityInput& in, const ProximityConfig& config, 
     if (loop && l.from == in.new_id) linked.insert(l.to);
     if (loop && l.to == in.new_id) linked.insert(l.from);
   }
-  const Icp2D icp(config.icp);
   for (const ProximityGroup& g : out.groups) {
     if (g.distance > config.close_radius) {
       ++out.too_far;
@@ -119,13 +159,17 @@ Status detectProximity(const ProximityInput& in, const ProximityConfig& config, 
     const LaserScan2D merged = mergeGroupScans(g.nodes, g.nearest, in.poses, config.close_radius, scans);
     const Pose2D guess = in.poses.at(g.nearest).inverse() * in.new_pose;
     IcpResult r;
-    st = icp.align(merged, in.new_scan, guess, &r);
-    if (!st.ok() || !r.accepted) {
+    bool correlative = false;
+    std::string why;
+    if (!registerGroup(merged, in.new_scan, guess, config, &r, &correlative, &why)) {
       ++out.icp_rejected;
-      out.rejections.push_back("group of " + std::to_string(g.nearest) + ": " + (st.ok() ? r.reason : st.message()));
+      out.rejections.push_back("group of " + std::to_string(g.nearest) + ": " + why);
       continue;
     }
-    out.links.push_back(Link(g.nearest, in.new_id, LinkType::kProximity, r.transform, r.information).inverse());
+    out.correlative_links += correlative;
+    out.links.push_back(Link(g.nearest, in.new_id, LinkType::kProximity, r.transform,
+                             r.information)
+                            .inverse());
   }
   *result = std::move(out);
   return Status::Ok();

@@ -132,6 +132,45 @@ TEST(ProximityDetection, IcpProximityLinkCorrectsTheGraphGuess) {
   EXPECT_TRUE(l.isValid());
 }
 
+TEST(ProximityDetection, CorrelativeSearchRecoversAGuessBeyondIcpReach) {
+  // The graph believes (2.85, -0.4, 0.33): 0.9 m and 16 deg from the truth (2.1, 0.1, 0.05).
+  const Scene s = scene(Pose2D(2.1, 0.1, 0.05), Pose2D(2.85, -0.4, 0.33));
+  const Pose2D truth = s.truth.at(50).inverse() * s.truth.at(7);  // nearest node: 7 at (3.0, 0)
+  // This room is simple enough for ICP's own basin; its correction limit (0.5 m here) makes plain
+  // ICP from the guess refuse, as a far revisit does on the real logs.
+  ProximityConfig c;
+  c.icp.max_translation = 0.5;
+  c.correlative.mode = 0;  // plain ICP: no link, or a wrong one
+  ProximityResult plain;
+  ASSERT_TRUE(detectProximity(s.input, c, s.provider(), nullptr, &plain).ok());
+  const bool plain_ok = plain.links.size() == 1 && translationDistance(plain.links[0].transform, truth) < 0.05;
+  EXPECT_FALSE(plain_ok);
+  for (int mode : {1, 2}) {
+    c.correlative.mode = mode;
+    ProximityResult r;
+    ASSERT_TRUE(detectProximity(s.input, c, s.provider(), nullptr, &r).ok());
+    ASSERT_EQ(r.links.size(), 1u) << "mode " << mode << ": " << (r.rejections.empty() ? "" : r.rejections[0]);
+    EXPECT_EQ(r.links[0].to, 7);
+    EXPECT_EQ(r.correlative_links, 1);
+    EXPECT_LT(translationDistance(r.links[0].transform, truth), 0.01) << "mode " << mode;
+    EXPECT_LT(angleDistance(r.links[0].transform, truth), 0.005) << "mode " << mode;
+  }
+}
+
+TEST(ProximityDetection, InformationScaleMultipliesTheLinkInformation) {
+  const Scene s = scene(Pose2D(2.1, 0.1, 0.05), Pose2D(2.2, 0.05, 0.02));
+  ProximityConfig c;
+  ProximityResult one, scaled;
+  ASSERT_TRUE(detectProximity(s.input, c, s.provider(), nullptr, &one).ok());
+  c.icp.information_scale = 0.25;
+  ASSERT_TRUE(detectProximity(s.input, c, s.provider(), nullptr, &scaled).ok());
+  ASSERT_EQ(one.links.size(), 1u);
+  ASSERT_EQ(scaled.links.size(), 1u);
+  EXPECT_TRUE(scaled.links[0].information.isApprox(0.25 * one.links[0].information, 1e-9));
+  c.icp.information_scale = 0.0;
+  EXPECT_FALSE(c.validate().ok());
+}
+
 TEST(ProximityDetection, GroupAlreadyLinkedByALoopClosureIsSkipped) {
   Scene s = scene(Pose2D(2.1, 0.1, 0.05), Pose2D(2.1, 0.1, 0.05));
   s.input.links.emplace_back(50, 7, LinkType::kLoopClosure, Pose2D(0.9, -0.1, 0));

@@ -12,7 +12,7 @@
 // information: Fisher information of the point-to-line residuals, normalized per point
 // ((J^T J / N) / sigma^2, sigma^2 the residual variance), expressed for a right perturbation
 // (x, y, theta) of T as Link::information expects; eigenvalues floored so that it stays positive
-// definite along degenerate directions (corridors), where it is tiny.
+// definite along degenerate directions (corridors), where it is tiny; then times information_scale.
 #pragma once
 
 #include <string>
@@ -47,6 +47,9 @@ struct IcpConfig {
   int normal_neighbors = 5;
   /** `icp/min_sigma` (m): floor of the residual standard deviation used in the information. */
   double min_sigma = 0.01;
+  /** `icp/information_scale`: multiplies the information (calibration against measured link
+   *  errors: mean chi2 of the links ~ 3, README "Offline replay"). */
+  double information_scale = 1.0;
 
   Status validate() const;
 };

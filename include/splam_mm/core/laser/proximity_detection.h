@@ -11,7 +11,11 @@
 //    returns a link, it becomes a visual_proximity link.
 // 5. Otherwise the group's scans are merged in the nearest node's frame, keeping one node per
 //    L-radius cluster (the most recent, i.e. the largest id, wins), and registered by ICP against
-//    the new scan from the graph's guess; an accepted ICP gives a proximity link.
+//    the new scan from the graph's guess; an accepted ICP gives a proximity link. With
+//    `correlative.mode` 1, a group whose ICP is not accepted gets a second chance: a correlative
+//    search (CorrelativeMatcher, +- window around the guess) then ICP from its best pose; with
+//    mode 2 every group is initialized that way.
+// The information of a proximity link is the proximity ICP's (`icp.information_scale` calibrates it).
 // Links go from the new node to the group's nearest node (transform: pose of the nearest node in
 // the new node's frame). Plain data in, proposed links out: nothing is modified.
 #pragma once
@@ -23,6 +27,7 @@
 #include <vector>
 
 #include "splam_mm/core/common/status.h"
+#include "splam_mm/core/laser/correlative_matcher.h"
 #include "splam_mm/core/laser/icp2d.h"
 #include "splam_mm/core/memory/link.h"
 #include "splam_mm/core/memory/node.h"
@@ -37,6 +42,11 @@ struct ProximityConfig {
   double close_radius = 0.5;
   /** ICP of the merged scans against the new scan (C and the ICP parameters). */
   IcpConfig icp;
+  /** Capture-range search for the proximity ICP (`proximity/correlative/...`). */
+  CorrelativeConfig correlative;
+  /** `proximity/correlative/icp_initial_distance` (m): initial matching distance of the ICP that
+   *  refines the correlative pose (it is within a grid cell or two of the optimum). */
+  double correlative_icp_initial_distance = 0.3;
 
   Status validate() const;
 };
@@ -68,6 +78,7 @@ struct ProximityResult {
   int too_far = 0;                         // groups whose nearest node is beyond L
   int already_linked = 0;
   int icp_rejected = 0;
+  int correlative_links = 0;               // links whose ICP started from the correlative pose
   std::vector<std::string> rejections;     // why ICP links were not proposed
 };
 

@@ -1,0 +1,137 @@
+// splam_replay's command line: the options, their parsing, and the engine configuration they give.
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "splam_mm/core/engine.h"
+#include "splam_mm/core/geometry/trajectory.h"
+
+namespace splam_mm {
+namespace tools {
+
+struct ReplayOptions {
+  std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
+  std::string trajectory, odom_trajectory, grid;
+  bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_model = false,
+       odom_fusion = true;
+  /** --carmen-profile / --no-carmen-profile: the CARMEN proximity profile (L 2.0 m, C 0.5, 3.0 m
+   *  initial matching distance, 2.5 m correction limit); -1 = default (on with --carmen). */
+  int carmen_profile = -1;
+  uint32_t seed = 1;
+  double time_limit = 0.2, period = -1, max_link_chi2 = -1, close_radius = -1, proximity_ratio = -1;
+  double proximity_icp_distance = -1, proximity_max_translation = -1;
+  int correlative_mode = -1;
+  double correlative_window = -1, correlative_rotation = -1, proximity_info_scale = -1, icp_info_scale = -1;
+  std::string backend;
+  size_t max_frames = 0;
+};
+
+inline int replayUsage(const char* why) {
+  if (why) std::fprintf(stderr, "splam_replay: %s\n", why);
+  std::fprintf(stderr,
+               "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
+               "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
+               "       [--backend toro|exact] [--max-link-chi2 X]\n"
+               "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n"
+               "       [--link-errors] [--odom-model] [--no-odom-fusion] [--carmen-profile | --no-carmen-profile]\n"
+               "       [--close-radius M] [--proximity-ratio R] [--proximity-icp-distance M]\n"
+               "       [--proximity-max-translation M] [--correlative 0|1|2] [--correlative-window M]\n"
+               "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n");
+  return 2;
+}
+
+/** False on an unknown option or a missing value; throws std::exception on a bad number. */
+inline bool parseReplayFlag(const std::string& a, ReplayOptions* o) {
+  if (a == "--odom-noise") o->odom_noise = true;
+  else if (a == "--laser-only") o->laser_only = true;
+  else if (a == "--json") o->json = true;
+  else if (a == "--link-errors") o->link_errors = true;
+  else if (a == "--odom-model") o->odom_model = true;
+  else if (a == "--no-odom-fusion") o->odom_fusion = false;
+  else if (a == "--carmen-profile") o->carmen_profile = 1;
+  else if (a == "--no-carmen-profile") o->carmen_profile = 0;
+  else return false;
+  return true;
+}
+
+inline bool parseReplayValue(const std::string& a, const std::string& v, ReplayOptions* o) {
+  if (a == "--bag") o->bag = v;
+  else if (a == "--carmen") o->carmen = v;
+  else if (a == "--mines") o->mines = v;
+  else if (a == "--db") o->db = v;
+  else if (a == "--scan-topic") o->scan_topic = v;
+  else if (a == "--trajectory") o->trajectory = v;
+  else if (a == "--odom-trajectory") o->odom_trajectory = v;
+  else if (a == "--grid") o->grid = v;
+  else if (a == "--backend") o->backend = v;
+  else if (a == "--seed") o->seed = static_cast<uint32_t>(std::stoul(v));
+  else if (a == "--max-frames") o->max_frames = std::stoul(v);
+  else if (a == "--correlative") o->correlative_mode = std::stoi(v);
+  else if (a == "--time-limit") o->time_limit = std::stod(v);
+  else if (a == "--period") o->period = std::stod(v);
+  else if (a == "--max-link-chi2") o->max_link_chi2 = std::stod(v);
+  else if (a == "--close-radius") o->close_radius = std::stod(v);
+  else if (a == "--proximity-ratio") o->proximity_ratio = std::stod(v);
+  else if (a == "--proximity-icp-distance") o->proximity_icp_distance = std::stod(v);
+  else if (a == "--proximity-max-translation") o->proximity_max_translation = std::stod(v);
+  else if (a == "--correlative-window") o->correlative_window = std::stod(v);
+  else if (a == "--correlative-rotation") o->correlative_rotation = std::stod(v);
+  else if (a == "--proximity-info-scale") o->proximity_info_scale = std::stod(v);
+  else if (a == "--icp-info-scale") o->icp_info_scale = std::stod(v);
+  else return false;
+  return true;
+}
+
+inline bool parseReplayOptions(int argc, char** argv, ReplayOptions* o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (parseReplayFlag(a, o)) continue;
+    if (i + 1 >= argc || !parseReplayValue(a, argv[i + 1], o)) return false;
+    ++i;
+  }
+  return (!o->bag.empty()) + (!o->carmen.empty()) + (!o->mines.empty()) == 1;
+}
+
+// The engine's odometry covariance from the noise model the replay applies: per-frame sigmas, the
+// systematic errors added to them as if they were random (an upper bound), small floors.
+inline void setOdometryModel(const core::OdometryNoiseModel& m, core::EngineConfig* cfg) {
+  cfg->odometry_linear_variance = 1e-6;
+  cfg->odometry_angular_variance = 1e-7;
+  cfg->odometry_linear_sigma_per_m = m.translation_sigma_ratio + std::abs(m.distance_scale_error);
+  cfg->odometry_angular_sigma_per_rad = m.rotation_sigma_ratio;
+  cfg->odometry_angular_sigma_per_m = m.rotation_sigma_per_meter + std::abs(m.heading_drift_per_meter);
+}
+
+/** The engine configuration of the options (laser only: these formats carry no images). */
+inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) {
+  cfg->memory.time_limit = o.time_limit;
+  if (o.period >= 0) cfg->acquisition_period = o.period;
+  if (o.max_link_chi2 >= 0) cfg->optimizer.max_link_chi2 = o.max_link_chi2;
+  cfg->fuse_odometry_with_icp = o.odom_fusion;
+  if (o.icp_info_scale > 0) cfg->icp.information_scale = o.icp_info_scale;
+  core::ProximityConfig& p = cfg->proximity;
+  p.icp = cfg->icp;
+  if (o.carmen_profile == 1 || (o.carmen_profile < 0 && !o.carmen.empty())) {
+    p.close_radius = 2.0;
+    p.icp.correspondence_ratio = 0.5;
+    p.icp.initial_correspondence_distance = 3.0;
+    p.icp.max_translation = 2.5;
+  }
+  if (o.close_radius > 0) p.close_radius = o.close_radius;
+  if (o.proximity_ratio >= 0) p.icp.correspondence_ratio = o.proximity_ratio;
+  if (o.proximity_icp_distance > 0) p.icp.initial_correspondence_distance = o.proximity_icp_distance;
+  if (o.proximity_max_translation >= 0) p.icp.max_translation = o.proximity_max_translation;
+  if (o.proximity_info_scale > 0) p.icp.information_scale = o.proximity_info_scale;
+  if (o.correlative_mode >= 0) p.correlative.mode = o.correlative_mode;
+  if (o.correlative_window >= 0) p.correlative.window_translation = o.correlative_window;
+  if (o.correlative_rotation >= 0) p.correlative.window_rotation = o.correlative_rotation;
+  if (o.odom_noise && o.odom_model) setOdometryModel(core::OdometryNoiseModel(), cfg);
+  if (!o.backend.empty() && !core::parseBackend(o.backend, &cfg->optimizer.backend)) return false;
+  cfg->use_vision = false;
+  return true;
+}
+
+}  // namespace tools
+}  // namespace splam_mm
