@@ -25,8 +25,9 @@ proximity:
     window_translation: 1.0             # m: +- x and y searched around the guess
     window_rotation: 0.35               # rad: +- theta searched (20 deg)
     resolution: 0.05                    # m: likelihood grid cell and translation step
-    angular_step: 0.0087                # rad: rotation step (0.5 deg)
+    angular_step: 0.0175                # rad: rotation step (1 deg; the ICP refines it)
     sigma: 0.05                         # m: standard deviation of the likelihood field around the group's points
-    max_points: 150                     # new-scan points scored (evenly subsampled)
+    max_points: 100                     # new-scan points scored (evenly subsampled)
     min_score: 0.3                      # best mean likelihood (0..1) below which there is no candidate
     icp_initial_distance: 0.3           # m: initial matching distance of the ICP that refines the correlative pose
+    max_searches: 1                     # correlative searches per new node at most (nearest groups first)

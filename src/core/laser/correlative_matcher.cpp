@@ -73,6 +73,56 @@ std::vector<Eigen::Vector2d> subsample(const LaserScan2D& s, int max_points) {
   return out;
 }
 
+constexpr int kBlock = 4;  // fine offsets per coarse block side (branch and bound)
+
+// P(x, y) = max of the grid over the kBlock x kBlock cells from (x, y): an upper bound of any
+// fine offset of a block, for every point (Olson's multi-resolution bound).
+struct Pooled {
+  int w = 0, h = 0;  // indices -kBlock+1 .. w-1 of the grid, stored shifted
+  std::vector<float> v;
+  float at(int ix, int iy) const {
+    ix += kBlock - 1;
+    iy += kBlock - 1;
+    return ix < 0 || iy < 0 || ix >= w || iy >= h ? 0.f : v[iy * w + ix];
+  }
+};
+
+Pooled pool(const Grid& g) {
+  Pooled p;
+  p.w = g.w + kBlock - 1;
+  p.h = g.h + kBlock - 1;
+  std::vector<float> rows(static_cast<size_t>(p.w) * g.h, 0.f);
+  for (int y = 0; y < g.h; ++y) {
+    for (int x = 0; x < p.w; ++x) {
+      float m = 0.f;
+      for (int d = 0; d < kBlock; ++d) m = std::max(m, g.at(x - (kBlock - 1) + d, y));
+      rows[y * p.w + x] = m;
+    }
+  }
+  p.v.assign(static_cast<size_t>(p.w) * p.h, 0.f);
+  for (int y = 0; y < p.h; ++y) {
+    for (int x = 0; x < p.w; ++x) {
+      float m = 0.f;
+      for (int d = 0; d < kBlock; ++d) {
+        const int yy = y - (kBlock - 1) + d;
+        if (yy >= 0 && yy < g.h) m = std::max(m, rows[yy * p.w + x]);
+      }
+      p.v[y * p.w + x] = m;
+    }
+  }
+  return p;
+}
+
+struct Rotation {
+  double theta = 0.0;
+  std::vector<int> cx, cy;  // grid cell of every point at offset 0
+};
+
+struct Block {
+  double upper = 0.0;
+  int r = 0, ox = 0, oy = 0;  // rotation index, first fine offset of the block
+};
+
 }  // namespace
 
 Status CorrelativeConfig::validate() const {
@@ -94,6 +144,46 @@ Status CorrelativeConfig::validate() const {
   return Status::Ok();
 }
 
+namespace {
+
+struct Search {
+  const Grid& g;
+  const std::vector<Rotation>& rots;
+  int nt;
+  double angular_step;
+  int scored = 0;
+  double fine(const Rotation& R, int ox, int oy) {
+    ++scored;
+    double sum = 0.0;
+    for (size_t i = 0; i < R.cx.size(); ++i) sum += g.at(R.cx[i] + ox, R.cy[i] + oy);
+    return sum;
+  }
+};
+
+std::vector<Block> rankBlocks(const Grid& g, const std::vector<Rotation>& rots, int nt) {
+  const Pooled p = pool(g);
+  std::vector<Block> blocks;
+  for (size_t r = 0; r < rots.size(); ++r) {
+    for (int oy = -nt; oy <= nt; oy += kBlock) {
+      for (int ox = -nt; ox <= nt; ox += kBlock) {
+        Block b;
+        b.r = static_cast<int>(r);
+        b.ox = ox;
+        b.oy = oy;
+        for (size_t i = 0; i < rots[r].cx.size(); ++i) b.upper += p.at(rots[r].cx[i] + ox, rots[r].cy[i] + oy);
+        blocks.push_back(b);
+      }
+    }
+  }
+  std::stable_sort(blocks.begin(), blocks.end(), [](const Block& a, const Block& b) { return a.upper > b.upper; });
+  return blocks;
+}
+
+}  // namespace
+
+// Branch and bound over kBlock x kBlock blocks of offsets: blocks in decreasing upper bound, each
+// evaluated at full resolution until the bound cannot beat the best; then the ambiguity test
+// evaluates far offsets only in blocks whose bound exceeds max_ambiguity * best.
 Status CorrelativeMatcher::match(const LaserScan2D& reference, const LaserScan2D& moving, const Pose2D& guess,
                                  CorrelativeResult* result) const {
   Status s = config_.validate();
@@ -105,45 +195,51 @@ Status CorrelativeMatcher::match(const LaserScan2D& reference, const LaserScan2D
   const Grid g = buildGrid(reference, pts, guess, config_);
   const int nt = static_cast<int>(std::floor(config_.window_translation / g.res + 1e-9));
   const int nr = static_cast<int>(std::floor(config_.window_rotation / config_.angular_step + 1e-9));
+  std::vector<Rotation> rots;
+  for (int r = -nr; r <= nr; ++r) {
+    Rotation R;
+    R.theta = guess.theta + r * config_.angular_step;
+    const Pose2D rot(guess.x, guess.y, R.theta);
+    for (const auto& p : pts) {
+      const Eigen::Vector2d q = rot.transformPoint(p);
+      R.cx.push_back(static_cast<int>(std::floor((q.x() - g.x0) / g.res)));
+      R.cy.push_back(static_cast<int>(std::floor((q.y() - g.y0) / g.res)));
+    }
+    rots.push_back(std::move(R));
+  }
+  const std::vector<Block> blocks = rankBlocks(g, rots, nt);
+  Search search{g, rots, nt, config_.angular_step};
   CorrelativeResult out;
   double best = -1.0, best_cost = 1e300;
   int best_ox = 0, best_oy = 0;
-  const int side = 2 * nt + 1;
-  std::vector<double> per_offset(static_cast<size_t>(side) * side, 0.0);  // best over rotations
-  std::vector<int> cx(pts.size()), cy(pts.size());
-  for (int r = -nr; r <= nr; ++r) {
-    const Pose2D rot(guess.x, guess.y, guess.theta + r * config_.angular_step);
-    for (size_t i = 0; i < pts.size(); ++i) {
-      const Eigen::Vector2d q = rot.transformPoint(pts[i]);
-      cx[i] = static_cast<int>(std::floor((q.x() - g.x0) / g.res));
-      cy[i] = static_cast<int>(std::floor((q.y() - g.y0) / g.res));
-    }
-    for (int oy = -nt; oy <= nt; ++oy) {
-      for (int ox = -nt; ox <= nt; ++ox) {
-        double sum = 0.0;
-        for (size_t i = 0; i < pts.size(); ++i) sum += g.at(cx[i] + ox, cy[i] + oy);
-        ++out.poses_scored;
-        double& po = per_offset[(oy + nt) * side + (ox + nt)];
-        po = std::max(po, sum);
-        // Ties go to the pose nearest the guess (deterministic whatever the loop order).
-        const double cost = std::hypot(ox, oy) * g.res + std::abs(r * config_.angular_step);
+  for (const Block& b : blocks) {
+    if (b.upper < best - 1e-9) break;
+    for (int oy = b.oy; oy < b.oy + kBlock && oy <= nt; ++oy) {
+      for (int ox = b.ox; ox < b.ox + kBlock && ox <= nt; ++ox) {
+        const double sum = search.fine(rots[b.r], ox, oy);
+        // Ties go to the pose nearest the guess (deterministic whatever the order).
+        const double cost = std::hypot(ox, oy) * g.res + std::abs((b.r - nr) * config_.angular_step);
         if (sum > best + 1e-9 || (sum > best - 1e-9 && cost < best_cost)) {
           best = sum;
           best_cost = cost;
-          out.transform = Pose2D(guess.x + ox * g.res, guess.y + oy * g.res, rot.theta);
+          out.transform = Pose2D(guess.x + ox * g.res, guess.y + oy * g.res, rots[b.r].theta);
           best_ox = ox;
           best_oy = oy;
         }
       }
     }
   }
-  double second = 0.0;
-  for (int oy = -nt; oy <= nt; ++oy) {
-    for (int ox = -nt; ox <= nt; ++ox) {
-      if (std::hypot(ox - best_ox, oy - best_oy) * g.res <= config_.ambiguity_radius) continue;
-      second = std::max(second, per_offset[(oy + nt) * side + (ox + nt)]);
+  double second = 0.0;  // exact up to max_ambiguity * best, a lower bound above it
+  for (const Block& b : blocks) {
+    if (b.upper <= config_.max_ambiguity * best || second > config_.max_ambiguity * best) break;
+    for (int oy = b.oy; oy < b.oy + kBlock && oy <= nt; ++oy) {
+      for (int ox = b.ox; ox < b.ox + kBlock && ox <= nt; ++ox) {
+        if (std::hypot(ox - best_ox, oy - best_oy) * g.res <= config_.ambiguity_radius) continue;
+        second = std::max(second, search.fine(rots[b.r], ox, oy));
+      }
     }
   }
+  out.poses_scored = search.scored;
   out.score = best / static_cast<double>(pts.size());
   out.ambiguity = best > 0.0 ? second / best : 1.0;
   out.matched = out.score >= config_.min_score && out.ambiguity <= config_.max_ambiguity;

@@ -16,6 +16,9 @@ Status ProximityConfig::validate() const {
     return Status(StatusCode::kInvalidArgument,
                   "proximity/correlative/icp_initial_distance must be >= the ICP's max_correspondence_distance");
   }
+  if (correlative_max_searches < 0) {
+    return Status(StatusCode::kInvalidArgument, "proximity/correlative/max_searches must be >= 0");
+  }
   Status s = correlative.validate();
   return s.ok() ? icp.validate() : s;
 }
@@ -25,9 +28,9 @@ namespace {
 // ICP of the new scan against the merged scans from the graph's guess and, depending on the
 // correlative mode, from the correlative search's best pose. True when a registration is accepted.
 bool registerGroup(const LaserScan2D& merged, const LaserScan2D& scan, const Pose2D& guess,
-                   const ProximityConfig& config, IcpResult* r, bool* correlative, std::string* why) {
+                   const ProximityConfig& config, int* searches, IcpResult* r, bool* correlative, std::string* why) {
   *correlative = false;
-  const int mode = config.correlative.mode;
+  const int mode = *searches < config.correlative_max_searches ? config.correlative.mode : 0;
   if (mode != 2) {
     const Status st = Icp2D(config.icp).align(merged, scan, guess, r);
     if (st.ok() && r->accepted) return true;
@@ -35,10 +38,13 @@ bool registerGroup(const LaserScan2D& merged, const LaserScan2D& scan, const Pos
     if (mode == 0) return false;
   }
   CorrelativeResult c;
+  ++*searches;
   const Status cs = CorrelativeMatcher(config.correlative).match(merged, scan, guess, &c);
   if (!cs.ok() || !c.matched) {
     *why += (why->empty() ? "" : "; ") + std::string("correlative: ") +
-            (cs.ok() ? "best score " + std::to_string(c.score) + " < min_score" : cs.message());
+            (cs.ok() ? "no unique match (score " + std::to_string(c.score) + ", ambiguity " +
+                          std::to_string(c.ambiguity) + ")"
+                    : cs.message());
     return false;
   }
   IcpConfig refine = config.icp;
@@ -139,6 +145,7 @@ Status detectProximity(const ProximityInput& in, const ProximityConfig& config, 
     if (loop && l.from == in.new_id) linked.insert(l.to);
     if (loop && l.to == in.new_id) linked.insert(l.from);
   }
+  int searches = 0;
   for (const ProximityGroup& g : out.groups) {
     if (g.distance > config.close_radius) {
       ++out.too_far;
@@ -161,7 +168,7 @@ Status detectProximity(const ProximityInput& in, const ProximityConfig& config, 
     IcpResult r;
     bool correlative = false;
     std::string why;
-    if (!registerGroup(merged, in.new_scan, guess, config, &r, &correlative, &why)) {
+    if (!registerGroup(merged, in.new_scan, guess, config, &searches, &r, &correlative, &why)) {
       ++out.icp_rejected;
       out.rejections.push_back("group of " + std::to_string(g.nearest) + ": " + why);
       continue;

@@ -29,12 +29,12 @@ struct CorrelativeConfig {
   double window_rotation = 0.35;
   /** `proximity/correlative/resolution` (m): grid cell and translation step. */
   double resolution = 0.05;
-  /** `proximity/correlative/angular_step` (rad): rotation step (0.5 deg). */
-  double angular_step = 0.0087;
+  /** `proximity/correlative/angular_step` (rad): rotation step (1 deg; the ICP refines it). */
+  double angular_step = 0.0175;
   /** `proximity/correlative/sigma` (m): standard deviation of the likelihood field. */
   double sigma = 0.05;
   /** `proximity/correlative/max_points`: moving points used (evenly subsampled). */
-  int max_points = 150;
+  int max_points = 100;
   /** `proximity/correlative/min_score`: best mean likelihood (0..1) below which there is no match. */
   double min_score = 0.3;
   /** `proximity/correlative/ambiguity_radius` (m) and `max_ambiguity`: the best score among

@@ -47,6 +47,9 @@ struct ProximityConfig {
   /** `proximity/correlative/icp_initial_distance` (m): initial matching distance of the ICP that
    *  refines the correlative pose (it is within a grid cell or two of the optimum). */
   double correlative_icp_initial_distance = 0.3;
+  /** `proximity/correlative/max_searches`: correlative searches per new node at most (nearest
+   *  groups first; each costs ~10-40 ms). */
+  int correlative_max_searches = 1;
 
   Status validate() const;
 };
