@@ -17,7 +17,8 @@ struct ReplayOptions {
   bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_model = false,
        odom_fusion = true;
   /** --carmen-profile / --no-carmen-profile: the CARMEN proximity profile (L 2.0 m, C 0.5, 3.0 m
-   *  initial matching distance, 2.5 m correction limit); -1 = default (on with --carmen). */
+   *  initial matching distance, 2.5 m correction limit, information scale 0.3); -1 = default (on
+   *  with --carmen). */
   int carmen_profile = -1;
   uint32_t seed = 1;
   double time_limit = 0.2, period = -1, max_link_chi2 = -1, close_radius = -1, proximity_ratio = -1;
@@ -118,6 +119,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
     p.icp.correspondence_ratio = 0.5;
     p.icp.initial_correspondence_distance = 3.0;
     p.icp.max_translation = 2.5;
+    p.icp.information_scale = 0.3;  // mean chi2 of the proximity links 4-11 instead of 13-63 (README)
   }
   if (o.close_radius > 0) p.close_radius = o.close_radius;
   if (o.proximity_ratio >= 0) p.icp.correspondence_ratio = o.proximity_ratio;
