@@ -42,6 +42,8 @@ icp:
 proximity:
   radius: 4.0                    # R (m), also Heuristic 2's radius
   close_radius: 0.5              # L (m)
+  correlative:
+    mode: 1                      # capture-range search when the proximity ICP is refused (0 off, 2 always; config/laser.yaml)
 loop_closure:
   threshold: 0.11                # H
   icp_refinement: true           # a visual closure must also pass ICP when both nodes have scans
