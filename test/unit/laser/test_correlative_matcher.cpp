@@ -97,8 +97,7 @@ TEST(CorrelativeMatcher, RegistersDifferentRealScansFromAFarGuessOrRefuses) {
   }
   EXPECT_EQ(tried, 12);
   EXPECT_EQ(wrong, 0);        // 4 pairs along corridors give a wrong peak 1.1-1.5 m away: refused
-  EXPECT_GE(recovered, 5);    // 6 measured. Plain ICP from the same guesses finds 8 of these 12
-                              // (a real scan pair is easier for it than the rotated copy above):
+  EXPECT_GE(recovered, 5);    // 6 measured. Plain ICP from the same guesses finds 8 of these 12:
                               // proximity detection runs the search only when ICP is not accepted.
 }
 
