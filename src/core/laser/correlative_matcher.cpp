@@ -160,6 +160,24 @@ struct Search {
   }
 };
 
+// The points' cells at offset 0 for each rotation guess.theta + r * step, r in [-nr, nr].
+std::vector<Rotation> rotations(const std::vector<Eigen::Vector2d>& pts, const Pose2D& guess, const Grid& g, int nr,
+                                double step) {
+  std::vector<Rotation> rots;
+  for (int r = -nr; r <= nr; ++r) {
+    Rotation R;
+    R.theta = guess.theta + r * step;
+    const Pose2D rot(guess.x, guess.y, R.theta);
+    for (const auto& p : pts) {
+      const Eigen::Vector2d q = rot.transformPoint(p);
+      R.cx.push_back(static_cast<int>(std::floor((q.x() - g.x0) / g.res)));
+      R.cy.push_back(static_cast<int>(std::floor((q.y() - g.y0) / g.res)));
+    }
+    rots.push_back(std::move(R));
+  }
+  return rots;
+}
+
 std::vector<Block> rankBlocks(const Grid& g, const std::vector<Rotation>& rots, int nt) {
   const Pooled p = pool(g);
   std::vector<Block> blocks;
@@ -195,18 +213,7 @@ Status CorrelativeMatcher::match(const LaserScan2D& reference, const LaserScan2D
   const Grid g = buildGrid(reference, pts, guess, config_);
   const int nt = static_cast<int>(std::floor(config_.window_translation / g.res + 1e-9));
   const int nr = static_cast<int>(std::floor(config_.window_rotation / config_.angular_step + 1e-9));
-  std::vector<Rotation> rots;
-  for (int r = -nr; r <= nr; ++r) {
-    Rotation R;
-    R.theta = guess.theta + r * config_.angular_step;
-    const Pose2D rot(guess.x, guess.y, R.theta);
-    for (const auto& p : pts) {
-      const Eigen::Vector2d q = rot.transformPoint(p);
-      R.cx.push_back(static_cast<int>(std::floor((q.x() - g.x0) / g.res)));
-      R.cy.push_back(static_cast<int>(std::floor((q.y() - g.y0) / g.res)));
-    }
-    rots.push_back(std::move(R));
-  }
+  const std::vector<Rotation> rots = rotations(pts, guess, g, nr, config_.angular_step);
   const std::vector<Block> blocks = rankBlocks(g, rots, nt);
   Search search{g, rots, nt, config_.angular_step};
   CorrelativeResult out;
