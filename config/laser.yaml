@@ -29,5 +29,7 @@ proximity:
     sigma: 0.05                         # m: standard deviation of the likelihood field around the group's points
     max_points: 100                     # new-scan points scored (evenly subsampled)
     min_score: 0.3                      # best mean likelihood (0..1) below which there is no candidate
+    ambiguity_radius: 0.3               # m: translations farther than this from the best one are "elsewhere"
+    max_ambiguity: 0.9                  # no match if elsewhere scores above this fraction of the best (corridors)
     icp_initial_distance: 0.3           # m: initial matching distance of the ICP that refines the correlative pose
     max_searches: 1                     # correlative searches per new node at most (nearest groups first)

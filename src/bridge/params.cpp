@@ -45,6 +45,8 @@ void readLaser(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "proximity/correlative/sigma", &k.sigma);
   readParam(nh, "proximity/correlative/max_points", &k.max_points);
   readParam(nh, "proximity/correlative/min_score", &k.min_score);
+  readParam(nh, "proximity/correlative/ambiguity_radius", &k.ambiguity_radius);
+  readParam(nh, "proximity/correlative/max_ambiguity", &k.max_ambiguity);
   readParam(nh, "proximity/correlative/icp_initial_distance", &c->proximity.correlative_icp_initial_distance);
   readParam(nh, "proximity/correlative/max_searches", &c->proximity.correlative_max_searches);
   c->memory.proximity_radius = c->proximity.radius;  // R is also Heuristic 2's radius
