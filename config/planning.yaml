@@ -53,6 +53,8 @@ obstacles:
   ground_max_angle: 0.1          # Z (rad): ground normals are within this of the z axis
   max_height: 0.4                # U (m): points above are ignored
   max_ground_height: 0.05        # m: horizontal surfaces higher than this are obstacles
+  min_obstacle_height: 0.05      # m: lower points are never obstacles (a far floor point whose normal the
+                                 # depth noise tilts is dropped); <= max_ground_height
   normal_step: 4                 # px: the depth image's normals are least-squares planes of the pixels
                                  # within this many pixels (organized grid, (2 step + 1)^2 window)
   max_depth_jump: 0.05           # a neighbour whose depth differs by more than this fraction is across an edge

@@ -85,6 +85,7 @@ core::Status readGroundSegmentationConfig(const ros::NodeHandle& nh, core::Groun
   readParam(nh, "obstacles/ground_max_angle", &c->ground_max_angle);
   readParam(nh, "obstacles/max_height", &c->max_height);
   readParam(nh, "obstacles/max_ground_height", &c->max_ground_height);
+  readParam(nh, "obstacles/min_obstacle_height", &c->min_obstacle_height);
   readParam(nh, "obstacles/normal_radius", &c->normal_radius);
   readParam(nh, "obstacles/min_neighbors", &c->min_neighbors);
   readParam(nh, "obstacles/decimation", &c->decimation);

@@ -7,10 +7,7 @@
 // it); a worker thread of this nodelet runs the segmentation (normals on the organized depth grid) and publishes.
 #include <ros/ros.h>
 
-#include <atomic>
-#include <condition_variable>
 #include <mutex>
-#include <thread>
 
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -24,17 +21,14 @@
 
 #include "splam_mm/bridge/msg_conversions.h"
 #include "splam_mm/bridge/planning_params.h"
+#include "worker_thread.h"
 
 namespace splam_mm {
 namespace nodelets {
 
 class ObstacleDetectionNodelet : public nodelet::Nodelet {
  public:
-  ~ObstacleDetectionNodelet() override {
-    stop_ = true;
-    cv_.notify_all();
-    if (worker_.joinable()) worker_.join();
-  }
+  ~ObstacleDetectionNodelet() override { worker_.stop(); }
 
  private:
   void onInit() override {
@@ -50,7 +44,7 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
     tf_listener_.reset(new tf2_ros::TransformListener(*tf_buffer_));
     obstacles_pub_ = nh.advertise<sensor_msgs::PointCloud2>("obstacles", 2);
     ground_pub_ = nh.advertise<sensor_msgs::PointCloud2>("ground", 2);
-    worker_ = std::thread([this] { work(); });
+    worker_.start([this] { work(); });
     info_sub_ = nh.subscribe<sensor_msgs::CameraInfo>("rgb/camera_info", 1, [this](const sensor_msgs::CameraInfo::ConstPtr& m) {
       std::lock_guard<std::mutex> lock(mutex_);
       info_ = m;
@@ -60,18 +54,18 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
         std::lock_guard<std::mutex> lock(mutex_);
         depth_ = m;
       }
-      cv_.notify_one();
+      worker_.notify();
     });
   }
 
   void work() {
-    while (!stop_) {
+    while (!worker_.stopping()) {
       sensor_msgs::Image::ConstPtr depth;
       sensor_msgs::CameraInfo::ConstPtr info;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [this] { return stop_ || depth_; });
-        if (stop_) return;
+        worker_.cv().wait(lock, [this] { return worker_.stopping() || depth_; });
+        if (worker_.stopping()) return;
         depth.swap(depth_);
         info = info_;
       }
@@ -126,11 +120,9 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
   std::string base_frame_ = "base_link";
   core::GroundSegmentationConfig config_;
   std::mutex mutex_;
-  std::condition_variable cv_;
   sensor_msgs::Image::ConstPtr depth_;
   sensor_msgs::CameraInfo::ConstPtr info_;
-  std::atomic<bool> stop_{false};
-  std::thread worker_;
+  WorkerThread worker_{mutex_};
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher obstacles_pub_, ground_pub_;

@@ -14,11 +14,8 @@
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 
-#include <atomic>
-#include <condition_variable>
 #include <map>
 #include <mutex>
-#include <thread>
 
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -32,6 +29,7 @@
 #include <splam_mm/SetWaypoints.h>
 
 #include "splam_mm/core/planning/patrol.h"
+#include "worker_thread.h"
 
 namespace splam_mm {
 namespace nodelets {
@@ -50,9 +48,7 @@ class PatrolNodelet : public nodelet::Nodelet {
  public:
   ~PatrolNodelet() override {
     if (service_spinner_) service_spinner_->stop();
-    stop_ = true;
-    cv_.notify_all();
-    if (worker_.joinable()) worker_.join();
+    worker_.stop();
   }
 
  private:
@@ -84,7 +80,7 @@ class PatrolNodelet : public nodelet::Nodelet {
     label_srv_ = service_nh.advertiseService("label_waypoint", &PatrolNodelet::labelWaypoint, this);
     service_spinner_.reset(new ros::AsyncSpinner(1, &service_queue_));
     service_spinner_->start();
-    worker_ = std::thread([this] { work(); });
+    worker_.start([this] { work(); });
     publishStatus();
   }
 
@@ -95,14 +91,14 @@ class PatrolNodelet : public nodelet::Nodelet {
     std::lock_guard<std::mutex> lock(mutex_);
     ended_[msg->goal_seq] = *msg;
     while (ended_.size() > 50) ended_.erase(ended_.begin());
-    cv_.notify_all();
+    worker_.notify();
   }
 
   void work() {
-    while (!stop_) {
+    while (!worker_.stopping()) {
       std::unique_lock<std::mutex> lock(mutex_);
-      cv_.wait_for(lock, std::chrono::milliseconds(200));
-      if (stop_) return;
+      worker_.cv().wait_for(lock, std::chrono::milliseconds(200));
+      if (worker_.stopping()) return;
       if (status_dirty_) {
         status_dirty_ = false;
         lock.unlock();
@@ -168,7 +164,7 @@ class PatrolNodelet : public nodelet::Nodelet {
     goal_seq_ = 0;  // the goal in flight (if any) is replaced by the first waypoint
     res.status = s.ok() ? 0 : static_cast<int32_t>(s.code());
     res.message = s.ok() ? std::to_string(waypoints.size()) + " waypoints" + (req.start ? ", patrolling" : "") : s.message();
-    cv_.notify_all();
+    worker_.notify();
     status_dirty_ = true;
     return true;
   }
@@ -218,14 +214,12 @@ class PatrolNodelet : public nodelet::Nodelet {
   double retry_delay_ = 2.0;  // s (ROS time) after a refused goal
   double dwell_time_ = 1.0;   // s (ROS time) spent at a waypoint before the next
   std::mutex mutex_;
-  std::condition_variable cv_;
   core::PatrolSequencer patrol_;
   uint32_t goal_seq_ = 0;  // planner goal in flight (0: none)
   std::map<uint32_t, PlannerStatus> ended_;
   std::string last_result_;
   bool status_dirty_ = false;
-  std::atomic<bool> stop_{false};
-  std::thread worker_;
+  WorkerThread worker_{mutex_};
   ros::Publisher status_pub_;
   ros::ServiceClient set_goal_, label_;
   ros::Subscriber planner_sub_;

@@ -19,6 +19,9 @@ Status GroundSegmentationConfig::validate() const {
   if (!(std::isfinite(max_height) && std::isfinite(max_ground_height) && max_ground_height < max_height)) {
     return Status(StatusCode::kInvalidArgument, "obstacles/max_ground_height must be < obstacles/max_height");
   }
+  if (!(min_obstacle_height >= 0.0 && min_obstacle_height <= max_ground_height)) {
+    return Status(StatusCode::kInvalidArgument, "obstacles/min_obstacle_height must be in [0, max_ground_height]");
+  }
   if (!(normal_radius > 0.0 && std::isfinite(normal_radius))) {
     return Status(StatusCode::kInvalidArgument, "obstacles/normal_radius must be > 0");
   }
@@ -84,12 +87,13 @@ class DepthGrid {
   const GroundSegmentationConfig& config_;
 };
 
-/** Ground if low and (vertical normal or no reliable normal); obstacle otherwise. */
+/** Ground if low and (vertical normal or no reliable normal); else an obstacle unless below min_obstacle_height. */
 void classify(const Eigen::Vector3f& p, bool reliable, float nz, const GroundSegmentationConfig& config,
               GroundSegmentation* out) {
   const bool low = p.z() <= config.max_ground_height;
   const bool vertical_normal = reliable && std::fabs(nz) >= std::cos(config.ground_max_angle);
-  (low && (vertical_normal || !reliable) ? out->ground : out->obstacles).push_back(p);
+  if (low && (vertical_normal || !reliable)) out->ground.push_back(p);
+  else if (p.z() >= config.min_obstacle_height) out->obstacles.push_back(p);
 }
 
 }  // namespace

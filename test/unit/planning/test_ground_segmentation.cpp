@@ -185,7 +185,7 @@ Rendered renderPitched(double noise_scale) {
 }
 
 struct Counts {
-  size_t floor = 0, floor_ground = 0, box = 0, box_obstacle = 0;
+  size_t floor = 0, floor_ground = 0, floor_obstacle = 0, box = 0, box_obstacle = 0;
 };
 
 // Classifies each decimated pixel's own point (recomputed here from its depth) by where it landed.
@@ -210,7 +210,8 @@ Counts countPitched(const Rendered& r, const GroundSegmentation& out, const Grou
         if (t.x() > 1.85f && t.x() < 2.55f && std::fabs(t.y()) < 0.35f) continue;
         ++n.floor;
         n.floor_ground += inside(out.ground, p);
-      } else {
+        n.floor_obstacle += inside(out.obstacles, p);
+      } else if (t.z() >= config.min_obstacle_height + 0.02f) {  // box pixels clearly above that height
         ++n.box;
         n.box_obstacle += inside(out.obstacles, p);
       }
@@ -249,10 +250,38 @@ TEST(GroundSegmentation, PitchedCameraDepthImageFloorIsGroundBoxIsObstacle) {
   }
   // Bad input: an image whose size does not match its data, a zero camera.
   Rendered r = renderPitched(0.0);
+  config.min_obstacle_height = -1.0;
+  EXPECT_FALSE(config.validate().ok());
+  config = GroundSegmentationConfig();
   GroundSegmentation out;
   r.depth.meters.pop_back();
   EXPECT_EQ(segmentDepthImage(r.depth, r.camera, config, &out).code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(segmentDepthImage(DepthImage(), r.camera, config, &out).code(), StatusCode::kInvalidArgument);
   config.normal_step = 0;
   EXPECT_FALSE(config.validate().ok());
+}
+
+// The patrol with obstacle detection blocked (issue 7): far floor pixels whose grid normal the depth
+// noise tilts beyond Z were obstacles (about 1.5 per frame in the simulator, z within 0.02 m of the
+// floor), and a depth-layer mark stays until the floor under it is seen again, so they accumulated
+// in the corridor. Points below obstacles/min_obstacle_height are never obstacles: no floor pixel
+// may become one at the simulator's noise (the pixels of the 0.3 m box stay obstacles).
+TEST(GroundSegmentation, NoisyFarFloorNeverBecomesAnObstacle) {
+  GroundSegmentationConfig config;
+  size_t floor = 0, floor_obstacles = 0, box = 0, box_obstacles = 0;
+  {
+    const Rendered r = renderPitched(1.0);
+    GroundSegmentation out;
+    ASSERT_TRUE(segmentDepthImage(r.depth, r.camera, config, &out).ok());
+    const Counts n = countPitched(r, out, config);
+    floor += n.floor;
+    floor_obstacles += n.floor_obstacle;
+    box += n.box;
+    box_obstacles += n.box_obstacle;
+  }
+  ASSERT_GT(floor, 1000u);
+  EXPECT_EQ(floor_obstacles, 0u) << "floor pixels classified as obstacles, of " << floor;
+  EXPECT_EQ(box_obstacles, box);
+  std::printf("floor pixels as obstacles: %zu of %zu; box pixels as obstacles: %zu of %zu\n", floor_obstacles, floor,
+              box_obstacles, box);
 }

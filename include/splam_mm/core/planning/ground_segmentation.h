@@ -1,8 +1,8 @@
 // Ground segmentation of ObstacleDetection (issue 7, DESIGN.md §1): the depth image becomes points
 // in the base frame (z up, the floor at z = 0); a point is ground when its surface normal is within
 // Z (`obstacles/ground_max_angle`) of the z axis and it lies at most max_ground_height above the
-// floor; the other points below U (`obstacles/max_height`) are obstacles (higher ones are above the
-// robot and ignored). segmentDepthImage (what ObstacleDetection uses) estimates the normals on the
+// floor; the other points between min_obstacle_height and U (`obstacles/max_height`) are obstacles
+// (higher ones are above the robot and ignored, lower ones with a tilted normal dropped). segmentDepthImage (what ObstacleDetection uses) estimates the normals on the
 // organized depth grid: a least-squares plane (covariance) of the pixels within normal_step pixels
 // on the same surface, which stays well defined on a floor seen at grazing angles where radius
 // neighbourhoods of decimated points are sparse and nearly collinear. segmentGround (unorganized
@@ -28,6 +28,10 @@ struct GroundSegmentationConfig {
   /** `obstacles/max_ground_height` (m): horizontal surfaces higher than this (box or table tops)
    *  are obstacles, not ground. */
   double max_ground_height = 0.05;
+  /** `obstacles/min_obstacle_height` (m): lower points are never obstacles (costmap_2d's name): a
+   *  floor point whose normal the depth noise tilts beyond Z (far away, at grazing angles) is ground
+   *  when its normal is vertical or unreliable and dropped otherwise. 0 <= this <= max_ground_height. */
+  double min_obstacle_height = 0.05;
   /** `obstacles/normal_radius` (m): neighbourhood of the normal estimation. */
   double normal_radius = 0.08;
   /** `obstacles/min_neighbors`: points with fewer neighbours (in the radius, or in the window) (no reliable normal) are obstacles if
