@@ -31,6 +31,8 @@ local_costmap:
   resolution: 0.05               # m per cell
   obstacle_range: 4.0            # m: farther laser hits do not mark
   raytrace_range: 4.5            # m: laser beams clear up to this
+  clearing_height: 0.05          # m: a depth ground point clears the cells where the camera's line of sight
+                                 # to it is below this (like obstacles/min_obstacle_height; 0: its own cell only)
 local_planner:
   max_vel_x: 0.5                 # m/s
   min_vel_x: 0.0                 # m/s (negative: backing up allowed)

@@ -77,6 +77,7 @@ core::Status readMetricConfig(const ros::NodeHandle& nh, core::MetricControllerC
   readParam(nh, "local_costmap/resolution", &local->resolution);
   readParam(nh, "local_costmap/obstacle_range", &local->obstacle_range);
   readParam(nh, "local_costmap/raytrace_range", &local->raytrace_range);
+  readParam(nh, "local_costmap/clearing_height", &local->clearing_height);
   const core::Status s = c->validate();
   return s.ok() ? local->validate() : s;
 }

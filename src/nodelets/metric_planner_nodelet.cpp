@@ -21,13 +21,16 @@ core::Pose2D fromPoseMsg(const geometry_msgs::Pose& p) {
                       std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)));
 }
 
-std::vector<Eigen::Vector2d> cloudInMap(const sensor_msgs::PointCloud2& cloud, const core::Pose2D& sensor) {
-  std::vector<Eigen::Vector2d> out;
+// Points of a cloud in a (level) base-like frame -> map frame x, y; z (height above the floor) kept.
+std::vector<Eigen::Vector3d> cloudInMap(const sensor_msgs::PointCloud2& cloud, const core::Pose2D& sensor) {
+  std::vector<Eigen::Vector3d> out;
   if (cloud.width * cloud.height == 0) return out;
   try {
-    sensor_msgs::PointCloud2ConstIterator<float> x(cloud, "x"), y(cloud, "y");
-    for (; x != x.end(); ++x, ++y) {
-      if (std::isfinite(*x) && std::isfinite(*y)) out.push_back(sensor.transformPoint(Eigen::Vector2d(*x, *y)));
+    sensor_msgs::PointCloud2ConstIterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+    for (; x != x.end(); ++x, ++y, ++z) {
+      if (!std::isfinite(*x) || !std::isfinite(*y) || !std::isfinite(*z)) continue;
+      const Eigen::Vector2d p = sensor.transformPoint(Eigen::Vector2d(*x, *y));
+      out.emplace_back(p.x(), p.y(), *z);
     }
   } catch (const std::runtime_error&) {
     out.clear();  // no x/y fields: ignored (the caller warns)
@@ -46,7 +49,9 @@ void MetricPlannerNodelet::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
   pnh.param("map_frame", map_frame_, map_frame_);
+  pnh.param("odom_frame", odom_frame_, odom_frame_);
   pnh.param("base_frame", base_frame_, base_frame_);
+  pnh.param("camera_frame", camera_frame_, camera_frame_);
   pnh.param("stale_timeout", stale_timeout_, stale_timeout_);
   core::Status s = bridge::readMetricConfig(pnh, &config_, &local_config_);
   if (s.ok()) s = local_.init(local_config_);
@@ -132,6 +137,31 @@ bool MetricPlannerNodelet::lookup(const std::string& target, const std::string& 
   }
 }
 
+bool MetricPlannerNodelet::lookupAt(const std::string& source, const ros::Time& stamp, core::Pose2D* pose) {
+  const std::string s = !source.empty() && source[0] == '/' ? source.substr(1) : source;
+  try {
+    *pose = bridge::fromTransform(tf_buffer_->lookupTransform(map_frame_, ros::Time(0), s, stamp, odom_frame_).transform);
+    if (pose->isFinite()) return true;
+  } catch (const tf2::TransformException& e) {
+    NODELET_WARN_THROTTLE(30.0, "splam_mm/MetricPlanner: %s at its stamp (%s): the latest pose is used", s.c_str(),
+                          e.what());
+  }
+  return lookup(map_frame_, s, ros::Time(0), pose);
+}
+
+Eigen::Vector3d MetricPlannerNodelet::cameraInBase() {
+  if (have_camera_) return camera_in_base_;
+  try {
+    const auto t = tf_buffer_->lookupTransform(base_frame_, camera_frame_, ros::Time(0)).transform.translation;
+    camera_in_base_ = Eigen::Vector3d(t.x, t.y, t.z);
+    have_camera_ = camera_in_base_.allFinite();
+  } catch (const tf2::TransformException& e) {
+    NODELET_WARN_THROTTLE(30.0, "splam_mm/MetricPlanner: no tf %s -> ~camera_frame %s (%s): depth ground points clear "
+                          "their own cells only", base_frame_.c_str(), camera_frame_.c_str(), e.what());
+  }
+  return have_camera_ ? camera_in_base_ : Eigen::Vector3d::Constant(std::nan(""));
+}
+
 bool MetricPlannerNodelet::takeGoal(core::Pose2D* goal, bool* cancel) {
   geometry_msgs::PoseStamped g;
   {
@@ -179,7 +209,7 @@ void MetricPlannerNodelet::updateCostmaps(const core::Pose2D& robot) {
   local_.recenter(robot.x, robot.y);
   if (scan) {
     core::Pose2D laser;
-    if (lookup(map_frame_, scan->header.frame_id, ros::Time(0), &laser)) {
+    if (lookupAt(scan->header.frame_id, scan->header.stamp, &laser)) {
       core::PlanarScan p;
       p.sensor_pose = laser;
       p.angle_min = scan->angle_min;
@@ -202,11 +232,20 @@ void MetricPlannerNodelet::addClouds() {
     obstacles.swap(obstacles_);
     ground.swap(ground_);
   }
-  std::vector<Eigen::Vector2d> o, g;
+  std::vector<Eigen::Vector3d> o, g;
   core::Pose2D sensor;
-  if (obstacles && lookup(map_frame_, obstacles->header.frame_id, ros::Time(0), &sensor)) o = cloudInMap(*obstacles, sensor);
-  if (ground && lookup(map_frame_, ground->header.frame_id, ros::Time(0), &sensor)) g = cloudInMap(*ground, sensor);
-  if (!o.empty() || !g.empty()) local_.addDepthPoints(o, g);
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Constant(std::nan(""));
+  if (obstacles && lookupAt(obstacles->header.frame_id, obstacles->header.stamp, &sensor)) o = cloudInMap(*obstacles, sensor);
+  if (ground && lookupAt(ground->header.frame_id, ground->header.stamp, &sensor)) {
+    g = cloudInMap(*ground, sensor);
+    // The clouds are in the base frame (ObstacleDetection): the camera is at its mount there.
+    const std::string f = !ground->header.frame_id.empty() && ground->header.frame_id[0] == '/'
+                              ? ground->header.frame_id.substr(1) : ground->header.frame_id;
+    const Eigen::Vector3d c = f == base_frame_ ? cameraInBase() : Eigen::Vector3d::Constant(std::nan(""));
+    const Eigen::Vector2d xy = sensor.transformPoint(c.head<2>());
+    viewpoint = Eigen::Vector3d(xy.x(), xy.y(), c.z());
+  }
+  if (!o.empty() || !g.empty()) local_.addDepthPoints(viewpoint, o, g);
 }
 
 void MetricPlannerNodelet::publish(double v, double w) {

@@ -3,7 +3,10 @@
 //
 // In: `grid_map` (nav_msgs/OccupancyGrid from the Slam nodelet: the global costmap, inflated),
 // `scan` (local costmap, marking and clearing), `obstacles` and `ground` (sensor_msgs/PointCloud2
-// from ObstacleDetection), tf map -> base_link; goals from the `move_base` action
+// from ObstacleDetection), tf map -> odom -> base_link (sensor data is placed with the odometry at
+// its stamp and the latest map -> odom, so points seen while turning are not smeared by the
+// processing delay) and base_link -> ~camera_frame (the depth camera's position: its ground points
+// clear along the line of sight); goals from the `move_base` action
 // (move_base_msgs/MoveBaseAction) or `move_base_simple/goal` (geometry_msgs/PoseStamped, rviz).
 // Out: `cmd_vel` (geometry_msgs/Twist), `metric_path` (nav_msgs/Path), `local_costmap`
 // (nav_msgs/OccupancyGrid, the inflated local window at 1 Hz while subscribed), the action's result.
@@ -50,13 +53,21 @@ class MetricPlannerNodelet : public nodelet::Nodelet {
   void controlStep();
   bool takeGoal(core::Pose2D* goal, bool* cancel);
   bool lookup(const std::string& target, const std::string& source, const ros::Time& t, core::Pose2D* pose);
+  /** source in the map frame at `stamp` (odometry at stamp, latest map -> odom); the latest when
+   *  the odometry at stamp is not (yet) there. */
+  bool lookupAt(const std::string& source, const ros::Time& stamp, core::Pose2D* pose);
+  /** The depth camera's position in the base frame (NaN while its tf is unknown). */
+  Eigen::Vector3d cameraInBase();
   void updateCostmaps(const core::Pose2D& robot);
   void addClouds();
   void publish(double v, double w);
   void finish(const core::MetricCommand& c);
   void publishCostmap(const core::Costmap& c);
 
-  std::string map_frame_ = "map", base_frame_ = "base_link";
+  std::string map_frame_ = "map", odom_frame_ = "odom", base_frame_ = "base_link";
+  std::string camera_frame_ = "camera_rgb_optical_frame";
+  bool have_camera_ = false;
+  Eigen::Vector3d camera_in_base_ = Eigen::Vector3d::Zero();
   double stale_timeout_ = 1.0;  // s
   core::MetricControllerConfig config_;
   core::LocalCostmapConfig local_config_;

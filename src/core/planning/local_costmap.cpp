@@ -16,6 +16,9 @@ Status LocalCostmapConfig::validate() const {
   if (!(obstacle_range > 0.0 && raytrace_range > 0.0 && std::isfinite(obstacle_range) && std::isfinite(raytrace_range))) {
     return Status(StatusCode::kInvalidArgument, "local_costmap/obstacle_range and raytrace_range must be > 0");
   }
+  if (!(clearing_height >= 0.0 && std::isfinite(clearing_height))) {
+    return Status(StatusCode::kInvalidArgument, "local_costmap/clearing_height must be >= 0");
+  }
   return costmap.validate();
 }
 
@@ -105,6 +108,29 @@ void LocalCostmap::addDepthPoints(const std::vector<Eigen::Vector2d>& obstacles,
     if (cellOf(p.x(), p.y(), &c, &r)) depth_[static_cast<size_t>(r) * cols_ + c] = kFree;
   }
   for (const auto& p : obstacles) {
+    if (cellOf(p.x(), p.y(), &c, &r)) depth_[static_cast<size_t>(r) * cols_ + c] = kObstacle;
+  }
+}
+
+void LocalCostmap::addDepthPoints(const Eigen::Vector3d& viewpoint, const std::vector<Eigen::Vector3d>& obstacles,
+                                  const std::vector<Eigen::Vector3d>& ground) {
+  const double h = config_.clearing_height, step = 0.5 * config_.resolution;
+  const bool sight = viewpoint.allFinite() && viewpoint.z() > h;
+  int c = 0, r = 0;
+  for (const Eigen::Vector3d& g : ground) {
+    if (!g.allFinite()) continue;
+    if (cellOf(g.x(), g.y(), &c, &r)) depth_[static_cast<size_t>(r) * cols_ + c] = kFree;
+    if (!sight || g.z() >= h) continue;
+    // The line of sight viewpoint -> g is below h from the fraction s0 of its length on.
+    const double s0 = (viewpoint.z() - h) / (viewpoint.z() - g.z());
+    const Eigen::Vector2d a = viewpoint.head<2>() + s0 * (g.head<2>() - viewpoint.head<2>()), b = g.head<2>();
+    const int n = static_cast<int>((b - a).norm() / step);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d p = a + (i * step / std::max((b - a).norm(), 1e-12)) * (b - a);
+      if (cellOf(p.x(), p.y(), &c, &r)) depth_[static_cast<size_t>(r) * cols_ + c] = kFree;
+    }
+  }
+  for (const Eigen::Vector3d& p : obstacles) {
     if (cellOf(p.x(), p.y(), &c, &r)) depth_[static_cast<size_t>(r) * cols_ + c] = kObstacle;
   }
 }

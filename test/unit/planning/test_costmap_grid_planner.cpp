@@ -226,3 +226,34 @@ TEST(LocalCostmap, MarksHitsAndClearsAlongBeams) {
   scan.sensor_pose.x = std::nan("");
   EXPECT_EQ(lc.addScan(scan).code(), StatusCode::kInvalidArgument);
 }
+
+// The patrol with obstacle detection blocked (issue 7): a depth-layer mark was cleared only by a
+// ground point in its own cell, but the decimated ground points of the pitched camera (1 m high)
+// come in rows 0.1-0.2 m apart at 2-4 m, so most cells between them never cleared and a person
+// walking by (and every false obstacle) left a permanent trail. Ground points 0.1 m apart along
+// x (at 2 m the camera's rows are about that far apart); a person's mark at x = 2.02 lies in no
+// ground point's cell (the cells are 0.05 m). Heights decide, independently of the layer: the line
+// of sight to the floor at x = 2.05 is below 0.05 m from x = 1.95 on (s0 = 0.95 of 2.05 m); the one
+// to x = 3.05 passes over a 0.12 m chair base at x = 1.02 at 0.66 m, which it must not clear.
+TEST(LocalCostmap, DepthGroundClearsAlongTheLineOfSightBelowTheClearingHeight) {
+  LocalCostmapConfig config;  // clearing_height 0.05, resolution 0.05
+  config.costmap.robot_radius = config.costmap.inflation_radius = 0.0;
+  LocalCostmap lc;
+  ASSERT_TRUE(lc.init(config).ok());
+  const Eigen::Vector3d camera(0.0, 0.0, 1.0);
+  lc.addDepthPoints(camera, {Eigen::Vector3d(2.02, 0.02, 1.2), Eigen::Vector3d(1.02, 0.02, 0.12)}, {});
+  ASSERT_EQ(lc.depthAt(2.02, 0.02), LocalCostmap::kObstacle);
+  std::vector<Eigen::Vector3d> floor;
+  for (double x = 1.55; x < 3.1; x += 0.1) floor.push_back(Eigen::Vector3d(x, 0.02, 0.0));
+  lc.addDepthPoints(camera, {}, floor);
+  EXPECT_EQ(lc.depthAt(2.02, 0.02), LocalCostmap::kFree) << "the person walked away: the floor behind clears";
+  EXPECT_EQ(lc.depthAt(1.02, 0.02), LocalCostmap::kObstacle) << "the chair base is under higher lines of sight";
+  EXPECT_EQ(lc.depthAt(1.42, 0.02), LocalCostmap::kUnknown) << "before the first low segment (from 0.95 * 1.55 m)";
+  // Without a viewpoint (or with the 2D overload) only the ground points' own cells clear.
+  LocalCostmap own;
+  ASSERT_TRUE(own.init(config).ok());
+  own.addDepthPoints(Eigen::Vector3d(0, 0, std::nan("")), {Eigen::Vector3d(2.02, 0.02, 1.2)}, floor);
+  EXPECT_EQ(own.depthAt(2.02, 0.02), LocalCostmap::kObstacle);
+  config.clearing_height = -1.0;
+  EXPECT_FALSE(lc.init(config).ok());
+}

@@ -3,7 +3,11 @@
 //  - laser layer: each beam clears the cells it crosses (up to raytrace_range) and marks its hit
 //    (when closer than range_max and obstacle_range); beams without a return only clear;
 //  - depth layer (ObstacleDetection): obstacle points mark, ground points clear, so obstacles below
-//    the laser plane are not erased by the laser.
+//    the laser plane are not erased by the laser. Seen from a known viewpoint, a ground point clears
+//    every cell where the line of sight to it passes below clearing_height (an obstacle taller than
+//    that there would have hidden the point), so the floor seen between the decimated ground points
+//    (rows 0.1-0.2 m apart at 3-4 m) clears too, and a person who walked away leaves no trail; a low
+//    obstacle under a higher part of the line of sight stays marked.
 // Cells never observed are unknown.
 #pragma once
 
@@ -25,6 +29,9 @@ struct LocalCostmapConfig {
   double obstacle_range = 4.0;
   /** `local_costmap/raytrace_range` (m): beams clear up to this. */
   double raytrace_range = 4.5;
+  /** `local_costmap/clearing_height` (m): see above; like obstacles/min_obstacle_height (lower
+   *  obstacles are not detected). 0: a ground point clears its own cell only. */
+  double clearing_height = 0.05;
   /** Inflation (robot radius) and unknown handling. */
   CostmapConfig costmap;
   Status validate() const;
@@ -46,8 +53,14 @@ class LocalCostmap {
   void recenter(double x, double y);
   /** Laser marking and clearing. */
   Status addScan(const PlanarScan& scan);
-  /** Depth-camera obstacles and ground points (costmap frame, m). */
+  /** Depth-camera obstacles and ground points (costmap frame, m): ground points clear their cell,
+   *  then obstacle points mark theirs (marks win). */
   void addDepthPoints(const std::vector<Eigen::Vector2d>& obstacles, const std::vector<Eigen::Vector2d>& ground);
+  /** The same with heights (z above the floor) and the camera's position `viewpoint` (costmap
+   *  frame, z its height): ground points also clear along their line of sight (see above). A
+   *  non-finite viewpoint: own cells only. */
+  void addDepthPoints(const Eigen::Vector3d& viewpoint, const std::vector<Eigen::Vector3d>& obstacles,
+                      const std::vector<Eigen::Vector3d>& ground);
   /** The inflated costmap of both layers. */
   Costmap costmap() const;
 
