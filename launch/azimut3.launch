@@ -48,6 +48,7 @@
     <arg name="rgb_topic" value="$(arg camera)/rgb/image_rect_color"/>
     <arg name="depth_topic" value="$(arg camera)/depth_registered/image_raw"/>
     <arg name="camera_info_topic" value="$(arg camera)/rgb/camera_info"/>
+    <arg name="camera_frame" value="$(arg camera)_rgb_optical_frame"/>
     <arg name="cmd_vel_topic" value="$(arg cmd_vel_topic)"/>
     <arg name="waypoints" value="$(arg waypoints)"/>
     <arg name="autostart_patrol" value="$(arg autostart_patrol)"/>

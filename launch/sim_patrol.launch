@@ -8,9 +8,8 @@
   <arg name="seed" default="1"/>
   <arg name="database_path" default="/tmp/splam_sim_patrol.db"/>
   <arg name="subscribe_rgbd" default="true"/>
-  <!-- off by default: on the simulator's 320x240 depth, floor points get tilted normals (sparse
-       neighbourhoods) and are marked as obstacles, which blocks the local costmap (see README) -->
-  <arg name="obstacle_detection" default="false"/>
+  <!-- the depth camera's obstacles below the laser plane in the MetricPlanner's local costmap -->
+  <arg name="obstacle_detection" default="true"/>
   <arg name="camera_width" default="320"/>
   <arg name="camera_height" default="240"/>
   <arg name="waypoints" default="[]"/>

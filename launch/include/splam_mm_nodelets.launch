@@ -7,15 +7,16 @@
   <arg name="database_path" default="$(env HOME)/.ros/splam_mm.db"/>
   <arg name="delete_database_on_start" default="false"/>
   <arg name="subscribe_rgbd" default="true"/>
-  <!-- off by default: on the simulator's 320x240 depth, floor points get tilted normals (sparse
-       neighbourhoods) and are marked as obstacles, which blocks the local costmap (see README) -->
-  <arg name="obstacle_detection" default="false"/>
+  <!-- the depth camera's obstacles below the laser plane in the MetricPlanner's local costmap -->
+  <arg name="obstacle_detection" default="true"/>
   <arg name="patrol" default="true"/>
   <arg name="base_frame" default="base_link"/>
   <arg name="scan_topic" default="scan"/>
   <arg name="rgb_topic" default="rgb/image"/>
   <arg name="depth_topic" default="depth/image"/>
   <arg name="camera_info_topic" default="rgb/camera_info"/>
+  <arg name="camera_frame" default="camera_rgb_optical_frame"/>  <!-- the depth image's frame (its tf gives the
+       MetricPlanner the camera's position, for clearing along the lines of sight) -->
   <arg name="cmd_vel_topic" default="cmd_vel"/>
   <arg name="slam_config" default="$(find splam_mm)/config/slam.yaml"/>
   <arg name="planning_config" default="$(find splam_mm)/config/planning.yaml"/>
@@ -44,6 +45,7 @@
         args="load splam_mm/MetricPlanner $(arg manager)" output="screen">
     <rosparam command="load" file="$(arg planning_config)"/>
     <param name="base_frame" value="$(arg base_frame)"/>
+    <param name="camera_frame" value="$(arg camera_frame)"/>
     <remap from="scan" to="$(arg scan_topic)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel_topic)"/>
   </node>

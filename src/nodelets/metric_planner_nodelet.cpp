@@ -142,9 +142,9 @@ bool MetricPlannerNodelet::lookupAt(const std::string& source, const ros::Time& 
   try {
     *pose = bridge::fromTransform(tf_buffer_->lookupTransform(map_frame_, ros::Time(0), s, stamp, odom_frame_).transform);
     if (pose->isFinite()) return true;
-  } catch (const tf2::TransformException& e) {
-    NODELET_WARN_THROTTLE(30.0, "splam_mm/MetricPlanner: %s at its stamp (%s): the latest pose is used", s.c_str(),
-                          e.what());
+  } catch (const tf2::TransformException& e) {  // e.g. a scan a tick newer than the odometry
+    NODELET_DEBUG_THROTTLE(30.0, "splam_mm/MetricPlanner: %s at its stamp (%s): the latest pose is used", s.c_str(),
+                           e.what());
   }
   return lookup(map_frame_, s, ros::Time(0), pose);
 }
