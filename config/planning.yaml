@@ -31,6 +31,8 @@ local_costmap:
   resolution: 0.05               # m per cell
   obstacle_range: 4.0            # m: farther laser hits do not mark
   raytrace_range: 4.5            # m: laser beams clear up to this
+  clearing_height: 0.05          # m: a depth ground point clears the cells where the camera's line of sight
+                                 # to it is below this (like obstacles/min_obstacle_height; 0: its own cell only)
 local_planner:
   max_vel_x: 0.5                 # m/s
   min_vel_x: 0.0                 # m/s (negative: backing up allowed)
@@ -53,6 +55,8 @@ obstacles:
   ground_max_angle: 0.1          # Z (rad): ground normals are within this of the z axis
   max_height: 0.4                # U (m): points above are ignored
   max_ground_height: 0.05        # m: horizontal surfaces higher than this are obstacles
+  min_obstacle_height: 0.05      # m: lower points are never obstacles (a far floor point whose normal the
+                                 # depth noise tilts is dropped); <= max_ground_height
   normal_step: 4                 # px: the depth image's normals are least-squares planes of the pixels
                                  # within this many pixels (organized grid, (2 step + 1)^2 window)
   max_depth_jump: 0.05           # a neighbour whose depth differs by more than this fraction is across an edge

@@ -77,6 +77,7 @@ core::Status readMetricConfig(const ros::NodeHandle& nh, core::MetricControllerC
   readParam(nh, "local_costmap/resolution", &local->resolution);
   readParam(nh, "local_costmap/obstacle_range", &local->obstacle_range);
   readParam(nh, "local_costmap/raytrace_range", &local->raytrace_range);
+  readParam(nh, "local_costmap/clearing_height", &local->clearing_height);
   const core::Status s = c->validate();
   return s.ok() ? local->validate() : s;
 }
@@ -85,6 +86,7 @@ core::Status readGroundSegmentationConfig(const ros::NodeHandle& nh, core::Groun
   readParam(nh, "obstacles/ground_max_angle", &c->ground_max_angle);
   readParam(nh, "obstacles/max_height", &c->max_height);
   readParam(nh, "obstacles/max_ground_height", &c->max_ground_height);
+  readParam(nh, "obstacles/min_obstacle_height", &c->min_obstacle_height);
   readParam(nh, "obstacles/normal_radius", &c->normal_radius);
   readParam(nh, "obstacles/min_neighbors", &c->min_neighbors);
   readParam(nh, "obstacles/decimation", &c->decimation);
