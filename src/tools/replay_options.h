@@ -24,6 +24,7 @@ struct ReplayOptions {
   double time_limit = 0.2, period = -1, max_link_chi2 = -1, close_radius = -1, proximity_ratio = -1;
   double proximity_icp_distance = -1, proximity_max_translation = -1;
   int correlative_mode = -1;
+  int global_optimize_max_nodes = -1;
   double correlative_window = -1, correlative_rotation = -1, proximity_info_scale = -1, icp_info_scale = -1;
   std::string backend;
   size_t max_frames = 0;
@@ -34,7 +35,7 @@ inline int replayUsage(const char* why) {
   std::fprintf(stderr,
                "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
                "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
-               "       [--backend toro|exact] [--max-link-chi2 X]\n"
+               "       [--backend toro|exact] [--max-link-chi2 X] [--global-optimize-max-nodes N]\n"
                "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n"
                "       [--link-errors] [--odom-model] [--no-odom-fusion] [--carmen-profile | --no-carmen-profile]\n"
                "       [--close-radius M] [--proximity-ratio R] [--proximity-icp-distance M]\n"
@@ -71,6 +72,7 @@ inline bool parseReplayValue(const std::string& a, const std::string& v, ReplayO
   else if (a == "--max-frames") o->max_frames = std::stoul(v);
   else if (a == "--correlative") o->correlative_mode = std::stoi(v);
   else if (a == "--time-limit") o->time_limit = std::stod(v);
+  else if (a == "--global-optimize-max-nodes") o->global_optimize_max_nodes = std::stoi(v);
   else if (a == "--period") o->period = std::stod(v);
   else if (a == "--max-link-chi2") o->max_link_chi2 = std::stod(v);
   else if (a == "--close-radius") o->close_radius = std::stod(v);
@@ -131,6 +133,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   if (o.correlative_rotation >= 0) p.correlative.window_rotation = o.correlative_rotation;
   if (o.odom_noise && o.odom_model) setOdometryModel(core::OdometryNoiseModel(), cfg);
   if (!o.backend.empty() && !core::parseBackend(o.backend, &cfg->optimizer.backend)) return false;
+  if (o.global_optimize_max_nodes >= 0) cfg->global_map.optimize_max_nodes = o.global_optimize_max_nodes;
   cfg->use_vision = false;
   return true;
 }
