@@ -29,6 +29,7 @@ void readLaser(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "icp/initial_correspondence_distance", &c->icp.initial_correspondence_distance);
   readParam(nh, "icp/iterations", &c->icp.max_iterations);
   readParam(nh, "icp/information_scale", &c->icp.information_scale);
+  readParam(nh, "icp/neighbor_map_nodes", &c->neighbor_map_nodes);
   readParam(nh, "proximity/radius", &c->proximity.radius);
   readParam(nh, "proximity/close_radius", &c->proximity.close_radius);
   c->proximity.icp = c->icp;  // proximity/icp/* override a few for the proximity links

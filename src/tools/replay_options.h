@@ -23,7 +23,7 @@ struct ReplayOptions {
   uint32_t seed = 1;
   double time_limit = 0.2, period = -1, max_link_chi2 = -1, close_radius = -1, proximity_ratio = -1;
   double proximity_icp_distance = -1, proximity_max_translation = -1;
-  int correlative_mode = -1;
+  int correlative_mode = -1, neighbor_map_nodes = -1;
   double correlative_window = -1, correlative_rotation = -1, proximity_info_scale = -1, icp_info_scale = -1;
   std::string backend;
   size_t max_frames = 0;
@@ -39,7 +39,8 @@ inline int replayUsage(const char* why) {
                "       [--link-errors] [--odom-model] [--no-odom-fusion] [--carmen-profile | --no-carmen-profile]\n"
                "       [--close-radius M] [--proximity-ratio R] [--proximity-icp-distance M]\n"
                "       [--proximity-max-translation M] [--correlative 0|1|2] [--correlative-window M]\n"
-               "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n");
+               "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n"
+               "       [--neighbor-map-nodes K]\n");
   return 2;
 }
 
@@ -70,6 +71,7 @@ inline bool parseReplayValue(const std::string& a, const std::string& v, ReplayO
   else if (a == "--seed") o->seed = static_cast<uint32_t>(std::stoul(v));
   else if (a == "--max-frames") o->max_frames = std::stoul(v);
   else if (a == "--correlative") o->correlative_mode = std::stoi(v);
+  else if (a == "--neighbor-map-nodes") o->neighbor_map_nodes = std::stoi(v);
   else if (a == "--time-limit") o->time_limit = std::stod(v);
   else if (a == "--period") o->period = std::stod(v);
   else if (a == "--max-link-chi2") o->max_link_chi2 = std::stod(v);
@@ -112,6 +114,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   if (o.max_link_chi2 >= 0) cfg->optimizer.max_link_chi2 = o.max_link_chi2;
   cfg->fuse_odometry_with_icp = o.odom_fusion;
   if (o.icp_info_scale > 0) cfg->icp.information_scale = o.icp_info_scale;
+  if (o.neighbor_map_nodes >= 0) cfg->neighbor_map_nodes = o.neighbor_map_nodes;
   core::ProximityConfig& p = cfg->proximity;
   p.icp = cfg->icp;
   if (o.carmen_profile == 1 || (o.carmen_profile < 0 && !o.carmen.empty())) {

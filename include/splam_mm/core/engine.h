@@ -60,6 +60,11 @@ struct EngineConfig {
   /** `odometry/fuse_with_icp`: an accepted ICP neighbor link is fused with the odometry link
    *  (information-weighted) instead of replacing it. */
   bool fuse_odometry_with_icp = true;
+  /** `icp/neighbor_map_nodes`: the neighbor link's ICP registers the new scan against the merged
+   *  scans of this many previous nodes of the session (the previous one first, then back along the
+   *  neighbor links, at their optimized poses): scan to local map. 0 or 1: scan to the previous
+   *  node's scan only. */
+  int neighbor_map_nodes = 0;
   MemoryConfig memory;
   IcpConfig icp;
   ProximityConfig proximity;
@@ -135,6 +140,9 @@ class Engine {
   bool prepareNode(const Frame& frame, Node* node, EngineStatistics* st);
   void onNodeAdded(const AddNodeResult& added, EngineStatistics* st);
   void refineNeighborLink(NodeId id, EngineStatistics* st);
+  /** The previous node and up to neighbor_map_nodes - 1 nodes before it along neighbor links, each
+   *  in RAM with a scan and an optimized pose. */
+  std::vector<NodeId> neighborMapNodes(NodeId previous) const;
   void detectLoopClosure(NodeId id, EngineStatistics* st);
   bool verifyVisual(NodeId from, NodeId to, LinkType type, Link* link, std::string* why) const;
   void retrieve(EngineStatistics* st);

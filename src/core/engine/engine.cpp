@@ -26,6 +26,9 @@ Status EngineConfig::validate() const {
       return Status(StatusCode::kInvalidArgument, "odometry/*_sigma_per_* must be finite and >= 0");
     }
   }
+  if (neighbor_map_nodes < 0) {
+    return Status(StatusCode::kInvalidArgument, "parameter icp/neighbor_map_nodes must be >= 0");
+  }
   for (const Status& s : {memory.validate(), icp.validate(), proximity.validate(), optimizer.validate(),
                           loop_closure.validate(), features.validate(), registration.validate(),
                           grid.validate(), global_map.validate()}) {
@@ -173,6 +176,22 @@ void Engine::onNodeAdded(const AddNodeResult& added, EngineStatistics* st) {
   for (NodeId id : added.reduced) vision_->detector.removeNode(id);
 }
 
+std::vector<NodeId> Engine::neighborMapNodes(NodeId previous) const {
+  std::vector<NodeId> ids;
+  NodeId cur = previous;
+  while (cur != kNoNode && static_cast<int>(ids.size()) < config_.neighbor_map_nodes) {
+    const Node* n = memory_->node(cur);
+    if (!n || n->data.scan.empty() || !poses_.count(cur)) break;
+    ids.push_back(cur);
+    NodeId older = kNoNode;  // the newest older neighbor
+    for (const auto& kv : n->links) {
+      if (isNeighborLink(kv.second.type) && kv.first < cur && (older == kNoNode || kv.first > older)) older = kv.first;
+    }
+    cur = older;
+  }
+  return ids;
+}
+
 void Engine::refineNeighborLink(NodeId id, EngineStatistics* st) {
   const Node* n = memory_->node(id);
   if (!config_.use_laser || !n || n->data.scan.empty()) return;
@@ -183,7 +202,17 @@ void Engine::refineNeighborLink(NodeId id, EngineStatistics* st) {
     const Link guess = kv.second.inverse();  // prev -> new
     IcpResult r;
     const auto t = Clock::now();
-    Status s = icp_.align(prev->data.scan, n->data.scan, guess.transform, &r);
+    const std::vector<NodeId> map_nodes = neighborMapNodes(prev->id);
+    Status s;
+    if (map_nodes.size() > 1) {
+      const ScanProvider scans = [this](NodeId i) {
+        const Node* m = memory_->node(i);
+        return m ? &m->data.scan : nullptr;
+      };
+      s = alignToLocalMap(icp_, map_nodes, prev->id, poses_, scans, n->data.scan, guess.transform, &r);
+    } else {
+      s = icp_.align(prev->data.scan, n->data.scan, guess.transform, &r);
+    }
     st->time_ms["icp_neighbor"] = msSince(t);
     if (s.ok() && r.accepted) {
       Link refined(prev->id, id, LinkType::kNeighbor, r.transform, r.information);

@@ -125,6 +125,17 @@ LaserScan2D mergeGroupScans(const std::vector<NodeId>& nodes, NodeId frame, cons
   return merged;
 }
 
+Status alignToLocalMap(const Icp2D& icp, const std::vector<NodeId>& nodes, NodeId frame,
+                       const std::map<NodeId, Pose2D>& poses, const ScanProvider& scans, const LaserScan2D& scan,
+                       const Pose2D& guess, IcpResult* result) {
+  for (NodeId id : nodes) {
+    if (!poses.count(id)) return Status(StatusCode::kInvalidArgument, "local map: no pose for node " + std::to_string(id));
+  }
+  if (!poses.count(frame)) return Status(StatusCode::kInvalidArgument, "local map: no pose for its frame node");
+  const LaserScan2D map = mergeGroupScans(nodes, frame, poses, -1.0, scans);
+  return icp.align(map, scan, guess, result);
+}
+
 Status detectProximity(const ProximityInput& in, const ProximityConfig& config, const ScanProvider& scans,
                        const VisualRegistration& visual, ProximityResult* result) {
   Status st = config.validate();

@@ -88,9 +88,17 @@ struct ProximityResult {
 /** Steps 1-2: the groups of candidates within R, nearest first. */
 std::vector<ProximityGroup> proximityGroups(const ProximityInput& input, const ProximityConfig& config);
 
-/** Merged points (in `frame`'s base frame) of the group's nodes, one per L-radius cluster. */
+/** Merged points (in `frame`'s base frame) of the group's nodes, one per L-radius cluster
+ *  (close_radius < 0: every node with a scan). */
 LaserScan2D mergeGroupScans(const std::vector<NodeId>& nodes, NodeId frame, const std::map<NodeId, Pose2D>& poses,
                             double close_radius, const ScanProvider& scans);
+
+/** Scan-to-local-map registration: `scan` against the scans of `nodes` (at `poses`, merged in
+ *  `frame`'s base frame, every node kept) by `icp` from `guess` (pose of the scan's base in `frame`).
+ *  The engine's neighbor links with `icp/neighbor_map_nodes` > 0. */
+Status alignToLocalMap(const Icp2D& icp, const std::vector<NodeId>& nodes, NodeId frame,
+                       const std::map<NodeId, Pose2D>& poses, const ScanProvider& scans, const LaserScan2D& scan,
+                       const Pose2D& guess, IcpResult* result);
 
 Status detectProximity(const ProximityInput& input, const ProximityConfig& config, const ScanProvider& scans,
                        const VisualRegistration& visual, ProximityResult* result);
