@@ -90,6 +90,9 @@ TEST(Engine, RejectsAnInvalidConfiguration) {
   c = laserOnly();
   c.odometry_linear_sigma_per_m = -0.1;
   EXPECT_EQ(Engine(c, nullptr).init(0.0).code(), StatusCode::kInvalidArgument);
+  c = laserOnly();
+  c.neighbor_map_nodes = -1;
+  EXPECT_EQ(Engine(c, nullptr).init(0.0).code(), StatusCode::kInvalidArgument);
 }
 
 /** The ATE of `poses` against the ground truth is below half that of the noisy odometry. */
