@@ -39,7 +39,7 @@ icp:
   max_correspondence_distance: 0.1   # m
   initial_correspondence_distance: 1.0  # m (annealed down to the maximum above)
   iterations: 50
-  neighbor_map_nodes: 0          # scan-to-local-map neighbor links over this many previous nodes (0: scan to scan; config/laser.yaml)
+  neighbor_map_nodes: 4          # scan-to-local-map neighbor links over this many previous nodes (0: scan to scan; config/laser.yaml)
 proximity:
   radius: 4.0                    # R (m), also Heuristic 2's radius
   close_radius: 0.5              # L (m)

@@ -63,8 +63,9 @@ struct EngineConfig {
   /** `icp/neighbor_map_nodes`: the neighbor link's ICP registers the new scan against the merged
    *  scans of this many previous nodes of the session (the previous one first, then back along the
    *  neighbor links, at their optimized poses): scan to local map. 0 or 1: scan to the previous
-   *  node's scan only. */
-  int neighbor_map_nodes = 0;
+   *  node's scan only. 4: lower ATE and RPE than 0 on aces, csail and freiburg-079 (README
+   *  "Offline replay"). */
+  int neighbor_map_nodes = 4;
   MemoryConfig memory;
   IcpConfig icp;
   ProximityConfig proximity;
