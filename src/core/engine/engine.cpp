@@ -185,7 +185,8 @@ std::vector<NodeId> Engine::neighborMapNodes(NodeId previous) const {
     ids.push_back(cur);
     NodeId older = kNoNode;  // the newest older neighbor
     for (const auto& kv : n->links) {
-      if (isNeighborLink(kv.second.type) && kv.first < cur && (older == kNoNode || kv.first > older)) older = kv.first;
+      const bool earlier = isNeighborLink(kv.second.type) && kv.first < cur;
+      if (earlier && (older == kNoNode || kv.first > older)) older = kv.first;
     }
     cur = older;
   }

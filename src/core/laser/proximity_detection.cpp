@@ -129,7 +129,9 @@ Status alignToLocalMap(const Icp2D& icp, const std::vector<NodeId>& nodes, NodeI
                        const std::map<NodeId, Pose2D>& poses, const ScanProvider& scans, const LaserScan2D& scan,
                        const Pose2D& guess, IcpResult* result) {
   for (NodeId id : nodes) {
-    if (!poses.count(id)) return Status(StatusCode::kInvalidArgument, "local map: no pose for node " + std::to_string(id));
+    if (!poses.count(id)) {
+      return Status(StatusCode::kInvalidArgument, "local map: no pose for node " + std::to_string(id));
+    }
   }
   if (!poses.count(frame)) return Status(StatusCode::kInvalidArgument, "local map: no pose for its frame node");
   const LaserScan2D map = mergeGroupScans(nodes, frame, poses, -1.0, scans);
