@@ -198,6 +198,35 @@ TEST(Engine, GlobalMapFromStoredMapPosesWithoutGlobalOptimization) {
   for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
 }
 
+// A second session (odometry reset, as after the robot was carried) keeps making nodes in a new map.
+TEST(Engine, SecondSessionKeepsMakingNodes) {
+  std::vector<CarmenScan> scans;
+  ASSERT_TRUE(readCarmenLog(std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz", &scans).ok());
+  scans.resize(std::min<size_t>(scans.size(), 120));
+  const std::string db = "/tmp/splam_engine_session_" + std::to_string(::getpid()) + ".db";
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+  Status s;
+  std::shared_ptr<SqliteStore> store(SqliteStore::open(db, SqliteStoreOptions(), &s).release());
+  ASSERT_TRUE(store) << s.toString();
+  Engine e(laserOnly(), store);
+  ASSERT_TRUE(e.init(0.0).ok());
+  std::map<MapId, int> nodes_per_map;
+  for (size_t i = 0; i < scans.size(); ++i) {
+    if (i == 60) e.newSession(scans[i].stamp);
+    // Session 2's odometry starts again at zero (the first scan of the session is its origin).
+    const Pose2D odom = i < 60 ? scans[i].odom : scans[60].odom.inverse() * scans[i].odom;
+    Frame f = frameAt(scans[i].stamp, odom);
+    f.scan = toLaserScan(scans[i]);
+    const EngineStatistics st = e.process(f);
+    if (st.processed) ++nodes_per_map[e.memory().mapId()];
+  }
+  ASSERT_EQ(nodes_per_map.size(), 2u);
+  EXPECT_GT(nodes_per_map.begin()->second, 40);
+  EXPECT_GT(nodes_per_map.rbegin()->second, 40) << "nodes in the second session";
+  store.reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+}
+
 /** The stored graph after a laser-only run over the first `n` ACES scans with seeded noise. */
 GraphSnapshot runSegment(size_t n, const std::string& db) {
   std::vector<CarmenScan> scans;
