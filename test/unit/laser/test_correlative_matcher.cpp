@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "splam_mm/core/laser/carmen_log.h"
+#include "laser/laser_test_util.h"
 #include "splam_mm/core/laser/correlative_matcher.h"
 #include "splam_mm/core/laser/icp2d.h"
 #include "splam_mm/core/laser/proximity_detection.h"
@@ -11,22 +12,8 @@ using namespace splam_mm::core;
 
 namespace {
 
-const std::vector<CarmenScan>& acesScans() {
-  static std::vector<CarmenScan> scans;
-  if (scans.empty()) {
-    const Status st = readCarmenLog(std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz", &scans);
-    EXPECT_TRUE(st.ok()) << st.toString();
-  }
-  return scans;
-}
-
-// The same points expressed in a frame whose pose in the original frame is `t`.
-LaserScan2D movedBy(const LaserScan2D& scan, const Pose2D& t) {
-  LaserScan2D out = scan;
-  const Pose2D inv = t.inverse();
-  for (auto& p : out.points) p = inv.transformPoint(p.cast<double>()).cast<float>();
-  return out;
-}
+using test::acesScans;
+using test::movedBy;
 
 // ICP refinement of the correlative pose, as proximity detection does it.
 IcpResult refine(const LaserScan2D& ref, const LaserScan2D& moving, const Pose2D& start) {
