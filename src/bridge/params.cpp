@@ -91,6 +91,7 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   readParam(nh, "optimizer/toro_refine_rate", &c->optimizer.toro_refine_rate);
   readParam(nh, "optimizer/toro_recompute_preconditioner",
             &c->optimizer.toro_recompute_preconditioner);
+  readParam(nh, "optimizer/toro_principal_clamp", &c->optimizer.toro_principal_clamp);
   readParam(nh, "optimizer/robust_phi", &c->optimizer.robust_phi);
   readParam(nh, "optimizer/rejection_fraction", &c->optimizer.rejection_fraction);
   readParam(nh, "optimizer/max_rejection_rounds", &c->optimizer.max_rejection_rounds);

@@ -2,7 +2,8 @@
 // For a link a -> b with transform Z and truth Ta, Tb: e = log((Ta^-1 Tb)^-1 Z). Prints count,
 // mean / median / p90 translation error (m), mean rotation error (deg) and the mean chi2
 // e^T Omega e with the link's own information (about 3 when the information is right); neighbor
-// links also show the noisy odometry's error between the same nodes.
+// links also show the noisy odometry's error between the same nodes. `worst` > 0 also lists the
+// `worst` loop / proximity links with the largest translation error (ids, error, chi2).
 #pragma once
 
 #include <algorithm>
@@ -34,8 +35,9 @@ inline double meanOf(const std::vector<double>& v) {
 
 /** truth / odom: per node id (nodes missing from either are skipped). */
 inline void printLinkErrors(const core::GraphSnapshot& graph, const std::map<core::NodeId, core::Pose2D>& truth,
-                            const std::map<core::NodeId, core::Pose2D>& odom) {
+                            const std::map<core::NodeId, core::Pose2D>& odom, int worst = 0) {
   std::map<core::LinkType, LinkErrorRow> rows;
+  std::vector<std::pair<double, const core::Link*>> loop_errors;
   for (const core::Link& l : graph.links) {
     auto a = truth.find(l.from), b = truth.find(l.to);
     if (a == truth.end() || b == truth.end()) continue;
@@ -46,6 +48,7 @@ inline void printLinkErrors(const core::GraphSnapshot& graph, const std::map<cor
     row.trans.push_back(std::hypot(e.x, e.y));
     row.rot_deg.push_back(std::abs(e.theta) * 180.0 / M_PI);
     row.chi2.push_back(v.dot(l.information * v));
+    if (!core::isNeighborLink(l.type)) loop_errors.push_back({row.trans.back(), &l});
     auto oa = odom.find(l.from), ob = odom.find(l.to);
     if (core::isNeighborLink(l.type) && oa != odom.end() && ob != odom.end()) {
       const core::Pose2D eo = rel.inverse() * (oa->second.inverse() * ob->second);
@@ -60,6 +63,16 @@ inline void printLinkErrors(const core::GraphSnapshot& graph, const std::map<cor
     std::printf("  %-16s %6zu %8.4f %8.4f %8.4f %8.3f %10.2f %10.4f\n", core::linkTypeName(kv.first), r.trans.size(),
                 meanOf(r.trans), percentile(r.trans, 0.5), percentile(r.trans, 0.9), meanOf(r.rot_deg),
                 meanOf(r.chi2), meanOf(r.odom_trans));
+  }
+  std::sort(loop_errors.begin(), loop_errors.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  if (worst > 0) std::printf("worst loop / proximity links (from -> to, type, error m, rot deg, chi2):\n");
+  for (int k = 0; k < worst && k < static_cast<int>(loop_errors.size()); ++k) {
+    const core::Link& l = *loop_errors[k].second;
+    const core::Pose2D e = (truth.at(l.from).inverse() * truth.at(l.to)).inverse() * l.transform;
+    const Eigen::Vector3d v(e.x, e.y, e.theta);
+    std::printf("  %6llu -> %6llu %-16s %8.3f %7.2f %9.1f\n", static_cast<unsigned long long>(l.from),
+                static_cast<unsigned long long>(l.to), core::linkTypeName(l.type), loop_errors[k].first,
+                std::abs(e.theta) * 180.0 / M_PI, v.dot(l.information * v));
   }
 }
 

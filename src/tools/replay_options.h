@@ -15,7 +15,7 @@ struct ReplayOptions {
   std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
   std::string trajectory, odom_trajectory, grid;
   bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_model = false,
-       odom_fusion = true;
+       odom_fusion = true, toro_axis_clamp = false;
   /** --carmen-profile / --no-carmen-profile: the CARMEN proximity profile (L 2.0 m, C 0.5, 3.0 m
    *  initial matching distance, 2.5 m correction limit, information scale 0.3); -1 = default (on
    *  with --carmen). */
@@ -24,7 +24,7 @@ struct ReplayOptions {
   double time_limit = 0.2, period = -1, max_link_chi2 = -1, close_radius = -1, proximity_ratio = -1;
   double proximity_icp_distance = -1, proximity_max_translation = -1;
   int correlative_mode = -1, neighbor_map_nodes = -1;
-  int global_optimize_max_nodes = -1;
+  int global_optimize_max_nodes = -1, optimizer_iterations = -1, toro_refine = -1, worst_links = 0;
   double correlative_window = -1, correlative_rotation = -1, proximity_info_scale = -1, icp_info_scale = -1;
   std::string backend;
   size_t max_frames = 0;
@@ -41,7 +41,8 @@ inline int replayUsage(const char* why) {
                "       [--close-radius M] [--proximity-ratio R] [--proximity-icp-distance M]\n"
                "       [--proximity-max-translation M] [--correlative 0|1|2] [--correlative-window M]\n"
                "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n"
-               "       [--neighbor-map-nodes K]\n");
+               "       [--neighbor-map-nodes K] [--optimizer-iterations N] [--toro-refine N] [--toro-axis-clamp]\n"
+               "       [--worst-links N]\n");
   return 2;
 }
 
@@ -55,6 +56,7 @@ inline bool parseReplayFlag(const std::string& a, ReplayOptions* o) {
   else if (a == "--no-odom-fusion") o->odom_fusion = false;
   else if (a == "--carmen-profile") o->carmen_profile = 1;
   else if (a == "--no-carmen-profile") o->carmen_profile = 0;
+  else if (a == "--toro-axis-clamp") o->toro_axis_clamp = true;
   else return false;
   return true;
 }
@@ -73,6 +75,9 @@ inline bool parseReplayValue(const std::string& a, const std::string& v, ReplayO
   else if (a == "--max-frames") o->max_frames = std::stoul(v);
   else if (a == "--correlative") o->correlative_mode = std::stoi(v);
   else if (a == "--neighbor-map-nodes") o->neighbor_map_nodes = std::stoi(v);
+  else if (a == "--optimizer-iterations") o->optimizer_iterations = std::stoi(v);
+  else if (a == "--toro-refine") o->toro_refine = std::stoi(v);
+  else if (a == "--worst-links") o->worst_links = std::stoi(v);
   else if (a == "--time-limit") o->time_limit = std::stod(v);
   else if (a == "--global-optimize-max-nodes") o->global_optimize_max_nodes = std::stoi(v);
   else if (a == "--period") o->period = std::stod(v);
@@ -137,6 +142,9 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   if (o.odom_noise && o.odom_model) setOdometryModel(core::OdometryNoiseModel(), cfg);
   if (!o.backend.empty() && !core::parseBackend(o.backend, &cfg->optimizer.backend)) return false;
   if (o.global_optimize_max_nodes >= 0) cfg->global_map.optimize_max_nodes = o.global_optimize_max_nodes;
+  if (o.optimizer_iterations > 0) cfg->optimizer.iterations = o.optimizer_iterations;
+  if (o.toro_refine >= 0) cfg->optimizer.toro_refine_iterations = o.toro_refine;
+  if (o.toro_axis_clamp) cfg->optimizer.toro_principal_clamp = false;
   cfg->use_vision = false;
   return true;
 }

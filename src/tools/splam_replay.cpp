@@ -192,7 +192,7 @@ void writeOutputs(const Options& o, const Engine& engine, const Input& in, const
       truth_of[kv.first] = in.truth[kv.second];
       odom_of[kv.first] = in.frames[kv.second].odom;
     }
-    splam_mm::tools::printLinkErrors(graph, truth_of, odom_of);
+    splam_mm::tools::printLinkErrors(graph, truth_of, odom_of, o.worst_links);
   }
   if (!o.trajectory.empty()) writeTumFile(o.trajectory, est_tum);
   if (!o.odom_trajectory.empty()) writeTumFile(o.odom_trajectory, odo_tum);

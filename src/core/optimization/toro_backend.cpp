@@ -146,11 +146,18 @@ class SubtreeShifts {
 // and a component can even change sign. Here the clamp is on the eigenvalues of the symmetric
 // S = D^1/2 W D^1/2 (D = diag(rate)): beta = D^1/2 min(S, 1) D^-1/2 r, i.e. at most the full
 // correction along each principal direction. For a diagonal W this is exactly TORO's clamp.
-Vec3 clampedStep(const Eigen::Matrix3d& w, const Vec3& rate, const Vec3& r) {
+Vec3 clampedStep(const Eigen::Matrix3d& w, const Vec3& rate, const Vec3& r, bool principal) {
   const bool diagonal = w(0, 1) == 0.0 && w(0, 2) == 0.0 && w(1, 2) == 0.0;
   if (diagonal) {  // TORO's own clamp, per axis
     Vec3 beta;
     for (int k = 0; k < 3; ++k) beta(k) = std::min(rate(k) * w(k, k), 1.0) * r(k);
+    return beta;
+  }
+  if (!principal) {  // TORO's clamp of the full step, per global axis
+    Vec3 beta = rate.cwiseProduct(w * r);
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(beta(k)) > std::abs(r(k))) beta(k) = r(k);
+    }
     return beta;
   }
   const Vec3 sq = rate.cwiseSqrt();
@@ -167,7 +174,7 @@ class Toro {
   Toro(const Problem& p, const std::vector<Pose2D>& init, const OptimizerConfig& config)
       : p_(p), objective_(config.objective), constant_step_(config.toro_constant_step),
         refine_rate_(config.toro_refine_rate),
-        recompute_(config.toro_recompute_preconditioner), tree_(buildTree(p)), shifts_(init.size()) {
+        recompute_(config.toro_recompute_preconditioner), principal_(config.toro_principal_clamp), tree_(buildTree(p)), shifts_(init.size()) {
     const int n = static_cast<int>(init.size());
     base_.resize(n);
     for (int i = 0; i < n; ++i) base_[i] = vec(init[i]);
@@ -198,7 +205,7 @@ class Toro {
         rate(k) = refine_pass_ > 0 ? refine_rate_ * tw(k) / refine_pass_  // node u: (c/k) M_u^-1 W r
                                    : 2.0 * factor / (gamma_(k) * iteration);
       }
-      const Vec3 beta = clampedStep(w, rate, r);  // node u takes the share M_u^-1 / tw
+      const Vec3 beta = clampedStep(w, rate, r, principal_);  // node u takes the share M_u^-1 / tw
       for (int u : path.side_i) shift(u, -beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
       for (int u : path.side_j) shift(u, beta.cwiseQuotient(m_[u].cwiseProduct(tw)));
     }
@@ -295,6 +302,7 @@ class Toro {
   const double refine_rate_;
   int refine_pass_ = 0;  // > 0: refinement pass number
   const bool recompute_;
+  const bool principal_;
   Tree tree_;
   SubtreeShifts shifts_;
   std::vector<Vec3> base_, m_;

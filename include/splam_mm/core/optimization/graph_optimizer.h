@@ -62,6 +62,9 @@ struct OptimizerConfig {
    *  by the current headings) before every SGD pass, as TORO does (Manhattan 2.99e5 -> 1.82e5 at 100
    *  passes; +5 ms CPU on the 1,000-node local map, measured); false: once, from the initial poses. */
   bool toro_recompute_preconditioner = false;
+  /** `optimizer/toro_principal_clamp`: clamp a constraint's step along the principal directions of
+   *  its rotated information (true), or per global axis as TORO does (false). */
+  bool toro_principal_clamp = true;
   /** `optimizer/toro_refine_iterations`: passes of plain preconditioned SGD (node step
    *  (c / k) M^-1 W r, k = 1, 2, ...) after the `iterations` passes with TORO's step (0: none).
    *  Its fixed point is the true objective's. 50 + 50 take the time 100 passes of TORO's step
