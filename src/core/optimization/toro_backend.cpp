@@ -5,8 +5,9 @@
 // consistently with the objective (by theta_i for chi2_node_frame, TORO's own convention; by
 // theta_i + theta_ij for chi2, the g2o convention), and distributed along its tree path in
 // proportion to the inverse preconditioner M^-1 (diagonal of sum J^T Omega J over the paths), with
-// learning rate 1/(gamma * iteration) and the total correction clamped to the residual (along the
-// principal directions of the rotated information, see clampedStep; TORO clamps per global axis).
+// learning rate 1/(gamma * iteration) and the total correction clamped to the residual per global
+// axis, as TORO does (default), or also along the principal directions of the rotated information
+// (`toro_principal_clamp`, see clampedStep).
 //
 // Option `toro_constant_step` (off by default): TORO scales each constraint's step by
 // |path| / sum(M^-1) along its path, a per-constraint weight, so its fixed point minimizes a
@@ -146,6 +147,11 @@ class SubtreeShifts {
 // and a component can even change sign. Here the clamp is on the eigenvalues of the symmetric
 // S = D^1/2 W D^1/2 (D = diag(rate)): beta = D^1/2 min(S, 1) D^-1/2 r, i.e. at most the full
 // correction along each principal direction. For a diagonal W this is exactly TORO's clamp.
+// That bound holds in the scaled coordinates only: a component can still exceed its residual (a
+// heading step driven by a translation residual through y-theta coupled ICP information), and on
+// the real aces local map (correlations ~0.6) TORO's step diverged from the spanning tree (chi2
+// 389 after 50 passes, 34,953 after 100, exact 197.7); so the result is also capped per axis,
+// TORO's rule (then 352, 311). Used only with `toro_principal_clamp`; by default TORO's clamp.
 Vec3 clampedStep(const Eigen::Matrix3d& w, const Vec3& rate, const Vec3& r, bool principal) {
   const bool diagonal = w(0, 1) == 0.0 && w(0, 2) == 0.0 && w(1, 2) == 0.0;
   if (diagonal) {  // TORO's own clamp, per axis
@@ -166,7 +172,11 @@ Vec3 clampedStep(const Eigen::Matrix3d& w, const Vec3& rate, const Vec3& r, bool
   es.computeDirect(s);
   const Vec3 f = es.eigenvalues().cwiseMax(0.0).cwiseMin(1.0);
   const Vec3 y = es.eigenvectors().transpose() * sq.cwiseInverse().cwiseProduct(r);
-  return sq.cwiseProduct(es.eigenvectors() * f.cwiseProduct(y));
+  Vec3 beta = sq.cwiseProduct(es.eigenvectors() * f.cwiseProduct(y));
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(beta(k)) > std::abs(r(k))) beta(k) = r(k);
+  }
+  return beta;
 }
 
 class Toro {

@@ -63,8 +63,10 @@ struct OptimizerConfig {
    *  passes; +5 ms CPU on the 1,000-node local map, measured); false: once, from the initial poses. */
   bool toro_recompute_preconditioner = false;
   /** `optimizer/toro_principal_clamp`: clamp a constraint's step along the principal directions of
-   *  its rotated information (true), or per global axis as TORO does (false). */
-  bool toro_principal_clamp = true;
+   *  its rotated information, then per axis (true), or per global axis only, as TORO does (false,
+   *  the default: on the CARMEN replays it gave lower ATE at half the iteration time, and the
+   *  principal clamp is better on Manhattan-like graphs; README "Pose-graph optimizer"). */
+  bool toro_principal_clamp = false;
   /** `optimizer/toro_refine_iterations`: passes of plain preconditioned SGD (node step
    *  (c / k) M^-1 W r, k = 1, 2, ...) after the `iterations` passes with TORO's step (0: none).
    *  Its fixed point is the true objective's. 50 + 50 take the time 100 passes of TORO's step
