@@ -10,6 +10,7 @@ optimizer:
   toro_refine_iterations: 50  # toro: passes of plain preconditioned SGD after `iterations` (node step (c/k) M^-1 W r; unbiased fixed point). 50 + 50 cost what 100 TORO passes did: local map chi2 790 -> 614.5 (exact 583.6), Manhattan chi2_node_frame 2.99e5 -> 5406
   toro_refine_rate: 6.0       # toro: c of the refinement passes (Intel best at 8, City10000 at 6, Manhattan at 4, measured at 100 + 200 passes)
   toro_recompute_preconditioner: false  # toro: rebuild M (information rotated by the current headings) before every pass, as TORO does (Manhattan better; +5 ms on a 1,000-node local map)
+  toro_principal_clamp: false # toro: true = clamp each constraint's step along the principal directions of its information, then per axis (Manhattan chi2_node_frame 7,121 -> 6,410 at 50 + 50); false = TORO's per-axis clamp (CARMEN replays: lower ATE, half the iteration time; README)
   # Loop-closure safety check (only when the plain solution has a link beyond max_link_chi2):
   max_link_chi2: 50.0         # a link whose e^T Omega e exceeds this triggers the check; loop links above it are rejected (0 disables)
   robust_phi: 10.0            # DCS Phi of the robust stage (sparse LM, loop links under Dynamic Covariance Scaling); 0 = only the iterative rejection

@@ -63,6 +63,7 @@ vocabulary:
 optimizer:
   backend: toro                  # toro | exact (all optimizer parameters: config/optimizer.yaml)
   iterations: 50                 # toro: passes of TORO's step, then toro_refine_iterations (50) refinement passes
+  toro_principal_clamp: false    # toro: TORO's per-axis clamp (true: principal directions, then per axis; config/optimizer.yaml)
   max_link_chi2: 50.0            # loop-closure safety threshold (0 disables)
 # The global map (get_map global, the planner's input, the global grid): LTM nodes start at the pose
 # the local map's optimizer gave them when they left WM (stored in the database, schema 3), placed
