@@ -15,7 +15,8 @@ struct ReplayOptions {
   std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
   std::string trajectory, odom_trajectory, grid;
   bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_model = false,
-       odom_fusion = true, toro_axis_clamp = false;
+       odom_fusion = true;
+  int toro_principal_clamp = -1;  // --toro-principal-clamp 1 / --toro-axis-clamp 0; -1 = the default
   /** --carmen-profile / --no-carmen-profile: the CARMEN proximity profile (L 2.0 m, C 0.5, 3.0 m
    *  initial matching distance, 2.5 m correction limit, information scale 0.3); -1 = default (on
    *  with --carmen). */
@@ -41,7 +42,8 @@ inline int replayUsage(const char* why) {
                "       [--close-radius M] [--proximity-ratio R] [--proximity-icp-distance M]\n"
                "       [--proximity-max-translation M] [--correlative 0|1|2] [--correlative-window M]\n"
                "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n"
-               "       [--neighbor-map-nodes K] [--optimizer-iterations N] [--toro-refine N] [--toro-axis-clamp]\n"
+               "       [--neighbor-map-nodes K] [--optimizer-iterations N] [--toro-refine N]\n"
+               "       [--toro-principal-clamp | --toro-axis-clamp]\n"
                "       [--worst-links N]\n");
   return 2;
 }
@@ -56,7 +58,8 @@ inline bool parseReplayFlag(const std::string& a, ReplayOptions* o) {
   else if (a == "--no-odom-fusion") o->odom_fusion = false;
   else if (a == "--carmen-profile") o->carmen_profile = 1;
   else if (a == "--no-carmen-profile") o->carmen_profile = 0;
-  else if (a == "--toro-axis-clamp") o->toro_axis_clamp = true;
+  else if (a == "--toro-axis-clamp") o->toro_principal_clamp = 0;
+  else if (a == "--toro-principal-clamp") o->toro_principal_clamp = 1;
   else return false;
   return true;
 }
@@ -144,7 +147,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   if (o.global_optimize_max_nodes >= 0) cfg->global_map.optimize_max_nodes = o.global_optimize_max_nodes;
   if (o.optimizer_iterations > 0) cfg->optimizer.iterations = o.optimizer_iterations;
   if (o.toro_refine >= 0) cfg->optimizer.toro_refine_iterations = o.toro_refine;
-  if (o.toro_axis_clamp) cfg->optimizer.toro_principal_clamp = false;
+  if (o.toro_principal_clamp >= 0) cfg->optimizer.toro_principal_clamp = o.toro_principal_clamp == 1;
   cfg->use_vision = false;
   return true;
 }

@@ -25,7 +25,8 @@ namespace {
 int usage(const char* msg) {
   std::fprintf(stderr, "splam_optimize: %s\nusage: splam_optimize INPUT [--backend toro|exact] "
                "[--objective chi2|isotropic|chi2_node_frame] [--output OUT.g2o] [--gt GROUND_TRUTH] [--json] [--format F] "
-               "[--iterations N] [--root ID] [--toro-init given|tree] [--toro-refine N] [--toro-refine-rate C] [--toro-axis-clamp] [--reject-chi2 X]\n", msg);
+               "[--iterations N] [--root ID] [--toro-init given|tree] [--toro-refine N] [--toro-refine-rate C]\n"
+               "       [--toro-principal-clamp | --toro-axis-clamp] [--reject-chi2 X]\n", msg);
   return 2;
 }
 
@@ -89,6 +90,8 @@ int parseArgs(int argc, char** argv, Args* a) {
       }
     } else if (s == "--toro-axis-clamp") {
       a->config.toro_principal_clamp = false;
+    } else if (s == "--toro-principal-clamp") {
+      a->config.toro_principal_clamp = true;
     } else if (s == "--reject-chi2") {
       if (!value(&v)) return usage("--reject-chi2 needs a value");
       a->config.max_link_chi2 = std::atof(v.c_str());

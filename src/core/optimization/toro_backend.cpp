@@ -184,7 +184,8 @@ class Toro {
   Toro(const Problem& p, const std::vector<Pose2D>& init, const OptimizerConfig& config)
       : p_(p), objective_(config.objective), constant_step_(config.toro_constant_step),
         refine_rate_(config.toro_refine_rate),
-        recompute_(config.toro_recompute_preconditioner), principal_(config.toro_principal_clamp), tree_(buildTree(p)), shifts_(init.size()) {
+        recompute_(config.toro_recompute_preconditioner), principal_(config.toro_principal_clamp),
+        tree_(buildTree(p)), shifts_(init.size()) {
     const int n = static_cast<int>(init.size());
     base_.resize(n);
     for (int i = 0; i < n; ++i) base_[i] = vec(init[i]);
