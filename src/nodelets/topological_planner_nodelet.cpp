@@ -251,6 +251,11 @@ void TopologicalPlannerNodelet::follow(const MapGraph& local) {
   in.current_node = local.root_id;
   for (const GraphNode& n : local.nodes) in.local_poses[n.id] = core::Pose2D(n.pose.x, n.pose.y, n.pose.theta);
   in.local_links = bridge::fromMsg(local).links;
+  if (move_base_ && metric_active_ && !abort_reported_ &&
+      move_base_->getState() == actionlib::SimpleClientGoalState::ABORTED) {
+    in.target_failed = sent_target_;  // the MetricPlanner gave up on it (once per sent goal)
+    abort_reported_ = true;
+  }
   const core::FollowerOutput out = follower_->update(in);
   applyTemporaryLink(out.temporary);
   publishUpcoming(out.upcoming, in.robot);
@@ -321,6 +326,7 @@ void TopologicalPlannerNodelet::sendTarget(const core::FollowerOutput& out) {
   goal.target_pose = target;
   move_base_->sendGoal(goal);
   metric_active_ = true;
+  abort_reported_ = false;
   sent_target_ = out.target_id;
 }
 

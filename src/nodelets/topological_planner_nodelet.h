@@ -89,6 +89,7 @@ class TopologicalPlannerNodelet : public nodelet::Nodelet {
   MapGraph::ConstPtr last_local_;
   uint32_t published_terminal_seq_ = 0;  // goal_seq whose end was published
   bool metric_active_ = false;
+  bool abort_reported_ = false;  // the MetricPlanner's abort of the sent goal went to the follower
   core::NodeId sent_target_ = core::kNoNode;
 
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;

@@ -50,9 +50,11 @@ Pose2D selectLookahead(const std::vector<Pose2D>& path, const Pose2D& robot, dou
 }
 
 namespace {
-// Score of one roll-out; infinite if it enters a non-traversable cell.
+// Score of one roll-out; infinite if it enters a non-traversable cell. `escape` > 0 (the robot
+// stands on a blocked cell, grazing an obstacle): kInscribed cells within `escape` metres of the
+// start are allowed, so the robot can get out (lethal ones never are).
 double rollout(const Costmap& m, const Pose2D& robot, double v, double w, const Pose2D& goal, const DwaConfig& c,
-               std::vector<Pose2D>* traj) {
+               double escape, std::vector<Pose2D>* traj) {
   traj->clear();
   Pose2D p = robot;
   uint8_t worst = 0;
@@ -60,7 +62,10 @@ double rollout(const Costmap& m, const Pose2D& robot, double v, double w, const 
   for (int i = 0; i < steps; ++i) {
     p = integrateUnicycle(p, v, w, c.sim_step);
     const uint8_t cost = m.costAt(p.x, p.y);
-    if (!isTraversable(cost, c.costmap)) return std::numeric_limits<double>::infinity();
+    if (!isTraversable(cost, c.costmap) &&
+        !(cost == Costmap::kInscribed && translationDistance(p, robot) <= escape)) {
+      return std::numeric_limits<double>::infinity();
+    }
     worst = std::max<uint8_t>(worst, cost == Costmap::kUnknownCost ? c.costmap.unknown_cost : cost);
     traj->push_back(p);
     if (translationDistance(p, goal) <= c.goal_tolerance) break;  // no need to go past the goal
@@ -99,11 +104,12 @@ Status computeDwaCommand(const Costmap& m, const Pose2D& robot, double v0, doubl
   const double w_hi = std::min(c.max_w, std::max(w0, -c.max_w) + dw);
   double best = std::numeric_limits<double>::infinity();
   std::vector<Pose2D> traj;
+  const double escape = isTraversable(m.costAt(robot.x, robot.y), c.costmap) ? 0.0 : c.costmap.robot_radius + m.resolution;
   for (int i = 0; i < c.v_samples; ++i) {
     const double v = c.v_samples == 1 ? v_hi : v_lo + (v_hi - v_lo) * i / (c.v_samples - 1);
     for (int j = 0; j < c.w_samples; ++j) {
       const double w = c.w_samples == 1 ? 0.5 * (w_lo + w_hi) : w_lo + (w_hi - w_lo) * j / (c.w_samples - 1);
-      const double score = rollout(m, robot, v, w, goal, c, &traj);
+      const double score = rollout(m, robot, v, w, goal, c, escape, &traj);
       if (score < best) {
         best = score;
         cmd->v = v;

@@ -56,8 +56,32 @@ struct AStarResult {
   bool reached = false;
 };
 
+// Escape from a blocked start: a robot grazing an obstacle (its cell kInscribed) may cross the
+// kInscribed cells within robot_radius of the start, at the highest traversable cost; lethal and
+// unknown cells keep their rule. Without it A* could not leave the start cell.
+struct Passable {
+  const Costmap& m;
+  const GridPlannerConfig& config;
+  GridCell start;
+  int escape_cells;  // 0: the start is traversable, no escape
+  bool operator()(int c, int r) const {
+    const uint8_t cost = m.at(c, r);
+    if (isTraversable(cost, config.costmap)) return true;
+    if (escape_cells <= 0 || cost != Costmap::kInscribed) return false;
+    const int dc = c - start.col, dr = r - start.row;
+    return dc * dc + dr * dr <= escape_cells * escape_cells;
+  }
+  double stepCost(int c, int r, double step) const {
+    return isTraversable(m.at(c, r), config.costmap) ? gridStepCost(m.at(c, r), step, config)
+                                                     : gridStepCost(Costmap::kInscribed - 1, step, config);
+  }
+};
+
 // 8-connected A* with the octile heuristic (admissible: a step costs at least its length).
 AStarResult runAStar(const Costmap& m, GridCell s, GridCell g, const GridPlannerConfig& config) {
+  const int escape = isTraversable(m.at(s.col, s.row), config.costmap)
+                         ? 0 : static_cast<int>(std::ceil(config.costmap.robot_radius / m.resolution)) + 1;
+  const Passable passable{m, config, s, escape};
   const size_t n = m.cost.size();
   const double res = m.resolution;
   auto idx = [&](int c, int r) { return static_cast<size_t>(r) * m.width + c; };
@@ -84,10 +108,9 @@ AStarResult runAStar(const Costmap& m, GridCell s, GridCell g, const GridPlanner
     for (int k = 0; k < 8; ++k) {
       const int nc = c + kDc[k], nr = r + kDr[k];
       if (!m.inside(nc, nr) || closed[idx(nc, nr)]) continue;
-      if (k >= 4 && (!isTraversable(m.at(nc, r), config.costmap) || !isTraversable(m.at(c, nr), config.costmap))) {
-        continue;  // no corner cutting
-      }
-      const double step = gridStepCost(m.at(nc, nr), k < 4 ? res : res * std::sqrt(2.0), config);
+      if (!passable(nc, nr)) continue;
+      if (k >= 4 && (!passable(nc, r) || !passable(c, nr))) continue;  // no corner cutting
+      const double step = passable.stepCost(nc, nr, k < 4 ? res : res * std::sqrt(2.0));
       const size_t ni = idx(nc, nr);
       if (a.cost[cur] + step < a.cost[ni]) {
         a.cost[ni] = a.cost[cur] + step;

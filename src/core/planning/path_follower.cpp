@@ -103,7 +103,7 @@ void PathFollower::advanceReached(const FollowerInput& in, size_t window_end) {
 }
 
 // False when every candidate is marked unreachable (the path fails).
-bool PathFollower::chooseTarget(const FollowerInput& in, size_t /*window_end*/, FollowerOutput* out) {
+bool PathFollower::chooseTarget(const FollowerInput& in, size_t window_end, FollowerOutput* out) {
   // The last reached node itself may be in LTM (reached at its planned pose): the robot does not
   // wait for it (standing still, the engine makes no node and retrieves nothing) but goes on.
   size_t last = reached_;
@@ -112,6 +112,8 @@ bool PathFollower::chooseTarget(const FollowerInput& in, size_t /*window_end*/, 
   // its planned pose instead of the last reached node, where the robot would stand still and the
   // engine, making no node without motion, would retrieve nothing.
   if (last == reached_ && reached_ + 1 < ids_.size()) last = reached_ + 1;
+  // Once a target was given up, the others tried are the upcoming nodes (within R).
+  if (!unreachable_.empty()) last = std::min(last, std::max(window_end, reached_));
   const size_t first = last > reached_ ? reached_ + 1 : reached_;
   for (size_t j = last + 1; j-- > first;) {
     if (unreachable_.count(j)) continue;
@@ -224,7 +226,10 @@ FollowerOutput PathFollower::update(const FollowerInput& in) {
     return finish(PlanState::kFailed, "none of the upcoming path nodes could be reached");
   }
   updateProgress(in, advanced, &out);
-  if (stuck_ >= config_.stuck_iterations) {
+  // The metrical planner gave up on this very target (it already tried its recoveries): no need
+  // to wait F iterations.
+  const bool mpp_failed = in.target_failed == out.target_id && out.has_target && !out.target_changed;
+  if (stuck_ >= config_.stuck_iterations || mpp_failed) {
     if (!out.has_target) return finish(PlanState::kFailed, out.reason + why_stuck);
     unreachable_.insert(target_);
     stuck_ = 0;

@@ -257,3 +257,51 @@ TEST(LocalCostmap, DepthGroundClearsAlongTheLineOfSightBelowTheClearingHeight) {
   config.clearing_height = -1.0;
   EXPECT_FALSE(lc.init(config).ok());
 }
+
+TEST(GridPlanner, EscapesFromABlockedStartThroughInscribedCellsOnly) {
+  // A 1 m wide corridor (walls on rows 0 and 19 at 0.05 m), robot radius 0.3 m: the free band is
+  // y in (0.35, 0.65) m. The robot grazes the bottom wall (y 0.22 m, 0.17 m from the wall cell's
+  // centre, a kInscribed cell) after a collision: before, A* could not leave the start.
+  OccupancyGrid g = freeGrid(40, 20, 0.05);
+  for (int c = 0; c < 40; ++c) {
+    setCell(&g, c, 0, OccupancyGrid::kOccupied);
+    setCell(&g, c, 19, OccupancyGrid::kOccupied);
+  }
+  CostmapConfig cc;
+  cc.robot_radius = 0.3;
+  cc.inflation_radius = 0.4;
+  Costmap m;
+  ASSERT_TRUE(buildCostmap(g, cc, &m).ok());
+  GridPlannerConfig config;
+  config.costmap = cc;
+  int sc, sr;
+  ASSERT_TRUE(m.cellOf(0.3, 0.22, &sc, &sr));
+  ASSERT_EQ(m.at(sc, sr), Costmap::kInscribed);
+  GridPath path;
+  const Status st = planGridPath(m, Pose2D(0.3, 0.22, 0), Pose2D(1.8, 0.5, 0), config, &path);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_EQ(path.cells.back(), (GridCell{36, 10}));
+  const double escape = cc.robot_radius + 2 * m.resolution;  // the radius in cells rounded up, plus one
+  bool left = false;
+  for (const GridCell& c : path.cells) {
+    EXPECT_NE(m.at(c.col, c.row), Costmap::kLethal);
+    double x, y;
+    m.centerOf(c.col, c.row, &x, &y);
+    if (isTraversable(m.at(c.col, c.row), cc)) left = true;
+    // Blocked cells only near the start, and never again once out.
+    if (!isTraversable(m.at(c.col, c.row), cc)) {
+      EXPECT_LE(std::hypot(x - 0.3, y - 0.22), escape);
+      EXPECT_FALSE(left);
+    }
+  }
+  EXPECT_TRUE(left);
+  // A start on a lethal cell (an obstacle mapped where the robot stands) escapes the same way; a
+  // traversable start gets no escape: a goal behind an inscribed-only gap stays unreachable.
+  EXPECT_TRUE(planGridPath(m, Pose2D(0.3, 0.02, 0), Pose2D(1.8, 0.5, 0), config, &path).ok());
+  OccupancyGrid narrow = freeGrid(40, 20, 0.05);
+  for (int r = 0; r < 20; ++r) {
+    if (r < 8 || r > 11) setCell(&narrow, 20, r, OccupancyGrid::kOccupied);  // a 0.2 m gap: inscribed
+  }
+  ASSERT_TRUE(buildCostmap(narrow, cc, &m).ok());
+  EXPECT_EQ(planGridPath(m, Pose2D(0.3, 0.5, 0), Pose2D(1.8, 0.5, 0), config, &path).code(), StatusCode::kNotFound);
+}

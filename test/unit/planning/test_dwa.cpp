@@ -123,3 +123,40 @@ TEST(Dwa, LookaheadAndUnicycle) {
   EXPECT_NEAR(p.y, 1.0, 1e-12);
   EXPECT_NEAR(p.theta, M_PI / 2, 1e-12);
 }
+
+TEST(Dwa, GetsOutWhenGrazingAWall) {
+  // After a collision the robot stands 0.2 m from the bottom wall (its cell kInscribed): before,
+  // every roll-out started blocked and no command was admissible. Closed loop on the global path.
+  CostmapConfig cc;
+  cc.robot_radius = 0.3;
+  cc.inflation_radius = 0.6;
+  Costmap m;
+  ASSERT_TRUE(buildCostmap(room(), cc, &m).ok());
+  const Pose2D start(1.0, 0.25, 0.3), goal(3.0, 1.5, 0.0);
+  ASSERT_EQ(m.costAt(start.x, start.y), Costmap::kInscribed);
+  GridPlannerConfig gp;
+  gp.costmap = cc;
+  GridPath path;
+  ASSERT_TRUE(planGridPath(m, start, goal, gp, &path).ok());
+  DwaConfig dc;
+  dc.costmap = cc;
+  Pose2D robot = start;
+  double v = 0.0, w = 0.0;
+  int blocked_steps = 0, steps = 0;
+  for (; steps < 100 && !isTraversable(m.costAt(robot.x, robot.y), cc); ++steps) {
+    DwaCommand cmd;
+    ASSERT_TRUE(computeDwaCommand(m, robot, v, w, selectLookahead(path.poses, robot, 1.0), dc, &cmd).ok()) << steps;
+    v = cmd.v;
+    w = cmd.w;
+    robot = integrateUnicycle(robot, v, w, dc.control_period);
+    EXPECT_NE(m.costAt(robot.x, robot.y), Costmap::kLethal);
+    EXPECT_GT(robot.y, 0.05);  // never into the wall
+    ++blocked_steps;
+  }
+  EXPECT_TRUE(isTraversable(m.costAt(robot.x, robot.y), cc)) << robot.x << ", " << robot.y;
+  EXPECT_LT(blocked_steps, 100);
+  // Once out, the usual rule holds again: a roll-out back into the inscribed band is refused.
+  DwaCommand cmd;
+  ASSERT_TRUE(computeDwaCommand(m, robot, v, w, Pose2D(robot.x + 1.0, 0.2, 0.0), dc, &cmd).ok());
+  for (const Pose2D& p : cmd.trajectory) EXPECT_TRUE(isTraversable(m.costAt(p.x, p.y), cc));
+}

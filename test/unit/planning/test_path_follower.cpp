@@ -178,9 +178,10 @@ TEST(PathFollower, RetargetsAfterFIterationsWithoutProgressThenFails) {
   PathFollower f(testConfig());  // F = 3
   ASSERT_TRUE(f.setPath(pathIds(), pathPoses()).ok());
   const FollowerInput in = localMap(0.0, 1, 7);  // the robot never moves
-  // Targets 7, 6, 5, 4, 3, 2 each get F = 3 iterations (the switch happens in the third);
-  // when 2 is given up no upcoming node is left.
-  const std::vector<NodeId> expected = {7, 7, 6, 6, 6, 5, 5, 5, 4, 4, 4, 3, 3, 3, 2, 2, 2};
+  // Target 7 (the farthest in the local map), then the upcoming nodes within R = 4 m (5, 4, 3, 2;
+  // 6 is 5 m away) each get F = 3 iterations (the switch happens in the third); when 2 is given up
+  // no upcoming node is left.
+  const std::vector<NodeId> expected = {7, 7, 5, 5, 5, 4, 4, 4, 3, 3, 3, 2, 2, 2};
   for (size_t i = 0; i < expected.size(); ++i) {
     const FollowerOutput out = f.update(in);
     ASSERT_EQ(out.state, PlanState::kExecuting) << i;
@@ -203,7 +204,7 @@ TEST(PathFollower, ProgressKeepsTheTargetAndAdvancingForgetsUnreachableMarks) {
   PathFollower g(testConfig());
   ASSERT_TRUE(g.setPath(pathIds(), pathPoses()).ok());
   for (int i = 0; i < 3; ++i) g.update(localMap(0.0, 1, 7));
-  EXPECT_EQ(g.update(localMap(0.0, 1, 7)).target_id, 6);  // 7 marked unreachable
+  EXPECT_EQ(g.update(localMap(0.0, 1, 7)).target_id, 5);  // 7 marked unreachable, 6 beyond R
   const FollowerOutput out = g.update(localMap(1.1, 1, 7));  // reached node 2: marks forgotten
   EXPECT_EQ(g.lastReachedIndex(), 1u);
   EXPECT_EQ(out.target_id, 7);
@@ -239,4 +240,26 @@ TEST(PathFollower, CancelAndBadInput) {
   EXPECT_FALSE(bad.validate().ok());
   EXPECT_EQ(PathFollower(bad).setPath(pathIds(), pathPoses()).code(), StatusCode::kInvalidArgument);
   EXPECT_STREQ(planStateName(PlanState::kReached), "reached");
+}
+
+TEST(PathFollower, MetricPlannerFailureRetargetsAtOnce) {
+  PathFollower f(testConfig());  // F = 3
+  ASSERT_TRUE(f.setPath(pathIds(), pathPoses()).ok());
+  FollowerInput in = localMap(0.0, 1, 7);
+  EXPECT_EQ(f.update(in).target_id, 7);
+  in.target_failed = 6;  // a report about another target changes nothing
+  EXPECT_EQ(f.update(in).target_id, 7);
+  // The robot stands still; each report of a failure on the current target moves on at once:
+  // 7, then the upcoming nodes 5, 4, 3, 2, then the path fails.
+  for (NodeId t : {7, 5, 4, 3}) {
+    in.target_failed = t;
+    const FollowerOutput out = f.update(in);
+    ASSERT_EQ(out.state, PlanState::kExecuting) << t;
+    EXPECT_EQ(out.target_id, t == 7 ? 5 : t - 1) << t;
+    EXPECT_TRUE(out.target_changed);
+  }
+  in.target_failed = 2;
+  const FollowerOutput out = f.update(in);
+  EXPECT_EQ(out.state, PlanState::kFailed);
+  EXPECT_NE(out.reason.find("none of the upcoming"), std::string::npos) << out.reason;
 }

@@ -38,7 +38,8 @@ struct GridPath {
 double gridStepCost(uint8_t cost, double step, const GridPlannerConfig& config);
 
 /** A* from `start` to `goal` (map frame). A start cell that is blocked (the robot grazing an obstacle)
- *  is allowed; errors: bad config/costmap or non-finite poses (kInvalidArgument), start or goal
+ *  is allowed, and the path may then cross the kInscribed (not lethal) cells within robot_radius of
+ *  the start (one cell more) to get out, at cost 252; errors: bad config/costmap or non-finite poses (kInvalidArgument), start or goal
  *  outside the map, goal blocked beyond goal_tolerance, or no path (kNotFound). */
 Status planGridPath(const Costmap& costmap, const Pose2D& start, const Pose2D& goal,
                     const GridPlannerConfig& config, GridPath* path);

@@ -11,9 +11,10 @@
 //    (anything but kTemporary) ties the current node to a path node; removed when a real link
 //    appears, when the path ends (reached, failed, canceled) or when it moves to another node;
 //  - re-targeting: after F iterations without progress (the last reached node did not advance and
-//    the distance to the target did not shrink by progress_distance), the target is marked
-//    unreachable and the next farthest upcoming node in the local map is tried; with none left the
-//    path fails. Marks are forgotten when the last reached node advances;
+//    the distance to the target did not shrink by progress_distance), or at once when the metrical
+//    planner reports that it gave up on the target (FollowerInput::target_failed), the target is
+//    marked unreachable and the next farthest upcoming node (within R) in the local map is tried;
+//    with none left the path fails. Marks are forgotten when the last reached node advances;
 //  - success: the robot within D of the goal node.
 // "Last reached node" = the path node nearest the robot among those from the last reached one to
 // the farthest within R (or among all the remaining ones when the last reached node is farther than
@@ -56,6 +57,7 @@ struct FollowerInput {
   NodeId current_node = kNoNode;       // the newest node (where a temporary link starts)
   std::map<NodeId, Pose2D> local_poses;  // optimized poses of the local-map nodes
   std::vector<Link> local_links;       // local-map links, each once
+  NodeId target_failed = kNoNode;      // the metrical planner gave up on this target (last sent)
 };
 
 struct TemporaryLinkChange {
