@@ -34,6 +34,38 @@ textures:
   poster_13: {type: poster, seed: 113, size: [1.0, 0.7], pixels_per_metre: 300}
   poster_14: {type: poster, seed: 114, size: [1.0, 0.7], pixels_per_metre: 300}
   poster_15: {type: poster, seed: 115, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_0: {type: poster, seed: 200, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_1: {type: poster, seed: 201, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_2: {type: poster, seed: 202, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_3: {type: poster, seed: 203, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_4: {type: poster, seed: 204, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_5: {type: poster, seed: 205, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_6: {type: poster, seed: 206, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_7: {type: poster, seed: 207, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_8: {type: poster, seed: 208, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_9: {type: poster, seed: 209, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_10: {type: poster, seed: 210, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_11: {type: poster, seed: 211, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_12: {type: poster, seed: 212, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_13: {type: poster, seed: 213, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_14: {type: poster, seed: 214, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_15: {type: poster, seed: 215, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_16: {type: poster, seed: 216, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_17: {type: poster, seed: 217, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_18: {type: poster, seed: 218, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_19: {type: poster, seed: 219, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_20: {type: poster, seed: 220, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_21: {type: poster, seed: 221, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_22: {type: poster, seed: 222, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_23: {type: poster, seed: 223, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_24: {type: poster, seed: 224, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_25: {type: poster, seed: 225, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_26: {type: poster, seed: 226, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_27: {type: poster, seed: 227, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_28: {type: poster, seed: 228, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_29: {type: poster, seed: 229, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_30: {type: poster, seed: 230, size: [1.0, 0.7], pixels_per_metre: 300}
+  board_31: {type: poster, seed: 231, size: [1.0, 0.7], pixels_per_metre: 300}
   photo_0: {type: photo, file: /usr/share/backgrounds/mate/nature/Aqua.jpg, size: [1.6, 1.0], fallback: poster_0}
   photo_1: {type: photo, file: /usr/share/backgrounds/mate/nature/Blinds.jpg, size: [1.6, 1.0], fallback: poster_1}
   photo_2: {type: photo, file: /usr/share/backgrounds/mate/nature/Dune.jpg, size: [1.6, 1.0], fallback: poster_2}
@@ -61,25 +93,25 @@ walls:
   - {from: [30, 19.5], to: [30, 31.1], texture: beige, posters: [{texture: poster_13, at: 5, bottom: 1.1}]}
   - {from: [32, 6], to: [32, 17], texture: beige, posters: [{texture: poster_14, at: 5, bottom: 1.1}]}
   - {from: [32, 19.5], to: [32, 31.1], texture: beige, posters: [{texture: poster_15, at: 5, bottom: 1.1}]}
-  - {from: [0, 17], to: [5.5, 17], texture: beige, posters: [{texture: poster_0, at: 2.25, bottom: 1.2}]}
-  - {from: [6.5, 17], to: [13, 17], texture: beige, posters: [{texture: poster_6, at: 2.75, bottom: 1.2}]}
-  - {from: [14, 17], to: [20.5, 17], texture: beige, posters: [{texture: poster_14, at: 2.75, bottom: 1.2}]}
-  - {from: [21.5, 17], to: [28, 17], texture: beige, posters: [{texture: poster_5, at: 2.75, bottom: 1.2}]}
+  - {from: [0, 17], to: [5.5, 17], texture: beige, posters: [{texture: board_0, at: 1.33, bottom: 1.2}, {texture: board_1, at: 3.17, bottom: 1}]}
+  - {from: [6.5, 17], to: [13, 17], texture: beige, posters: [{texture: board_2, at: 1.67, bottom: 1.2}, {texture: board_3, at: 3.83, bottom: 1}]}
+  - {from: [14, 17], to: [20.5, 17], texture: beige, posters: [{texture: board_4, at: 1.67, bottom: 1.2}, {texture: board_5, at: 3.83, bottom: 1}]}
+  - {from: [21.5, 17], to: [28, 17], texture: beige, posters: [{texture: board_6, at: 1.67, bottom: 1.2}, {texture: board_7, at: 3.83, bottom: 1}]}
   - {from: [29, 17], to: [30, 17], texture: beige}
-  - {from: [32, 17], to: [37.5, 17], texture: beige, posters: [{texture: poster_0, at: 2.25, bottom: 1.2}]}
-  - {from: [38.5, 17], to: [45, 17], texture: beige, posters: [{texture: poster_6, at: 2.75, bottom: 1.2}]}
-  - {from: [46, 17], to: [52.5, 17], texture: beige, posters: [{texture: poster_14, at: 2.75, bottom: 1.2}]}
-  - {from: [53.5, 17], to: [60, 17], texture: beige, posters: [{texture: poster_5, at: 2.75, bottom: 1.2}]}
+  - {from: [32, 17], to: [37.5, 17], texture: beige, posters: [{texture: board_8, at: 1.33, bottom: 1.2}, {texture: board_9, at: 3.17, bottom: 1}]}
+  - {from: [38.5, 17], to: [45, 17], texture: beige, posters: [{texture: board_10, at: 1.67, bottom: 1.2}, {texture: board_11, at: 3.83, bottom: 1}]}
+  - {from: [46, 17], to: [52.5, 17], texture: beige, posters: [{texture: board_12, at: 1.67, bottom: 1.2}, {texture: board_13, at: 3.83, bottom: 1}]}
+  - {from: [53.5, 17], to: [60, 17], texture: beige, posters: [{texture: board_14, at: 1.67, bottom: 1.2}, {texture: board_15, at: 3.83, bottom: 1}]}
   - {from: [61, 17], to: [62, 17], texture: beige}
-  - {from: [0, 19.5], to: [5.5, 19.5], texture: beige, posters: [{texture: poster_0, at: 2.25, bottom: 1.2}]}
-  - {from: [6.5, 19.5], to: [13, 19.5], texture: beige, posters: [{texture: poster_6, at: 2.75, bottom: 1.2}]}
-  - {from: [14, 19.5], to: [20.5, 19.5], texture: beige, posters: [{texture: poster_14, at: 2.75, bottom: 1.2}]}
-  - {from: [21.5, 19.5], to: [28, 19.5], texture: beige, posters: [{texture: poster_5, at: 2.75, bottom: 1.2}]}
+  - {from: [0, 19.5], to: [5.5, 19.5], texture: beige, posters: [{texture: board_16, at: 1.33, bottom: 1.2}, {texture: board_17, at: 3.17, bottom: 1}]}
+  - {from: [6.5, 19.5], to: [13, 19.5], texture: beige, posters: [{texture: board_18, at: 1.67, bottom: 1.2}, {texture: board_19, at: 3.83, bottom: 1}]}
+  - {from: [14, 19.5], to: [20.5, 19.5], texture: beige, posters: [{texture: board_20, at: 1.67, bottom: 1.2}, {texture: board_21, at: 3.83, bottom: 1}]}
+  - {from: [21.5, 19.5], to: [28, 19.5], texture: beige, posters: [{texture: board_22, at: 1.67, bottom: 1.2}, {texture: board_23, at: 3.83, bottom: 1}]}
   - {from: [29, 19.5], to: [30, 19.5], texture: beige}
-  - {from: [32, 19.5], to: [37.5, 19.5], texture: beige, posters: [{texture: poster_0, at: 2.25, bottom: 1.2}]}
-  - {from: [38.5, 19.5], to: [45, 19.5], texture: beige, posters: [{texture: poster_6, at: 2.75, bottom: 1.2}]}
-  - {from: [46, 19.5], to: [52.5, 19.5], texture: beige, posters: [{texture: poster_14, at: 2.75, bottom: 1.2}]}
-  - {from: [53.5, 19.5], to: [60, 19.5], texture: beige, posters: [{texture: poster_5, at: 2.75, bottom: 1.2}]}
+  - {from: [32, 19.5], to: [37.5, 19.5], texture: beige, posters: [{texture: board_24, at: 1.33, bottom: 1.2}, {texture: board_25, at: 3.17, bottom: 1}]}
+  - {from: [38.5, 19.5], to: [45, 19.5], texture: beige, posters: [{texture: board_26, at: 1.67, bottom: 1.2}, {texture: board_27, at: 3.83, bottom: 1}]}
+  - {from: [46, 19.5], to: [52.5, 19.5], texture: beige, posters: [{texture: board_28, at: 1.67, bottom: 1.2}, {texture: board_29, at: 3.83, bottom: 1}]}
+  - {from: [53.5, 19.5], to: [60, 19.5], texture: beige, posters: [{texture: board_30, at: 1.67, bottom: 1.2}, {texture: board_31, at: 3.83, bottom: 1}]}
   - {from: [61, 19.5], to: [62, 19.5], texture: beige}
   - {from: [0, 31.1], to: [30, 31.1], texture: bricks, posters: [{texture: poster_0, at: 3, bottom: 1.2}, {texture: poster_1, at: 10, bottom: 1.2}, {texture: poster_2, at: 17, bottom: 1.2}, {texture: poster_3, at: 24, bottom: 1.2}]}
   - {from: [32, 31.1], to: [62, 31.1], texture: bricks, posters: [{texture: poster_4, at: 3, bottom: 1.2}, {texture: poster_5, at: 10, bottom: 1.2}, {texture: poster_6, at: 17, bottom: 1.2}, {texture: poster_7, at: 24, bottom: 1.2}]}
