@@ -72,6 +72,8 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   if (!s.ok()) return s;
   readParam(nh, "features/max_features", &c->features.max_features);
   readParam(nh, "features/max_width", &c->features.max_width);
+  readParam(nh, "features/sift_contrast_threshold", &c->features.sift_contrast_threshold);
+  readParam(nh, "features/sift_edge_threshold", &c->features.sift_edge_threshold);
   std::string index = core::floatIndexTypeName(c->loop_closure.vocabulary.float_index);
   readParam(nh, "vocabulary/float_index", &index);
   if (!(s = core::parseFloatIndexType(index, &c->loop_closure.vocabulary.float_index)).ok()) return s;
@@ -82,6 +84,10 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   readParam(nh, "loop_closure/threshold", &c->loop_closure.threshold);
   readParam(nh, "loop_closure/icp_refinement", &c->refine_loop_closures);
   readParam(nh, "registration/min_inliers", &c->registration.min_inliers);
+  std::string estimation = core::estimationTypeName(c->registration.estimation);
+  readParam(nh, "registration/estimation", &estimation);
+  if (!(s = core::parseEstimationType(estimation, &c->registration.estimation)).ok()) return s;
+  readParam(nh, "registration/pnp_reprojection_error", &c->registration.pnp_reprojection_error);
   if (!(s = readBackend(nh, "optimizer/backend", &c->optimizer.backend)).ok()) return s;
   readParam(nh, "optimizer/iterations", &c->optimizer.iterations);
   readParam(nh, "optimizer/max_link_chi2", &c->optimizer.max_link_chi2);

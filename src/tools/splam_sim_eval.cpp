@@ -5,7 +5,8 @@
 // against ground truth.
 //
 //   splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] [--width W --height H]
-//                  [--pitch RAD] [--feature-width PX] [--laser-only] [--db OUT.db] [--json]
+//                  [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H]
+//                  [--min-inliers I] [--laser-only] [--db OUT.db] [--json]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
 // (default FeatureConfig's; 0 = features on the full image).
 #include <algorithm>
@@ -35,6 +36,11 @@ struct Options {
   double pitch = sim::CameraConfig().pitch;
   uint32_t seed = 1;
   double time_limit = 0.2, revisit_radius = 1.0;
+  double sift_contrast = FeatureConfig().sift_contrast_threshold;
+  double threshold = LoopClosureConfig().threshold;
+  int min_inliers = RegistrationConfig().min_inliers;
+  EstimationType estimation = RegistrationConfig().estimation;
+  bool rebuild_wait = false;
   bool laser_only = false, json = false;
 };
 
@@ -43,6 +49,7 @@ bool parse(int argc, char** argv, Options* o) {
     const std::string a = argv[i];
     if (a == "--laser-only") { o->laser_only = true; continue; }
     if (a == "--json") { o->json = true; continue; }
+    if (a == "--rebuild-wait") { o->rebuild_wait = true; continue; }
     if (i + 1 >= argc) return false;
     const std::string v = argv[++i];
     if (a == "--route") o->route = v;
@@ -56,6 +63,10 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--height") o->height = std::stoi(v);
     else if (a == "--pitch") o->pitch = std::stod(v);
     else if (a == "--feature-width") o->feature_width = std::stoi(v);
+    else if (a == "--sift-contrast") o->sift_contrast = std::stod(v);
+    else if (a == "--threshold") o->threshold = std::stod(v);
+    else if (a == "--min-inliers") o->min_inliers = std::stoi(v);
+    else if (a == "--estimation") { if (!parseEstimationType(v, &o->estimation).ok()) return false; }
     else return false;
   }
   return o->sessions >= 1;
@@ -121,6 +132,25 @@ struct Truth {
   double stamp = 0.0;  // s, simulated time of the node's frame
 };
 
+/** Where true revisits are lost: at each node that is a true revisit (see main), whether the
+ *  highest hypothesis was a true place and its value (compared with H). */
+struct RevisitStats {
+  int revisits = 0, at_true_place = 0, proposed = 0, closed = 0;
+  std::vector<double> values;  // highest_value when the highest hypothesis is a true place
+};
+
+bool isRevisit(const std::map<NodeId, Truth>& truth, NodeId id, const Truth& t, double radius) {
+  for (const auto& e : truth) {
+    if (e.first >= id) break;
+    const bool far_in_graph = e.second.session != t.session || id - e.first > 30;
+    if (far_in_graph && translationDistance(e.second.pose, t.pose) <= radius &&
+        angleDistance(e.second.pose, t.pose) <= M_PI / 4) {
+      return true;
+    }
+  }
+  return false;
+}
+
 /** DIR/groundtruth.tum, DIR/optimized.tum (aligned on the ground truth; node stamps) and
  *  DIR/closures.txt (ground-truth x y of both ends of each accepted loop closure). */
 void writeOutputs(const std::string& dir, const std::map<NodeId, Truth>& truth,
@@ -161,7 +191,7 @@ int main(int argc, char** argv) {
     if (!parse(argc, argv, &o)) throw std::invalid_argument("usage");
   } catch (const std::exception&) {
     std::fprintf(stderr, "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
-                         "[--width W --height H] [--pitch RAD] [--feature-width PX] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] [--json]\n");
+                         "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H] [--min-inliers I] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] [--json]\n");
     return 2;
   }
   sim::World world;
@@ -181,6 +211,11 @@ int main(int argc, char** argv) {
   cfg.memory.time_limit = o.time_limit;
   cfg.use_vision = !o.laser_only;
   cfg.features.max_width = o.feature_width;
+  cfg.features.sift_contrast_threshold = o.sift_contrast;
+  cfg.loop_closure.threshold = o.threshold;
+  cfg.registration.min_inliers = o.min_inliers;
+  cfg.registration.estimation = o.estimation;
+  cfg.loop_closure.vocabulary.rebuild_wait = o.rebuild_wait;
   Engine engine(cfg, store);
   if (s.ok()) s = engine.init(0.0);
   if (!s.ok()) return std::fprintf(stderr, "splam_sim_eval: %s\n", s.toString().c_str()), 1;
@@ -192,6 +227,7 @@ int main(int argc, char** argv) {
   size_t wm_max = 0, proximity = 0;
   std::map<std::string, int> rejections;
   RefusalStats refusals;
+  RevisitStats revisit_stats;
   double best_value = 0.0;
   sim::LaserScanData scan;
   for (int session = 0; session < o.sessions; ++session) {
@@ -217,6 +253,17 @@ int main(int argc, char** argv) {
       const EngineStatistics st = engine.process(makeFrame(simulator, scan, cfg.use_vision));
       if (!st.processed) continue;
       truth[st.node_id] = {simulator.groundTruth(), session, last};
+      if (isRevisit(truth, st.node_id, truth[st.node_id], o.revisit_radius)) {
+        ++revisit_stats.revisits;
+        auto h = truth.find(st.highest_hypothesis);
+        if (h != truth.end() && translationDistance(h->second.pose, simulator.groundTruth()) <= o.revisit_radius &&
+            angleDistance(h->second.pose, simulator.groundTruth()) <= M_PI / 4) {
+          ++revisit_stats.at_true_place;
+          revisit_stats.values.push_back(st.highest_value);
+        }
+        revisit_stats.proposed += st.highest_value >= o.threshold;
+        revisit_stats.closed += st.loop_closure_id != kNoNode;
+      }
       times.push_back(st.time_ms.at("total"));
       if (st.time_ms.count("features")) feature_times.push_back(st.time_ms.at("features"));
       wm_max = std::max(wm_max, st.wm_size);
@@ -307,6 +354,10 @@ int main(int argc, char** argv) {
                 refusals.points[0] / refusals.count, refusals.points[1] / refusals.count,
                 refusals.common / refusals.count, refusals.common3d / refusals.count);
   }
+  std::printf("at true revisits: %d nodes, highest hypothesis a true place at %d (value median %.3f, p90 %.3f), "
+              "value >= H %d, closure accepted %d\n", revisit_stats.revisits, revisit_stats.at_true_place,
+              quantile(revisit_stats.values, 0.5), quantile(revisit_stats.values, 0.9), revisit_stats.proposed,
+              revisit_stats.closed);
   if (o.json) {
     std::printf("{\"nodes\": %zu, \"loop_closures\": %zu, \"true_loop_closures\": %zu, \"true_revisits\": %zu, "
                 "\"precision\": %.4f, \"recall\": %.4f, \"proximity_links\": %zu, \"sessions_joined\": %zu, "

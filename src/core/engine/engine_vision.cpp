@@ -28,7 +28,9 @@ bool Engine::verifyVisual(NodeId from, NodeId to, LinkType type, Link* link, std
   const Node* b = memory_->node(to);
   if (!a || !b) return *why = "node not in memory", false;
   RegistrationResult rr;
-  Status s = registerWords3d(a->words, b->words, config_.registration, &rr);
+  // PnP: each node's 3D points against the other's keypoints, seen by the other's camera.
+  Status s = registerWords(a->words, b->words, &a->data.camera, &b->data.camera,
+                           config_.registration, &rr);
   if (!s.ok() || !rr.accepted) {
     *why = "visual registration: " + (s.ok() ? rr.reason : s.message());
     return false;

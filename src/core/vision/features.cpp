@@ -58,6 +58,11 @@ Status FeatureConfig::validate() const {
   if (max_width != 0 && max_width < 16) {
     return Status(StatusCode::kInvalidArgument, "features/max_width must be 0 (off) or >= 16 px");
   }
+  if (!(sift_contrast_threshold > 0.0) || !std::isfinite(sift_contrast_threshold) ||
+      !(sift_edge_threshold > 0.0) || !std::isfinite(sift_edge_threshold)) {
+    return Status(StatusCode::kInvalidArgument,
+                  "features/sift_contrast_threshold and sift_edge_threshold must be > 0");
+  }
   if (max_depth > 0.0 && max_depth <= min_depth) {
     return Status(StatusCode::kInvalidArgument, "features/max_depth must exceed min_depth");
   }
@@ -83,7 +88,8 @@ FeatureExtractor::FeatureExtractor(const FeatureConfig& config) : config_(config
     // SIFT keeps every keypoint and extract() cuts to max_features: SIFT's own cut (nth_element
     // over keypoints gathered by parallel workers) breaks ties differently from run to run.
     case DetectorType::kSift:
-      impl_->detector = cv::SIFT::create(0);
+      impl_->detector = cv::SIFT::create(0, 3, config_.sift_contrast_threshold,
+                                         config_.sift_edge_threshold);
       break;
     case DetectorType::kOrb:
       impl_->detector = cv::ORB::create(n);

@@ -19,6 +19,9 @@ Status RegistrationConfig::validate() const {
   if (!(inlier_distance > 0.0) || !std::isfinite(inlier_distance)) {
     return Status(StatusCode::kInvalidArgument, "registration/inlier_distance must be > 0");
   }
+  if (!(pnp_reprojection_error > 0.0) || !std::isfinite(pnp_reprojection_error)) {
+    return Status(StatusCode::kInvalidArgument, "registration/pnp_reprojection_error must be > 0");
+  }
   if (iterations < 1) return Status(StatusCode::kInvalidArgument, "registration/iterations >= 1");
   if (!(epipolar_distance > 0.0)) {
     return Status(StatusCode::kInvalidArgument, "registration/epipolar_distance must be > 0");

@@ -12,6 +12,22 @@
 // and information by ICP's, else keep result.information2d. The registration does not depend on
 // the laser module.
 //
+// registerWordsPnp (`registration/estimation` pnp, RTAB-Map's Vis/EstimationType 1): 3D-2D. The
+// correspondences are the unique words with a 3D point in `from` only; `to` contributes its
+// keypoints (pixels of its own image, with or without depth), so features beyond the camera's
+// depth range in the new frame still count. cv::solvePnPRansac (EPnP samples, seeded through
+// OpenCV's RNG) with `to`'s intrinsics and reprojection threshold pnp_reprojection_error, then a
+// Levenberg-Marquardt refinement on the inliers; accepted with >= min_inliers inliers. Same
+// transform convention as registerWords3d (the camera mount of `to` is applied). Covariance: the
+// inliers' reprojection error back-projected at their depth in `to`'s camera (per-axis variance,
+// not divided by the number of inliers), rotation variance at the points' spread, as in
+// registerWords3d.
+//
+// registerWords: the estimation the config names. pnp runs in both directions where the cameras
+// allow (from's points vs to's keypoints with to's intrinsics, and to's points vs from's
+// keypoints with from's; a node retrieved from LTM without its sensor data has no intrinsics) and
+// keeps the accepted one with more inliers; without any valid intrinsics it falls back to 3D-3D.
+//
 // verifyEpipolar: for nodes without depth (image sequences), a fundamental-matrix RANSAC over the
 // same unique-word correspondences in pixels; it proves geometric consistency, not a metric pose.
 #pragma once
@@ -30,7 +46,16 @@
 namespace splam_mm {
 namespace core {
 
+enum class EstimationType { k3d3d = 0, kPnp };
+const char* estimationTypeName(EstimationType type);
+/** "3d3d" (or "0") or "pnp" (or "1"), case-insensitive. */
+Status parseEstimationType(const std::string& name, EstimationType* type);
+
 struct RegistrationConfig {
+  /** `registration/estimation`: 3d3d or pnp (see above). */
+  EstimationType estimation = EstimationType::k3d3d;
+  /** `registration/pnp_reprojection_error` (px): max reprojection error of a PnP inlier. */
+  double pnp_reprojection_error = 2.0;
   /** I (`registration/min_inliers`). */
   int min_inliers = 5;
   /** `registration/inlier_distance` (m): max 3D residual of an inlier. */
@@ -71,6 +96,15 @@ std::vector<std::pair<int, int>> uniqueWordCorrespondences(const std::vector<Vis
 
 Status registerWords3d(const std::vector<VisualWord>& from, const std::vector<VisualWord>& to,
                        const RegistrationConfig& config, RegistrationResult* result);
+
+Status registerWordsPnp(const std::vector<VisualWord>& from, const std::vector<VisualWord>& to,
+                        const CameraModel& to_camera, const RegistrationConfig& config,
+                        RegistrationResult* result);
+
+/** Either camera may be null or invalid (that direction is skipped; 3D-3D when both are). */
+Status registerWords(const std::vector<VisualWord>& from, const std::vector<VisualWord>& to,
+                     const CameraModel* from_camera, const CameraModel* to_camera,
+                     const RegistrationConfig& config, RegistrationResult* result);
 
 Status verifyEpipolar(const std::vector<VisualWord>& from, const std::vector<VisualWord>& to,
                       const RegistrationConfig& config, RegistrationResult* result);
