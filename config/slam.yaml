@@ -50,10 +50,14 @@ loop_closure:
   icp_refinement: true           # a visual closure must also pass ICP when both nodes have scans
 registration:
   min_inliers: 5                 # I
+  estimation: 3d3d               # 3d3d (words with depth in both nodes) | pnp (3D points vs the other node's keypoints, both directions)
+  pnp_reprojection_error: 2.0    # px: max reprojection error of a PnP inlier
 features:
   detector: SIFT                 # SIFT | ORB | GFTT_ORB | AKAZE
   max_features: 400
   max_width: 0                   # px: wider images are downscaled for features, 0 = full size (320 for 640x480 at T = 0.2 s)
+  sift_contrast_threshold: 0.04  # SIFT's weak-extremum filter (lower: more keypoints on low-contrast images, README)
+  sift_edge_threshold: 10.0      # SIFT's edge-response filter
 vocabulary:
   float_index: kmeans            # kmeans (deterministic for a seed) | kdtrees (FLANN randomized, faster rebuilds)
   nndr_ratio: 0.8                # nearest-neighbour distance ratio: above it a descriptor becomes a new word

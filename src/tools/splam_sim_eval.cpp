@@ -139,6 +139,30 @@ struct RevisitStats {
   std::vector<double> values;  // highest_value when the highest hypothesis is a true place
 };
 
+/** Both estimations on the same proposals (highest hypothesis >= H): accepted, and of those true
+ *  (planar transform within 0.5 m and 10 deg of the ground truth). */
+struct EstimationStats {
+  int proposals = 0, accepted[2] = {0, 0}, correct[2] = {0, 0};
+};
+
+void compareEstimations(const Engine& engine, NodeId old_id, NodeId new_id, const Pose2D& old_truth,
+                        const Pose2D& new_truth, EstimationStats* st) {
+  const Node* a = engine.memory().node(old_id);
+  const Node* b = engine.memory().node(new_id);
+  if (!a || !b) return;
+  ++st->proposals;
+  const Pose2D rel = old_truth.inverse() * new_truth;  // new in old's frame, as the link
+  for (int k = 0; k < 2; ++k) {
+    RegistrationConfig rc = engine.config().registration;
+    rc.estimation = k == 0 ? EstimationType::k3d3d : EstimationType::kPnp;
+    RegistrationResult r;
+    if (!registerWords(a->words, b->words, &a->data.camera, &b->data.camera, rc, &r).ok() || !r.accepted) continue;
+    ++st->accepted[k];
+    const Pose2D err = rel.inverse() * r.transform.toPose2D();
+    st->correct[k] += err.norm() <= 0.5 && std::abs(err.theta) <= 10.0 * M_PI / 180.0;
+  }
+}
+
 bool isRevisit(const std::map<NodeId, Truth>& truth, NodeId id, const Truth& t, double radius) {
   for (const auto& e : truth) {
     if (e.first >= id) break;
@@ -228,6 +252,7 @@ int main(int argc, char** argv) {
   std::map<std::string, int> rejections;
   RefusalStats refusals;
   RevisitStats revisit_stats;
+  EstimationStats estimation_stats;
   double best_value = 0.0;
   sim::LaserScanData scan;
   for (int session = 0; session < o.sessions; ++session) {
@@ -253,6 +278,10 @@ int main(int argc, char** argv) {
       const EngineStatistics st = engine.process(makeFrame(simulator, scan, cfg.use_vision));
       if (!st.processed) continue;
       truth[st.node_id] = {simulator.groundTruth(), session, last};
+      if (st.highest_value >= o.threshold && truth.count(st.highest_hypothesis)) {
+        compareEstimations(engine, st.highest_hypothesis, st.node_id, truth.at(st.highest_hypothesis).pose,
+                           simulator.groundTruth(), &estimation_stats);
+      }
       if (isRevisit(truth, st.node_id, truth[st.node_id], o.revisit_radius)) {
         ++revisit_stats.revisits;
         auto h = truth.find(st.highest_hypothesis);
@@ -358,6 +387,9 @@ int main(int argc, char** argv) {
               "value >= H %d, closure accepted %d\n", revisit_stats.revisits, revisit_stats.at_true_place,
               quantile(revisit_stats.values, 0.5), quantile(revisit_stats.values, 0.9), revisit_stats.proposed,
               revisit_stats.closed);
+  std::printf("same proposals, registration alone (no ICP): %d proposals; 3d3d accepts %d (%d true), pnp %d (%d true)\n",
+              estimation_stats.proposals, estimation_stats.accepted[0], estimation_stats.correct[0],
+              estimation_stats.accepted[1], estimation_stats.correct[1]);
   if (o.json) {
     std::printf("{\"nodes\": %zu, \"loop_closures\": %zu, \"true_loop_closures\": %zu, \"true_revisits\": %zu, "
                 "\"precision\": %.4f, \"recall\": %.4f, \"proximity_links\": %zu, \"sessions_joined\": %zu, "

@@ -104,24 +104,49 @@ Rigid3 pnpTransform(const cv::Vec3d& rvec, const cv::Vec3d& tvec, const Rigid3& 
   return (mount * Rigid3::fromMatrix(m)).inverse();  // base_to <- from, inverted
 }
 
+/** One RANSAC kernel: the pose refined (Levenberg-Marquardt) on the RANSAC inliers from the pose
+ *  solvePnPRansac returns; false when RANSAC found nothing. */
+bool ransacPose(const PnpProblem& p, const RegistrationConfig& config, int kernel, cv::Vec3d* rvec,
+                cv::Vec3d* tvec) {
+  std::vector<int> ransac_inliers;
+  const bool ok = cv::solvePnPRansac(p.object, p.image, p.k, cv::noArray(), *rvec, *tvec, false,
+                                     config.iterations, config.pnp_reprojection_error, 0.99,
+                                     ransac_inliers, kernel);
+  if (!ok || ransac_inliers.size() < 4) return false;
+  std::vector<cv::Point3f> o;
+  std::vector<cv::Point2f> im;
+  for (int i : ransac_inliers) {
+    o.push_back(p.object[i]);
+    im.push_back(p.image[i]);
+  }
+  cv::solvePnPRefineLM(o, im, p.k, cv::noArray(), *rvec, *tvec);
+  return true;
+}
+
+/** A planar textured patch seen from afar has two poses of similar reprojection error (the
+ *  planar flip ambiguity); EPnP and AP3P RANSAC each fall into the wrong one on some views of a
+ *  simulated poster (test/unit/sim/test_registration_pnp.cpp), so both run and the pose with more
+ *  inliers wins. */
 bool solvePnp(const PnpProblem& p, const RegistrationConfig& config, cv::Vec3d* rvec,
               cv::Vec3d* tvec, std::string* why) {
-  std::vector<int> ransac_inliers;
+  size_t best = 0;
   try {
-    const bool ok = cv::solvePnPRansac(p.object, p.image, p.k, cv::noArray(), *rvec, *tvec, false,
-                                       config.iterations, config.pnp_reprojection_error, 0.99,
-                                       ransac_inliers, cv::SOLVEPNP_EPNP);
-    if (!ok || ransac_inliers.size() < 4) return *why = "PnP RANSAC found no pose", false;
-    std::vector<cv::Point3f> o;
-    std::vector<cv::Point2f> im;
-    for (int i : ransac_inliers) {
-      o.push_back(p.object[i]);
-      im.push_back(p.image[i]);
+    for (int kernel : {cv::SOLVEPNP_EPNP, cv::SOLVEPNP_AP3P}) {
+      cv::Vec3d r, t;
+      if (!ransacPose(p, config, kernel, &r, &t)) continue;
+      std::vector<double> depths;
+      double sq = 0.0;
+      const size_t n = pnpInliers(p, r, t, config.pnp_reprojection_error, &depths, &sq).size();
+      if (n > best) {
+        best = n;
+        *rvec = r;
+        *tvec = t;
+      }
     }
-    cv::solvePnPRefineLM(o, im, p.k, cv::noArray(), *rvec, *tvec);
   } catch (const cv::Exception& e) {
     return *why = std::string("PnP failed: ") + e.what(), false;
   }
+  if (best == 0) return *why = "PnP RANSAC found no pose", false;
   return true;
 }
 
