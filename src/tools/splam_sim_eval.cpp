@@ -6,7 +6,7 @@
 //
 //   splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] [--width W --height H]
 //                  [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H]
-//                  [--min-inliers I] [--laser-only] [--db OUT.db] [--json]
+//                  [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--db OUT.db] [--json]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
 // (default FeatureConfig's; 0 = features on the full image).
 #include <algorithm>
@@ -41,6 +41,7 @@ struct Options {
   int min_inliers = RegistrationConfig().min_inliers;
   EstimationType estimation = RegistrationConfig().estimation;
   bool rebuild_wait = false;
+  double pnp_error = RegistrationConfig().pnp_reprojection_error;
   bool laser_only = false, json = false;
 };
 
@@ -66,6 +67,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--sift-contrast") o->sift_contrast = std::stod(v);
     else if (a == "--threshold") o->threshold = std::stod(v);
     else if (a == "--min-inliers") o->min_inliers = std::stoi(v);
+    else if (a == "--pnp-error") o->pnp_error = std::stod(v);
     else if (a == "--estimation") { if (!parseEstimationType(v, &o->estimation).ok()) return false; }
     else return false;
   }
@@ -215,7 +217,7 @@ int main(int argc, char** argv) {
     if (!parse(argc, argv, &o)) throw std::invalid_argument("usage");
   } catch (const std::exception&) {
     std::fprintf(stderr, "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
-                         "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H] [--min-inliers I] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] [--json]\n");
+                         "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H] [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] [--json]\n");
     return 2;
   }
   sim::World world;
@@ -239,6 +241,7 @@ int main(int argc, char** argv) {
   cfg.loop_closure.threshold = o.threshold;
   cfg.registration.min_inliers = o.min_inliers;
   cfg.registration.estimation = o.estimation;
+  cfg.registration.pnp_reprojection_error = o.pnp_error;
   cfg.loop_closure.vocabulary.rebuild_wait = o.rebuild_wait;
   Engine engine(cfg, store);
   if (s.ok()) s = engine.init(0.0);
@@ -247,7 +250,7 @@ int main(int argc, char** argv) {
   std::map<NodeId, Truth> truth;
   std::map<NodeId, NodeId> closures;  // node -> matched node
   std::map<NodeId, Pose2D> closure_links;  // the accepted link's transform
-  std::vector<double> times, feature_times;
+  std::vector<double> times, feature_times, lc_times, words_per_node, points_per_node;
   size_t wm_max = 0, proximity = 0;
   std::map<std::string, int> rejections;
   RefusalStats refusals;
@@ -295,6 +298,13 @@ int main(int argc, char** argv) {
       }
       times.push_back(st.time_ms.at("total"));
       if (st.time_ms.count("features")) feature_times.push_back(st.time_ms.at("features"));
+      if (st.time_ms.count("loop_closure")) lc_times.push_back(st.time_ms.at("loop_closure"));
+      if (const Node* n = engine.memory().node(st.node_id)) {
+        words_per_node.push_back(n->words.size());
+        int with_point = 0;
+        for (const VisualWord& w : n->words) with_point += w.has_point;
+        points_per_node.push_back(with_point);
+      }
       wm_max = std::max(wm_max, st.wm_size);
       proximity += st.proximity_links;
       if (st.loop_closure_id != kNoNode) {
@@ -373,6 +383,9 @@ int main(int argc, char** argv) {
               recall, est.size(), sessions_in_map.size(), ate);
   std::printf("iteration time median %.1f ms, p99 %.1f ms (T = %.0f ms), WM max %zu; features median %.1f ms, "
               "p99 %.1f ms\n", med, p99, o.time_limit * 1000, wm_max, feat_med, feat_p99);
+  std::printf("loop closure (likelihood, Bayes filter, registration, ICP) median %.1f ms, p99 %.1f ms; words per "
+              "node median %.0f, with a 3D point %.0f\n", quantile(lc_times, 0.5), quantile(lc_times, 0.99),
+              quantile(words_per_node, 0.5), quantile(points_per_node, 0.5));
   std::printf("highest hypothesis value seen %.3f; refused proposals:", best_value);
   for (const auto& kv : rejections) std::printf(" [%s] x%d", kv.first.c_str(), kv.second);
   std::printf("\n");
