@@ -15,9 +15,11 @@
 // registerWordsPnp (`registration/estimation` pnp, RTAB-Map's Vis/EstimationType 1): 3D-2D. The
 // correspondences are the unique words with a 3D point in `from` only; `to` contributes its
 // keypoints (pixels of its own image, with or without depth), so features beyond the camera's
-// depth range in the new frame still count. cv::solvePnPRansac (EPnP samples, seeded through
-// OpenCV's RNG) with `to`'s intrinsics and reprojection threshold pnp_reprojection_error, then a
-// Levenberg-Marquardt refinement on the inliers; accepted with >= min_inliers inliers. Same
+// depth range in the new frame still count. cv::solvePnPRansac with `to`'s intrinsics and
+// reprojection threshold pnp_reprojection_error, once with EPnP and once with AP3P samples
+// (deterministic: OpenCV's RANSAC has a fixed seed), each refined by Levenberg-Marquardt on its
+// inliers; the pose with more inliers wins (a far planar poster has two poses of similar error,
+// each kernel falls into the wrong one on some views); accepted with >= min_inliers inliers. Same
 // transform convention as registerWords3d (the camera mount of `to` is applied). Covariance: the
 // inliers' reprojection error back-projected at their depth in `to`'s camera (per-axis variance,
 // not divided by the number of inliers), rotation variance at the points' spread, as in
