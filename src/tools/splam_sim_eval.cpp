@@ -5,7 +5,8 @@
 // against ground truth.
 //
 //   splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] [--width W --height H]
-//                  [--pitch RAD] [--feature-width PX] [--laser-only] [--db OUT.db] [--json]
+//                  [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H]
+//                  [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--db OUT.db] [--json]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
 // (default FeatureConfig's; 0 = features on the full image).
 #include <algorithm>
@@ -35,6 +36,12 @@ struct Options {
   double pitch = sim::CameraConfig().pitch;
   uint32_t seed = 1;
   double time_limit = 0.2, revisit_radius = 1.0;
+  double sift_contrast = FeatureConfig().sift_contrast_threshold;
+  double threshold = LoopClosureConfig().threshold;
+  int min_inliers = RegistrationConfig().min_inliers;
+  EstimationType estimation = RegistrationConfig().estimation;
+  bool rebuild_wait = false;
+  double pnp_error = RegistrationConfig().pnp_reprojection_error;
   bool laser_only = false, json = false;
 };
 
@@ -43,6 +50,7 @@ bool parse(int argc, char** argv, Options* o) {
     const std::string a = argv[i];
     if (a == "--laser-only") { o->laser_only = true; continue; }
     if (a == "--json") { o->json = true; continue; }
+    if (a == "--rebuild-wait") { o->rebuild_wait = true; continue; }
     if (i + 1 >= argc) return false;
     const std::string v = argv[++i];
     if (a == "--route") o->route = v;
@@ -56,6 +64,11 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--height") o->height = std::stoi(v);
     else if (a == "--pitch") o->pitch = std::stod(v);
     else if (a == "--feature-width") o->feature_width = std::stoi(v);
+    else if (a == "--sift-contrast") o->sift_contrast = std::stod(v);
+    else if (a == "--threshold") o->threshold = std::stod(v);
+    else if (a == "--min-inliers") o->min_inliers = std::stoi(v);
+    else if (a == "--pnp-error") o->pnp_error = std::stod(v);
+    else if (a == "--estimation") { if (!parseEstimationType(v, &o->estimation).ok()) return false; }
     else return false;
   }
   return o->sessions >= 1;
@@ -121,6 +134,49 @@ struct Truth {
   double stamp = 0.0;  // s, simulated time of the node's frame
 };
 
+/** Where true revisits are lost: at each node that is a true revisit (see main), whether the
+ *  highest hypothesis was a true place and its value (compared with H). */
+struct RevisitStats {
+  int revisits = 0, at_true_place = 0, proposed = 0, closed = 0;
+  std::vector<double> values;  // highest_value when the highest hypothesis is a true place
+};
+
+/** Both estimations on the same proposals (highest hypothesis >= H): accepted, and of those true
+ *  (planar transform within 0.5 m and 10 deg of the ground truth). */
+struct EstimationStats {
+  int proposals = 0, accepted[2] = {0, 0}, correct[2] = {0, 0};
+};
+
+void compareEstimations(const Engine& engine, NodeId old_id, NodeId new_id, const Pose2D& old_truth,
+                        const Pose2D& new_truth, EstimationStats* st) {
+  const Node* a = engine.memory().node(old_id);
+  const Node* b = engine.memory().node(new_id);
+  if (!a || !b) return;
+  ++st->proposals;
+  const Pose2D rel = old_truth.inverse() * new_truth;  // new in old's frame, as the link
+  for (int k = 0; k < 2; ++k) {
+    RegistrationConfig rc = engine.config().registration;
+    rc.estimation = k == 0 ? EstimationType::k3d3d : EstimationType::kPnp;
+    RegistrationResult r;
+    if (!registerWords(a->words, b->words, &a->data.camera, &b->data.camera, rc, &r).ok() || !r.accepted) continue;
+    ++st->accepted[k];
+    const Pose2D err = rel.inverse() * r.transform.toPose2D();
+    st->correct[k] += err.norm() <= 0.5 && std::abs(err.theta) <= 10.0 * M_PI / 180.0;
+  }
+}
+
+bool isRevisit(const std::map<NodeId, Truth>& truth, NodeId id, const Truth& t, double radius) {
+  for (const auto& e : truth) {
+    if (e.first >= id) break;
+    const bool far_in_graph = e.second.session != t.session || id - e.first > 30;
+    if (far_in_graph && translationDistance(e.second.pose, t.pose) <= radius &&
+        angleDistance(e.second.pose, t.pose) <= M_PI / 4) {
+      return true;
+    }
+  }
+  return false;
+}
+
 /** DIR/groundtruth.tum, DIR/optimized.tum (aligned on the ground truth; node stamps) and
  *  DIR/closures.txt (ground-truth x y of both ends of each accepted loop closure). */
 void writeOutputs(const std::string& dir, const std::map<NodeId, Truth>& truth,
@@ -161,7 +217,7 @@ int main(int argc, char** argv) {
     if (!parse(argc, argv, &o)) throw std::invalid_argument("usage");
   } catch (const std::exception&) {
     std::fprintf(stderr, "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
-                         "[--width W --height H] [--pitch RAD] [--feature-width PX] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] [--json]\n");
+                         "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H] [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] [--json]\n");
     return 2;
   }
   sim::World world;
@@ -181,6 +237,12 @@ int main(int argc, char** argv) {
   cfg.memory.time_limit = o.time_limit;
   cfg.use_vision = !o.laser_only;
   cfg.features.max_width = o.feature_width;
+  cfg.features.sift_contrast_threshold = o.sift_contrast;
+  cfg.loop_closure.threshold = o.threshold;
+  cfg.registration.min_inliers = o.min_inliers;
+  cfg.registration.estimation = o.estimation;
+  cfg.registration.pnp_reprojection_error = o.pnp_error;
+  cfg.loop_closure.vocabulary.rebuild_wait = o.rebuild_wait;
   Engine engine(cfg, store);
   if (s.ok()) s = engine.init(0.0);
   if (!s.ok()) return std::fprintf(stderr, "splam_sim_eval: %s\n", s.toString().c_str()), 1;
@@ -188,10 +250,12 @@ int main(int argc, char** argv) {
   std::map<NodeId, Truth> truth;
   std::map<NodeId, NodeId> closures;  // node -> matched node
   std::map<NodeId, Pose2D> closure_links;  // the accepted link's transform
-  std::vector<double> times, feature_times;
+  std::vector<double> times, feature_times, lc_times, words_per_node, points_per_node;
   size_t wm_max = 0, proximity = 0;
   std::map<std::string, int> rejections;
   RefusalStats refusals;
+  RevisitStats revisit_stats;
+  EstimationStats estimation_stats;
   double best_value = 0.0;
   sim::LaserScanData scan;
   for (int session = 0; session < o.sessions; ++session) {
@@ -217,8 +281,30 @@ int main(int argc, char** argv) {
       const EngineStatistics st = engine.process(makeFrame(simulator, scan, cfg.use_vision));
       if (!st.processed) continue;
       truth[st.node_id] = {simulator.groundTruth(), session, last};
+      if (st.highest_value >= o.threshold && truth.count(st.highest_hypothesis)) {
+        compareEstimations(engine, st.highest_hypothesis, st.node_id, truth.at(st.highest_hypothesis).pose,
+                           simulator.groundTruth(), &estimation_stats);
+      }
+      if (isRevisit(truth, st.node_id, truth[st.node_id], o.revisit_radius)) {
+        ++revisit_stats.revisits;
+        auto h = truth.find(st.highest_hypothesis);
+        if (h != truth.end() && translationDistance(h->second.pose, simulator.groundTruth()) <= o.revisit_radius &&
+            angleDistance(h->second.pose, simulator.groundTruth()) <= M_PI / 4) {
+          ++revisit_stats.at_true_place;
+          revisit_stats.values.push_back(st.highest_value);
+        }
+        revisit_stats.proposed += st.highest_value >= o.threshold;
+        revisit_stats.closed += st.loop_closure_id != kNoNode;
+      }
       times.push_back(st.time_ms.at("total"));
       if (st.time_ms.count("features")) feature_times.push_back(st.time_ms.at("features"));
+      if (st.time_ms.count("loop_closure")) lc_times.push_back(st.time_ms.at("loop_closure"));
+      if (const Node* n = engine.memory().node(st.node_id)) {
+        words_per_node.push_back(n->words.size());
+        int with_point = 0;
+        for (const VisualWord& w : n->words) with_point += w.has_point;
+        points_per_node.push_back(with_point);
+      }
       wm_max = std::max(wm_max, st.wm_size);
       proximity += st.proximity_links;
       if (st.loop_closure_id != kNoNode) {
@@ -297,6 +383,9 @@ int main(int argc, char** argv) {
               recall, est.size(), sessions_in_map.size(), ate);
   std::printf("iteration time median %.1f ms, p99 %.1f ms (T = %.0f ms), WM max %zu; features median %.1f ms, "
               "p99 %.1f ms\n", med, p99, o.time_limit * 1000, wm_max, feat_med, feat_p99);
+  std::printf("loop closure (likelihood, Bayes filter, registration, ICP) median %.1f ms, p99 %.1f ms; words per "
+              "node median %.0f, with a 3D point %.0f\n", quantile(lc_times, 0.5), quantile(lc_times, 0.99),
+              quantile(words_per_node, 0.5), quantile(points_per_node, 0.5));
   std::printf("highest hypothesis value seen %.3f; refused proposals:", best_value);
   for (const auto& kv : rejections) std::printf(" [%s] x%d", kv.first.c_str(), kv.second);
   std::printf("\n");
@@ -307,6 +396,13 @@ int main(int argc, char** argv) {
                 refusals.points[0] / refusals.count, refusals.points[1] / refusals.count,
                 refusals.common / refusals.count, refusals.common3d / refusals.count);
   }
+  std::printf("at true revisits: %d nodes, highest hypothesis a true place at %d (value median %.3f, p90 %.3f), "
+              "value >= H %d, closure accepted %d\n", revisit_stats.revisits, revisit_stats.at_true_place,
+              quantile(revisit_stats.values, 0.5), quantile(revisit_stats.values, 0.9), revisit_stats.proposed,
+              revisit_stats.closed);
+  std::printf("same proposals, registration alone (no ICP): %d proposals; 3d3d accepts %d (%d true), pnp %d (%d true)\n",
+              estimation_stats.proposals, estimation_stats.accepted[0], estimation_stats.correct[0],
+              estimation_stats.accepted[1], estimation_stats.correct[1]);
   if (o.json) {
     std::printf("{\"nodes\": %zu, \"loop_closures\": %zu, \"true_loop_closures\": %zu, \"true_revisits\": %zu, "
                 "\"precision\": %.4f, \"recall\": %.4f, \"proximity_links\": %zu, \"sessions_joined\": %zu, "
