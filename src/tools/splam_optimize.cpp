@@ -1,8 +1,8 @@
 // splam_optimize: optimizes a 2D pose graph file with either back end (issue 4).
 //   splam_optimize INPUT [--backend toro|exact] [--objective chi2|isotropic|chi2_node_frame] [--output OUT.g2o]
 //                  [--gt GROUND_TRUTH] [--json]
-//   extra: [--format auto|g2o|toro|isam] [--iterations N] [--root ID] [--toro-init given|tree]
-//          [--toro-refine N] [--toro-refine-rate C]
+//   extra: [--format auto|g2o|toro|isam] [--iterations N] [--root ID] [--toro-init given|tree|chordal_rotations|chordal]
+//          [--toro-refine N] [--toro-refine-rate C] [--toro-first-iteration N]
 //          [--reject-chi2 X (loop-closure safety threshold, default 0 = off)]
 // INPUT: g2o (VERTEX_SE2/EDGE_SE2), TORO (VERTEX2/EDGE2), iSAM text (EDGE2/ODOMETRY, square-root
 // information); without vertices the initial guess is the chained odometry. The root (fixed node)
@@ -25,7 +25,7 @@ namespace {
 int usage(const char* msg) {
   std::fprintf(stderr, "splam_optimize: %s\nusage: splam_optimize INPUT [--backend toro|exact] "
                "[--objective chi2|isotropic|chi2_node_frame] [--output OUT.g2o] [--gt GROUND_TRUTH] [--json] [--format F] "
-               "[--iterations N] [--root ID] [--toro-init given|tree] [--toro-refine N] [--toro-refine-rate C] [--reject-chi2 X]\n", msg);
+               "[--iterations N] [--root ID] [--toro-init given|tree|chordal_rotations|chordal] [--toro-refine N] [--toro-refine-rate C] [--toro-first-iteration N] [--reject-chi2 X]\n", msg);
   return 2;
 }
 
@@ -72,13 +72,18 @@ int parseArgs(int argc, char** argv, Args* a) {
     } else if (s == "--format") {
       if (!value(&v) || !parseFormat(v, &a->format)) return usage("--format needs auto|g2o|toro|isam|poses");
     } else if (s == "--iterations") {
-      if (!value(&v) || (a->config.iterations = std::atoi(v.c_str())) < 1) return usage("--iterations needs N >= 1");
+      if (!value(&v) || (a->config.iterations = std::atoi(v.c_str())) < 0) return usage("--iterations needs N >= 0");
+    } else if (s == "--toro-first-iteration") {
+      if (!value(&v) || (a->config.toro_first_iteration = std::atoi(v.c_str())) < 1) {
+        return usage("--toro-first-iteration needs N >= 1");
+      }
     } else if (s == "--root") {
       if (!value(&v)) return usage("--root needs an id");
       a->root = std::atoll(v.c_str());
     } else if (s == "--toro-init") {
-      if (!value(&v) || (v != "given" && v != "tree")) return usage("--toro-init needs given or tree");
-      a->config.toro_init = v == "tree" ? TreeInitialization::kSpanningTree : TreeInitialization::kGiven;
+      if (!value(&v) || !parseTreeInitialization(v, &a->config.toro_init)) {
+        return usage("--toro-init needs given, tree, chordal_rotations or chordal");
+      }
     } else if (s == "--toro-refine") {
       if (!value(&v) || (a->config.toro_refine_iterations = std::atoi(v.c_str())) < 0) {
         return usage("--toro-refine needs N >= 0");

@@ -44,6 +44,15 @@ Status runExact(const Problem& problem, const OptimizerConfig& config, BackendRe
 /** Poses composed along the BFS spanning tree from the root (root keeps its pose). */
 std::vector<Pose2D> spanningTreePoses(const Problem& problem);
 
+/** Chordal relaxation (Carlone et al. 2015, 2D; exact_backend.cpp): headings from the relaxed
+ *  rotation constraints r_j = Rot(theta_ij) r_i projected onto SO(2); with `translations`, the
+ *  translations by linear least squares given those headings, else the input translations are
+ *  kept. The root keeps its pose. False when a linear system is singular. `var` = the variable
+ *  order of the exact back end; the overload without it computes one. */
+bool chordalInitialization(const Problem& p, const std::vector<int>& var, Objective objective,
+                           bool translations, std::vector<Pose2D>* out);
+bool chordalInitialization(const Problem& p, Objective objective, bool translations, std::vector<Pose2D>* out);
+
 }  // namespace optimization
 }  // namespace core
 }  // namespace splam_mm

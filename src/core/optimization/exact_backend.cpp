@@ -118,8 +118,10 @@ class LinearSolver2 {
   NaturalLDLT<Eigen::Lower> solver_;
 };
 
+}  // namespace
+
 bool chordalInitialization(const Problem& p, const std::vector<int>& var, Objective objective,
-                           std::vector<Pose2D>* out) {
+                           bool translations, std::vector<Pose2D>* out) {
   const size_t m = p.edges.size();
   std::vector<Eigen::Matrix2d> a(m), w(m);
   std::vector<Eigen::Vector2d> u(m, Eigen::Vector2d::Zero());
@@ -139,6 +141,11 @@ bool chordalInitialization(const Problem& p, const std::vector<int>& var, Object
   std::vector<double> theta(p.poses.size());
   for (size_t i = 0; i < cs.size(); ++i) theta[i] = std::atan2(cs[i].y(), cs[i].x());
   theta[p.root] = root.theta;
+  if (!translations) {
+    *out = p.poses;
+    for (size_t i = 0; i < theta.size(); ++i) (*out)[i].theta = theta[i];
+    return true;
+  }
   for (size_t e = 0; e < m; ++e) {
     const Link& l = *p.edges[e].link;
     const Eigen::Matrix2d ri = rot(theta[p.edges[e].i]);
@@ -158,6 +165,16 @@ bool chordalInitialization(const Problem& p, const std::vector<int>& var, Object
   (*out)[p.root] = root;
   return true;
 }
+
+bool chordalInitialization(const Problem& p, Objective objective, bool translations, std::vector<Pose2D>* out) {
+  if (p.poses.size() < 2) {
+    *out = p.poses;
+    return true;
+  }
+  return chordalInitialization(p, variables(p), objective, translations, out);
+}
+
+namespace {
 
 // Gauss-Newton system with a fixed sparsity pattern (lower triangle) filled in place.
 class NormalEquations {
@@ -235,7 +252,7 @@ double totalCost(const Problem& p, const std::vector<Pose2D>& poses, Objective o
 Status runExact(const Problem& problem, const OptimizerConfig& config, BackendResult* result) {
   std::vector<Pose2D> poses = problem.poses;  // the robust stage starts from the given guess
   const std::vector<int> var = variables(problem);
-  if (problem.robust_phi <= 0.0 && !chordalInitialization(problem, var, config.objective, &poses)) {
+  if (problem.robust_phi <= 0.0 && !chordalInitialization(problem, var, config.objective, true, &poses)) {
     return Status(StatusCode::kInternal, "chordal initialization failed (singular system)");
   }
   result->iterations = 0;

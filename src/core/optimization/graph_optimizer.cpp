@@ -20,10 +20,34 @@ bool parseBackend(const std::string& name, OptimizerBackend* backend) {
   return true;
 }
 
+const char* treeInitializationName(TreeInitialization init) {
+  switch (init) {
+    case TreeInitialization::kGiven: return "given";
+    case TreeInitialization::kSpanningTree: return "tree";
+    case TreeInitialization::kChordalRotations: return "chordal_rotations";
+    case TreeInitialization::kChordal: return "chordal";
+  }
+  return "given";
+}
+
+bool parseTreeInitialization(const std::string& name, TreeInitialization* init) {
+  for (TreeInitialization t : {TreeInitialization::kGiven, TreeInitialization::kSpanningTree,
+                               TreeInitialization::kChordalRotations, TreeInitialization::kChordal}) {
+    if (name == treeInitializationName(t)) {
+      *init = t;
+      return true;
+    }
+  }
+  return false;
+}
+
 Status OptimizerConfig::validate() const {
   auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
-  if (iterations < 1) return bad("optimizer/iterations must be >= 1");
   if (toro_refine_iterations < 0) return bad("optimizer/toro_refine_iterations must be >= 0");
+  if (iterations < (backend == OptimizerBackend::kToro && toro_refine_iterations > 0 ? 0 : 1)) {
+    return bad("optimizer/iterations must be >= 1 (>= 0 with toro_refine_iterations > 0)");
+  }
+  if (toro_first_iteration < 1) return bad("optimizer/toro_first_iteration must be >= 1");
   if (!(toro_refine_rate > 0.0)) return bad("optimizer/toro_refine_rate must be > 0");
   if (!(epsilon >= 0.0)) return bad("optimizer/epsilon must be >= 0");
   if (!(max_link_chi2 >= 0.0)) return bad("optimizer/max_link_chi2 must be >= 0 (0 disables)");

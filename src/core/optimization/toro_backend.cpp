@@ -317,12 +317,49 @@ std::vector<Pose2D> spanningTreePoses(const Problem& problem) {
   return out;
 }
 
+// Translations composed along the BFS tree with the headings of `poses` held (chordal_rotations):
+// child = parent + R(theta_parent) t for a link parent -> child, parent - R(theta_child) t for
+// child -> parent; the headings are not composed, so the drift of chained odometry headings stays out.
+std::vector<Pose2D> treeTranslations(const Problem& problem, std::vector<Pose2D> poses) {
+  const Tree t = buildTree(problem);
+  for (int u : t.order) {
+    const int par = t.parent[u];
+    if (par < 0) continue;
+    const Problem::Edge& e = problem.edges[t.parent_edge[u]];
+    const Pose2D& ref = e.i == par ? poses[par] : poses[u];
+    const Pose2D step = Pose2D(0.0, 0.0, ref.theta) * Pose2D(e.link->transform.x, e.link->transform.y, 0.0);
+    const double sign = e.i == par ? 1.0 : -1.0;
+    poses[u].x = poses[par].x + sign * step.x;
+    poses[u].y = poses[par].y + sign * step.y;
+  }
+  return poses;
+}
+
+Status initialPoses(const Problem& problem, const OptimizerConfig& config, std::vector<Pose2D>* init) {
+  switch (config.toro_init) {
+    case TreeInitialization::kGiven: *init = problem.poses; return Status::Ok();
+    case TreeInitialization::kSpanningTree: *init = spanningTreePoses(problem); return Status::Ok();
+    case TreeInitialization::kChordalRotations:
+    case TreeInitialization::kChordal: break;
+  }
+  const bool translations = config.toro_init == TreeInitialization::kChordal;
+  if (!chordalInitialization(problem, config.objective, translations, init)) {
+    return Status(StatusCode::kInternal, "toro: chordal initialization failed (singular system)");
+  }
+  if (!translations) *init = treeTranslations(problem, *init);
+  return Status::Ok();
+}
+
 Status runToro(const Problem& problem, const OptimizerConfig& config, BackendResult* result) {
-  const std::vector<Pose2D> init =
-      config.toro_init == TreeInitialization::kSpanningTree ? spanningTreePoses(problem) : problem.poses;
+  std::vector<Pose2D> init = problem.poses;  // the robust stage starts from the given guess
+  if (problem.robust_phi <= 0.0) {
+    const Status st = initialPoses(problem, config, &init);
+    if (!st.ok()) return st;
+  }
   Toro toro(problem, init, config);
-  for (int it = 1; it <= config.iterations; ++it) toro.iterate(it);
-  for (int k = 1; k <= config.toro_refine_iterations; ++k) {
+  const int first = config.toro_first_iteration;
+  for (int it = first; it < first + config.iterations; ++it) toro.iterate(it);
+  for (int k = first; k < first + config.toro_refine_iterations; ++k) {
     toro.refinePass(k);
     toro.iterate(config.iterations + k);
   }

@@ -38,23 +38,36 @@ const char* backendName(OptimizerBackend backend);
 bool parseBackend(const std::string& name, OptimizerBackend* backend);
 
 enum class TreeInitialization {
-  kGiven,        // start from the given poses
-  kSpanningTree  // compose link transforms along the BFS tree from the root (TORO's initialization)
+  kGiven,             // start from the given poses
+  kSpanningTree,      // compose link transforms along the BFS tree from the root (TORO's initialization)
+  kChordalRotations,  // headings of the chordal relaxation, translations composed along the BFS tree with them
+  kChordal            // chordal relaxation: headings, then translations by linear least squares (exact's start)
 };
+/** "given", "tree", "chordal_rotations", "chordal". */
+const char* treeInitializationName(TreeInitialization init);
+/** Parses the names above; false otherwise. */
+bool parseTreeInitialization(const std::string& name, TreeInitialization* init);
 
 struct OptimizerConfig {
   /** `optimizer/backend`: toro | exact. */
   OptimizerBackend backend = OptimizerBackend::kToro;
   /** `optimizer/objective`: chi2 (g2o), chi2_node_frame or isotropic (SE-Sync, exact only). */
   Objective objective = Objective::kChi2;
-  /** `optimizer/iterations`: passes of TORO's step (toro, followed by toro_refine_iterations) or
-   *  maximum LM iterations (exact; it converged in <= 13 on every benchmark graph). */
+  /** `optimizer/iterations`: passes of TORO's step (toro, followed by toro_refine_iterations; 0
+   *  allowed when there are refinement passes) or maximum LM iterations (exact, >= 1; it converged
+   *  in <= 13 on every benchmark graph). */
   int iterations = 50;
   /** `optimizer/epsilon`: exact back end stops when the relative cost decrease of an iteration is
    *  below this (1e-6: the further decrease is < 1e-6 of the cost on the issue-4 files, measured). */
   double epsilon = 1e-6;
-  /** `optimizer/toro_init`: initial guess of the toro back end. */
+  /** `optimizer/toro_init`: initial guess of the toro back end (given | tree | chordal_rotations |
+   *  chordal). The chordal ones ignore the input poses but the root's (README, Pose-graph optimizer). */
   TreeInitialization toro_init = TreeInitialization::kGiven;
+  /** `optimizer/toro_first_iteration`: where both learning-rate schedules start: TORO's passes
+   *  are numbered k = first, first + 1, ... (rate 1 / (gamma k)), the refinement passes too
+   *  (rate c / k). > 1: smaller steps from the start, for a start already close to the optimum
+   *  (TORO's first passes clamp most constraints to the full correction). */
+  int toro_first_iteration = 1;
   /** `optimizer/toro_constant_step`: one step factor per dimension instead of TORO's per-constraint
    *  |path| / sum(M^-1) (unbiased fixed point; better on Intel, worse on City10000). */
   bool toro_constant_step = false;
