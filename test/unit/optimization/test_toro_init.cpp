@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "splam_mm/core/optimization/graph_optimizer.h"
 
@@ -10,26 +11,26 @@ using namespace splam_mm::core;
 
 namespace {
 
-// Two laps of a 4 m square, one node per metre (ids 1..32), odometry 3% too long on every step
-// (inconsistent, so the optimum is not zero), a loop link between each node of lap 2 and the same
-// place in lap 1. The input poses have headings off by up to +-1.5 rad and translations by 1 m:
+// Two laps of a 4 m square, one node per metre (ids 1..32), odometry with uniform noise (5 cm,
+// 0.03 rad; inconsistent, so the optimum is not zero), an exact loop link between each node of
+// lap 2 and the same place in lap 1. The input poses have headings off by up to +-1.5 rad and translations by 1 m:
 // a guess no chained composition would give.
-PoseGraph2D twoLaps(unsigned seed) {
+PoseGraph2D twoLaps(unsigned seed, double noise_scale = 1.0) {
   std::vector<Pose2D> truth;
   Pose2D p;
   for (int i = 0; i < 32; ++i) {
     truth.push_back(p);
     p = p * Pose2D(1.0, 0.0, (i % 4 == 3) ? M_PI / 2 : 0.0);
   }
-  std::mt19937 rng(seed);
+  std::mt19937 rng(seed), noise(7);  // the measurements are the same for every seed
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const Eigen::Matrix3d info = Eigen::Vector3d(100, 100, 400).asDiagonal();
   PoseGraph2D g;
   for (int i = 0; i < 32; ++i) {
     g.poses[i + 1] = Pose2D(truth[i].x + u(rng), truth[i].y + u(rng), truth[i].theta + 1.5 * u(rng));
+    if (i == 31) g.poses[i + 1] = truth[i];  // the root (held): the same for every seed
     if (i == 0) continue;
-    Pose2D z = truth[i - 1].inverse() * truth[i];
-    z.x *= 1.03;
+    const Pose2D z = truth[i - 1].inverse() * truth[i] * Pose2D(0.05 * noise_scale * u(noise), 0.05 * noise_scale * u(noise), 0.03 * noise_scale * u(noise));
     g.links.emplace_back(i, i + 1, LinkType::kNeighbor, z, info);
   }
   for (int i = 16; i < 32; ++i) {
@@ -60,32 +61,65 @@ TEST(ToroInit, NamesRoundTrip) {
   EXPECT_EQ(t, TreeInitialization::kChordal);
 }
 
-// From the chordal starts, the default 50 + 50 toro passes land at the exact back end's minimum
-// (sparse LM, an independent solver) to within 0.1%, whatever the input poses: only the root's is
-// used. The given start, headings up to 1.5 rad off, does not get there.
-TEST(ToroInit, ChordalStartsReachTheExactMinimumFromAnyInputGuess) {
+// From the chordal starts the result does not depend on the input poses (only the root's is
+// used), and it stays at the SGD passes' own fixed point near the exact back end's minimum (sparse
+// LM, an independent solver): their steps ignore the heading's effect on the translation residuals,
+// so that fixed point lies slightly above the minimum (measured on this graph: exact 2.160, toro
+// 2.272-2.277 from every start and schedule tried, +5.2-5.4%).
+TEST(ToroInit, ChordalStartsDoNotDependOnTheInputGuess) {
   const PoseGraph2D a = twoLaps(1), b = twoLaps(2);
   OptimizerConfig ce;
   ce.backend = OptimizerBackend::kExact;
   ce.max_link_chi2 = 0.0;
-  OptimizationResult exact, given;
+  OptimizationResult exact;
   ASSERT_TRUE(GraphOptimizer(ce).optimize(a, 32, &exact).ok());
   ASSERT_GT(exact.final_chi2, 1.0);  // inconsistent odometry
-  ASSERT_TRUE(GraphOptimizer(toroWith(TreeInitialization::kGiven)).optimize(a, 32, &given).ok());
-  EXPECT_GT(given.final_chi2, 1.1 * exact.final_chi2);
   for (TreeInitialization init : {TreeInitialization::kChordalRotations, TreeInitialization::kChordal}) {
-    OptimizationResult ra, rb;
-    ASSERT_TRUE(GraphOptimizer(toroWith(init)).optimize(a, 32, &ra).ok());
-    ASSERT_TRUE(GraphOptimizer(toroWith(init)).optimize(b, 32, &rb).ok());
-    const char* name = treeInitializationName(init);
-    EXPECT_LT(ra.final_chi2, 1.001 * exact.final_chi2) << name << " initial " << ra.initial_chi2;
-    EXPECT_GE(ra.final_chi2, exact.final_chi2 * (1 - 1e-9)) << name;
-    EXPECT_EQ(ra.poses.at(32).x, a.poses.at(32).x) << name;  // the root is held
-    for (NodeId id = 1; id <= 31; ++id) {
-      EXPECT_LT(translationDistance(ra.poses.at(id), exact.poses.at(id)), 0.01) << name << " node " << id;
-      EXPECT_LT(translationDistance(ra.poses.at(id), rb.poses.at(id)), 1e-9) << name << " node " << id;
+    for (int iterations : {0, 50}) {
+      OptimizerConfig c = toroWith(init);
+      c.iterations = iterations;
+      OptimizationResult ra, rb;
+      ASSERT_TRUE(GraphOptimizer(c).optimize(a, 32, &ra).ok());
+      ASSERT_TRUE(GraphOptimizer(c).optimize(b, 32, &rb).ok());
+      const std::string name = std::string(treeInitializationName(init)) + " " + std::to_string(iterations);
+      EXPECT_GT(ra.initial_chi2, 1e3 * exact.final_chi2) << name;  // the input guess is poor
+      EXPECT_LT(ra.final_chi2, 1.06 * exact.final_chi2) << name;
+      EXPECT_GE(ra.final_chi2, exact.final_chi2 * (1 - 1e-9)) << name;
+      EXPECT_EQ(ra.poses.at(32).x, a.poses.at(32).x) << name;  // the root is held
+      for (NodeId id = 1; id <= 31; ++id) {
+        EXPECT_LT(translationDistance(ra.poses.at(id), exact.poses.at(id)), 0.05) << name << " node " << id;
+        EXPECT_LT(translationDistance(ra.poses.at(id), rb.poses.at(id)), 1e-9) << name << " node " << id;
+      }
     }
   }
+}
+
+// Started at the exact minimum, the default toro passes (TORO's step from pass 1) leave it for the
+// same fixed point as from the poor guess; with the refinement passes alone (iterations 0) from a
+// later schedule start (toro_first_iteration 100) the drift is smaller (measured: exact 2.1599,
+// default 2.2775, late start 2.2306: 60% of the default's drift).
+TEST(ToroInit, LaterScheduleStartStaysCloserToAGoodStart) {
+  const PoseGraph2D a = twoLaps(1);
+  OptimizerConfig ce;
+  ce.backend = OptimizerBackend::kExact;
+  ce.max_link_chi2 = 0.0;
+  OptimizationResult exact, from_one, from_late;
+  ASSERT_TRUE(GraphOptimizer(ce).optimize(a, 32, &exact).ok());
+  PoseGraph2D start = a;
+  start.poses = exact.poses;
+  OptimizerConfig c = toroWith(TreeInitialization::kGiven);
+  ASSERT_TRUE(GraphOptimizer(c).optimize(start, 32, &from_one).ok());
+  c.iterations = 0;
+  c.toro_first_iteration = 100;
+  ASSERT_TRUE(GraphOptimizer(c).optimize(start, 32, &from_late).ok());
+  EXPECT_GT(from_one.final_chi2, 1.03 * exact.final_chi2);
+  EXPECT_LT(from_late.final_chi2 - exact.final_chi2, 0.75 * (from_one.final_chi2 - exact.final_chi2))
+      << "exact " << exact.final_chi2 << " default " << from_one.final_chi2 << " late " << from_late.final_chi2;
+  c.toro_first_iteration = 0;
+  EXPECT_FALSE(c.validate().ok());
+  c.toro_first_iteration = 1;
+  c.toro_refine_iterations = 0;
+  EXPECT_FALSE(c.validate().ok());  // no pass at all
 }
 
 // chordal_rotations keeps the chordal headings and composes translations along the tree with
