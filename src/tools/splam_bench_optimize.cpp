@@ -6,6 +6,7 @@
 //                        [--toro-refine-rate C (their rate c, default OptimizerConfig's)]
 //                        [--local-iterations N --local-refine R (toro passes in 2, default config's)]
 //                        [--toro-init given|tree|chordal_rotations|chordal (every toro run, default config's)]
+//                        [--toro-first-iteration N (every toro run, default config's)]
 // 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
 //    odometry where there is none): each back end / objective (toro with the default passes, then
 //    "(r)" 100 + --toro-refine refinement passes and "(t)" 100 passes of TORO's step alone), final
@@ -40,6 +41,7 @@ double g_refine_rate = OptimizerConfig().toro_refine_rate;  // --toro-refine-rat
 int g_local_iterations = OptimizerConfig().iterations;  // --local-iterations
 int g_local_refine = OptimizerConfig().toro_refine_iterations;  // --local-refine
 TreeInitialization g_init = OptimizerConfig().toro_init;  // --toro-init
+int g_first = OptimizerConfig().toro_first_iteration;  // --toro-first-iteration
 
 double pct(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -54,6 +56,7 @@ OptimizerConfig cfg(OptimizerBackend b, Objective o, double reject = 0.0) {
   c.epsilon = g_epsilon;
   c.toro_recompute_preconditioner = g_recompute;
   c.toro_init = g_init;
+  c.toro_first_iteration = g_first;
   return c;
 }
 
@@ -61,7 +64,7 @@ void benchFiles(int repeats) {
   struct File { const char* name; double chi2_best, fstar; };
   const File files[] = {{"intel_sesync_1728.g2o", 44.419, 52.35}, {"manhattan_sesync_3500.g2o", 3533.8, 6432},
                         {"city10000.g2o", 512.06, 638.6}};
-  std::printf("== published benchmarks (root = newest node), toro init %s ==\n", treeInitializationName(g_init));
+  std::printf("== published benchmarks (root = newest node), toro init %s, first pass %d ==\n", treeInitializationName(g_init), g_first);
   for (const File& f : files) {
     PoseGraph2D g;
     const Status st = readPoseGraph(kDir + f.name, GraphFormat::kAuto, &g);
@@ -131,8 +134,8 @@ void benchLocalMap(int repeats) {
     g.links.emplace_back(a + 1, b + 1, LinkType::kProximity, z, info);
     ++loops;
   }
-  std::printf("== local map: %zu nodes, %d loop links (target <= 20 ms); toro %d + %d refinement passes, init %s ==\n",
-              g.poses.size(), loops, g_local_iterations, g_local_refine, treeInitializationName(g_init));
+  std::printf("== local map: %zu nodes, %d loop links (target <= 20 ms); toro %d + %d refinement passes, init %s, first pass %d ==\n",
+              g.poses.size(), loops, g_local_iterations, g_local_refine, treeInitializationName(g_init), g_first);
   for (OptimizerBackend b : {OptimizerBackend::kToro, OptimizerBackend::kExact}) {
     std::vector<double> ms, cpu;
     OptimizationResult r;
@@ -202,12 +205,13 @@ int main(int argc, char** argv) {
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
     else if (a == "--epsilon" && i + 1 < argc) g_epsilon = std::atof(argv[++i]);
     else if (a == "--repeat" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--file-iterations" && i + 1 < argc) g_file_iterations = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--file-iterations" && i + 1 < argc) g_file_iterations = std::max(0, std::atoi(argv[++i]));
     else if (a == "--toro-recompute-preconditioner") g_recompute = true;
     else if (a == "--toro-refine" && i + 1 < argc) g_refine = std::max(0, std::atoi(argv[++i]));
     else if (a == "--toro-refine-rate" && i + 1 < argc) g_refine_rate = std::atof(argv[++i]);
-    else if (a == "--local-iterations" && i + 1 < argc) g_local_iterations = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--local-iterations" && i + 1 < argc) g_local_iterations = std::max(0, std::atoi(argv[++i]));
     else if (a == "--local-refine" && i + 1 < argc) g_local_refine = std::max(0, std::atoi(argv[++i]));
+    else if (a == "--toro-first-iteration" && i + 1 < argc) g_first = std::max(1, std::atoi(argv[++i]));
     else if (a == "--toro-init" && i + 1 < argc && !parseTreeInitialization(argv[++i], &g_init)) {
       std::fprintf(stderr, "--toro-init needs given, tree, chordal_rotations or chordal\n");
       return 1;
