@@ -64,6 +64,16 @@ core::Status readBackend(const ros::NodeHandle& nh, const std::string& name, cor
   return core::Status::Ok();
 }
 
+core::Status readTreeInitialization(const ros::NodeHandle& nh, const std::string& name, core::TreeInitialization* init) {
+  std::string text = core::treeInitializationName(*init);
+  readParam(nh, name, &text);
+  if (!core::parseTreeInitialization(text, init)) {
+    return core::Status(core::StatusCode::kInvalidArgument, "parameter " + name +
+                        " must be given, tree, chordal_rotations or chordal, not '" + text + "'");
+  }
+  return core::Status::Ok();
+}
+
 core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "vision/enabled", &c->use_vision);
   std::string detector = core::detectorTypeName(c->features.detector);
@@ -87,6 +97,8 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   readParam(nh, "optimizer/max_link_chi2", &c->optimizer.max_link_chi2);
   readParam(nh, "optimizer/epsilon", &c->optimizer.epsilon);
   readParam(nh, "optimizer/toro_constant_step", &c->optimizer.toro_constant_step);
+  if (!(s = readTreeInitialization(nh, "optimizer/toro_init", &c->optimizer.toro_init)).ok()) return s;
+  readParam(nh, "optimizer/toro_first_iteration", &c->optimizer.toro_first_iteration);
   readParam(nh, "optimizer/toro_refine_iterations", &c->optimizer.toro_refine_iterations);
   readParam(nh, "optimizer/toro_refine_rate", &c->optimizer.toro_refine_rate);
   readParam(nh, "optimizer/toro_recompute_preconditioner",

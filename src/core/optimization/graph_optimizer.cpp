@@ -120,6 +120,7 @@ Status robustStage(const PoseGraph2D& graph, NodeId root, const OptimizerConfig&
   problem.robust_phi = config.robust_phi;
   OptimizerConfig robust = config;
   robust.backend = OptimizerBackend::kExact;
+  if (robust.iterations < 1) robust.iterations = OptimizerConfig().iterations;  // toro with 0 TORO passes
   optimization::BackendResult br;
   const Status st = runBackend(problem, robust, &br);
   if (!st.ok()) return st;

@@ -145,3 +145,34 @@ TEST(ToroInit, ChordalRotationsComposeConsistentLinksExactly) {
     EXPECT_NEAR(normalizeAngle(r.poses.at(i + 1).theta - truth[i].theta), 0.0, 1e-9) << i;
   }
 }
+
+// With no pass of TORO's step (iterations 0, refinement passes only) the loop-closure safety check
+// still works: its robust stage runs the exact back end, which needs LM iterations of its own.
+TEST(ToroInit, SafetyCheckWorksWithoutToroStepPasses) {
+  PoseGraph2D clean = twoLaps(1, 0.0);
+  OptimizationResult truth;  // consistent links: the true poses (the robust stage starts from the input)
+  OptimizerConfig ce;
+  ce.backend = OptimizerBackend::kExact;
+  ASSERT_TRUE(GraphOptimizer(ce).optimize(clean, 32, &truth).ok());
+  ASSERT_LT(truth.final_chi2, 1e-12);
+  clean.poses = truth.poses;
+  PoseGraph2D g = clean;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (auto& kv : g.poses) {  // off by up to 0.5 m per axis: true loop links above max_link_chi2 there
+    if (kv.first != 32) kv.second = Pose2D(kv.second.x + u(rng), kv.second.y + u(rng), kv.second.theta + 0.1 * u(rng));
+  }
+  // Claims node 20 (lap 2, at (3, 0)) is 0.5 m ahead of node 9 (lap 1, at (4, 4)).
+  g.links.emplace_back(9, 20, LinkType::kLoopClosure, Pose2D(0.5, 0, 0), Eigen::Vector3d(100, 100, 400).asDiagonal());
+  OptimizerConfig c = toroWith(TreeInitialization::kChordal);
+  c.iterations = 0;
+  c.max_link_chi2 = 50.0;
+  OptimizationResult r;
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 32, &r).ok());
+  bool false_rejected = false;
+  for (const auto& rej : r.rejected) false_rejected |= rej.link.from == 9 && rej.link.to == 20;
+  EXPECT_TRUE(false_rejected);
+  EXPECT_EQ(r.rejected.size(), 1u);
+  EXPECT_LT(r.final_chi2, 1e-3);
+  for (NodeId id = 1; id <= 31; ++id) EXPECT_LT(translationDistance(r.poses.at(id), truth.poses.at(id)), 0.01) << id;
+}
