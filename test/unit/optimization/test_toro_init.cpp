@@ -65,7 +65,7 @@ TEST(ToroInit, NamesRoundTrip) {
 // used), and it stays at the SGD passes' own fixed point near the exact back end's minimum (sparse
 // LM, an independent solver): their steps ignore the heading's effect on the translation residuals,
 // so that fixed point lies slightly above the minimum (measured on this graph: exact 2.160, toro
-// 2.272-2.277 from every start and schedule tried, +5.2-5.4%).
+// from the chordal starts 2.272-2.305 with 0 or 50 TORO passes and first pass 1, 10 or 100).
 TEST(ToroInit, ChordalStartsDoNotDependOnTheInputGuess) {
   const PoseGraph2D a = twoLaps(1), b = twoLaps(2);
   OptimizerConfig ce;
