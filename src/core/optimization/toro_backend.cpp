@@ -27,6 +27,11 @@
 // iterations and every pass projects onto them again. From a poor start the plain step is too
 // slow (chained odometry, c = 10: 8.6e6 after 200 passes), hence after TORO's passes, which bring
 // in the map's shape. Figures: README, "Pose-graph optimizer".
+//
+// Initial guess (`toro_init`): the given poses, the BFS tree composition, or the chordal relaxation
+// of the exact back end (headings only with translations composed along the tree, or headings and
+// least-squares translations). TORO's step from pass 1 undoes a chordal start, so that one is run
+// with `iterations` 0 (refinement passes only) and a later `toro_first_iteration`.
 #include <algorithm>
 #include <cmath>
 #include <deque>

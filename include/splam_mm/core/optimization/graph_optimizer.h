@@ -5,7 +5,8 @@
 //    incremental global differences along a BFS spanning tree, per-dimension preconditioner,
 //    learning rate 1/(gamma * iteration), corrections clamped to the residual along the principal
 //    directions of the information; objective chi2 or chi2_node_frame, TORO's own), then
-//    refinement passes of plain preconditioned SGD (toro_backend.cpp).
+//    refinement passes of plain preconditioned SGD (toro_backend.cpp); optionally from the exact
+//    back end's chordal initialization (toro_init).
 //  - exact: sparse Levenberg-Marquardt (Eigen SimplicialLDLT, fixed sparsity pattern), started
 //    from a global-quality initialization: chordal relaxation of the rotations, then linear
 //    least squares for the translations (input poses are not used by it).
