@@ -64,6 +64,16 @@ core::Status readBackend(const ros::NodeHandle& nh, const std::string& name, cor
   return core::Status::Ok();
 }
 
+core::Status readTreeInitialization(const ros::NodeHandle& nh, const std::string& name, core::TreeInitialization* init) {
+  std::string text = core::treeInitializationName(*init);
+  readParam(nh, name, &text);
+  if (!core::parseTreeInitialization(text, init)) {
+    return core::Status(core::StatusCode::kInvalidArgument, "parameter " + name +
+                        " must be given, tree, chordal_rotations or chordal, not '" + text + "'");
+  }
+  return core::Status::Ok();
+}
+
 core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "vision/enabled", &c->use_vision);
   std::string detector = core::detectorTypeName(c->features.detector);
@@ -72,6 +82,8 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   if (!s.ok()) return s;
   readParam(nh, "features/max_features", &c->features.max_features);
   readParam(nh, "features/max_width", &c->features.max_width);
+  readParam(nh, "features/sift_contrast_threshold", &c->features.sift_contrast_threshold);
+  readParam(nh, "features/sift_edge_threshold", &c->features.sift_edge_threshold);
   std::string index = core::floatIndexTypeName(c->loop_closure.vocabulary.float_index);
   readParam(nh, "vocabulary/float_index", &index);
   if (!(s = core::parseFloatIndexType(index, &c->loop_closure.vocabulary.float_index)).ok()) return s;
@@ -82,11 +94,17 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   readParam(nh, "loop_closure/threshold", &c->loop_closure.threshold);
   readParam(nh, "loop_closure/icp_refinement", &c->refine_loop_closures);
   readParam(nh, "registration/min_inliers", &c->registration.min_inliers);
+  std::string estimation = core::estimationTypeName(c->registration.estimation);
+  readParam(nh, "registration/estimation", &estimation);
+  if (!(s = core::parseEstimationType(estimation, &c->registration.estimation)).ok()) return s;
+  readParam(nh, "registration/pnp_reprojection_error", &c->registration.pnp_reprojection_error);
   if (!(s = readBackend(nh, "optimizer/backend", &c->optimizer.backend)).ok()) return s;
   readParam(nh, "optimizer/iterations", &c->optimizer.iterations);
   readParam(nh, "optimizer/max_link_chi2", &c->optimizer.max_link_chi2);
   readParam(nh, "optimizer/epsilon", &c->optimizer.epsilon);
   readParam(nh, "optimizer/toro_constant_step", &c->optimizer.toro_constant_step);
+  if (!(s = readTreeInitialization(nh, "optimizer/toro_init", &c->optimizer.toro_init)).ok()) return s;
+  readParam(nh, "optimizer/toro_first_iteration", &c->optimizer.toro_first_iteration);
   readParam(nh, "optimizer/toro_refine_iterations", &c->optimizer.toro_refine_iterations);
   readParam(nh, "optimizer/toro_refine_rate", &c->optimizer.toro_refine_rate);
   readParam(nh, "optimizer/toro_recompute_preconditioner",
