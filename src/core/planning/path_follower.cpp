@@ -222,13 +222,15 @@ FollowerOutput PathFollower::update(const FollowerInput& in) {
   if (advanced) unreachable_.clear();
   const size_t window_end = farthestWithinRadius(in);
   for (size_t i = reached_; i <= window_end; ++i) out.upcoming.push_back({ids_[i], poseOf(i, in)});
+  const NodeId previous_target = has_target_ ? ids_[target_] : kNoNode;
   if (!chooseTarget(in, window_end, &out)) {
     return finish(PlanState::kFailed, "none of the upcoming path nodes could be reached");
   }
   updateProgress(in, advanced, &out);
   // The metrical planner gave up on this very target (it already tried its recoveries): no need
   // to wait F iterations.
-  const bool mpp_failed = in.target_failed == out.target_id && out.has_target && !out.target_changed;
+  const bool mpp_failed = out.has_target && in.target_failed != kNoNode && in.target_failed == previous_target &&
+                          out.target_id == previous_target;  // the same target (its pose may have moved)
   if (stuck_ >= config_.stuck_iterations || mpp_failed) {
     if (!out.has_target) return finish(PlanState::kFailed, out.reason + why_stuck);
     unreachable_.insert(target_);

@@ -262,4 +262,12 @@ TEST(PathFollower, MetricPlannerFailureRetargetsAtOnce) {
   const FollowerOutput out = f.update(in);
   EXPECT_EQ(out.state, PlanState::kFailed);
   EXPECT_NE(out.reason.find("none of the upcoming"), std::string::npos) << out.reason;
+  // The local map re-optimized (the target's pose moved a little): an abort still counts.
+  PathFollower g(testConfig());
+  ASSERT_TRUE(g.setPath(pathIds(), pathPoses()).ok());
+  FollowerInput moved = localMap(0.0, 1, 7);
+  EXPECT_EQ(g.update(moved).target_id, 7);
+  moved.local_poses[7] = Pose2D(6.05, 0.02, 0.0);
+  moved.target_failed = 7;
+  EXPECT_EQ(g.update(moved).target_id, 5);
 }
