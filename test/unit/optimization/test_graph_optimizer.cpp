@@ -6,6 +6,7 @@
 
 #include "splam_mm/core/optimization/graph_optimizer.h"
 #include "splam_mm/core/optimization/pose_graph_io.h"
+#include "optimization/grid_walk.h"
 
 using namespace splam_mm::core;
 
@@ -272,34 +273,12 @@ TEST(GraphOptimizer, ToroYieldsAlongTheWeakDirectionOfAnisotropicInformation) {
 TEST(GraphOptimizer, ToroRefinementApproachesTheMinimumTorosStepMisses) {
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0.0, 1.0);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<Pose2D> truth;
-  Pose2D p;
-  for (int i = 0; i < 300; ++i) {
-    truth.push_back(p);
-    double turn = u(rng) < 0.1 ? (u(rng) < 0.5 ? M_PI / 2 : -M_PI / 2) : 0.0;
-    if (std::abs(p.x) > 4.5 || std::abs(p.y) > 4.5) turn = M_PI / 2;
-    p = p * Pose2D(0.5, 0.0, turn);
-  }
+  const std::vector<Pose2D> truth = test::gridWalk(&rng, 300, 4.5);
   const Eigen::Matrix3d info = Eigen::Vector3d(1e4, 1e4, 1.3e4).asDiagonal();
   auto noisy = [&](int a, int b) {
     return truth[a].inverse() * truth[b] * Pose2D(0.01 * n(rng), 0.01 * n(rng), 0.009 * n(rng));
   };
-  PoseGraph2D g;
-  Pose2D est;
-  for (int i = 0; i < 300; ++i) {
-    g.poses[i + 1] = est;
-    if (i + 1 == 300) break;
-    const Pose2D z = noisy(i, i + 1);
-    g.links.emplace_back(i + 1, i + 2, LinkType::kNeighbor, z, info);
-    est = est * z;
-  }
-  for (int loops = 0, tries = 0; loops < 60 && tries < 1000000; ++tries) {
-    const int a = static_cast<int>(u(rng) * 300), b = static_cast<int>(u(rng) * 300);
-    if (std::abs(a - b) < 20 || translationDistance(truth[a], truth[b]) > 1.0) continue;
-    g.links.emplace_back(a + 1, b + 1, LinkType::kProximity, noisy(a, b), info);
-    ++loops;
-  }
+  const PoseGraph2D g = test::walkGraph(truth, &rng, info, noisy, Pose2D(), 60);
   OptimizerConfig ce = configFor(OptimizerBackend::kExact), ct = configFor(OptimizerBackend::kToro);
   ce.max_link_chi2 = ct.max_link_chi2 = 0.0;
   OptimizationResult exact, toro, refined;

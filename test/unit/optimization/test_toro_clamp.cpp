@@ -13,6 +13,7 @@
 #include <Eigen/LU>
 
 #include "splam_mm/core/optimization/graph_optimizer.h"
+#include "optimization/grid_walk.h"
 
 using namespace splam_mm::core;
 
@@ -23,15 +24,7 @@ namespace {
 PoseGraph2D coupledWalk(double rho) {
   std::mt19937 rng(5);
   std::normal_distribution<double> n(0.0, 1.0);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<Pose2D> truth;
-  Pose2D p;
-  for (int i = 0; i < 300; ++i) {
-    truth.push_back(p);
-    double turn = u(rng) < 0.1 ? (u(rng) < 0.5 ? M_PI / 2 : -M_PI / 2) : 0.0;
-    if (std::abs(p.x) > 4.5 || std::abs(p.y) > 4.5) turn = M_PI / 2;
-    p = p * Pose2D(0.5, 0.0, turn);
-  }
+  const std::vector<Pose2D> truth = test::gridWalk(&rng, 300, 4.5);
   Eigen::Matrix3d info;
   const double yy = 1900.0, tt = 20000.0;
   info << 260.0, 0.0, 0.0, 0.0, yy, rho * std::sqrt(yy * tt), 0.0, rho * std::sqrt(yy * tt), tt;
@@ -40,22 +33,7 @@ PoseGraph2D coupledWalk(double rho) {
     const Eigen::Vector3d e = cov_sqrt * Eigen::Vector3d(n(rng), n(rng), n(rng));
     return truth[a].inverse() * truth[b] * Pose2D(e(0), e(1), e(2));
   };
-  PoseGraph2D g;
-  Pose2D est;
-  for (int i = 0; i < 300; ++i) {
-    g.poses[i + 1] = est;
-    if (i + 1 == 300) break;
-    const Pose2D z = noisy(i, i + 1) * Pose2D(0.01, 0.0, 0.003);  // odometry-like drift
-    g.links.emplace_back(i + 1, i + 2, LinkType::kNeighbor, z, info);
-    est = est * z;
-  }
-  for (int loops = 0, tries = 0; loops < 60 && tries < 1000000; ++tries) {
-    const int a = static_cast<int>(u(rng) * 300), b = static_cast<int>(u(rng) * 300);
-    if (std::abs(a - b) < 20 || translationDistance(truth[a], truth[b]) > 1.0) continue;
-    g.links.emplace_back(a + 1, b + 1, LinkType::kProximity, noisy(a, b), info);
-    ++loops;
-  }
-  return g;
+  return test::walkGraph(truth, &rng, info, noisy, Pose2D(0.01, 0.0, 0.003), 60);  // odometry-like drift
 }
 
 double toroChi2(const PoseGraph2D& g, bool principal, int passes) {
@@ -83,7 +61,9 @@ TEST(ToroClamp, CoupledInformationConvergesWithBothClamps) {
     double previous = 0.0;
     for (int passes : {25, 50, 100, 200}) {
       const double c = toroChi2(g, principal, passes);
-      if (passes > 25) EXPECT_LT(c, 1.05 * previous) << "principal " << principal << " passes " << passes;
+      if (passes > 25) {
+        EXPECT_LT(c, 1.05 * previous) << "principal " << principal << " passes " << passes;
+      }
       previous = c;
     }
     EXPECT_LT(previous, 3.0 * exact.final_chi2) << "principal " << principal;
