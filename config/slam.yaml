@@ -66,7 +66,12 @@ vocabulary:
   rebuild_wait: false            # true: take over exactly then, waiting for the build (reproducible runs)
 optimizer:
   backend: toro                  # toro | exact (all optimizer parameters: config/optimizer.yaml)
-  iterations: 50                 # toro: passes of TORO's step, then toro_refine_iterations (50) refinement passes
+  # The local map's toro runs from its current poses (core::warmStartToroConfig; config/optimizer.yaml has the batch defaults):
+  toro_init: given               # warm start: the local map's current optimized poses
+  toro_iterations: 50            # passes of TORO's step, then toro_refine_iterations (50) refinement passes
+  toro_first_iteration: 1        # TORO's schedule from pass 1
+  toro_refine_rate: 6.0          # c of the refinement passes
+  iterations: 50                 # exact back end / robust stage: maximum LM iterations
   toro_principal_clamp: false    # toro: TORO's per-axis clamp (true: principal directions, then per axis; config/optimizer.yaml)
   max_link_chi2: 50.0            # loop-closure safety threshold (0 disables)
 # The global map (get_map global, the planner's input, the global grid): LTM nodes start at the pose

@@ -100,6 +100,7 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
   readParam(nh, "registration/pnp_reprojection_error", &c->registration.pnp_reprojection_error);
   if (!(s = readBackend(nh, "optimizer/backend", &c->optimizer.backend)).ok()) return s;
   readParam(nh, "optimizer/iterations", &c->optimizer.iterations);
+  readParam(nh, "optimizer/toro_iterations", &c->optimizer.toro_iterations);
   readParam(nh, "optimizer/max_link_chi2", &c->optimizer.max_link_chi2);
   readParam(nh, "optimizer/epsilon", &c->optimizer.epsilon);
   readParam(nh, "optimizer/toro_constant_step", &c->optimizer.toro_constant_step);

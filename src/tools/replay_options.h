@@ -26,6 +26,9 @@ struct ReplayOptions {
   double proximity_icp_distance = -1, proximity_max_translation = -1;
   int correlative_mode = -1, neighbor_map_nodes = -1;
   int global_optimize_max_nodes = -1, optimizer_iterations = -1, toro_refine = -1, worst_links = 0;
+  int toro_iterations = -1, toro_first_iteration = -1;
+  double toro_refine_rate = -1.0;
+  std::string toro_init;
   double correlative_window = -1, correlative_rotation = -1, proximity_info_scale = -1, icp_info_scale = -1;
   std::string backend;
   size_t max_frames = 0;
@@ -43,7 +46,8 @@ inline int replayUsage(const char* why) {
                "       [--proximity-max-translation M] [--correlative 0|1|2] [--correlative-window M]\n"
                "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n"
                "       [--neighbor-map-nodes K] [--optimizer-iterations N] [--toro-refine N]\n"
-               "       [--toro-principal-clamp | --toro-axis-clamp]\n"
+               "       [--toro-iterations N] [--toro-init given|tree|chordal_rotations|chordal]\n"
+               "       [--toro-first-iteration N] [--toro-refine-rate C] [--toro-principal-clamp | --toro-axis-clamp]\n"
                "       [--worst-links N]\n");
   return 2;
 }
@@ -80,6 +84,10 @@ inline bool parseReplayValue(const std::string& a, const std::string& v, ReplayO
   else if (a == "--neighbor-map-nodes") o->neighbor_map_nodes = std::stoi(v);
   else if (a == "--optimizer-iterations") o->optimizer_iterations = std::stoi(v);
   else if (a == "--toro-refine") o->toro_refine = std::stoi(v);
+  else if (a == "--toro-iterations") o->toro_iterations = std::stoi(v);
+  else if (a == "--toro-first-iteration") o->toro_first_iteration = std::stoi(v);
+  else if (a == "--toro-refine-rate") o->toro_refine_rate = std::stod(v);
+  else if (a == "--toro-init") o->toro_init = v;
   else if (a == "--worst-links") o->worst_links = std::stoi(v);
   else if (a == "--time-limit") o->time_limit = std::stod(v);
   else if (a == "--global-optimize-max-nodes") o->global_optimize_max_nodes = std::stoi(v);
@@ -147,6 +155,10 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   if (o.global_optimize_max_nodes >= 0) cfg->global_map.optimize_max_nodes = o.global_optimize_max_nodes;
   if (o.optimizer_iterations > 0) cfg->optimizer.iterations = o.optimizer_iterations;
   if (o.toro_refine >= 0) cfg->optimizer.toro_refine_iterations = o.toro_refine;
+  if (o.toro_iterations >= 0) cfg->optimizer.toro_iterations = o.toro_iterations;
+  if (o.toro_first_iteration > 0) cfg->optimizer.toro_first_iteration = o.toro_first_iteration;
+  if (o.toro_refine_rate > 0) cfg->optimizer.toro_refine_rate = o.toro_refine_rate;
+  if (!o.toro_init.empty() && !core::parseTreeInitialization(o.toro_init, &cfg->optimizer.toro_init)) return false;
   if (o.toro_principal_clamp >= 0) cfg->optimizer.toro_principal_clamp = o.toro_principal_clamp == 1;
   cfg->use_vision = false;
   return true;

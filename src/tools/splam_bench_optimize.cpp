@@ -2,14 +2,14 @@
 //   splam_bench_optimize [--quick] [--only files|local|loops] [--repeat N] [--epsilon E (exact back end)]
 //                        [--file-iterations N (toro passes with TORO's step in 1, default config's)]
 //                        [--toro-recompute-preconditioner]
-//                        [--toro-refine N (refinement passes of the "(r)" line in 1, default 200)]
 //                        [--toro-refine-rate C (their rate c, default OptimizerConfig's)]
 //                        [--local-iterations N --local-refine R (toro passes in 2, default config's)]
 //                        [--toro-init given|tree|chordal_rotations|chordal (every toro run, default config's)]
 //                        [--toro-first-iteration N (every toro run, default config's)]
 // 1) intel_sesync_1728, manhattan_sesync_3500, city10000 from their own initial guess (chained
-//    odometry where there is none): each back end / objective (toro with the default passes, then
-//    "(r)" 100 + --toro-refine refinement passes and "(t)" 100 passes of TORO's step alone), final
+//    odometry where there is none): each back end / objective (toro with the default configuration,
+//    then from the file's guess "(w)" the engine's warm start, warmStartToroConfig(), and "(t)" 100
+//    passes of TORO's step alone), final
 //    chi2 (g2o), chi2_node_frame, SE-Sync cost, median (and min) wall time and median process CPU time over --repeat N runs
 //    (default 1; CPU time is the steadier figure on a shared machine); against best known chi2
 //    (44.419, 3533.8, 512.06: minima of the node-frame chi2) and SE-Sync f* (52.35, 6432, 638.6).
@@ -35,10 +35,9 @@ namespace {
 const std::string kDir = std::string(SPLAM_DATA_DIR) + "/pose_graphs/";
 double g_epsilon = OptimizerConfig().epsilon;
 bool g_recompute = false;  // --toro-recompute-preconditioner: M rebuilt before every toro pass
-int g_file_iterations = OptimizerConfig().iterations;  // --file-iterations: toro passes on the files
-int g_refine = 200;  // --toro-refine: refinement passes of the "(r)" line
+int g_file_iterations = OptimizerConfig().toro_iterations;  // --file-iterations: toro passes on the files
 double g_refine_rate = OptimizerConfig().toro_refine_rate;  // --toro-refine-rate
-int g_local_iterations = OptimizerConfig().iterations;  // --local-iterations
+int g_local_iterations = OptimizerConfig().toro_iterations;  // --local-iterations
 int g_local_refine = OptimizerConfig().toro_refine_iterations;  // --local-refine
 TreeInitialization g_init = OptimizerConfig().toro_init;  // --toro-init
 int g_first = OptimizerConfig().toro_first_iteration;  // --toro-first-iteration
@@ -79,11 +78,16 @@ void benchFiles(int repeats) {
       const auto& run = runs[k < 5 ? k : 1];
       OptimizationResult r;
       OptimizerConfig c = cfg(run.first, run.second);
-      if (run.first == OptimizerBackend::kToro) c.iterations = g_file_iterations;
-      if (k >= 5) c.iterations = 100;  // "(r)": toro chi2_node_frame 100 + --toro-refine passes;
-      if (k == 5) c.toro_refine_iterations = g_refine;  // "(t)": 100 passes of TORO's step alone
-      if (k == 6) c.toro_refine_iterations = 0;
+      if (run.first == OptimizerBackend::kToro) c.toro_iterations = g_file_iterations;
       c.toro_refine_rate = g_refine_rate;
+      if (k >= 5) {  // from the file's guess: "(w)" the engine's warm start, "(t)" 100 passes of TORO's step alone
+        const OptimizerConfig w = warmStartToroConfig();
+        c.toro_init = w.toro_init;
+        c.toro_first_iteration = w.toro_first_iteration;
+        c.toro_refine_rate = w.toro_refine_rate;
+        c.toro_iterations = k == 5 ? w.toro_iterations : 100;
+        c.toro_refine_iterations = k == 5 ? w.toro_refine_iterations : 0;
+      }
       std::vector<double> ms, cpu;
       for (int rep = 0; rep < repeats; ++rep) {
         const std::clock_t c0 = std::clock();
@@ -95,7 +99,7 @@ void benchFiles(int repeats) {
       const PoseGraph2D out{r.poses, g.links};
       const double cn = chi2NodeFrame(out), cs = sesyncCost(out);
       std::printf("  %-5s%s %-15s it %3d time %8.1f ms (min %7.1f, cpu %7.1f) | chi2 %12.4f chi2_node_frame %12.4f (%+.3f%% vs best) | "
-                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), k == 5 ? "(r)" : k == 6 ? "(t)" : "   ", objectiveName(run.second), r.iterations,
+                  "sesync %10.4f (%+.3f%% vs f*)\n", backendName(run.first), k == 5 ? "(w)" : k == 6 ? "(t)" : "   ", objectiveName(run.second), r.iterations,
                   pct(ms, 0.5), pct(ms, 0.0), pct(cpu, 0.5), chi2(out), cn, 100 * (cn - f.chi2_best) / f.chi2_best, cs, 100 * (cs - f.fstar) / f.fstar);
     }
   }
@@ -141,7 +145,7 @@ void benchLocalMap(int repeats) {
     OptimizationResult r;
     OptimizerConfig c = cfg(b, Objective::kChi2, 50.0);
     if (b == OptimizerBackend::kToro) {
-      c.iterations = g_local_iterations;
+      c.toro_iterations = g_local_iterations;
       c.toro_refine_iterations = g_local_refine;
       c.toro_refine_rate = g_refine_rate;
     }
@@ -207,7 +211,6 @@ int main(int argc, char** argv) {
     else if (a == "--repeat" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
     else if (a == "--file-iterations" && i + 1 < argc) g_file_iterations = std::max(0, std::atoi(argv[++i]));
     else if (a == "--toro-recompute-preconditioner") g_recompute = true;
-    else if (a == "--toro-refine" && i + 1 < argc) g_refine = std::max(0, std::atoi(argv[++i]));
     else if (a == "--toro-refine-rate" && i + 1 < argc) g_refine_rate = std::atof(argv[++i]);
     else if (a == "--local-iterations" && i + 1 < argc) g_local_iterations = std::max(0, std::atoi(argv[++i]));
     else if (a == "--local-refine" && i + 1 < argc) g_local_refine = std::max(0, std::atoi(argv[++i]));

@@ -152,7 +152,7 @@ void benchGlobalMap(bool quick) {
     PoseGraph2D g = PoseGraph2D::fromSnapshot(graph);
     for (auto& kv : g.poses) kv.second = guess.at(kv.first);
     for (OptimizerBackend backend : {OptimizerBackend::kExact, OptimizerBackend::kToro}) {
-      OptimizerConfig cfg;
+      OptimizerConfig cfg = warmStartToroConfig();  // the engine's, as Engine::globalMap
       cfg.backend = backend;
       cfg.toro_init = TreeInitialization::kGiven;
       cfg.max_link_chi2 = 0.0;

@@ -51,6 +51,7 @@ struct Args {
 
 int parseArgs(int argc, char** argv, Args* a) {
   a->config.max_link_chi2 = 0.0;
+  int iterations = -1;  // --iterations: the chosen back end's (TORO passes or LM iterations)
   for (int i = 1; i < argc; ++i) {
     const std::string s = argv[i];
     auto value = [&](std::string* out) {
@@ -74,7 +75,7 @@ int parseArgs(int argc, char** argv, Args* a) {
     } else if (s == "--format") {
       if (!value(&v) || !parseFormat(v, &a->format)) return usage("--format needs auto|g2o|toro|isam|poses");
     } else if (s == "--iterations") {
-      if (!value(&v) || (a->config.iterations = std::atoi(v.c_str())) < 0) return usage("--iterations needs N >= 0");
+      if (!value(&v) || (iterations = std::atoi(v.c_str())) < 0) return usage("--iterations needs N >= 0");
     } else if (s == "--toro-first-iteration") {
       if (!value(&v) || (a->config.toro_first_iteration = std::atoi(v.c_str())) < 1) {
         return usage("--toro-first-iteration needs N >= 1");
@@ -110,6 +111,9 @@ int parseArgs(int argc, char** argv, Args* a) {
     }
   }
   if (a->input.empty()) return usage("missing INPUT");
+  if (iterations >= 0) {
+    (a->config.backend == OptimizerBackend::kToro ? a->config.toro_iterations : a->config.iterations) = iterations;
+  }
   if (a->config.backend == OptimizerBackend::kToro && a->config.objective == Objective::kIsotropic) {
     return usage("--objective isotropic needs --backend exact");
   }

@@ -69,7 +69,7 @@ struct EngineConfig {
   MemoryConfig memory;
   IcpConfig icp;
   ProximityConfig proximity;
-  OptimizerConfig optimizer;
+  OptimizerConfig optimizer = warmStartToroConfig();  // toro from the local map's current poses
   LoopClosureConfig loop_closure;
   FeatureConfig features;
   RegistrationConfig registration;

@@ -113,7 +113,6 @@ Status Engine::globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) 
   OptimizerConfig cfg = config_.optimizer;
   cfg.backend = gm.backend;
   cfg.toro_init = TreeInitialization::kGiven;  // the assembled guess
-  if (cfg.iterations < 1) cfg.iterations = OptimizerConfig().iterations;  // local map: toro with 0 TORO passes
   cfg.max_link_chi2 = 0.0;                     // the local map already applied the check
   OptimizationResult r;
   const NodeId root = graph->nodes.rbegin()->first;

@@ -41,11 +41,22 @@ bool parseTreeInitialization(const std::string& name, TreeInitialization* init) 
   return false;
 }
 
+OptimizerConfig warmStartToroConfig() {
+  OptimizerConfig c;
+  c.toro_init = TreeInitialization::kGiven;
+  c.toro_iterations = 50;
+  c.toro_first_iteration = 1;
+  c.toro_refine_rate = 6.0;
+  return c;
+}
+
 Status OptimizerConfig::validate() const {
   auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
   if (toro_refine_iterations < 0) return bad("optimizer/toro_refine_iterations must be >= 0");
-  if (iterations < (backend == OptimizerBackend::kToro && toro_refine_iterations > 0 ? 0 : 1)) {
-    return bad("optimizer/iterations must be >= 1 (>= 0 with toro_refine_iterations > 0)");
+  if (iterations < 1) return bad("optimizer/iterations must be >= 1");
+  if (toro_iterations < 0) return bad("optimizer/toro_iterations must be >= 0");
+  if (backend == OptimizerBackend::kToro && toro_iterations + toro_refine_iterations < 1) {
+    return bad("optimizer/toro_iterations + optimizer/toro_refine_iterations must be >= 1");
   }
   if (toro_first_iteration < 1) return bad("optimizer/toro_first_iteration must be >= 1");
   if (!(toro_refine_rate > 0.0)) return bad("optimizer/toro_refine_rate must be > 0");
@@ -120,7 +131,6 @@ Status robustStage(const PoseGraph2D& graph, NodeId root, const OptimizerConfig&
   problem.robust_phi = config.robust_phi;
   OptimizerConfig robust = config;
   robust.backend = OptimizerBackend::kExact;
-  if (robust.iterations < 1) robust.iterations = OptimizerConfig().iterations;  // toro with 0 TORO passes
   optimization::BackendResult br;
   const Status st = runBackend(problem, robust, &br);
   if (!st.ok()) return st;

@@ -382,13 +382,13 @@ Status runToro(const Problem& problem, const OptimizerConfig& config, BackendRes
   }
   Toro toro(problem, init, config);
   const int first = config.toro_first_iteration;
-  for (int it = first; it < first + config.iterations; ++it) toro.iterate(it);
+  for (int it = first; it < first + config.toro_iterations; ++it) toro.iterate(it);
   for (int k = first; k < first + config.toro_refine_iterations; ++k) {
     toro.refinePass(k);
-    toro.iterate(config.iterations + k);
+    toro.iterate(config.toro_iterations + k);
   }
   result->poses = toro.poses();
-  result->iterations = config.iterations + config.toro_refine_iterations;
+  result->iterations = config.toro_iterations + config.toro_refine_iterations;
   return Status::Ok();
 }
 

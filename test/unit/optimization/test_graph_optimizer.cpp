@@ -41,7 +41,8 @@ PoseGraph2D squareLoop(double bias, double init_noise, unsigned seed) {
 OptimizerConfig configFor(OptimizerBackend b) {
   OptimizerConfig c;
   c.backend = b;
-  c.iterations = b == OptimizerBackend::kToro ? 300 : 50;
+  if (b == OptimizerBackend::kToro) c.toro_iterations = 300;
+  else c.iterations = 50;
   return c;
 }
 
@@ -219,7 +220,7 @@ TEST(GraphOptimizer, ToroWithRecomputedPreconditionerApproachesTheOptimum) {
   const PoseGraph2D g = squareLoop(0.02, 0.05, 7);
   OptimizerConfig ct = configFor(OptimizerBackend::kToro);
   ct.toro_recompute_preconditioner = true;
-  ct.iterations = 300;
+  ct.toro_iterations = 300;
   OptimizationResult toro, exact;
   ASSERT_TRUE(GraphOptimizer(ct).optimize(g, 16, &toro).ok());
   ASSERT_TRUE(GraphOptimizer(configFor(OptimizerBackend::kExact)).optimize(g, 16, &exact).ok());
@@ -283,10 +284,10 @@ TEST(GraphOptimizer, ToroRefinementApproachesTheMinimumTorosStepMisses) {
   ce.max_link_chi2 = ct.max_link_chi2 = 0.0;
   OptimizationResult exact, toro, refined;
   ASSERT_TRUE(GraphOptimizer(ce).optimize(g, 300, &exact).ok());
-  ct.iterations = 100;
+  ct.toro_iterations = 100;
   ct.toro_refine_iterations = 0;
   ASSERT_TRUE(GraphOptimizer(ct).optimize(g, 300, &toro).ok());
-  ct.iterations = 50;
+  ct.toro_iterations = 50;
   ct.toro_refine_iterations = 50;
   ASSERT_TRUE(GraphOptimizer(ct).optimize(g, 300, &refined).ok());
   EXPECT_GT(toro.final_chi2, 1.2 * exact.final_chi2);  // TORO's step alone: the biased fixed point

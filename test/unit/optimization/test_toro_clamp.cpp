@@ -41,7 +41,7 @@ double toroChi2(const PoseGraph2D& g, bool principal, int passes) {
   c.backend = OptimizerBackend::kToro;
   c.max_link_chi2 = 0.0;
   c.toro_principal_clamp = principal;
-  c.iterations = passes;
+  c.toro_iterations = passes;
   c.toro_refine_iterations = 0;
   OptimizationResult r;
   EXPECT_TRUE(GraphOptimizer(c).optimize(g, 300, &r).ok());

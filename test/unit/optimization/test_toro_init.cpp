@@ -6,6 +6,7 @@
 #include <string>
 
 #include "splam_mm/core/optimization/graph_optimizer.h"
+#include "splam_mm/core/optimization/pose_graph_io.h"
 
 using namespace splam_mm::core;
 
@@ -39,8 +40,10 @@ PoseGraph2D twoLaps(unsigned seed, double noise_scale = 1.0) {
   return g;
 }
 
+// The schedule these tests were measured with: the engine's warm start (50 passes of TORO's step
+// from pass 1, refinement rate 6), whatever the library defaults.
 OptimizerConfig toroWith(TreeInitialization init) {
-  OptimizerConfig c;
+  OptimizerConfig c = warmStartToroConfig();
   c.backend = OptimizerBackend::kToro;
   c.toro_init = init;
   c.max_link_chi2 = 0.0;
@@ -77,7 +80,7 @@ TEST(ToroInit, ChordalStartsDoNotDependOnTheInputGuess) {
   for (TreeInitialization init : {TreeInitialization::kChordalRotations, TreeInitialization::kChordal}) {
     for (int iterations : {0, 50}) {
       OptimizerConfig c = toroWith(init);
-      c.iterations = iterations;
+      c.toro_iterations = iterations;
       OptimizationResult ra, rb;
       ASSERT_TRUE(GraphOptimizer(c).optimize(a, 32, &ra).ok());
       ASSERT_TRUE(GraphOptimizer(c).optimize(b, 32, &rb).ok());
@@ -109,7 +112,7 @@ TEST(ToroInit, LaterScheduleStartStaysCloserToAGoodStart) {
   start.poses = exact.poses;
   OptimizerConfig c = toroWith(TreeInitialization::kGiven);
   ASSERT_TRUE(GraphOptimizer(c).optimize(start, 32, &from_one).ok());
-  c.iterations = 0;
+  c.toro_iterations = 0;
   c.toro_first_iteration = 100;
   ASSERT_TRUE(GraphOptimizer(c).optimize(start, 32, &from_late).ok());
   EXPECT_GT(from_one.final_chi2, 1.03 * exact.final_chi2);
@@ -135,7 +138,7 @@ TEST(ToroInit, ChordalRotationsComposeConsistentLinksExactly) {
   }
   g.links.emplace_back(12, 3, LinkType::kLoopClosure, truth[11].inverse() * truth[2], info);  // reversed
   OptimizerConfig c = toroWith(TreeInitialization::kChordalRotations);
-  c.iterations = 1;
+  c.toro_iterations = 1;
   c.toro_refine_iterations = 0;
   OptimizationResult r;
   ASSERT_TRUE(GraphOptimizer(c).optimize(g, 1, &r).ok());
@@ -165,7 +168,7 @@ TEST(ToroInit, SafetyCheckWorksWithoutToroStepPasses) {
   // Claims node 20 (lap 2, at (3, 0)) is 0.5 m ahead of node 9 (lap 1, at (4, 4)).
   g.links.emplace_back(9, 20, LinkType::kLoopClosure, Pose2D(0.5, 0, 0), Eigen::Vector3d(100, 100, 400).asDiagonal());
   OptimizerConfig c = toroWith(TreeInitialization::kChordal);
-  c.iterations = 0;
+  c.toro_iterations = 0;
   c.max_link_chi2 = 50.0;
   OptimizationResult r;
   ASSERT_TRUE(GraphOptimizer(c).optimize(g, 32, &r).ok());
@@ -175,4 +178,31 @@ TEST(ToroInit, SafetyCheckWorksWithoutToroStepPasses) {
   EXPECT_EQ(r.rejected.size(), 1u);
   EXPECT_LT(r.final_chi2, 1e-3);
   for (NodeId id = 1; id <= 31; ++id) EXPECT_LT(translationDistance(r.poses.at(id), truth.poses.at(id)), 0.01) << id;
+}
+
+// The library defaults of the toro back end (chordal start, refinement passes only, from pass 100
+// at rate 2) on the published benchmarks, from the files' own guesses: chi2_node_frame within 5% of
+// the best known minima (issue 4's figures, found by an independent reference solve; measured
+// +4.1% and +0.9%), and not below them.
+TEST(ToroInit, DefaultsLandWithinFivePercentOfThePublishedMinima) {
+  const OptimizerConfig defaults;
+  EXPECT_EQ(defaults.toro_init, TreeInitialization::kChordal);
+  EXPECT_EQ(defaults.toro_iterations, 0);
+  const std::pair<const char*, double> files[] = {{"intel_sesync_1728.g2o", 44.419},
+                                                  {"manhattan_sesync_3500.g2o", 3533.8}};
+  for (const auto& f : files) {
+    PoseGraph2D g;
+    ASSERT_TRUE(readPoseGraph(std::string(SPLAM_DATA_DIR) + "/pose_graphs/" + f.first, GraphFormat::kAuto, &g).ok());
+    OptimizerConfig c;
+    c.objective = Objective::kChi2NodeFrame;
+    c.max_link_chi2 = 0.0;
+    OptimizationResult r;
+    ASSERT_TRUE(GraphOptimizer(c).optimize(g, g.poses.rbegin()->first, &r).ok());
+    PoseGraph2D out = g;
+    out.poses = r.poses;
+    const double cost = chi2NodeFrame(out);
+    EXPECT_LT(cost, 1.05 * f.second) << f.first;
+    EXPECT_GT(cost, 0.999 * f.second) << f.first;
+    EXPECT_GT(chi2NodeFrame(g), 1.5 * f.second) << f.first;  // the file's guess is far from it
+  }
 }

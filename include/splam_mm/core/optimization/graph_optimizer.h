@@ -5,8 +5,9 @@
 //    incremental global differences along a BFS spanning tree, per-dimension preconditioner,
 //    learning rate 1/(gamma * iteration), corrections clamped to the residual along the principal
 //    directions of the information; objective chi2 or chi2_node_frame, TORO's own), then
-//    refinement passes of plain preconditioned SGD (toro_backend.cpp); optionally from the exact
-//    back end's chordal initialization (toro_init).
+//    refinement passes of plain preconditioned SGD (toro_backend.cpp). By default from the exact
+//    back end's chordal initialization with refinement passes only (toro_init, toro_iterations 0);
+//    the engine's local map uses the warm start of warmStartToroConfig() instead.
 //  - exact: sparse Levenberg-Marquardt (Eigen SimplicialLDLT, fixed sparsity pattern), started
 //    from a global-quality initialization: chordal relaxation of the rotations, then linear
 //    least squares for the translations (input poses are not used by it).
@@ -54,21 +55,27 @@ struct OptimizerConfig {
   OptimizerBackend backend = OptimizerBackend::kToro;
   /** `optimizer/objective`: chi2 (g2o), chi2_node_frame or isotropic (SE-Sync, exact only). */
   Objective objective = Objective::kChi2;
-  /** `optimizer/iterations`: passes of TORO's step (toro, followed by toro_refine_iterations; 0
-   *  allowed when there are refinement passes) or maximum LM iterations (exact, >= 1; it converged
-   *  in <= 13 on every benchmark graph). */
+  /** `optimizer/iterations`: maximum LM iterations of the exact back end and of the safety check's
+   *  robust stage (>= 1; it converged in <= 13 on every benchmark graph). */
   int iterations = 50;
+  /** `optimizer/toro_iterations`: passes of TORO's step (toro back end, >= 0), followed by
+   *  toro_refine_iterations passes; together >= 1. 0 by default: from the chordal start TORO's
+   *  large first steps undo it (Manhattan chi2_node_frame 3,566 -> 3,855 with 50 + 50, README). */
+  int toro_iterations = 0;
   /** `optimizer/epsilon`: exact back end stops when the relative cost decrease of an iteration is
    *  below this (1e-6: the further decrease is < 1e-6 of the cost on the issue-4 files, measured). */
   double epsilon = 1e-6;
   /** `optimizer/toro_init`: initial guess of the toro back end (given | tree | chordal_rotations |
-   *  chordal). The chordal ones ignore the input poses but the root's (README, Pose-graph optimizer). */
-  TreeInitialization toro_init = TreeInitialization::kGiven;
+   *  chordal). The chordal ones ignore the input poses but the root's (README, Pose-graph optimizer).
+   *  chordal by default, the exact back end's start: from chained odometry TORO's passes alone stop
+   *  far from the optimum on Manhattan (+101% with 50 + 50 passes, +50% with 200 + 200). */
+  TreeInitialization toro_init = TreeInitialization::kChordal;
   /** `optimizer/toro_first_iteration`: where both learning-rate schedules start: TORO's passes
    *  are numbered k = first, first + 1, ... (rate 1 / (gamma k)), the refinement passes too
    *  (rate c / k). > 1: smaller steps from the start, for a start already close to the optimum
-   *  (TORO's first passes clamp most constraints to the full correction). */
-  int toro_first_iteration = 1;
+   *  (TORO's first passes clamp most constraints to the full correction). 100 by default, with
+   *  toro_refine_rate 2, for the chordal start (Manhattan +0.9%, Intel +4.1%; first 10, rate 6: +9.1%, +4.8%). */
+  int toro_first_iteration = 100;
   /** `optimizer/toro_constant_step`: one step factor per dimension instead of TORO's per-constraint
    *  |path| / sum(M^-1) (unbiased fixed point; better on Intel, worse on City10000). */
   bool toro_constant_step = false;
@@ -82,13 +89,14 @@ struct OptimizerConfig {
    *  principal clamp is better on Manhattan-like graphs; README "Pose-graph optimizer"). */
   bool toro_principal_clamp = false;
   /** `optimizer/toro_refine_iterations`: passes of plain preconditioned SGD (node step
-   *  (c / k) M^-1 W r, k = 1, 2, ...) after the `iterations` passes with TORO's step (0: none).
+   *  (c / k) M^-1 W r, k = first, first + 1, ...) after the toro_iterations passes (0: none).
    *  Its fixed point is the true objective's. 50 + 50 take the time 100 passes of TORO's step
    *  took, with better maps (local map chi2 790 -> 614.5, exact 583.6; README). */
   int toro_refine_iterations = 50;
-  /** `optimizer/toro_refine_rate`: c of the refinement passes (6: a compromise measured at
-   *  100 + 200 passes; Intel did best at 8, City10000 at 6, Manhattan at 4; README). */
-  double toro_refine_rate = 6.0;
+  /** `optimizer/toro_refine_rate`: c of the refinement passes (2 from the chordal start; 6, the
+   *  warm start's, was a compromise at 100 + 200 passes from the given poses: Intel did best at 8,
+   *  City10000 at 6, Manhattan at 4; README). */
+  double toro_refine_rate = 2.0;
   /** `optimizer/max_link_chi2`: loop-closure safety threshold on any link's e^T Omega e (0 disables). */
   double max_link_chi2 = 50.0;
   /** `optimizer/rejection_fraction`: per round, candidates above this fraction of the worst go. */
@@ -100,6 +108,13 @@ struct OptimizerConfig {
 
   Status validate() const;
 };
+
+/** The engine's local-map optimizer (SlamConfig::optimizer): the toro back end warm-started from
+ *  the local map's current poses (toro_init given, 50 passes of TORO's step from pass 1, then 50
+ *  refinement passes at rate 6). The chordal start of the defaults above, made for graphs given
+ *  with chained odometry, was measured on the CARMEN replays: ATE better on two runs of nine, worse
+ *  on three (README, "Pose-graph optimizer"). */
+OptimizerConfig warmStartToroConfig();
 
 struct RejectedLink {
   Link link;
