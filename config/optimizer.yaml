@@ -1,5 +1,7 @@
-# Graph optimization of the local map (DESIGN.md §1 step 6).
-# The same defaults live in splam_mm::core::OptimizerConfig; this file repeats them for users.
+# Pose-graph optimization (DESIGN.md §1 step 6): every parameter of the optimizer.
+# The same defaults live in splam_mm::core::OptimizerConfig (splam_optimize, the library); this file repeats them for users.
+# The Slam engine's local map starts from core::warmStartToroConfig() instead (toro_init given, toro_iterations 50,
+# toro_first_iteration 1, toro_refine_rate 6: config/slam.yaml); loading this file into the Slam nodelet selects the chordal start.
 optimizer:
   backend: toro               # toro (tree parameterization + SGD) | exact (chordal init + sparse Levenberg-Marquardt)
   objective: chi2             # chi2 (g2o) | chi2_node_frame (translation error in node i's frame, TORO's own) | isotropic (SE-Sync; exact only)
