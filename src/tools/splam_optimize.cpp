@@ -1,7 +1,7 @@
 // splam_optimize: optimizes a 2D pose graph file with either back end (issue 4).
 //   splam_optimize INPUT [--backend toro|exact] [--objective chi2|isotropic|chi2_node_frame] [--output OUT.g2o]
 //                  [--gt GROUND_TRUTH] [--json]
-//   extra: [--format auto|g2o|toro|isam] [--iterations N] [--root ID] [--toro-init given|tree|chordal_rotations|chordal]
+//   extra: [--format auto|g2o|toro|isam] [--iterations N (toro: TORO passes; exact: LM)] [--root ID] [--toro-init given|tree|chordal_rotations|chordal]
 //          [--toro-refine N] [--toro-refine-rate C] [--toro-first-iteration N]
 //          [--reject-chi2 X (loop-closure safety threshold, default 0 = off)]
 // INPUT: g2o (VERTEX_SE2/EDGE_SE2), TORO (VERTEX2/EDGE2), iSAM text (EDGE2/ODOMETRY, square-root
