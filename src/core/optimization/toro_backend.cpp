@@ -18,21 +18,23 @@
 // Intel 58.2 -> 47.8 at 100 iterations, but City10000 997 -> 3.1e5 and the 1,000-node local map
 // 790 -> 2336: the constant over-steps short-path constraints, hence off by default.
 //
-// Refinement (`toro_refine_iterations`, 50 by default after `iterations` 50): passes of plain
-// preconditioned SGD (Olson et al. 2006): node u moves by (c / k) M_u^-1 W r for each constraint
-// on its path, k counting the refinement passes from 1, c = `toro_refine_rate`, same clamp. Its
+// Refinement (`toro_refine_iterations`, 50, after `toro_iterations` passes of TORO's step): passes
+// of plain preconditioned SGD (Olson et al. 2006): node u moves by (c / k) M_u^-1 W r for each
+// constraint on its path, k counting the refinement passes from `toro_first_iteration`, c =
+// `toro_refine_rate`, same clamp. Its
 // fixed point is the true objective's. Started at manhattan_sesync's optimum (chi2_node_frame
 // 3533.5), 100 passes of this step (c = 0.3-1, k = 101..200) end at 3534-3536, where 25 passes of
 // TORO's own step at iterations 101-125 end at 1.33e5: its strong loop links have information ~1e6
 // against gamma ~20, so TORO's step for them stays clamped at the full correction for ~1e5
 // iterations and every pass projects onto them again. From a poor start the plain step is too
 // slow (chained odometry, c = 10: 8.6e6 after 200 passes), hence after TORO's passes, which bring
-// in the map's shape. Figures: README, "Pose-graph optimizer".
+// in the map's shape (the engine's warm start, warmStartToroConfig: 50 + 50 from pass 1, c = 6).
+// Figures: README, "Pose-graph optimizer".
 //
 // Initial guess (`toro_init`): the given poses, the BFS tree composition, or the chordal relaxation
 // of the exact back end (headings only with translations composed along the tree, or headings and
-// least-squares translations). TORO's step from pass 1 undoes a chordal start, so that one is run
-// with `iterations` 0 (refinement passes only) and a later `toro_first_iteration`.
+// least-squares translations). TORO's step from pass 1 undoes a chordal start, so the defaults run
+// it with `toro_iterations` 0 (refinement passes only) from pass 100 at c = 2.
 #include <algorithm>
 #include <cmath>
 #include <deque>
