@@ -50,6 +50,9 @@ void readLaser(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "proximity/correlative/max_ambiguity", &k.max_ambiguity);
   readParam(nh, "proximity/correlative/icp_initial_distance", &c->proximity.correlative_icp_initial_distance);
   readParam(nh, "proximity/correlative/max_searches", &c->proximity.correlative_max_searches);
+  readParam(nh, "proximity/verify/max_translation_constraint", &c->proximity.verify_max_translation_constraint);
+  readParam(nh, "proximity/verify/window_translation", &c->proximity.verify_window_translation);
+  readParam(nh, "proximity/verify/window_rotation", &c->proximity.verify_window_rotation);
   c->memory.proximity_radius = c->proximity.radius;  // R is also Heuristic 2's radius
   readParam(nh, "grid/resolution", &c->grid.resolution);
 }

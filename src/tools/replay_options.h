@@ -27,6 +27,7 @@ struct ReplayOptions {
   int correlative_mode = -1, neighbor_map_nodes = -1;
   int global_optimize_max_nodes = -1, optimizer_iterations = -1, toro_refine = -1, worst_links = 0;
   double correlative_window = -1, correlative_rotation = -1, proximity_info_scale = -1, icp_info_scale = -1;
+  double verify_constraint = -1;
   std::string backend;
   size_t max_frames = 0;
 };
@@ -42,6 +43,7 @@ inline int replayUsage(const char* why) {
                "       [--close-radius M] [--proximity-ratio R] [--proximity-icp-distance M]\n"
                "       [--proximity-max-translation M] [--correlative 0|1|2] [--correlative-window M]\n"
                "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n"
+               "       [--verify-constraint X]\n"
                "       [--neighbor-map-nodes K] [--optimizer-iterations N] [--toro-refine N]\n"
                "       [--toro-principal-clamp | --toro-axis-clamp]\n"
                "       [--worst-links N]\n");
@@ -91,6 +93,7 @@ inline bool parseReplayValue(const std::string& a, const std::string& v, ReplayO
   else if (a == "--proximity-max-translation") o->proximity_max_translation = std::stod(v);
   else if (a == "--correlative-window") o->correlative_window = std::stod(v);
   else if (a == "--correlative-rotation") o->correlative_rotation = std::stod(v);
+  else if (a == "--verify-constraint") o->verify_constraint = std::stod(v);
   else if (a == "--proximity-info-scale") o->proximity_info_scale = std::stod(v);
   else if (a == "--icp-info-scale") o->icp_info_scale = std::stod(v);
   else return false;
@@ -142,6 +145,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   if (o.correlative_mode >= 0) p.correlative.mode = o.correlative_mode;
   if (o.correlative_window >= 0) p.correlative.window_translation = o.correlative_window;
   if (o.correlative_rotation >= 0) p.correlative.window_rotation = o.correlative_rotation;
+  if (o.verify_constraint >= 0) p.verify_max_translation_constraint = o.verify_constraint;
   if (o.odom_noise && o.odom_model) setOdometryModel(core::OdometryNoiseModel(), cfg);
   if (!o.backend.empty() && !core::parseBackend(o.backend, &cfg->optimizer.backend)) return false;
   if (o.global_optimize_max_nodes >= 0) cfg->global_map.optimize_max_nodes = o.global_optimize_max_nodes;

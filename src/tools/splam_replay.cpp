@@ -142,7 +142,8 @@ void prepareInput(Options* o, Input* in) {
 struct RunStats {
   std::map<NodeId, size_t> frame_of;  // node -> frame index
   std::vector<double> times;          // ms per processed iteration
-  size_t wm_max = 0, loops = 0, proximity = 0, correlative = 0, rejected = 0, store_errors = 0, refined = 0;
+  size_t wm_max = 0, loops = 0, proximity = 0, correlative = 0, ambiguous = 0, rejected = 0, store_errors = 0;
+  size_t refined = 0;
 };
 
 RunStats run(Engine* engine, const Input& in) {
@@ -160,6 +161,7 @@ RunStats run(Engine* engine, const Input& in) {
     r.loops += st.loop_closure_id != kNoNode;
     r.proximity += st.proximity_links;
     r.correlative += st.correlative_links;
+    r.ambiguous += st.ambiguous_proximity;
     r.rejected += st.rejected_links;
     r.store_errors += !st.store_status.ok();
     r.refined += st.neighbor_refined;
@@ -208,9 +210,10 @@ void printSummary(const Options& o, const Engine& engine, const Input& in, const
                   const std::vector<Pose2D>& est, const std::vector<Pose2D>& odo, const std::vector<Pose2D>& gt) {
   const double med = quantile(r.times, 0.5), p99 = quantile(r.times, 0.99);
   std::printf("frames %zu, iterations %zu, nodes %zu (%zu in the final map), loop closures %zu, "
-              "proximity links %zu (%zu by the correlative search), rejected links %zu, store errors %zu\n",
+              "proximity links %zu (%zu by the correlative search, %zu ICPs refused as ambiguous), rejected links %zu, "
+              "store errors %zu\n",
               in.frames.size(), r.times.size(), engine.memory().totalNodes(), est.size(), r.loops, r.proximity,
-              r.correlative, r.rejected, r.store_errors);
+              r.correlative, r.ambiguous, r.rejected, r.store_errors);
   std::printf("neighbor links refined by ICP: %zu of %zu\n", r.refined, r.times.empty() ? 0 : r.times.size() - 1);
   std::printf("iteration time: median %.1f ms, p99 %.1f ms (T = %.0f ms); WM max %zu, LTM %zu\n", med, p99,
               o.time_limit * 1000, r.wm_max, engine.memory().ltmSize());
@@ -230,9 +233,10 @@ void printSummary(const Options& o, const Engine& engine, const Input& in, const
   std::printf("database: %s\n", o.db.c_str());
   if (o.json) {
     std::printf("{\"iterations\": %zu, \"nodes\": %zu, \"loop_closures\": %zu, \"proximity_links\": %zu, "
-                "\"correlative_links\": %zu, \"rejected_links\": %zu, \"time_ms_median\": %.2f, "
-                "\"time_ms_p99\": %.2f, \"wm_size_max\": %zu, \"ltm_size\": %zu%s}\n",
-                r.times.size(), engine.memory().totalNodes(), r.loops, r.proximity, r.correlative, r.rejected, med,
+                "\"correlative_links\": %zu, \"ambiguous_proximity\": %zu, \"rejected_links\": %zu, "
+                "\"time_ms_median\": %.2f, \"time_ms_p99\": %.2f, \"wm_size_max\": %zu, \"ltm_size\": %zu%s}\n",
+                r.times.size(), engine.memory().totalNodes(), r.loops, r.proximity, r.correlative, r.ambiguous,
+                r.rejected, med,
                 p99, r.wm_max, engine.memory().ltmSize(), extra);
   }
 }

@@ -102,6 +102,7 @@ struct EngineStatistics {
   std::string loop_rejection;           // why a proposed closure was refused
   int proximity_links = 0;
   int correlative_links = 0;            // proposed proximity links found by the correlative search
+  int ambiguous_proximity = 0;          // accepted proximity ICPs refused by the ambiguity verification
   int rejected_links = 0;               // removed by the optimizer's loop-closure safety check
   int retrieved = 0, transferred = 0;
   bool neighbor_refined = false;        // ICP accepted on the neighbor link

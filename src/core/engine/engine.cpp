@@ -307,6 +307,7 @@ IterationStatistics Engine::toStored(const EngineStatistics& st, double stamp) c
   s.values["highest_value"] = st.highest_value;
   s.values["loop_inliers"] = st.loop_inliers;
   s.values["proximity_links"] = st.proximity_links;
+  s.values["ambiguous_proximity"] = st.ambiguous_proximity;
   s.values["rejected_links"] = st.rejected_links;
   s.values["retrieved"] = st.retrieved;
   s.values["map_to_odom/x"] = st.map_to_odom.x;

@@ -50,6 +50,7 @@ void Engine::detectProximity(NodeId id, EngineStatistics* st) {
   Status s = core::detectProximity(in, config_.proximity, scans, visual, &pr);
   if (!s.ok()) st->warnings.push_back("proximity: " + s.message());
   st->correlative_links = pr.correlative_links;
+  st->ambiguous_proximity = pr.ambiguous;
   for (const Link& l : pr.links) {
     if (memory_->addLink(l).ok()) {
       ++st->proximity_links;

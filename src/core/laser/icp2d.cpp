@@ -105,6 +105,15 @@ Eigen::Matrix3d informationOf(const Accumulated& acc, const Pose2D& T, double mi
   return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
 }
 
+// Smallest eigenvalue of the normal matrix's translation block over its trace (0 if empty). The
+// block does not depend on the frame's origin (rotation held fixed), unlike the Schur complement.
+double translationConstraint(const Accumulated& acc) {
+  const Eigen::Matrix2d t = acc.jtj.topLeftCorner<2, 2>();
+  const double trace = t.trace();
+  if (!(trace > 0.0)) return 0.0;
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(t).eigenvalues()(0) / trace;
+}
+
 }  // namespace
 
 Status IcpConfig::validate() const {
@@ -177,6 +186,7 @@ Status Icp2D::align(const LaserScan2D& reference, const LaserScan2D& moving, con
   out.correspondences = fin.matched;
   out.correspondence_ratio = static_cast<double>(fin.matched) / static_cast<double>(mov.size());
   out.rmse = fin.rows > 0 ? std::sqrt(fin.sum_sq / fin.rows) : 0.0;
+  out.translation_constraint = translationConstraint(fin);
   out.transform = out.converged ? T : guess;
   out.information = config_.information_scale * informationOf(fin, T, config_.min_sigma);
   const Pose2D correction = guess.inverse() * T;

@@ -19,22 +19,50 @@ Status ProximityConfig::validate() const {
   if (correlative_max_searches < 0) {
     return Status(StatusCode::kInvalidArgument, "proximity/correlative/max_searches must be >= 0");
   }
+  if (!(verify_max_translation_constraint >= 0.0 && verify_max_translation_constraint <= 1.0)) {
+    return Status(StatusCode::kInvalidArgument, "proximity/verify/max_translation_constraint must be in [0, 1]");
+  }
+  if (!(verify_window_translation > 0.0 && verify_window_translation <= 10.0) ||
+      !(verify_window_rotation >= 0.0 && verify_window_rotation <= M_PI)) {
+    return Status(StatusCode::kInvalidArgument,
+                  "proximity/verify/window_translation must be in (0, 10] m and window_rotation in [0, pi] rad");
+  }
   Status s = correlative.validate();
   return s.ok() ? icp.validate() : s;
 }
 
 namespace {
 
+// Step 6: true if `r` is well constrained or its pose is the unique correlative peak around it.
+bool verified(const LaserScan2D& merged, const LaserScan2D& scan, const IcpResult& r, const ProximityConfig& config,
+              int* ambiguous, std::string* why) {
+  if (!(r.translation_constraint < config.verify_max_translation_constraint)) return true;
+  CorrelativeConfig vc = config.correlative;
+  vc.window_translation = config.verify_window_translation;
+  vc.window_rotation = config.verify_window_rotation;
+  CorrelativeResult c;
+  const Status s = CorrelativeMatcher(vc).match(merged, scan, r.transform, &c);
+  const double off = translationDistance(c.transform, r.transform);
+  if (s.ok() && off <= vc.ambiguity_radius && c.ambiguity <= vc.max_ambiguity) return true;
+  ++*ambiguous;
+  *why = s.ok() ? "ambiguous ICP (translation constraint " + std::to_string(r.translation_constraint) +
+                      ", correlative peak " + std::to_string(off) + " m from its pose, ambiguity " +
+                      std::to_string(c.ambiguity) + ")"
+               : "ICP verification: " + s.message();
+  return false;
+}
+
 // ICP of the new scan against the merged scans from the graph's guess and, depending on the
 // correlative mode, from the correlative search's best pose. True when a registration is accepted.
 bool registerGroup(const LaserScan2D& merged, const LaserScan2D& scan, const Pose2D& guess,
-                   const ProximityConfig& config, int* searches, IcpResult* r, bool* correlative, std::string* why) {
+                   const ProximityConfig& config, int* searches, int* ambiguous, IcpResult* r, bool* correlative,
+                   std::string* why) {
   *correlative = false;
   const int mode = *searches < config.correlative_max_searches ? config.correlative.mode : 0;
   if (mode != 2) {
     const Status st = Icp2D(config.icp).align(merged, scan, guess, r);
-    if (st.ok() && r->accepted) return true;
-    *why = st.ok() ? r->reason : st.message();
+    if (st.ok() && r->accepted && verified(merged, scan, *r, config, ambiguous, why)) return true;
+    if (why->empty()) *why = st.ok() ? r->reason : st.message();
     if (mode == 0) return false;
   }
   CorrelativeResult c;
@@ -53,6 +81,11 @@ bool registerGroup(const LaserScan2D& merged, const LaserScan2D& scan, const Pos
   if (!st.ok() || !r->accepted) {
     *why += (why->empty() ? "" : "; ") + std::string("ICP from the correlative pose: ") +
             (st.ok() ? r->reason : st.message());
+    return false;
+  }
+  std::string unverified;
+  if (!verified(merged, scan, *r, config, ambiguous, &unverified)) {
+    *why += (why->empty() ? "" : "; ") + std::string("from the correlative pose: ") + unverified;
     return false;
   }
   *correlative = true;
@@ -181,7 +214,7 @@ Status detectProximity(const ProximityInput& in, const ProximityConfig& config, 
     IcpResult r;
     bool correlative = false;
     std::string why;
-    if (!registerGroup(merged, in.new_scan, guess, config, &searches, &r, &correlative, &why)) {
+    if (!registerGroup(merged, in.new_scan, guess, config, &searches, &out.ambiguous, &r, &correlative, &why)) {
       ++out.icp_rejected;
       out.rejections.push_back("group of " + std::to_string(g.nearest) + ": " + why);
       continue;

@@ -60,6 +60,10 @@ struct IcpResult {
   int correspondences = 0;          // matched moving points at the final T
   Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
   double rmse = 0.0;                // m, point-to-line residual of the matched points
+  /** How well the matched points constrain the translation in its weakest direction: smallest
+   *  eigenvalue of the translation block of the normal matrix (J^T J at the final T, rotation held)
+   *  over its trace, in [0, 0.5]; ~0 along a corridor (every normal across it), 0.5 isotropic. */
+  double translation_constraint = 0.0;
   int iterations = 0;
   bool converged = false;
   bool accepted = false;

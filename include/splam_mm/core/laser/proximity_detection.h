@@ -15,6 +15,12 @@
 //    `correlative.mode` 1, a group whose ICP is not accepted gets a second chance: a correlative
 //    search (CorrelativeMatcher, +- window around the guess) then ICP from its best pose; with
 //    mode 2 every group is initialized that way.
+// 6. Verification: an accepted ICP whose translation is poorly constrained (IcpResult::
+//    translation_constraint below `verify_max_translation_constraint`: a corridor) is kept only if
+//    a correlative search centred on its pose (+- verify window) finds that pose to be the unique
+//    peak: the best translation within `correlative.ambiguity_radius` of it and nothing farther
+//    scoring above `correlative.max_ambiguity` of the best. Otherwise it counts as not accepted
+//    (mode 1 then tries the correlative search).
 // The information of a proximity link is the proximity ICP's (`icp.information_scale` calibrates it).
 // Links go from the new node to the group's nearest node (transform: pose of the nearest node in
 // the new node's frame). Plain data in, proposed links out: nothing is modified.
@@ -50,6 +56,13 @@ struct ProximityConfig {
   /** `proximity/correlative/max_searches`: correlative searches per new node at most (nearest
    *  groups first; each costs ~10-40 ms). */
   int correlative_max_searches = 1;
+  /** `proximity/verify/max_translation_constraint`: accepted proximity ICPs below this translation
+   *  constraint (0..0.5, IcpResult) are verified by the correlative ambiguity test (0 disables). */
+  double verify_max_translation_constraint = 0.3;
+  /** `proximity/verify/window_translation` (m) and `window_rotation` (rad): +- window of that
+   *  search around the ICP pose (~1-3 ms per verification on the CARMEN logs). */
+  double verify_window_translation = 1.0;
+  double verify_window_rotation = 0.035;
 
   Status validate() const;
 };
@@ -82,6 +95,7 @@ struct ProximityResult {
   int already_linked = 0;
   int icp_rejected = 0;
   int correlative_links = 0;               // links whose ICP started from the correlative pose
+  int ambiguous = 0;                       // accepted ICPs refused by the verification (step 6)
   std::vector<std::string> rejections;     // why ICP links were not proposed
 };
 
