@@ -33,10 +33,13 @@ Status ProximityConfig::validate() const {
 
 namespace {
 
-// Step 6: true if `r` is well constrained or its pose is the unique correlative peak around it.
-bool verified(const LaserScan2D& merged, const LaserScan2D& scan, const IcpResult& r, const ProximityConfig& config,
-              int* ambiguous, std::string* why) {
+// Step 6: true if `r` is well constrained, or its pose is the unique correlative peak around it,
+// or it stayed within the ambiguity radius of `start` (the pose its ICP started from).
+bool verified(const LaserScan2D& merged, const LaserScan2D& scan, const Pose2D& start, const IcpResult& r,
+              const ProximityConfig& config, int* ambiguous, std::string* why) {
   if (!(r.translation_constraint < config.verify_max_translation_constraint)) return true;
+  const double correction = translationDistance(start, r.transform);
+  if (correction <= config.correlative.ambiguity_radius) return true;
   CorrelativeConfig vc = config.correlative;
   vc.window_translation = config.verify_window_translation;
   vc.window_rotation = config.verify_window_rotation;
@@ -45,9 +48,9 @@ bool verified(const LaserScan2D& merged, const LaserScan2D& scan, const IcpResul
   const double off = translationDistance(c.transform, r.transform);
   if (s.ok() && off <= vc.ambiguity_radius && c.ambiguity <= vc.max_ambiguity) return true;
   ++*ambiguous;
-  *why = s.ok() ? "ambiguous ICP (translation constraint " + std::to_string(r.translation_constraint) +
-                      ", correlative peak " + std::to_string(off) + " m from its pose, ambiguity " +
-                      std::to_string(c.ambiguity) + ")"
+  *why = s.ok() ? "ambiguous ICP (translation constraint " + std::to_string(r.translation_constraint) + ", moved " +
+                      std::to_string(correction) + " m, correlative peak " + std::to_string(off) +
+                      " m from its pose, ambiguity " + std::to_string(c.ambiguity) + ")"
                : "ICP verification: " + s.message();
   return false;
 }
@@ -61,7 +64,7 @@ bool registerGroup(const LaserScan2D& merged, const LaserScan2D& scan, const Pos
   const int mode = *searches < config.correlative_max_searches ? config.correlative.mode : 0;
   if (mode != 2) {
     const Status st = Icp2D(config.icp).align(merged, scan, guess, r);
-    if (st.ok() && r->accepted && verified(merged, scan, *r, config, ambiguous, why)) return true;
+    if (st.ok() && r->accepted && verified(merged, scan, guess, *r, config, ambiguous, why)) return true;
     if (why->empty()) *why = st.ok() ? r->reason : st.message();
     if (mode == 0) return false;
   }
@@ -84,7 +87,7 @@ bool registerGroup(const LaserScan2D& merged, const LaserScan2D& scan, const Pos
     return false;
   }
   std::string unverified;
-  if (!verified(merged, scan, *r, config, ambiguous, &unverified)) {
+  if (!verified(merged, scan, c.transform, *r, config, ambiguous, &unverified)) {
     *why += (why->empty() ? "" : "; ") + std::string("from the correlative pose: ") + unverified;
     return false;
   }

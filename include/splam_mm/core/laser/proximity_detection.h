@@ -16,11 +16,13 @@
 //    search (CorrelativeMatcher, +- window around the guess) then ICP from its best pose; with
 //    mode 2 every group is initialized that way.
 // 6. Verification: an accepted ICP whose translation is poorly constrained (IcpResult::
-//    translation_constraint below `verify_max_translation_constraint`: a corridor) is kept only if
-//    a correlative search centred on its pose (+- verify window) finds that pose to be the unique
-//    peak: the best translation within `correlative.ambiguity_radius` of it and nothing farther
-//    scoring above `correlative.max_ambiguity` of the best. Otherwise it counts as not accepted
-//    (mode 1 then tries the correlative search).
+//    translation_constraint below `verify_max_translation_constraint`: a corridor) and that moved
+//    farther than `correlative.ambiguity_radius` from the pose it started from (the graph's guess,
+//    or the correlative pose) is kept only if a correlative search centred on its pose (+- verify
+//    window) finds that pose to be the unique peak: the best translation within the ambiguity
+//    radius of it and nothing farther scoring above `correlative.max_ambiguity` of the best.
+//    Otherwise it counts as not accepted (mode 1 then tries the correlative search). Along a
+//    corridor the scans cannot move the guess: a far correction there is ICP sliding (README).
 // The information of a proximity link is the proximity ICP's (`icp.information_scale` calibrates it).
 // Links go from the new node to the group's nearest node (transform: pose of the nearest node in
 // the new node's frame). Plain data in, proposed links out: nothing is modified.
