@@ -35,3 +35,10 @@ proximity:
     max_ambiguity: 0.9                  # no match if elsewhere scores above this fraction of the best (corridors)
     icp_initial_distance: 0.3           # m: initial matching distance of the ICP that refines the correlative pose
     max_searches: 1                     # correlative searches per new node at most (nearest groups first)
+  verify:                               # ambiguity check of poorly constrained proximity ICPs (corridors)
+    max_translation_constraint: 0.3     # an accepted ICP whose weakest translation direction holds less than this share
+                                        # of the normal matrix (0..0.5; corridor ~0.01, room ~0.45) and that moved
+                                        # farther than correlative/ambiguity_radius from its start pose is kept only
+                                        # if a correlative search around it finds a unique peak at its pose (0 disables)
+    window_translation: 1.0             # m: +- x and y of that search around the ICP pose
+    window_rotation: 0.035              # rad: +- theta of that search (2 deg; ~1-3 ms per check on the CARMEN logs)

@@ -45,6 +45,8 @@ proximity:
   close_radius: 0.5              # L (m)
   correlative:
     mode: 1                      # capture-range search when the proximity ICP is refused (0 off, 2 always; config/laser.yaml)
+  verify:
+    max_translation_constraint: 0.3  # corridor-like proximity ICPs that slid from the guess must pass the ambiguity test (0 off; config/laser.yaml)
 loop_closure:
   threshold: 0.11                # H
   icp_refinement: true           # a visual closure must also pass ICP when both nodes have scans

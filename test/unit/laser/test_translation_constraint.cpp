@@ -93,8 +93,7 @@ TEST(TranslationConstraint, FlagsRealCorridorPairsNotRoomPairs) {
 }
 
 // Along a corridor a guess 0.8 / 1.2 m off along it leaves plain ICP at a wrong pose that it accepts
-// (measured 0.25 / 0.52 m from the reference); the verification refuses it. (It also refuses the
-// same pair from 0.4 m off, where plain ICP happened to land right, 5 mm: a corridor cannot tell.)
+// (measured 0.25 / 0.52 m from the reference, after moving 0.5-0.7 m); the verification refuses it.
 TEST(ProximityVerification, RefusesTheWrongCorridorLinkThatPlainIcpAccepts) {
   for (double dx : {0.8, 1.2}) {
     ProximityConfig c = carmenProximity();
@@ -108,6 +107,18 @@ TEST(ProximityVerification, RefusesTheWrongCorridorLinkThatPlainIcpAccepts) {
     EXPECT_EQ(r.ambiguous, 1);
     ASSERT_EQ(r.rejections.size(), 1u);
     EXPECT_NE(r.rejections[0].find("ambiguous"), std::string::npos) << r.rejections[0];
+  }
+}
+
+// A corridor ICP that stays within the ambiguity radius of the guess is kept without a search: the
+// scans cannot move the guess along the corridor, and the across-corridor / rotation part is right.
+TEST(ProximityVerification, KeepsACorridorLinkThatStaysAtTheGuess) {
+  for (double dx : {0.0, 0.1}) {
+    ProximityResult r;
+    const double e = proximityError(31, 33, Pose2D(dx, 0, 0), carmenProximity(), &r);
+    EXPECT_GE(e, 0.0) << "offset " << dx << ": " << (r.rejections.empty() ? "" : r.rejections[0]);
+    EXPECT_LT(e, dx + 0.05) << "offset " << dx;
+    EXPECT_EQ(r.ambiguous, 0);
   }
 }
 
