@@ -1,0 +1,208 @@
+// Consecutive-scan registration against a CARMEN log's corrected poses (issue 5, the RPE floor):
+//   splam_scan_check --carmen LOG [--period S] [--map-nodes K] [--beams gmapping|inclusive|centered]
+//                    [--laser-offset M] [--truth-guess] [--seed N] [--stretch M]
+// Picks the scans the replay turns into nodes (acquisition period S, default the engine's 1 s, and
+// motion), registers each against the previous one (K <= 1) or against the previous K scans placed
+// at their chained poses (the engine's scan-to-local-map neighbor link, K default 4) with the
+// engine's default ICP, from the noisy-odometry guess of `splam_replay --odom-noise --seed N`
+// (--truth-guess: the corrected increment). Prints, against the corrected increments: the error
+// (mean / median / p90, rotation), its signed mean in the step's frame (along-track x, lateral y,
+// heading), the distance scale sum(icp . gt) / sum(|gt|^2), the mean chi2 with the ICP information;
+// over straight stretches (heading change < 3 deg over >= --stretch m, default 5) the chained
+// length ratio and heading difference; and the RPE (1 m) and ATE of the trajectory chained from the
+// registrations (the floor of a map built on these links, measured against the corrected poses).
+// --beams: the FLASER beam angles (n readings from -90 deg): gmapping = step 180/n deg for even n,
+// 180/(n-1) for odd n (the reader's default); inclusive = step 180/(n-1) deg; centered = step 180/n
+// deg from -90 + step/2. --laser-offset M: the laser is M metres ahead of the pose frame.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "splam_mm/core/engine.h"
+#include "splam_mm/core/geometry/trajectory.h"
+#include "splam_mm/core/laser/carmen_log.h"
+#include "splam_mm/core/laser/proximity_detection.h"
+#include "replay_link_errors.h"
+
+using namespace splam_mm::core;
+using splam_mm::tools::meanOf;
+using splam_mm::tools::percentile;
+
+namespace {
+
+struct Options {
+  std::string carmen, beams = "gmapping";
+  double period = EngineConfig().acquisition_period, laser_offset = 0.0, stretch = 5.0;
+  int map_nodes = 4;
+  unsigned seed = 1;
+  bool truth_guess = false;
+};
+
+bool parse(int argc, char** argv, Options* o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--truth-guess") { o->truth_guess = true; continue; }
+    if (i + 1 >= argc) return false;
+    const std::string v = argv[++i];
+    if (a == "--carmen") o->carmen = v;
+    else if (a == "--period") o->period = std::stod(v);
+    else if (a == "--map-nodes") o->map_nodes = std::stoi(v);
+    else if (a == "--beams") o->beams = v;
+    else if (a == "--laser-offset") o->laser_offset = std::stod(v);
+    else if (a == "--seed") o->seed = static_cast<unsigned>(std::stoul(v));
+    else if (a == "--stretch") o->stretch = std::stod(v);
+    else return false;
+  }
+  return !o->carmen.empty() && (o->beams == "gmapping" || o->beams == "inclusive" || o->beams == "centered");
+}
+
+LaserScan2D convert(CarmenScan c, const Options& o) {
+  const size_t n = c.ranges.size();
+  if (c.max_range == 0.0 && n > 1) {  // FLASER: the reader gives the gmapping convention
+    if (o.beams == "inclusive") c.angle_increment = M_PI / static_cast<double>(n - 1);
+    if (o.beams == "centered") {
+      c.angle_increment = M_PI / static_cast<double>(n);
+      c.angle_min = -M_PI / 2 + 0.5 * c.angle_increment;
+    }
+  }
+  LaserScan2D s = toLaserScan(c);
+  for (auto& p : s.points) p.x() += static_cast<float>(o.laser_offset);
+  s.laser_pose = Pose2D(o.laser_offset, 0.0, 0.0);
+  return s;
+}
+
+struct Selected {
+  std::vector<LaserScan2D> scans;
+  std::vector<Pose2D> truth, odom;
+};
+
+// The scans the engine makes nodes of: acquisition period, and a pose change (memory/min_*).
+Selected select(const std::vector<CarmenScan>& log, const Options& o) {
+  Selected s;
+  OdometryNoise noise(OdometryNoiseModel(), o.seed);
+  const MemoryConfig mc;
+  double last_stamp = -1e300;
+  for (const CarmenScan& c : log) {
+    const Pose2D odom = noise.apply(c.odom);  // every frame, as the replay does
+    if (c.stamp - last_stamp < o.period - 1e-9) continue;
+    if (!s.odom.empty()) {
+      const Pose2D d = s.odom.back().inverse() * odom;
+      if (d.norm() <= mc.min_translation + 1e-9 && std::abs(d.theta) <= mc.min_rotation + 1e-9) continue;
+    }
+    last_stamp = c.stamp;
+    s.scans.push_back(convert(c, o));
+    s.truth.push_back(c.pose);
+    s.odom.push_back(odom);
+  }
+  return s;
+}
+
+struct PairErrors {
+  std::vector<double> trans, rot_deg, ex, ey, eth_deg, chi2;
+  double dot = 0.0, gt_sq = 0.0;
+  int accepted = 0, failed = 0;
+};
+
+// Chains the registrations; rel[i] = pose of scan i in scan i-1 (the guess where ICP failed).
+std::vector<Pose2D> chain(const Selected& s, const Options& o, PairErrors* pe) {
+  const Icp2D icp(EngineConfig().icp);
+  std::map<NodeId, Pose2D> poses{{0, Pose2D()}};
+  const ScanProvider scans = [&s](NodeId i) { return i < s.scans.size() ? &s.scans[i] : nullptr; };
+  std::vector<Pose2D> chained{Pose2D()};
+  for (size_t i = 1; i < s.scans.size(); ++i) {
+    const Pose2D gt = s.truth[i - 1].inverse() * s.truth[i];
+    const Pose2D guess = o.truth_guess ? gt : s.odom[i - 1].inverse() * s.odom[i];
+    std::vector<NodeId> nodes;
+    for (int k = 0; k < std::max(1, o.map_nodes) && static_cast<int>(i) - 1 - k >= 0; ++k) nodes.push_back(i - 1 - k);
+    IcpResult r;
+    const Status st = nodes.size() > 1 ? alignToLocalMap(icp, nodes, i - 1, poses, scans, s.scans[i], guess, &r)
+                                       : icp.align(s.scans[i - 1], s.scans[i], guess, &r);
+    Pose2D rel = guess;
+    if (st.ok() && r.accepted) {
+      rel = r.transform;
+      ++pe->accepted;
+      const Pose2D e = gt.inverse() * rel;
+      const Eigen::Vector3d v(e.x, e.y, e.theta);
+      pe->trans.push_back(std::hypot(e.x, e.y));
+      pe->rot_deg.push_back(std::abs(e.theta) * 180.0 / M_PI);
+      pe->ex.push_back(e.x);
+      pe->ey.push_back(e.y);
+      pe->eth_deg.push_back(e.theta * 180.0 / M_PI);
+      pe->chi2.push_back(v.dot(r.information * v));
+      pe->dot += rel.x * gt.x + rel.y * gt.y;
+      pe->gt_sq += gt.x * gt.x + gt.y * gt.y;
+    } else {
+      ++pe->failed;
+    }
+    chained.push_back(chained.back() * rel);
+    poses[i] = chained.back();
+  }
+  return chained;
+}
+
+// Straight stretches of the corrected path: chained length / true length, heading difference.
+void stretches(const std::vector<Pose2D>& est, const std::vector<Pose2D>& gt, double min_len) {
+  std::vector<double> ratio, dheading;
+  size_t a = 0;
+  while (a + 1 < gt.size()) {
+    size_t b = a;
+    double len = 0.0;
+    while (b + 1 < gt.size() && std::abs(angleDistance(gt[b + 1], gt[a])) < 3.0 * M_PI / 180.0) {
+      len += translationDistance(gt[b + 1], gt[b]);
+      ++b;
+    }
+    if (len >= min_len) {
+      const Pose2D rg = gt[a].inverse() * gt[b], re = est[a].inverse() * est[b];
+      ratio.push_back(re.norm() / rg.norm());
+      dheading.push_back((re.theta - rg.theta) * 180.0 / M_PI);
+    }
+    a = std::max(a + 1, b);
+  }
+  std::printf("straight stretches (>= %.1f m, < 3 deg): %zu, chained / true length mean %.4f median %.4f, "
+              "heading difference mean %+.3f deg median %+.3f deg\n",
+              min_len, ratio.size(), meanOf(ratio), percentile(ratio, 0.5), meanOf(dheading),
+              percentile(dheading, 0.5));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  try {
+    if (!parse(argc, argv, &o)) {
+      std::fprintf(stderr, "usage: splam_scan_check --carmen LOG [--period S] [--map-nodes K] "
+                           "[--beams gmapping|inclusive|centered] [--laser-offset M] [--truth-guess] "
+                           "[--seed N] [--stretch M]\n");
+      return 2;
+    }
+  } catch (const std::exception&) {
+    std::fprintf(stderr, "splam_scan_check: bad number in the options\n");
+    return 2;
+  }
+  std::vector<CarmenScan> log;
+  const Status st = readCarmenLog(o.carmen, &log);
+  if (!st.ok()) {
+    std::fprintf(stderr, "splam_scan_check: %s\n", st.toString().c_str());
+    return 1;
+  }
+  const Selected s = select(log, o);
+  PairErrors pe;
+  const std::vector<Pose2D> est = chain(s, o, &pe);
+  std::printf("scans %zu, selected %zu, pairs accepted %d, refused %d (K %d, beams %s, laser offset %.3f m, %s guess)\n",
+              log.size(), s.scans.size(), pe.accepted, pe.failed, o.map_nodes, o.beams.c_str(), o.laser_offset,
+              o.truth_guess ? "truth" : "noisy odometry");
+  std::printf("pair error vs corrected: mean %.4f median %.4f p90 %.4f m, rot %.3f deg; chi2 mean %.2f\n",
+              meanOf(pe.trans), percentile(pe.trans, 0.5), percentile(pe.trans, 0.9), meanOf(pe.rot_deg),
+              meanOf(pe.chi2));
+  std::printf("signed mean error: along %+.4f m, lateral %+.4f m, heading %+.4f deg; distance scale %.4f\n",
+              meanOf(pe.ex), meanOf(pe.ey), meanOf(pe.eth_deg), pe.gt_sq > 0 ? pe.dot / pe.gt_sq : 0.0);
+  stretches(est, s.truth, o.stretch);
+  const RelativeError re = relativePoseError(est, s.truth), ro = relativePoseError(s.odom, s.truth);
+  std::printf("chained registrations: RPE %.4f +- %.4f m, %.3f deg; ATE %.3f m\n", re.trans_mean, re.trans_std,
+              re.rot_mean, absoluteTrajectoryError(est, s.truth));
+  std::printf("noisy odometry (seed %u): RPE %.4f +- %.4f m, %.3f deg\n", o.seed, ro.trans_mean, ro.trans_std,
+              ro.rot_mean);
+  return 0;
+}
