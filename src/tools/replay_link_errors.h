@@ -2,7 +2,8 @@
 // For a link a -> b with transform Z and truth Ta, Tb: e = log((Ta^-1 Tb)^-1 Z). Prints count,
 // mean / median / p90 translation error (m), mean rotation error (deg) and the mean chi2
 // e^T Omega e with the link's own information (about 3 when the information is right); neighbor
-// links also show the noisy odometry's error between the same nodes. `worst` > 0 also lists the
+// links also show the noisy odometry's error between the same nodes; the last two columns split the
+// chi2 into the translation and rotation marginals (about 2 and 1 when the information is right). `worst` > 0 also lists the
 // `worst` loop / proximity links with the largest translation error (ids, error, chi2).
 #pragma once
 
@@ -18,7 +19,7 @@ namespace splam_mm {
 namespace tools {
 
 struct LinkErrorRow {
-  std::vector<double> trans, rot_deg, chi2, odom_trans;
+  std::vector<double> trans, rot_deg, chi2, odom_trans, chi2_xy, chi2_th;
 };
 
 inline double percentile(std::vector<double> v, double q) {
@@ -48,6 +49,9 @@ inline void printLinkErrors(const core::GraphSnapshot& graph, const std::map<cor
     row.trans.push_back(std::hypot(e.x, e.y));
     row.rot_deg.push_back(std::abs(e.theta) * 180.0 / M_PI);
     row.chi2.push_back(v.dot(l.information * v));
+    const Eigen::Matrix3d cov = l.information.inverse();  // marginals: translation, rotation
+    row.chi2_xy.push_back(v.head<2>().dot(cov.topLeftCorner<2, 2>().inverse() * v.head<2>()));
+    row.chi2_th.push_back(e.theta * e.theta / cov(2, 2));
     if (!core::isNeighborLink(l.type)) loop_errors.push_back({row.trans.back(), &l});
     auto oa = odom.find(l.from), ob = odom.find(l.to);
     if (core::isNeighborLink(l.type) && oa != odom.end() && ob != odom.end()) {
@@ -56,13 +60,13 @@ inline void printLinkErrors(const core::GraphSnapshot& graph, const std::map<cor
     }
   }
   std::printf("link errors against ground truth (m, deg):\n");
-  std::printf("  %-16s %6s %8s %8s %8s %8s %10s %10s\n", "type", "count", "mean", "median", "p90", "rot", "chi2 mean",
-              "odom mean");
+  std::printf("  %-16s %6s %8s %8s %8s %8s %10s %10s %8s %8s\n", "type", "count", "mean", "median", "p90", "rot",
+              "chi2 mean", "odom mean", "chi2 xy", "chi2 th");
   for (const auto& kv : rows) {
     const LinkErrorRow& r = kv.second;
-    std::printf("  %-16s %6zu %8.4f %8.4f %8.4f %8.3f %10.2f %10.4f\n", core::linkTypeName(kv.first), r.trans.size(),
-                meanOf(r.trans), percentile(r.trans, 0.5), percentile(r.trans, 0.9), meanOf(r.rot_deg),
-                meanOf(r.chi2), meanOf(r.odom_trans));
+    std::printf("  %-16s %6zu %8.4f %8.4f %8.4f %8.3f %10.2f %10.4f %8.2f %8.2f\n", core::linkTypeName(kv.first),
+                r.trans.size(), meanOf(r.trans), percentile(r.trans, 0.5), percentile(r.trans, 0.9), meanOf(r.rot_deg),
+                meanOf(r.chi2), meanOf(r.odom_trans), meanOf(r.chi2_xy), meanOf(r.chi2_th));
   }
   std::sort(loop_errors.begin(), loop_errors.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   if (worst > 0) std::printf("worst loop / proximity links (from -> to, type, error m, rot deg, chi2):\n");

@@ -14,8 +14,11 @@ namespace tools {
 struct ReplayOptions {
   std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
   std::string trajectory, odom_trajectory, grid;
-  bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_model = false,
-       odom_fusion = true;
+  bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_fusion = true;
+  /** The engine's odometry covariance from the --odom-noise model: 0 none (--no-odom-model: the
+   *  engine's constant variances), 1 translation only (--odom-model-translation, the default with
+   *  --odom-noise), 2 translation and rotation (--odom-model). */
+  int odom_model = -1;
   int toro_principal_clamp = -1;  // --toro-principal-clamp 1 / --toro-axis-clamp 0; -1 = the default
   /** --carmen-profile / --no-carmen-profile: the CARMEN proximity profile (L 2.0 m, C 0.5, 3.0 m
    *  initial matching distance, 2.5 m correction limit, information scale 0.3); -1 = default (on
@@ -27,6 +30,7 @@ struct ReplayOptions {
   int correlative_mode = -1, neighbor_map_nodes = -1;
   int global_optimize_max_nodes = -1, optimizer_iterations = -1, toro_refine = -1, worst_links = 0;
   double correlative_window = -1, correlative_rotation = -1, proximity_info_scale = -1, icp_info_scale = -1;
+  double neighbor_translation_sigma = -1, neighbor_rotation_sigma = -1;
   std::string backend;
   size_t max_frames = 0;
 };
@@ -38,7 +42,9 @@ inline int replayUsage(const char* why) {
                "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
                "       [--backend toro|exact] [--max-link-chi2 X] [--global-optimize-max-nodes N]\n"
                "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n"
-               "       [--link-errors] [--odom-model] [--no-odom-fusion] [--carmen-profile | --no-carmen-profile]\n"
+               "       [--link-errors] [--odom-model | --odom-model-translation | --no-odom-model] [--no-odom-fusion]\n"
+               "       [--carmen-profile | --no-carmen-profile] [--neighbor-translation-sigma M]\n"
+               "       [--neighbor-rotation-sigma RAD]\n"
                "       [--close-radius M] [--proximity-ratio R] [--proximity-icp-distance M]\n"
                "       [--proximity-max-translation M] [--correlative 0|1|2] [--correlative-window M]\n"
                "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n"
@@ -54,7 +60,9 @@ inline bool parseReplayFlag(const std::string& a, ReplayOptions* o) {
   else if (a == "--laser-only") o->laser_only = true;
   else if (a == "--json") o->json = true;
   else if (a == "--link-errors") o->link_errors = true;
-  else if (a == "--odom-model") o->odom_model = true;
+  else if (a == "--odom-model") o->odom_model = 2;
+  else if (a == "--odom-model-translation") o->odom_model = 1;
+  else if (a == "--no-odom-model") o->odom_model = 0;
   else if (a == "--no-odom-fusion") o->odom_fusion = false;
   else if (a == "--carmen-profile") o->carmen_profile = 1;
   else if (a == "--no-carmen-profile") o->carmen_profile = 0;
@@ -93,6 +101,8 @@ inline bool parseReplayValue(const std::string& a, const std::string& v, ReplayO
   else if (a == "--correlative-rotation") o->correlative_rotation = std::stod(v);
   else if (a == "--proximity-info-scale") o->proximity_info_scale = std::stod(v);
   else if (a == "--icp-info-scale") o->icp_info_scale = std::stod(v);
+  else if (a == "--neighbor-translation-sigma") o->neighbor_translation_sigma = std::stod(v);
+  else if (a == "--neighbor-rotation-sigma") o->neighbor_rotation_sigma = std::stod(v);
   else return false;
   return true;
 }
@@ -108,11 +118,15 @@ inline bool parseReplayOptions(int argc, char** argv, ReplayOptions* o) {
 }
 
 // The engine's odometry covariance from the noise model the replay applies: per-frame sigmas, the
-// systematic errors added to them as if they were random (an upper bound), small floors.
-inline void setOdometryModel(const core::OdometryNoiseModel& m, core::EngineConfig* cfg) {
+// systematic errors added to them as if they were random, small floors. Translation only (the
+// default): the rotation keeps the engine's constant variance, since the model's systematic heading
+// drift (0.3 deg/m), fused into every neighbor link as if it were random, bends the map between
+// loop closures (aces: fewer proximity links, ATE 0.65-1.27 m; README "Offline replay").
+inline void setOdometryModel(const core::OdometryNoiseModel& m, bool rotation, core::EngineConfig* cfg) {
   cfg->odometry_linear_variance = 1e-6;
-  cfg->odometry_angular_variance = 1e-7;
   cfg->odometry_linear_sigma_per_m = m.translation_sigma_ratio + std::abs(m.distance_scale_error);
+  if (!rotation) return;
+  cfg->odometry_angular_variance = 1e-7;
   cfg->odometry_angular_sigma_per_rad = m.rotation_sigma_ratio;
   cfg->odometry_angular_sigma_per_m = m.rotation_sigma_per_meter + std::abs(m.heading_drift_per_meter);
 }
@@ -125,6 +139,8 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   cfg->fuse_odometry_with_icp = o.odom_fusion;
   if (o.icp_info_scale > 0) cfg->icp.information_scale = o.icp_info_scale;
   if (o.neighbor_map_nodes >= 0) cfg->neighbor_map_nodes = o.neighbor_map_nodes;
+  if (o.neighbor_translation_sigma >= 0) cfg->neighbor_translation_sigma = o.neighbor_translation_sigma;
+  if (o.neighbor_rotation_sigma >= 0) cfg->neighbor_rotation_sigma = o.neighbor_rotation_sigma;
   core::ProximityConfig& p = cfg->proximity;
   p.icp = cfg->icp;
   if (o.carmen_profile == 1 || (o.carmen_profile < 0 && !o.carmen.empty())) {
@@ -142,7 +158,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   if (o.correlative_mode >= 0) p.correlative.mode = o.correlative_mode;
   if (o.correlative_window >= 0) p.correlative.window_translation = o.correlative_window;
   if (o.correlative_rotation >= 0) p.correlative.window_rotation = o.correlative_rotation;
-  if (o.odom_noise && o.odom_model) setOdometryModel(core::OdometryNoiseModel(), cfg);
+  if (o.odom_noise && o.odom_model != 0) setOdometryModel(core::OdometryNoiseModel(), o.odom_model == 2, cfg);
   if (!o.backend.empty() && !core::parseBackend(o.backend, &cfg->optimizer.backend)) return false;
   if (o.global_optimize_max_nodes >= 0) cfg->global_map.optimize_max_nodes = o.global_optimize_max_nodes;
   if (o.optimizer_iterations > 0) cfg->optimizer.iterations = o.optimizer_iterations;

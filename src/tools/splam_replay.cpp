@@ -2,8 +2,9 @@
 //
 //   splam_replay (--bag BAG | --carmen LOG | --mines LOG) [options]   (replay_options.h lists them)
 //
-// --link-errors prints every link type's error against ground truth; --odom-model sets the engine's
-// odometry covariance from the --odom-noise model (setOdometryModel); --carmen applies the CARMEN
+// --link-errors prints every link type's error against ground truth; with --odom-noise the engine's
+// odometry translation covariance comes from the noise model (setOdometryModel; --odom-model adds
+// the rotation, --no-odom-model keeps the engine's constant variances); --carmen applies the CARMEN
 // proximity profile unless --no-carmen-profile; the proximity options set L, the proximity ICP's C,
 // initial matching distance, correction limit and information scale, and the correlative search
 // (README, "Offline replay").

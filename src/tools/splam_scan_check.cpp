@@ -1,6 +1,7 @@
 // Consecutive-scan registration against a CARMEN log's corrected poses (issue 5, the RPE floor):
 //   splam_scan_check --carmen LOG [--period S] [--map-nodes K] [--beams gmapping|inclusive|centered]
-//                    [--laser-offset M] [--truth-guess] [--seed N] [--stretch M]
+//                    [--laser-offset M] [--truth-guess] [--seed N] [--stretch M] [--max-range M]
+//                    [--normal-neighbors K]
 // Picks the scans the replay turns into nodes (acquisition period S, default the engine's 1 s, and
 // motion), registers each against the previous one (K <= 1) or against the previous K scans placed
 // at their chained poses (the engine's scan-to-local-map neighbor link, K default 4) with the
@@ -14,6 +15,8 @@
 // --beams: the FLASER beam angles (n readings from -90 deg): gmapping = step 180/n deg for even n,
 // 180/(n-1) for odd n (the reader's default); inclusive = step 180/(n-1) deg; centered = step 180/n
 // deg from -90 + step/2. --laser-offset M: the laser is M metres ahead of the pose frame.
+// --max-range M: readings at or beyond M are dropped (toLaserScan, default 40 m); --normal-neighbors K:
+// icp/normal_neighbors.
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -34,7 +37,8 @@ namespace {
 
 struct Options {
   std::string carmen, beams = "gmapping";
-  double period = EngineConfig().acquisition_period, laser_offset = 0.0, stretch = 5.0;
+  double period = EngineConfig().acquisition_period, laser_offset = 0.0, stretch = 5.0, max_range = 40.0;
+  int normal_neighbors = IcpConfig().normal_neighbors;
   int map_nodes = 4;
   unsigned seed = 1;
   bool truth_guess = false;
@@ -53,6 +57,8 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--laser-offset") o->laser_offset = std::stod(v);
     else if (a == "--seed") o->seed = static_cast<unsigned>(std::stoul(v));
     else if (a == "--stretch") o->stretch = std::stod(v);
+    else if (a == "--max-range") o->max_range = std::stod(v);
+    else if (a == "--normal-neighbors") o->normal_neighbors = std::stoi(v);
     else return false;
   }
   return !o->carmen.empty() && (o->beams == "gmapping" || o->beams == "inclusive" || o->beams == "centered");
@@ -67,7 +73,7 @@ LaserScan2D convert(CarmenScan c, const Options& o) {
       c.angle_min = -M_PI / 2 + 0.5 * c.angle_increment;
     }
   }
-  LaserScan2D s = toLaserScan(c);
+  LaserScan2D s = toLaserScan(c, o.max_range);
   for (auto& p : s.points) p.x() += static_cast<float>(o.laser_offset);
   s.laser_pose = Pose2D(o.laser_offset, 0.0, 0.0);
   return s;
@@ -83,10 +89,13 @@ Selected select(const std::vector<CarmenScan>& log, const Options& o) {
   Selected s;
   OdometryNoise noise(OdometryNoiseModel(), o.seed);
   const MemoryConfig mc;
+  size_t repeated = 0;  // as splam_replay: stamps that never increase mean an acquisition period of 0
+  for (size_t i = 1; i < log.size(); ++i) repeated += log[i].stamp <= log[i - 1].stamp;
+  const double period = repeated * 2 > log.size() ? 0.0 : o.period;
   double last_stamp = -1e300;
   for (const CarmenScan& c : log) {
     const Pose2D odom = noise.apply(c.odom);  // every frame, as the replay does
-    if (c.stamp - last_stamp < o.period - 1e-9) continue;
+    if (c.stamp - last_stamp < period - 1e-9) continue;
     if (!s.odom.empty()) {
       const Pose2D d = s.odom.back().inverse() * odom;
       if (d.norm() <= mc.min_translation + 1e-9 && std::abs(d.theta) <= mc.min_rotation + 1e-9) continue;
@@ -107,7 +116,9 @@ struct PairErrors {
 
 // Chains the registrations; rel[i] = pose of scan i in scan i-1 (the guess where ICP failed).
 std::vector<Pose2D> chain(const Selected& s, const Options& o, PairErrors* pe) {
-  const Icp2D icp(EngineConfig().icp);
+  IcpConfig ic = EngineConfig().icp;
+  ic.normal_neighbors = o.normal_neighbors;
+  const Icp2D icp(ic);
   std::map<NodeId, Pose2D> poses{{0, Pose2D()}};
   const ScanProvider scans = [&s](NodeId i) { return i < s.scans.size() ? &s.scans[i] : nullptr; };
   std::vector<Pose2D> chained{Pose2D()};
@@ -166,6 +177,36 @@ void stretches(const std::vector<Pose2D>& est, const std::vector<Pose2D>& gt, do
               percentile(dheading, 0.5));
 }
 
+// Error growth with the lag: a chained estimate's error grows with the steps it spans, per-pose noise
+// of the reference does not. RMS translation error e(L) of (GT_i^-1 GT_i+L)^-1 (EST_i^-1 EST_i+L) for
+// L = 1..8 nodes; the least-squares fit e(L)^2 = a + b L + c L^2 (random-walk translation, heading
+// drift) gives a = 2 sigma^2 of a per-pose noise of the reference (or of the estimate's poses).
+void lags(const std::vector<Pose2D>& est, const std::vector<Pose2D>& gt) {
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  std::printf("lag L (nodes): RMS translation error (m) / mean rotation error (deg) / mean true distance (m)\n");
+  for (int L = 1; L <= 8; ++L) {
+    double sq = 0.0, rot = 0.0, dist = 0.0;
+    size_t n = 0;
+    for (size_t i = 0; i + L < gt.size(); ++i, ++n) {
+      const Pose2D rg = gt[i].inverse() * gt[i + L];
+      const Pose2D e = rg.inverse() * (est[i].inverse() * est[i + L]);
+      sq += e.x * e.x + e.y * e.y;
+      rot += std::abs(e.theta) * 180.0 / M_PI;
+      dist += rg.norm();
+    }
+    if (n == 0) return;
+    std::printf("  L %d: %.4f / %.3f / %.2f\n", L, std::sqrt(sq / n), rot / n, dist / n);
+    const Eigen::Vector3d row(1.0, L, static_cast<double>(L) * L);
+    ata += row * row.transpose();
+    atb += row * (sq / n);
+  }
+  const Eigen::Vector3d abc = ata.ldlt().solve(atb);
+  std::printf("fit e(L)^2 = a + b L + c L^2: per-pose noise sqrt(a / 2) = %.4f m (each axis %.4f m), "
+              "per-step sqrt(b) = %.4f m\n", std::sqrt(std::max(0.0, abc(0)) / 2),
+              std::sqrt(std::max(0.0, abc(0)) / 4), std::sqrt(std::max(0.0, abc(1))));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -174,7 +215,7 @@ int main(int argc, char** argv) {
     if (!parse(argc, argv, &o)) {
       std::fprintf(stderr, "usage: splam_scan_check --carmen LOG [--period S] [--map-nodes K] "
                            "[--beams gmapping|inclusive|centered] [--laser-offset M] [--truth-guess] "
-                           "[--seed N] [--stretch M]\n");
+                           "[--seed N] [--stretch M] [--max-range M] [--normal-neighbors K]\n");
       return 2;
     }
   } catch (const std::exception&) {
@@ -202,6 +243,7 @@ int main(int argc, char** argv) {
   const RelativeError re = relativePoseError(est, s.truth), ro = relativePoseError(s.odom, s.truth);
   std::printf("chained registrations: RPE %.4f +- %.4f m, %.3f deg; ATE %.3f m\n", re.trans_mean, re.trans_std,
               re.rot_mean, absoluteTrajectoryError(est, s.truth));
+  lags(est, s.truth);
   std::printf("noisy odometry (seed %u): RPE %.4f +- %.4f m, %.3f deg\n", o.seed, ro.trans_mean, ro.trans_std,
               ro.rot_mean);
   return 0;

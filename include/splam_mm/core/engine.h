@@ -66,6 +66,13 @@ struct EngineConfig {
    *  node's scan only. 4: lower ATE and RPE than 0 on aces, csail and freiburg-079 (README
    *  "Offline replay"). */
   int neighbor_map_nodes = 4;
+  /** `icp/neighbor_translation_sigma` (m, each axis) and `icp/neighbor_rotation_sigma` (rad): added
+   *  in quadrature to the neighbor link ICP's covariance before it is fused with odometry (0: the ICP
+   *  information as it is). The ICP information reflects the residuals only; registrations of
+   *  consecutive CARMEN scans disagree with the corrected poses by a per-pose noise that no residual
+   *  shows (README "Offline replay", `splam_scan_check`). */
+  double neighbor_translation_sigma = 0.0;
+  double neighbor_rotation_sigma = 0.0;
   MemoryConfig memory;
   IcpConfig icp;
   ProximityConfig proximity;
@@ -156,6 +163,8 @@ class Engine {
   /** Accumulates the odometry covariance since the last node (every frame, even dropped ones). */
   void accumulateOdometry(const Pose2D& odom);
   Eigen::Matrix3d neighborInformation() const;
+  /** The neighbor link ICP's information with icp/neighbor_*_sigma added to its covariance. */
+  Eigen::Matrix3d neighborIcpInformation(const Eigen::Matrix3d& icp_information) const;
   IterationStatistics toStored(const EngineStatistics& st, double stamp) const;
 
   EngineConfig config_;

@@ -26,6 +26,10 @@ Status EngineConfig::validate() const {
       return Status(StatusCode::kInvalidArgument, "odometry/*_sigma_per_* must be finite and >= 0");
     }
   }
+  if (!(std::isfinite(neighbor_translation_sigma) && neighbor_translation_sigma >= 0.0 &&
+        std::isfinite(neighbor_rotation_sigma) && neighbor_rotation_sigma >= 0.0)) {
+    return Status(StatusCode::kInvalidArgument, "icp/neighbor_*_sigma must be finite and >= 0");
+  }
   if (neighbor_map_nodes < 0) {
     return Status(StatusCode::kInvalidArgument, "parameter icp/neighbor_map_nodes must be >= 0");
   }
@@ -105,6 +109,15 @@ Eigen::Matrix3d Engine::neighborInformation() const {
                                     config_.odometry_angular_variance);
   Eigen::Matrix3d info = cov.inverse();
   return 0.5 * (info + info.transpose());
+}
+
+Eigen::Matrix3d Engine::neighborIcpInformation(const Eigen::Matrix3d& icp_information) const {
+  const double st = config_.neighbor_translation_sigma, sr = config_.neighbor_rotation_sigma;
+  if (st <= 0.0 && sr <= 0.0) return icp_information;
+  Eigen::Matrix3d cov = icp_information.inverse();
+  cov.diagonal() += Eigen::Vector3d(st * st, st * st, sr * sr);
+  const Eigen::Matrix3d info = cov.inverse();
+  return info.allFinite() ? Eigen::Matrix3d(0.5 * (info + info.transpose())) : icp_information;
 }
 
 Status Engine::labelCurrentNode(const std::string& label) {
@@ -216,7 +229,7 @@ void Engine::refineNeighborLink(NodeId id, EngineStatistics* st) {
     }
     st->time_ms["icp_neighbor"] = msSince(t);
     if (s.ok() && r.accepted) {
-      Link refined(prev->id, id, LinkType::kNeighbor, r.transform, r.information);
+      Link refined(prev->id, id, LinkType::kNeighbor, r.transform, neighborIcpInformation(r.information));
       if (config_.fuse_odometry_with_icp) refined = fuseLinks(refined, guess);
       st->neighbor_refined = memory_->addLink(refined).ok();
     }

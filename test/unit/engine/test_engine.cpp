@@ -93,6 +93,47 @@ TEST(Engine, RejectsAnInvalidConfiguration) {
   c = laserOnly();
   c.neighbor_map_nodes = -1;
   EXPECT_EQ(Engine(c, nullptr).init(0.0).code(), StatusCode::kInvalidArgument);
+  c = laserOnly();
+  c.neighbor_rotation_sigma = -0.01;
+  EXPECT_EQ(Engine(c, nullptr).init(0.0).code(), StatusCode::kInvalidArgument);
+  c = laserOnly();
+  c.neighbor_translation_sigma = NAN;
+  EXPECT_EQ(Engine(c, nullptr).init(0.0).code(), StatusCode::kInvalidArgument);
+}
+
+// The covariance of the ICP neighbor link 1 -> 2 on two real consecutive ACES scans (no fusion with
+// odometry, so the link is the ICP's own).
+Eigen::Matrix3d neighborCovariance(double translation_sigma, double rotation_sigma) {
+  std::vector<CarmenScan> scans;
+  EXPECT_TRUE(readCarmenLog(std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz", &scans).ok());
+  EngineConfig c = laserOnly();
+  c.fuse_odometry_with_icp = false;
+  c.neighbor_translation_sigma = translation_sigma;
+  c.neighbor_rotation_sigma = rotation_sigma;
+  Engine e(c, nullptr);
+  EXPECT_TRUE(e.init(0.0).ok());
+  for (int i = 0; i < 2 && i < static_cast<int>(scans.size()); ++i) {
+    Frame f = frameAt(scans[i].stamp, scans[i].odom);
+    f.scan = toLaserScan(scans[i]);
+    EXPECT_TRUE(e.process(f).processed);
+  }
+  const Node* n = e.memory().node(1);
+  if (!n || !n->links.count(2)) {
+    ADD_FAILURE() << "no neighbor link 1 -> 2";
+    return Eigen::Matrix3d::Zero();
+  }
+  return n->links.at(2).information.inverse();
+}
+
+TEST(Engine, NeighborSigmasAddToTheIcpCovariance) {
+  const Eigen::Matrix3d icp = neighborCovariance(0.0, 0.0);
+  const Eigen::Matrix3d floored = neighborCovariance(0.02, 0.005);
+  Eigen::Matrix3d expected = icp;
+  expected.diagonal() += Eigen::Vector3d(0.02 * 0.02, 0.02 * 0.02, 0.005 * 0.005);
+  EXPECT_LT(icp(0, 0), 0.01) << "expected the ICP link, not the odometry one (variance 0.01)";
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(floored(r, k), expected(r, k), 1e-9 + 1e-6 * std::abs(expected(r, k)));
+  }
 }
 
 /** The ATE of `poses` against the ground truth is below half that of the noisy odometry. */
