@@ -14,6 +14,9 @@ icp:
   information_scale: 1.0                # multiplies the ICP information (calibration, README "Offline replay")
   neighbor_map_nodes: 4                 # neighbor link ICP against the merged scans of this many previous nodes
                                         # (at their optimized poses; scan to local map); 0 or 1: the previous scan only
+  neighbor_translation_sigma: 0.0       # m, each axis: added in quadrature to the neighbor link ICP's covariance
+                                        # before fusion with odometry (0: off; no RPE gain measured, README "Offline replay")
+  neighbor_rotation_sigma: 0.0          # rad: the same for the rotation
 proximity:
   radius: 4.0                           # R (m): local-map nodes within this distance are candidates (STM excluded)
   close_radius: 0.5                     # L (m): a group counts only if its nearest node is this close; merged scans keep one node per L cluster

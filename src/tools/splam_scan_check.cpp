@@ -108,6 +108,14 @@ Selected select(const std::vector<CarmenScan>& log, const Options& o) {
   return s;
 }
 
+double standardError(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double m = meanOf(v);
+  double sq = 0.0;
+  for (double x : v) sq += (x - m) * (x - m);
+  return std::sqrt(sq / (v.size() - 1) / v.size());
+}
+
 struct PairErrors {
   std::vector<double> trans, rot_deg, ex, ey, eth_deg, chi2;
   double dot = 0.0, gt_sq = 0.0;
@@ -237,8 +245,10 @@ int main(int argc, char** argv) {
   std::printf("pair error vs corrected: mean %.4f median %.4f p90 %.4f m, rot %.3f deg; chi2 mean %.2f\n",
               meanOf(pe.trans), percentile(pe.trans, 0.5), percentile(pe.trans, 0.9), meanOf(pe.rot_deg),
               meanOf(pe.chi2));
-  std::printf("signed mean error: along %+.4f m, lateral %+.4f m, heading %+.4f deg; distance scale %.4f\n",
-              meanOf(pe.ex), meanOf(pe.ey), meanOf(pe.eth_deg), pe.gt_sq > 0 ? pe.dot / pe.gt_sq : 0.0);
+  std::printf("signed mean error (+- standard error): along %+.4f +- %.4f m, lateral %+.4f +- %.4f m, heading "
+              "%+.4f +- %.4f deg; distance scale %.4f\n", meanOf(pe.ex), standardError(pe.ex), meanOf(pe.ey),
+              standardError(pe.ey), meanOf(pe.eth_deg), standardError(pe.eth_deg),
+              pe.gt_sq > 0 ? pe.dot / pe.gt_sq : 0.0);
   stretches(est, s.truth, o.stretch);
   const RelativeError re = relativePoseError(est, s.truth), ro = relativePoseError(s.odom, s.truth);
   std::printf("chained registrations: RPE %.4f +- %.4f m, %.3f deg; ATE %.3f m\n", re.trans_mean, re.trans_std,
