@@ -17,7 +17,8 @@ struct ReplayOptions {
   bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_fusion = true;
   /** The engine's odometry covariance from the --odom-noise model: 0 none (--no-odom-model: the
    *  engine's constant variances), 1 translation only (--odom-model-translation, the default with
-   *  --odom-noise), 2 translation and rotation (--odom-model). */
+   *  --odom-noise), 2 translation and rotation (--odom-model), 3 translation and the rotation's
+   *  random part only, without the systematic heading drift (--odom-model-random-rotation). */
   int odom_model = -1;
   int toro_principal_clamp = -1;  // --toro-principal-clamp 1 / --toro-axis-clamp 0; -1 = the default
   /** --carmen-profile / --no-carmen-profile: the CARMEN proximity profile (L 2.0 m, C 0.5, 3.0 m
@@ -28,7 +29,7 @@ struct ReplayOptions {
   double time_limit = 0.2, period = -1, max_link_chi2 = -1, close_radius = -1, proximity_ratio = -1;
   double proximity_icp_distance = -1, proximity_max_translation = -1;
   int correlative_mode = -1, neighbor_map_nodes = -1;
-  int global_optimize_max_nodes = -1, optimizer_iterations = -1, toro_refine = -1, worst_links = 0;
+  int global_optimize_max_nodes = -1, optimizer_iterations = -1, toro_refine = -1, worst_links = 0, rpe_pairs = -1;
   int toro_iterations = -1, toro_first_iteration = -1;
   double toro_refine_rate = -1.0;
   std::string toro_init;
@@ -56,7 +57,7 @@ inline int replayUsage(const char* why) {
                "       [--neighbor-map-nodes K] [--optimizer-iterations N] [--toro-refine N]\n"
                "       [--toro-iterations N] [--toro-init given|tree|chordal_rotations|chordal]\n"
                "       [--toro-first-iteration N] [--toro-refine-rate C] [--toro-principal-clamp | --toro-axis-clamp]\n"
-               "       [--worst-links N]\n");
+               "       [--worst-links N] [--rpe-pairs N] [--odom-model-random-rotation]\n");
   return 2;
 }
 
@@ -68,6 +69,7 @@ inline bool parseReplayFlag(const std::string& a, ReplayOptions* o) {
   else if (a == "--link-errors") o->link_errors = true;
   else if (a == "--odom-model") o->odom_model = 2;
   else if (a == "--odom-model-translation") o->odom_model = 1;
+  else if (a == "--odom-model-random-rotation") o->odom_model = 3;
   else if (a == "--no-odom-model") o->odom_model = 0;
   else if (a == "--no-odom-fusion") o->odom_fusion = false;
   else if (a == "--carmen-profile") o->carmen_profile = 1;
@@ -99,6 +101,7 @@ inline bool parseReplayValue(const std::string& a, const std::string& v, ReplayO
   else if (a == "--toro-refine-rate") o->toro_refine_rate = std::stod(v);
   else if (a == "--toro-init") o->toro_init = v;
   else if (a == "--worst-links") o->worst_links = std::stoi(v);
+  else if (a == "--rpe-pairs") o->rpe_pairs = std::stoi(v);
   else if (a == "--time-limit") o->time_limit = std::stod(v);
   else if (a == "--global-optimize-max-nodes") o->global_optimize_max_nodes = std::stoi(v);
   else if (a == "--period") o->period = std::stod(v);
@@ -133,13 +136,15 @@ inline bool parseReplayOptions(int argc, char** argv, ReplayOptions* o) {
 // default): the rotation keeps the engine's constant variance, since the model's systematic heading
 // drift (0.3 deg/m), fused into every neighbor link as if it were random, bends the map between
 // loop closures (aces: fewer proximity links, ATE 0.65-1.27 m; README "Offline replay").
-inline void setOdometryModel(const core::OdometryNoiseModel& m, bool rotation, core::EngineConfig* cfg) {
+// rotation 2 adds the rotation with the drift as if random, 3 the rotation's random part only.
+inline void setOdometryModel(const core::OdometryNoiseModel& m, int rotation, core::EngineConfig* cfg) {
   cfg->odometry_linear_variance = 1e-6;
   cfg->odometry_linear_sigma_per_m = m.translation_sigma_ratio + std::abs(m.distance_scale_error);
-  if (!rotation) return;
+  if (rotation < 2) return;
   cfg->odometry_angular_variance = 1e-7;
   cfg->odometry_angular_sigma_per_rad = m.rotation_sigma_ratio;
-  cfg->odometry_angular_sigma_per_m = m.rotation_sigma_per_meter + std::abs(m.heading_drift_per_meter);
+  cfg->odometry_angular_sigma_per_m =
+      m.rotation_sigma_per_meter + (rotation == 2 ? std::abs(m.heading_drift_per_meter) : 0.0);
 }
 
 /** The engine configuration of the options (laser only: these formats carry no images). */
@@ -170,7 +175,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   if (o.correlative_window >= 0) p.correlative.window_translation = o.correlative_window;
   if (o.correlative_rotation >= 0) p.correlative.window_rotation = o.correlative_rotation;
   if (o.verify_constraint >= 0) p.verify_max_translation_constraint = o.verify_constraint;
-  if (o.odom_noise && o.odom_model != 0) setOdometryModel(core::OdometryNoiseModel(), o.odom_model == 2, cfg);
+  if (o.odom_noise && o.odom_model != 0) setOdometryModel(core::OdometryNoiseModel(), o.odom_model, cfg);
   if (!o.backend.empty() && !core::parseBackend(o.backend, &cfg->optimizer.backend)) return false;
   if (o.global_optimize_max_nodes >= 0) cfg->global_map.optimize_max_nodes = o.global_optimize_max_nodes;
   if (o.optimizer_iterations > 0) cfg->optimizer.iterations = o.optimizer_iterations;

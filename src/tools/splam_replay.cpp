@@ -31,6 +31,7 @@
 #include "splam_mm/core/memory/sqlite_store.h"
 #include "replay_link_errors.h"
 #include "replay_options.h"
+#include "replay_rpe_pairs.h"
 
 using namespace splam_mm::core;
 
@@ -179,10 +180,12 @@ void writeOutputs(const Options& o, const Engine& engine, const Input& in, const
   Status s = engine.globalMap(&graph, &poses);
   if (!s.ok()) std::fprintf(stderr, "splam_replay: global map: %s\n", s.toString().c_str());
   std::vector<StampedPose> est_tum, odo_tum;
+  std::vector<NodeId> ids;
   for (const auto& kv : r.frame_of) {
     auto p = poses.find(kv.first);
     if (p == poses.end()) continue;  // not in the newest node's map
     const Frame& f = in.frames[kv.second];
+    ids.push_back(kv.first);
     est->push_back(p->second);
     odo->push_back(f.odom);
     est_tum.push_back({f.stamp, p->second});
@@ -197,6 +200,7 @@ void writeOutputs(const Options& o, const Engine& engine, const Input& in, const
     }
     splam_mm::tools::printLinkErrors(graph, truth_of, odom_of, o.worst_links);
   }
+  if (o.rpe_pairs >= 0 && !gt->empty()) splam_mm::tools::printRpePairs(graph, ids, *est, *gt, o.rpe_pairs);
   if (!o.trajectory.empty()) writeTumFile(o.trajectory, est_tum);
   if (!o.odom_trajectory.empty()) writeTumFile(o.odom_trajectory, odo_tum);
   if (!o.grid.empty()) {
