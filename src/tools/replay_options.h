@@ -15,6 +15,8 @@ struct ReplayOptions {
   std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
   std::string trajectory, odom_trajectory, grid;
   bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_fusion = true;
+  /** --no-heading-drift (diagnostic): the --odom-noise model without its systematic heading drift. */
+  bool heading_drift = true;
   /** The engine's odometry covariance from the --odom-noise model: 0 none (--no-odom-model: the
    *  engine's constant variances), 1 translation only (--odom-model-translation, the default with
    *  --odom-noise), 2 translation and rotation (--odom-model), 3 translation and the rotation's
@@ -57,7 +59,7 @@ inline int replayUsage(const char* why) {
                "       [--neighbor-map-nodes K] [--optimizer-iterations N] [--toro-refine N]\n"
                "       [--toro-iterations N] [--toro-init given|tree|chordal_rotations|chordal]\n"
                "       [--toro-first-iteration N] [--toro-refine-rate C] [--toro-principal-clamp | --toro-axis-clamp]\n"
-               "       [--worst-links N] [--rpe-pairs N] [--odom-model-random-rotation]\n");
+               "       [--worst-links N] [--rpe-pairs N] [--odom-model-random-rotation] [--no-heading-drift]\n");
   return 2;
 }
 
@@ -70,6 +72,7 @@ inline bool parseReplayFlag(const std::string& a, ReplayOptions* o) {
   else if (a == "--odom-model") o->odom_model = 2;
   else if (a == "--odom-model-translation") o->odom_model = 1;
   else if (a == "--odom-model-random-rotation") o->odom_model = 3;
+  else if (a == "--no-heading-drift") o->heading_drift = false;
   else if (a == "--no-odom-model") o->odom_model = 0;
   else if (a == "--no-odom-fusion") o->odom_fusion = false;
   else if (a == "--carmen-profile") o->carmen_profile = 1;
@@ -147,6 +150,13 @@ inline void setOdometryModel(const core::OdometryNoiseModel& m, int rotation, co
       m.rotation_sigma_per_meter + (rotation == 2 ? std::abs(m.heading_drift_per_meter) : 0.0);
 }
 
+/** The noise model --odom-noise applies (the default; --no-heading-drift: without the drift). */
+inline core::OdometryNoiseModel replayNoiseModel(const ReplayOptions& o) {
+  core::OdometryNoiseModel m;
+  if (!o.heading_drift) m.heading_drift_per_meter = 0.0;
+  return m;
+}
+
 /** The engine configuration of the options (laser only: these formats carry no images). */
 inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) {
   cfg->memory.time_limit = o.time_limit;
@@ -175,7 +185,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   if (o.correlative_window >= 0) p.correlative.window_translation = o.correlative_window;
   if (o.correlative_rotation >= 0) p.correlative.window_rotation = o.correlative_rotation;
   if (o.verify_constraint >= 0) p.verify_max_translation_constraint = o.verify_constraint;
-  if (o.odom_noise && o.odom_model != 0) setOdometryModel(core::OdometryNoiseModel(), o.odom_model, cfg);
+  if (o.odom_noise && o.odom_model != 0) setOdometryModel(replayNoiseModel(o), o.odom_model, cfg);
   if (!o.backend.empty() && !core::parseBackend(o.backend, &cfg->optimizer.backend)) return false;
   if (o.global_optimize_max_nodes >= 0) cfg->global_map.optimize_max_nodes = o.global_optimize_max_nodes;
   if (o.optimizer_iterations > 0) cfg->optimizer.iterations = o.optimizer_iterations;

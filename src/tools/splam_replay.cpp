@@ -136,7 +136,7 @@ void prepareInput(Options* o, Input* in) {
   }
   if (!o->odom_noise) in->truth.clear();  // corrected odometry is its own truth: nothing to score
   if (o->odom_noise) {
-    OdometryNoise noise(OdometryNoiseModel(), o->seed);
+    OdometryNoise noise(splam_mm::tools::replayNoiseModel(*o), o->seed);
     for (Frame& f : in->frames) f.odom = noise.apply(f.odom);
   }
 }
