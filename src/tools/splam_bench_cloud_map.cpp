@@ -86,67 +86,104 @@ Status makeNodes(int count, const sim::SimulatorConfig& config, std::vector<Node
   return Status::Ok();
 }
 
-}  // namespace
 
-int main(int argc, char** argv) {
+struct Options {
   int count = 100, repeats = 5;
   sim::SimulatorConfig sim_config;
   CloudMapConfig cfg;
+};
+
+/** Options in pairs (a trailing unpaired argument is ignored). Returns 2 (bad usage, message on
+ *  stderr) or 0. */
+int parseArgs(int argc, char** argv, Options* o) {
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--nodes") count = std::atoi(argv[i + 1]);
-    else if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
-    else if (a == "--width") sim_config.camera.width = std::atoi(argv[i + 1]);
-    else if (a == "--height") sim_config.camera.height = std::atoi(argv[i + 1]);
-    else if (a == "--voxel") cfg.voxel_size = std::atof(argv[i + 1]);
-    else if (a == "--resolution") cfg.octomap_resolution = std::atof(argv[i + 1]);
+    if (a == "--nodes") o->count = std::atoi(argv[i + 1]);
+    else if (a == "--repeats") o->repeats = std::atoi(argv[i + 1]);
+    else if (a == "--width") o->sim_config.camera.width = std::atoi(argv[i + 1]);
+    else if (a == "--height") o->sim_config.camera.height = std::atoi(argv[i + 1]);
+    else if (a == "--voxel") o->cfg.voxel_size = std::atof(argv[i + 1]);
+    else if (a == "--resolution") o->cfg.octomap_resolution = std::atof(argv[i + 1]);
     else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
   }
-  if (count < 1 || repeats < 1 || !cfg.validate().ok()) { std::fprintf(stderr, "bad option value\n"); return 2; }
-  std::vector<Node> nodes;
-  Status s = makeNodes(count, sim_config, &nodes);
-  if (!s.ok()) { std::fprintf(stderr, "%s\n", s.toString().c_str()); return 1; }
-  std::printf("%zu nodes from the simulator, camera %dx%d, decimation %d, max depth %.1f m, voxel %.3f m, "
-              "octomap %.3f m\n", nodes.size(), sim_config.camera.width, sim_config.camera.height, cfg.decimation,
-              cfg.max_depth, cfg.voxel_size, cfg.octomap_resolution);
-  std::vector<ColoredCloud> clouds(nodes.size());
-  std::vector<double> t_decode, t_cloud, t_octo, c_decode, c_cloud, c_octo;
-  size_t points = 0;
+  if (o->count < 1 || o->repeats < 1 || !o->cfg.validate().ok()) { std::fprintf(stderr, "bad option value\n"); return 2; }
+  return 0;
+}
+
+/** CPU and wall times (ms) of one stage. */
+struct Times {
+  std::vector<double> cpu, wall;
+};
+
+/** Decodes every node's coloured cloud, timing each; the total point count in *points. */
+Status decodeClouds(const std::vector<Node>& nodes, const CloudMapConfig& cfg, std::vector<ColoredCloud>* clouds,
+                    Times* t, size_t* points) {
+  clouds->resize(nodes.size());
   for (size_t i = 0; i < nodes.size(); ++i) {
     const auto a = Clock::now();
     const double c = cpuMs();
-    if (!(s = coloredCloudOfNode(nodes[i], cfg, &clouds[i])).ok()) { std::fprintf(stderr, "%s\n", s.toString().c_str()); return 1; }
-    c_decode.push_back(cpuMs() - c);
-    t_decode.push_back(ms(a, Clock::now()));
-    points += clouds[i].size();
+    const Status s = coloredCloudOfNode(nodes[i], cfg, &(*clouds)[i]);
+    if (!s.ok()) return s;
+    t->cpu.push_back(cpuMs() - c);
+    t->wall.push_back(ms(a, Clock::now()));
+    *points += (*clouds)[i].size();
   }
-  std::vector<PlacedColoredCloud> placed;
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    placed.push_back({nodes[i].pose, &clouds[i], nodes[i].data.camera.local_transform.translation().cast<float>()});
-  }
+  return Status::Ok();
+}
+
+/** `repeats` times: the voxel-filtered map cloud and the OctoMap of the placed clouds. Prints the
+ *  sizes of the last ones. */
+void timeMaps(const std::vector<PlacedColoredCloud>& placed, const CloudMapConfig& cfg, int repeats, size_t points,
+              Times* cloud, Times* octo) {
   size_t map_points = 0, occupied = 0;
   for (int r = 0; r < repeats; ++r) {
     auto a = Clock::now();
     double c = cpuMs();
     map_points = mapColoredCloud(placed, cfg.voxel_size).size();
-    c_cloud.push_back(cpuMs() - c);
-    t_cloud.push_back(ms(a, Clock::now()));
+    cloud->cpu.push_back(cpuMs() - c);
+    cloud->wall.push_back(ms(a, Clock::now()));
     a = Clock::now();
     c = cpuMs();
     OctoMap tree(cfg.octomap_resolution);
     for (const auto& p : placed) tree.insert(p.pose, *p.cloud, p.sensor, cfg.max_depth + 1.0);
     tree.finish();
     occupied = tree.occupiedCells().size();
-    c_octo.push_back(cpuMs() - c);
-    t_octo.push_back(ms(a, Clock::now()));
+    octo->cpu.push_back(cpuMs() - c);
+    octo->wall.push_back(ms(a, Clock::now()));
   }
   std::printf("points: %zu from the nodes, %zu in the voxel-filtered map cloud; %zu occupied OctoMap cells\n",
               points, map_points, occupied);
-  printStats("decode one node's cloud, CPU", c_decode);
-  printStats("map cloud (transform + voxel), CPU", c_cloud);
-  printStats("OctoMap (insert+prune+cells), CPU", c_octo);
-  printStats("decode one node's cloud, wall", t_decode);
-  printStats("map cloud, wall", t_cloud);
-  printStats("OctoMap, wall", t_octo);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int rc = parseArgs(argc, argv, &o)) return rc;
+  const CloudMapConfig& cfg = o.cfg;
+  std::vector<Node> nodes;
+  Status s = makeNodes(o.count, o.sim_config, &nodes);
+  if (!s.ok()) { std::fprintf(stderr, "%s\n", s.toString().c_str()); return 1; }
+  std::printf("%zu nodes from the simulator, camera %dx%d, decimation %d, max depth %.1f m, voxel %.3f m, "
+              "octomap %.3f m\n", nodes.size(), o.sim_config.camera.width, o.sim_config.camera.height, cfg.decimation,
+              cfg.max_depth, cfg.voxel_size, cfg.octomap_resolution);
+  std::vector<ColoredCloud> clouds;
+  Times decode, cloud, octo;
+  size_t points = 0;
+  if (!(s = decodeClouds(nodes, cfg, &clouds, &decode, &points)).ok()) {
+    std::fprintf(stderr, "%s\n", s.toString().c_str());
+    return 1;
+  }
+  std::vector<PlacedColoredCloud> placed;
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    placed.push_back({nodes[i].pose, &clouds[i], nodes[i].data.camera.local_transform.translation().cast<float>()});
+  }
+  timeMaps(placed, cfg, o.repeats, points, &cloud, &octo);
+  printStats("decode one node's cloud, CPU", decode.cpu);
+  printStats("map cloud (transform + voxel), CPU", cloud.cpu);
+  printStats("OctoMap (insert+prune+cells), CPU", octo.cpu);
+  printStats("decode one node's cloud, wall", decode.wall);
+  printStats("map cloud, wall", cloud.wall);
+  printStats("OctoMap, wall", octo.wall);
   return 0;
 }

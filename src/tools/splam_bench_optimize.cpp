@@ -27,6 +27,7 @@
 
 #include "splam_mm/core/optimization/graph_optimizer.h"
 #include "splam_mm/core/optimization/pose_graph_io.h"
+#include "../../test/unit/optimization/grid_walk.h"  // test::gridWalk, test::walkGraph (header-only)
 
 using namespace splam_mm::core;
 
@@ -110,34 +111,13 @@ void benchFiles(int repeats) {
 void benchLocalMap(int repeats) {
   std::mt19937 rng(11);
   std::normal_distribution<double> n(0.0, 1.0);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<Pose2D> truth;
-  Pose2D p;
-  for (int i = 0; i < 1000; ++i) {
-    truth.push_back(p);
-    double turn = u(rng) < 0.1 ? (u(rng) < 0.5 ? M_PI / 2 : -M_PI / 2) : 0.0;
-    if (std::abs(p.x) > 9 || std::abs(p.y) > 9) turn = M_PI / 2;
-    p = p * Pose2D(0.5, 0.0, turn);
-  }
-  PoseGraph2D g;
+  const std::vector<Pose2D> truth = test::gridWalk(&rng, 1000, 9);
   const Eigen::Matrix3d info = Eigen::Vector3d(1e4, 1e4, 1.3e4).asDiagonal();
-  Pose2D est;
-  for (int i = 0; i < 1000; ++i) {
-    g.poses[i + 1] = est;
-    if (i + 1 < 1000) {
-      const Pose2D z = truth[i].inverse() * truth[i + 1] * Pose2D(0.01 * n(rng), 0.01 * n(rng), 0.009 * n(rng));
-      g.links.emplace_back(i + 1, i + 2, LinkType::kNeighbor, z, info);
-      est = est * z;
-    }
-  }
-  int loops = 0;
-  for (int tries = 0; loops < 200 && tries < 1000000; ++tries) {
-    const int a = static_cast<int>(u(rng) * 1000), b = static_cast<int>(u(rng) * 1000);
-    if (std::abs(a - b) < 20 || translationDistance(truth[a], truth[b]) > 1.0) continue;
-    const Pose2D z = truth[a].inverse() * truth[b] * Pose2D(0.01 * n(rng), 0.01 * n(rng), 0.009 * n(rng));
-    g.links.emplace_back(a + 1, b + 1, LinkType::kProximity, z, info);
-    ++loops;
-  }
+  auto noisy = [&](int a, int b) {
+    return truth[a].inverse() * truth[b] * Pose2D(0.01 * n(rng), 0.01 * n(rng), 0.009 * n(rng));
+  };
+  const PoseGraph2D g = test::walkGraph(truth, &rng, info, noisy, Pose2D(), 200);
+  const int loops = static_cast<int>(g.links.size() - (truth.size() - 1));
   std::printf("== local map: %zu nodes, %d loop links (target <= 20 ms); toro %d + %d refinement passes, init %s, first pass %d ==\n",
               g.poses.size(), loops, g_local_iterations, g_local_refine, treeInitializationName(g_init), g_first);
   for (OptimizerBackend b : {OptimizerBackend::kToro, OptimizerBackend::kExact}) {

@@ -108,102 +108,137 @@ void timeFeatures(const std::vector<sim::RgbdImage>& frames, const CameraModel& 
               t.size(), double(words) / t.size(), double(points) / t.size());
 }
 
-}  // namespace
 
-int main(int argc, char** argv) {
+struct Options {
   std::string world_file = defaultWorld(), save_dir, pose_arg;
   int frames = 300;
   bool reference = false;
   sim::SimulatorConfig config;
+};
+
+/** Options in pairs (a trailing unpaired argument is ignored); false on an unknown option. */
+bool parseArgs(int argc, char** argv, Options* o) {
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--world") world_file = argv[i + 1];
-    else if (a == "--frames") frames = std::atoi(argv[i + 1]);
-    else if (a == "--width") config.camera.width = std::atoi(argv[i + 1]);
-    else if (a == "--height") config.camera.height = std::atoi(argv[i + 1]);
-    else if (a == "--save") save_dir = argv[i + 1];
-    else if (a == "--pitch") config.camera.pitch = std::atof(argv[i + 1]);
-    else if (a == "--pose") pose_arg = argv[i + 1];
-    else if (a == "--reference") reference = std::atoi(argv[i + 1]) != 0;
-    else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
+    if (a == "--world") o->world_file = argv[i + 1];
+    else if (a == "--frames") o->frames = std::atoi(argv[i + 1]);
+    else if (a == "--width") o->config.camera.width = std::atoi(argv[i + 1]);
+    else if (a == "--height") o->config.camera.height = std::atoi(argv[i + 1]);
+    else if (a == "--save") o->save_dir = argv[i + 1];
+    else if (a == "--pitch") o->config.camera.pitch = std::atof(argv[i + 1]);
+    else if (a == "--pose") o->pose_arg = argv[i + 1];
+    else if (a == "--reference") o->reference = std::atoi(argv[i + 1]) != 0;
+    else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return false; }
   }
-  sim::World world;
-  Status s = sim::loadWorldFile(world_file, &world);
+  return true;
+}
+
+/** Loads the world, starts the simulator (timing its init) and teleports it to --pose.
+ *  Returns the exit status on failure (1 bad input, 2 bad --pose), 0 on success. */
+int setup(const Options& o, sim::World* world, sim::Simulator* simulator) {
+  Status s = sim::loadWorldFile(o.world_file, world);
   if (!s.ok()) { std::fprintf(stderr, "%s\n", s.toString().c_str()); return 1; }
-  sim::Simulator simulator;
   std::vector<std::string> warnings;
   const auto t_init = Clock::now();
-  s = simulator.init(world, config, &warnings);
+  s = simulator->init(*world, o.config, &warnings);
   if (!s.ok()) { std::fprintf(stderr, "%s\n", s.toString().c_str()); return 1; }
   std::printf("world %s: %zu walls, %zu doors, %zu obstacles, %zu people; init (textures) %.0f ms\n",
-              world_file.c_str(), world.walls.size(), world.doors.size(), world.obstacles.size(),
-              world.people.size(), ms(t_init, Clock::now()));
+              o.world_file.c_str(), world->walls.size(), world->doors.size(), world->obstacles.size(),
+              world->people.size(), ms(t_init, Clock::now()));
   for (const auto& w : warnings) std::printf("warning: %s\n", w.c_str());
+  if (o.pose_arg.empty()) return 0;
   double px = 0, py = 0, pdeg = 0;
-  if (!pose_arg.empty()) {
-    if (std::sscanf(pose_arg.c_str(), "%lf,%lf,%lf", &px, &py, &pdeg) != 3) {
-      std::fprintf(stderr, "--pose wants X,Y,DEG\n");
-      return 2;
-    }
-    s = simulator.teleport(Pose2D(px, py, pdeg * M_PI / 180.0));
-    if (!s.ok()) { std::fprintf(stderr, "%s\n", s.toString().c_str()); return 1; }
+  if (std::sscanf(o.pose_arg.c_str(), "%lf,%lf,%lf", &px, &py, &pdeg) != 3) {
+    std::fprintf(stderr, "--pose wants X,Y,DEG\n");
+    return 2;
   }
-  sim::RouteFollower route(world.routes.count("mapping") ? world.routes.at("mapping") : std::vector<Pose2D>(),
-                           sim::RouteConfig());
-  sim::RgbdImage img;
-  sim::LaserScanData scan;
-  double t_render = 0, t_laser = 0, t_step = 0;
+  s = simulator->teleport(Pose2D(px, py, pdeg * M_PI / 180.0));
+  if (!s.ok()) { std::fprintf(stderr, "%s\n", s.toString().c_str()); return 1; }
+  return 0;
+}
+
+/** --save DIR: the frame (rgb.png, depth.png in mm, depth_view.png 8-bit) and the top view. */
+void saveFrame(const sim::Simulator& simulator, sim::RgbdImage& img, double depth_max, const std::string& dir) {
+  cv::Mat rgb(img.height, img.width, CV_8UC3, img.rgb.data()), bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  cv::imwrite(dir + "/rgb.png", bgr);
+  cv::imwrite(dir + "/depth.png", cv::Mat(img.height, img.width, CV_16UC1, img.depth_mm.data()));
+  cv::Mat view;  // for looking at: 8-bit, white at depth_max, black = no depth
+  cv::Mat(img.height, img.width, CV_16UC1, img.depth_mm.data()).convertTo(view, CV_8U, 255.0 / (1000.0 * depth_max));
+  cv::imwrite(dir + "/depth_view.png", view);
+  saveTopView(simulator, dir + "/top.png");
+}
+
+/** Sensor timings along the route (ms), and the frames kept for the feature timings. */
+struct Timings {
+  double render = 0, laser = 0, step = 0;  // sums
   std::vector<double> renders, render_cpu;
-  sim::CameraRenderer reference_camera(config.camera, 3);
   std::vector<sim::RgbdImage> feature_frames;
   int n_render = 0, n_laser = 0, n_step = 0;
-  while (n_render < frames) {
+};
+
+/** Drives the route until o.frames frames are rendered, timing each sensor. */
+void timeSensors(const Options& o, sim::Simulator& simulator, sim::RouteFollower& route, Timings* t) {
+  sim::RgbdImage img;
+  sim::LaserScanData scan;
+  sim::CameraRenderer reference_camera(o.config.camera, 3);
+  while (t->n_render < o.frames) {
     double v = 0, w = 0;
     route.command(simulator.groundTruth(), &v, &w);
     simulator.setCommand(v, w);
     const auto a = Clock::now();
     const sim::StepEvents e = simulator.step();
-    t_step += ms(a, Clock::now());
-    ++n_step;
+    t->step += ms(a, Clock::now());
+    ++t->n_step;
     // Measure every sensor every 5th step regardless of its rate, to sample many poses quickly.
-    if (n_step % 5 != 0 && !e.camera) continue;
+    if (t->n_step % 5 != 0 && !e.camera) continue;
     const double cpu0 = threadCpuMs();
     const auto b = Clock::now();
-    if (reference) reference_camera.renderReference(simulator.scene(), simulator.groundTruth(), 1.0, &img);
+    if (o.reference) reference_camera.renderReference(simulator.scene(), simulator.groundTruth(), 1.0, &img);
     else simulator.renderCamera(&img);
     const auto c = Clock::now();
-    render_cpu.push_back(threadCpuMs() - cpu0);
+    t->render_cpu.push_back(threadCpuMs() - cpu0);
     simulator.scan(&scan);
     const auto d = Clock::now();
-    t_render += ms(b, c);
-    renders.push_back(ms(b, c));
-    t_laser += ms(c, d);
-    ++n_render;
-    ++n_laser;
-    if (n_render % 50 == 0 && feature_frames.size() < 30) feature_frames.push_back(img);
-    if (n_render == 1 && !save_dir.empty()) {
-      cv::Mat rgb(img.height, img.width, CV_8UC3, img.rgb.data()), bgr;
-      cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-      cv::imwrite(save_dir + "/rgb.png", bgr);
-      cv::imwrite(save_dir + "/depth.png", cv::Mat(img.height, img.width, CV_16UC1, img.depth_mm.data()));
-      cv::Mat view;  // for looking at: 8-bit, white at depth_max, black = no depth
-      cv::Mat(img.height, img.width, CV_16UC1, img.depth_mm.data()).convertTo(view, CV_8U, 255.0 / (1000.0 * config.camera.depth_max));
-      cv::imwrite(save_dir + "/depth_view.png", view);
-      saveTopView(simulator, save_dir + "/top.png");
-    }
+    t->render += ms(b, c);
+    t->renders.push_back(ms(b, c));
+    t->laser += ms(c, d);
+    ++t->n_render;
+    ++t->n_laser;
+    if (t->n_render % 50 == 0 && t->feature_frames.size() < 30) t->feature_frames.push_back(img);
+    if (t->n_render == 1 && !o.save_dir.empty()) saveFrame(simulator, img, o.config.camera.depth_max, o.save_dir);
   }
-  const double per_frame = t_render / n_render + t_laser / n_laser;
+}
+
+void printTimings(const Options& o, const Timings& t) {
+  const sim::CameraConfig& cam = o.config.camera;
+  const double per_frame = t.render / t.n_render + t.laser / t.n_laser;
   std::printf("camera %dx%d, pitch %.2f rad (%s): render %.2f ms/frame mean, median %.2f, p99 %.2f; thread CPU "
-              "median %.2f, p99 %.2f (RGB + depth)\n", config.camera.width, config.camera.height,
-              config.camera.pitch, reference ? "reference per-pixel cast" : "simulator's renderer",
-              t_render / n_render, percentile(renders, 0.5), percentile(renders, 0.99), percentile(render_cpu, 0.5),
-              percentile(render_cpu, 0.99));
-  std::printf("laser %d beams: %.3f ms/scan\n", config.laser.beams, t_laser / n_laser);
-  std::printf("physics step: %.4f ms\n", t_step / n_step);
+              "median %.2f, p99 %.2f (RGB + depth)\n", cam.width, cam.height, cam.pitch,
+              o.reference ? "reference per-pixel cast" : "simulator's renderer", t.render / t.n_render,
+              percentile(t.renders, 0.5), percentile(t.renders, 0.99), percentile(t.render_cpu, 0.5),
+              percentile(t.render_cpu, 0.99));
+  std::printf("laser %d beams: %.3f ms/scan\n", o.config.laser.beams, t.laser / t.n_laser);
+  std::printf("physics step: %.4f ms\n", t.step / t.n_step);
   std::printf("render + laser: %.2f ms/frame = %.1f frames/s on one core (target >= 30)\n", per_frame,
               1000.0 / per_frame);
-  timeFeatures(feature_frames, simulator.cameraModel(), 0);
-  timeFeatures(feature_frames, simulator.cameraModel(), 320);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (!parseArgs(argc, argv, &o)) return 2;
+  sim::World world;
+  sim::Simulator simulator;
+  if (const int rc = setup(o, &world, &simulator)) return rc;
+  sim::RouteFollower route(world.routes.count("mapping") ? world.routes.at("mapping") : std::vector<Pose2D>(),
+                           sim::RouteConfig());
+  Timings t;
+  timeSensors(o, simulator, route, &t);
+  printTimings(o, t);
+  timeFeatures(t.feature_frames, simulator.cameraModel(), 0);
+  timeFeatures(t.feature_frames, simulator.cameraModel(), 320);
   std::printf("route progress: waypoint %zu of %zu, sim time %.1f s, collisions %d\n", route.index(),
               route.size(), simulator.time(), simulator.collisions());
   return 0;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <string>
 
 #include "splam_mm/core/optimization/graph_optimizer.h"
@@ -49,6 +50,50 @@ struct Args {
   long long root = -1;
 };
 
+/** The --toro-* options into *config: 2 (usage printed) on a bad value, else 0; *handled false
+ *  when s is none of them. `value` reads the option's value (false when missing). */
+int parseToroOption(const std::string& s, const std::function<bool(std::string*)>& value, OptimizerConfig* config,
+                    bool* handled) {
+  *handled = true;
+  std::string v;
+  if (s == "--toro-first-iteration") {
+    if (!value(&v) || (config->toro_first_iteration = std::atoi(v.c_str())) < 1) {
+      return usage("--toro-first-iteration needs N >= 1");
+    }
+  } else if (s == "--toro-init") {
+    if (!value(&v) || !parseTreeInitialization(v, &config->toro_init)) {
+      return usage("--toro-init needs given, tree, chordal_rotations or chordal");
+    }
+  } else if (s == "--toro-refine") {
+    if (!value(&v) || (config->toro_refine_iterations = std::atoi(v.c_str())) < 0) {
+      return usage("--toro-refine needs N >= 0");
+    }
+  } else if (s == "--toro-refine-rate") {
+    if (!value(&v) || !((config->toro_refine_rate = std::atof(v.c_str())) > 0.0)) {
+      return usage("--toro-refine-rate needs C > 0");
+    }
+  } else if (s == "--toro-axis-clamp") {
+    config->toro_principal_clamp = false;
+  } else if (s == "--toro-principal-clamp") {
+    config->toro_principal_clamp = true;
+  } else {
+    *handled = false;
+  }
+  return 0;
+}
+
+/** After the options: INPUT given, --iterations to the chosen back end, a valid pairing. */
+int finishArgs(int iterations, Args* a) {
+  if (a->input.empty()) return usage("missing INPUT");
+  if (iterations >= 0) {
+    (a->config.backend == OptimizerBackend::kToro ? a->config.toro_iterations : a->config.iterations) = iterations;
+  }
+  if (a->config.backend == OptimizerBackend::kToro && a->config.objective == Objective::kIsotropic) {
+    return usage("--objective isotropic needs --backend exact");
+  }
+  return 0;
+}
+
 int parseArgs(int argc, char** argv, Args* a) {
   a->config.max_link_chi2 = 0.0;
   int iterations = -1;  // --iterations: the chosen back end's (TORO passes or LM iterations)
@@ -60,6 +105,9 @@ int parseArgs(int argc, char** argv, Args* a) {
       return true;
     };
     std::string v;
+    bool toro = false;
+    if (const int rc = parseToroOption(s, value, &a->config, &toro)) return rc;
+    if (toro) continue;
     if (s == "--json") {
       a->json = true;
     } else if (s == "--backend") {
@@ -76,29 +124,9 @@ int parseArgs(int argc, char** argv, Args* a) {
       if (!value(&v) || !parseFormat(v, &a->format)) return usage("--format needs auto|g2o|toro|isam|poses");
     } else if (s == "--iterations") {
       if (!value(&v) || (iterations = std::atoi(v.c_str())) < 0) return usage("--iterations needs N >= 0");
-    } else if (s == "--toro-first-iteration") {
-      if (!value(&v) || (a->config.toro_first_iteration = std::atoi(v.c_str())) < 1) {
-        return usage("--toro-first-iteration needs N >= 1");
-      }
     } else if (s == "--root") {
       if (!value(&v)) return usage("--root needs an id");
       a->root = std::atoll(v.c_str());
-    } else if (s == "--toro-init") {
-      if (!value(&v) || !parseTreeInitialization(v, &a->config.toro_init)) {
-        return usage("--toro-init needs given, tree, chordal_rotations or chordal");
-      }
-    } else if (s == "--toro-refine") {
-      if (!value(&v) || (a->config.toro_refine_iterations = std::atoi(v.c_str())) < 0) {
-        return usage("--toro-refine needs N >= 0");
-      }
-    } else if (s == "--toro-refine-rate") {
-      if (!value(&v) || !((a->config.toro_refine_rate = std::atof(v.c_str())) > 0.0)) {
-        return usage("--toro-refine-rate needs C > 0");
-      }
-    } else if (s == "--toro-axis-clamp") {
-      a->config.toro_principal_clamp = false;
-    } else if (s == "--toro-principal-clamp") {
-      a->config.toro_principal_clamp = true;
     } else if (s == "--reject-chi2") {
       if (!value(&v)) return usage("--reject-chi2 needs a value");
       a->config.max_link_chi2 = std::atof(v.c_str());
@@ -110,14 +138,56 @@ int parseArgs(int argc, char** argv, Args* a) {
       return usage("more than one INPUT");
     }
   }
-  if (a->input.empty()) return usage("missing INPUT");
-  if (iterations >= 0) {
-    (a->config.backend == OptimizerBackend::kToro ? a->config.toro_iterations : a->config.iterations) = iterations;
+  return finishArgs(iterations, a);
+}
+
+/** Prints the failed status (after `what`) on stderr; returns the exit status 1. */
+int fail(const std::string& what, const Status& st) {
+  std::fprintf(stderr, "splam_optimize: %s%s\n", what.c_str(), st.toString().c_str());
+  return 1;
+}
+
+/** Reads INPUT (1 with a message when it cannot, or has no poses) and prints its summary. */
+int readInput(const Args& a, PoseGraph2D* graph) {
+  GraphReadInfo info;
+  const Status st = readPoseGraph(a.input, a.format, graph, &info);
+  if (!st.ok()) return fail("", st);
+  if (graph->poses.empty()) {
+    std::fprintf(stderr, "splam_optimize: %s has no poses\n", a.input.c_str());
+    return 1;
   }
-  if (a->config.backend == OptimizerBackend::kToro && a->config.objective == Objective::kIsotropic) {
-    return usage("--objective isotropic needs --backend exact");
-  }
+  std::printf("input %s (%s%s): %zu poses, %zu edges; initial chi2 %.6g, sesync cost %.6g\n", a.input.c_str(),
+              graphFormatName(info.format), info.chained ? ", poses chained from the edges" : "", graph->poses.size(),
+              graph->links.size(), chi2(*graph), sesyncCost(*graph));
   return 0;
+}
+
+/** The final costs of an optimized graph (all edges). */
+struct Costs {
+  double chi2 = 0, sesync = 0, node_frame = 0;
+};
+
+/** --gt: the ATE after SE(2) alignment (printed; NAN without --gt). Returns 1 when unreadable. */
+int groundTruthError(const Args& a, const OptimizationResult& r, double* ate) {
+  *ate = NAN;
+  if (a.gt.empty()) return 0;
+  PoseGraph2D truth;
+  const Status st = readPoseGraph(a.gt, GraphFormat::kAuto, &truth);
+  if (!st.ok()) return fail("ground truth: ", st);
+  size_t matched = 0;
+  *ate = absoluteTrajectoryError(r.poses, truth.poses, &matched);
+  std::printf("ATE %.6f m over %zu poses (ground truth %s)\n", *ate, matched, a.gt.c_str());
+  return 0;
+}
+
+void printJson(const Args& a, const PoseGraph2D& graph, const OptimizationResult& r, const Costs& c, double ate) {
+  std::printf("{\"input\": \"%s\", \"poses\": %zu, \"edges\": %zu, \"backend\": \"%s\", \"objective\": \"%s\", "
+              "\"iterations\": %d, \"time_ms\": %.3f, \"chi2\": %.9g, \"sesync_cost\": %.9g, \"chi2_node_frame\": %.9g, \"rejected\": %zu",
+              a.input.c_str(), graph.poses.size(), graph.links.size(), backendName(a.config.backend),
+              objectiveName(a.config.objective), r.iterations, r.time_ms, c.chi2, c.sesync, c.node_frame,
+              r.rejected.size());
+  if (!a.gt.empty()) std::printf(", \"ate_m\": %.9g", ate);
+  std::printf("}\n");
 }
 
 }  // namespace
@@ -126,60 +196,20 @@ int main(int argc, char** argv) {
   Args a;
   if (const int rc = parseArgs(argc, argv, &a)) return rc;
   PoseGraph2D graph;
-  GraphReadInfo info;
-  Status st = readPoseGraph(a.input, a.format, &graph, &info);
-  if (!st.ok()) {
-    std::fprintf(stderr, "splam_optimize: %s\n", st.toString().c_str());
-    return 1;
-  }
-  if (graph.poses.empty()) {
-    std::fprintf(stderr, "splam_optimize: %s has no poses\n", a.input.c_str());
-    return 1;
-  }
+  if (const int rc = readInput(a, &graph)) return rc;
   const NodeId root = a.root >= 0 ? static_cast<NodeId>(a.root) : graph.poses.rbegin()->first;
-  std::printf("input %s (%s%s): %zu poses, %zu edges; initial chi2 %.6g, sesync cost %.6g\n", a.input.c_str(),
-              graphFormatName(info.format), info.chained ? ", poses chained from the edges" : "", graph.poses.size(),
-              graph.links.size(), chi2(graph), sesyncCost(graph));
   OptimizationResult r;
-  st = GraphOptimizer(a.config).optimize(graph, root, &r);
-  if (!st.ok()) {
-    std::fprintf(stderr, "splam_optimize: %s\n", st.toString().c_str());
-    return 1;
-  }
+  Status st = GraphOptimizer(a.config).optimize(graph, root, &r);
+  if (!st.ok()) return fail("", st);
   PoseGraph2D out{r.poses, graph.links};
-  const double final_chi2 = chi2(out), final_sesync = sesyncCost(out), final_node = chi2NodeFrame(out);
+  const Costs c{chi2(out), sesyncCost(out), chi2NodeFrame(out)};
   std::printf("backend %s objective %s root %lld: %d iterations, %.1f ms, %zu of %zu poses optimized, %zu links rejected\n",
               backendName(a.config.backend), objectiveName(a.config.objective), static_cast<long long>(root),
               r.iterations, r.time_ms, r.optimized.size(), graph.poses.size(), r.rejected.size());
-  std::printf("final chi2 %.6f sesync_cost %.6f chi2_node_frame %.6f (all edges)\n", final_chi2, final_sesync,
-              final_node);
+  std::printf("final chi2 %.6f sesync_cost %.6f chi2_node_frame %.6f (all edges)\n", c.chi2, c.sesync, c.node_frame);
   double ate = NAN;
-  if (!a.gt.empty()) {
-    PoseGraph2D truth;
-    st = readPoseGraph(a.gt, GraphFormat::kAuto, &truth);
-    if (!st.ok()) {
-      std::fprintf(stderr, "splam_optimize: ground truth: %s\n", st.toString().c_str());
-      return 1;
-    }
-    size_t matched = 0;
-    ate = absoluteTrajectoryError(r.poses, truth.poses, &matched);
-    std::printf("ATE %.6f m over %zu poses (ground truth %s)\n", ate, matched, a.gt.c_str());
-  }
-  if (!a.output.empty()) {
-    st = writeG2o(a.output, out);
-    if (!st.ok()) {
-      std::fprintf(stderr, "splam_optimize: %s\n", st.toString().c_str());
-      return 1;
-    }
-  }
-  if (a.json) {
-    std::printf("{\"input\": \"%s\", \"poses\": %zu, \"edges\": %zu, \"backend\": \"%s\", \"objective\": \"%s\", "
-                "\"iterations\": %d, \"time_ms\": %.3f, \"chi2\": %.9g, \"sesync_cost\": %.9g, \"chi2_node_frame\": %.9g, \"rejected\": %zu",
-                a.input.c_str(), graph.poses.size(), graph.links.size(), backendName(a.config.backend),
-                objectiveName(a.config.objective), r.iterations, r.time_ms, final_chi2, final_sesync, final_node,
-                r.rejected.size());
-    if (!a.gt.empty()) std::printf(", \"ate_m\": %.9g", ate);
-    std::printf("}\n");
-  }
+  if (const int rc = groundTruthError(a, r, &ate)) return rc;
+  if (!a.output.empty() && !(st = writeG2o(a.output, out)).ok()) return fail("", st);
+  if (a.json) printJson(a, graph, r, c, ate);
   return 0;
 }

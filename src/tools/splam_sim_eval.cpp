@@ -15,6 +15,7 @@
 #include <set>
 #include <stdexcept>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,8 +25,10 @@
 #include "splam_mm/core/sim/simulator.h"
 #include "splam_mm/core/sim/world_loader.h"
 #include "splam_mm/core/vision/registration.h"
+#include "sim_eval_stats.h"
 
 using namespace splam_mm::core;
+using namespace splam_mm::core::sim_eval;
 
 namespace {
 
@@ -106,77 +109,6 @@ Frame makeFrame(sim::Simulator& simulator, const sim::LaserScanData& scan, bool 
   return f;
 }
 
-/** Why true revisits were refused: sums over the refused proposals whose hypothesis was a true
- *  revisit, of each node's words, words with 3D points and the pair's unique common words. */
-struct RefusalStats {
-  int count = 0;
-  double words[2] = {0, 0}, points[2] = {0, 0}, common = 0, common3d = 0;
-};
-
-void describeRefusal(const Engine& engine, NodeId a, NodeId b, RefusalStats* st) {
-  const Node* na = engine.memory().node(a);
-  const Node* nb = engine.memory().node(b);
-  if (!na || !nb) return;
-  ++st->count;
-  int k = 0;
-  for (const Node* n : {na, nb}) {
-    st->words[k] += n->words.size();
-    for (const VisualWord& w : n->words) st->points[k] += w.has_point;
-    ++k;
-  }
-  st->common += uniqueWordCorrespondences(na->words, nb->words, false).size();
-  st->common3d += uniqueWordCorrespondences(na->words, nb->words, true).size();
-}
-
-struct Truth {
-  Pose2D pose;
-  int session = 0;
-  double stamp = 0.0;  // s, simulated time of the node's frame
-};
-
-/** Where true revisits are lost: at each node that is a true revisit (see main), whether the
- *  highest hypothesis was a true place and its value (compared with H). */
-struct RevisitStats {
-  int revisits = 0, at_true_place = 0, proposed = 0, closed = 0;
-  std::vector<double> values;  // highest_value when the highest hypothesis is a true place
-};
-
-/** Both estimations on the same proposals (highest hypothesis >= H): accepted, and of those true
- *  (planar transform within 0.5 m and 10 deg of the ground truth). */
-struct EstimationStats {
-  int proposals = 0, accepted[2] = {0, 0}, correct[2] = {0, 0};
-};
-
-void compareEstimations(const Engine& engine, NodeId old_id, NodeId new_id, const Pose2D& old_truth,
-                        const Pose2D& new_truth, EstimationStats* st) {
-  const Node* a = engine.memory().node(old_id);
-  const Node* b = engine.memory().node(new_id);
-  if (!a || !b) return;
-  ++st->proposals;
-  const Pose2D rel = old_truth.inverse() * new_truth;  // new in old's frame, as the link
-  for (int k = 0; k < 2; ++k) {
-    RegistrationConfig rc = engine.config().registration;
-    rc.estimation = k == 0 ? EstimationType::k3d3d : EstimationType::kPnp;
-    RegistrationResult r;
-    if (!registerWords(a->words, b->words, &a->data.camera, &b->data.camera, rc, &r).ok() || !r.accepted) continue;
-    ++st->accepted[k];
-    const Pose2D err = rel.inverse() * r.transform.toPose2D();
-    st->correct[k] += err.norm() <= 0.5 && std::abs(err.theta) <= 10.0 * M_PI / 180.0;
-  }
-}
-
-bool isRevisit(const std::map<NodeId, Truth>& truth, NodeId id, const Truth& t, double radius) {
-  for (const auto& e : truth) {
-    if (e.first >= id) break;
-    const bool far_in_graph = e.second.session != t.session || id - e.first > 30;
-    if (far_in_graph && translationDistance(e.second.pose, t.pose) <= radius &&
-        angleDistance(e.second.pose, t.pose) <= M_PI / 4) {
-      return true;
-    }
-  }
-  return false;
-}
-
 /** DIR/groundtruth.tum, DIR/optimized.tum (aligned on the ground truth; node stamps) and
  *  DIR/closures.txt (ground-truth x y of both ends of each accepted loop closure). */
 void writeOutputs(const std::string& dir, const std::map<NodeId, Truth>& truth,
@@ -209,30 +141,23 @@ void writeOutputs(const std::string& dir, const std::map<NodeId, Truth>& truth,
   std::fclose(f);
 }
 
-}  // namespace
 
-int main(int argc, char** argv) {
-  Options o;
-  try {
-    if (!parse(argc, argv, &o)) throw std::invalid_argument("usage");
-  } catch (const std::exception&) {
-    std::fprintf(stderr, "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
-                         "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H] [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] [--json]\n");
-    return 2;
-  }
+const char kUsage[] =
+    "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
+    "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H] [--min-inliers I] "
+    "[--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] "
+    "[--json]\n";
+
+/** The simulator, the long-term store and the engine of a run. */
+struct Pipeline {
   sim::World world;
-  Status s = sim::loadWorldFile(o.world, &world);
-  if (s.ok() && !world.routes.count(o.route)) s = Status(StatusCode::kNotFound, "no route '" + o.route + "'");
-  sim::SimulatorConfig sc;
-  sc.seed = o.seed;
-  sc.camera.width = o.width;
-  sc.camera.height = o.height;
-  sc.camera.pitch = o.pitch;
   sim::Simulator simulator;
-  if (s.ok()) s = simulator.init(world, sc);
-  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());
   std::shared_ptr<SqliteStore> store;
-  if (s.ok()) store.reset(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());
+  EngineConfig cfg;
+  std::unique_ptr<Engine> engine;
+};
+
+EngineConfig engineConfig(const Options& o) {
   EngineConfig cfg;
   cfg.memory.time_limit = o.time_limit;
   cfg.use_vision = !o.laser_only;
@@ -243,173 +168,203 @@ int main(int argc, char** argv) {
   cfg.registration.estimation = o.estimation;
   cfg.registration.pnp_reprojection_error = o.pnp_error;
   cfg.loop_closure.vocabulary.rebuild_wait = o.rebuild_wait;
-  Engine engine(cfg, store);
-  if (s.ok()) s = engine.init(0.0);
-  if (!s.ok()) return std::fprintf(stderr, "splam_sim_eval: %s\n", s.toString().c_str()), 1;
+  return cfg;
+}
 
-  std::map<NodeId, Truth> truth;
-  std::map<NodeId, NodeId> closures;  // node -> matched node
-  std::map<NodeId, Pose2D> closure_links;  // the accepted link's transform
-  std::vector<double> times, feature_times, lc_times, words_per_node, points_per_node;
-  size_t wm_max = 0, proximity = 0;
-  std::map<std::string, int> rejections;
-  RefusalStats refusals;
-  RevisitStats revisit_stats;
-  EstimationStats estimation_stats;
-  double best_value = 0.0;
+/** Loads the world, starts the simulator, opens a fresh store at o.db and the engine. */
+Status setup(const Options& o, Pipeline* p) {
+  Status s = sim::loadWorldFile(o.world, &p->world);
+  if (s.ok() && !p->world.routes.count(o.route)) s = Status(StatusCode::kNotFound, "no route '" + o.route + "'");
+  sim::SimulatorConfig sc;
+  sc.seed = o.seed;
+  sc.camera.width = o.width;
+  sc.camera.height = o.height;
+  sc.camera.pitch = o.pitch;
+  if (s.ok()) s = p->simulator.init(p->world, sc);
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());
+  if (s.ok()) p->store.reset(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());
+  p->cfg = engineConfig(o);
+  p->engine.reset(new Engine(p->cfg, p->store));
+  if (s.ok()) s = p->engine->init(0.0);
+  return s;
+}
+
+/** At a true revisit: was the highest hypothesis a true place, proposed (>= H), closed? */
+void recordRevisit(const Options& o, const EngineStatistics& st, const Pose2D& now, RunStats* run) {
+  RevisitStats& rs = run->revisit_stats;
+  ++rs.revisits;
+  auto h = run->truth.find(st.highest_hypothesis);
+  if (h != run->truth.end() && samePlace(h->second.pose, now, o.revisit_radius)) {
+    ++rs.at_true_place;
+    rs.values.push_back(st.highest_value);
+  }
+  rs.proposed += st.highest_value >= o.threshold;
+  rs.closed += st.loop_closure_id != kNoNode;
+}
+
+/** Module times, words per node, WM size, proximity links. */
+void recordCosts(const Engine& engine, const EngineStatistics& st, RunStats* run) {
+  run->times.push_back(st.time_ms.at("total"));
+  if (st.time_ms.count("features")) run->feature_times.push_back(st.time_ms.at("features"));
+  if (st.time_ms.count("loop_closure")) run->lc_times.push_back(st.time_ms.at("loop_closure"));
+  if (const Node* n = engine.memory().node(st.node_id)) {
+    run->words_per_node.push_back(n->words.size());
+    int with_point = 0;
+    for (const VisualWord& w : n->words) with_point += w.has_point;
+    run->points_per_node.push_back(with_point);
+  }
+  run->wm_max = std::max(run->wm_max, st.wm_size);
+  run->proximity += st.proximity_links;
+}
+
+/** The accepted closure (and its link's transform), or why a proposal was refused. */
+void recordClosure(const Options& o, const Engine& engine, const EngineStatistics& st, const Pose2D& now,
+                   RunStats* run) {
+  if (st.loop_closure_id != kNoNode) {
+    run->closures[st.node_id] = st.loop_closure_id;
+    const Node* n = engine.memory().node(st.node_id);
+    if (n && n->links.count(st.loop_closure_id)) {
+      run->closure_links[st.node_id] = n->links.at(st.loop_closure_id).transform;  // match in new's frame
+    }
+  }
+  if (!st.loop_rejection.empty()) {
+    // Was the refused hypothesis a true revisit (within revisit_radius and 45 deg)?
+    auto h = run->truth.find(st.highest_hypothesis);
+    const bool same_place = h != run->truth.end() && samePlace(h->second.pose, now, o.revisit_radius);
+    ++run->rejections[(same_place ? "true place: " : "other place: ") + st.loop_rejection.substr(0, 48)];
+    if (same_place) describeRefusal(engine, st.node_id, st.highest_hypothesis, &run->refusals);
+  }
+}
+
+/** Everything about one new node (st.processed) made at simulated time `stamp`. */
+void recordNode(const Options& o, const Pipeline& p, const EngineStatistics& st, int session, double stamp,
+                RunStats* run) {
+  const Pose2D now = p.simulator.groundTruth();
+  run->truth[st.node_id] = {now, session, stamp};
+  if (st.highest_value >= o.threshold && run->truth.count(st.highest_hypothesis)) {
+    compareEstimations(*p.engine, st.highest_hypothesis, st.node_id, run->truth.at(st.highest_hypothesis).pose,
+                       now, &run->estimation_stats);
+  }
+  if (isRevisit(run->truth, st.node_id, run->truth[st.node_id], o.revisit_radius)) recordRevisit(o, st, now, run);
+  recordCosts(*p.engine, st, run);
+  recordClosure(o, *p.engine, st, now, run);
+  run->best_value = std::max(run->best_value, st.highest_value);
+}
+
+/** One session along the route, lockstep: a frame every acquisition period once a scan exists.
+ *  Sessions after the first start near the first one's start (carried back to the charger). */
+void runSession(const Options& o, int session, Pipeline* p, RunStats* run) {
+  sim::Simulator& simulator = p->simulator;
+  if (session > 0) {
+    simulator.teleport(p->world.start_pose * Pose2D(0.3, 0.2, 0.1));
+    simulator.resetOdometry();
+    p->engine->newSession(simulator.time());
+  }
+  sim::RouteFollower route(p->world.routes.at(o.route), sim::RouteConfig());
   sim::LaserScanData scan;
-  for (int session = 0; session < o.sessions; ++session) {
-    if (session > 0) {  // carried back to the charger: a new session starts near the first one's start
-      simulator.teleport(world.start_pose * Pose2D(0.3, 0.2, 0.1));
-      simulator.resetOdometry();
-      engine.newSession(simulator.time());
+  double last = -1e9;
+  bool have_scan = false;
+  while (true) {
+    double v = 0, w = 0;
+    if (!route.command(simulator.groundTruth(), &v, &w)) break;
+    simulator.setCommand(v, w);
+    const sim::StepEvents e = simulator.step();
+    if (e.scan) {
+      simulator.scan(&scan);
+      have_scan = true;
     }
-    sim::RouteFollower route(world.routes.at(o.route), sim::RouteConfig());
-    double last = -1e9;
-    bool have_scan = false;
-    while (true) {
-      double v = 0, w = 0;
-      if (!route.command(simulator.groundTruth(), &v, &w)) break;
-      simulator.setCommand(v, w);
-      const sim::StepEvents e = simulator.step();
-      if (e.scan) {
-        simulator.scan(&scan);
-        have_scan = true;
-      }
-      if (!e.camera || !have_scan || simulator.time() - last < cfg.acquisition_period) continue;
-      last = simulator.time();
-      const EngineStatistics st = engine.process(makeFrame(simulator, scan, cfg.use_vision));
-      if (!st.processed) continue;
-      truth[st.node_id] = {simulator.groundTruth(), session, last};
-      if (st.highest_value >= o.threshold && truth.count(st.highest_hypothesis)) {
-        compareEstimations(engine, st.highest_hypothesis, st.node_id, truth.at(st.highest_hypothesis).pose,
-                           simulator.groundTruth(), &estimation_stats);
-      }
-      if (isRevisit(truth, st.node_id, truth[st.node_id], o.revisit_radius)) {
-        ++revisit_stats.revisits;
-        auto h = truth.find(st.highest_hypothesis);
-        if (h != truth.end() && translationDistance(h->second.pose, simulator.groundTruth()) <= o.revisit_radius &&
-            angleDistance(h->second.pose, simulator.groundTruth()) <= M_PI / 4) {
-          ++revisit_stats.at_true_place;
-          revisit_stats.values.push_back(st.highest_value);
-        }
-        revisit_stats.proposed += st.highest_value >= o.threshold;
-        revisit_stats.closed += st.loop_closure_id != kNoNode;
-      }
-      times.push_back(st.time_ms.at("total"));
-      if (st.time_ms.count("features")) feature_times.push_back(st.time_ms.at("features"));
-      if (st.time_ms.count("loop_closure")) lc_times.push_back(st.time_ms.at("loop_closure"));
-      if (const Node* n = engine.memory().node(st.node_id)) {
-        words_per_node.push_back(n->words.size());
-        int with_point = 0;
-        for (const VisualWord& w : n->words) with_point += w.has_point;
-        points_per_node.push_back(with_point);
-      }
-      wm_max = std::max(wm_max, st.wm_size);
-      proximity += st.proximity_links;
-      if (st.loop_closure_id != kNoNode) {
-        closures[st.node_id] = st.loop_closure_id;
-        const Node* n = engine.memory().node(st.node_id);
-        if (n && n->links.count(st.loop_closure_id)) {
-          closure_links[st.node_id] = n->links.at(st.loop_closure_id).transform;  // match in new's frame
-        }
-      }
-      if (!st.loop_rejection.empty()) {
-        // Was the refused hypothesis a true revisit (within revisit_radius and 45 deg)?
-        auto h = truth.find(st.highest_hypothesis);
-        const bool same_place = h != truth.end() &&
-                                translationDistance(h->second.pose, simulator.groundTruth()) <= o.revisit_radius &&
-                                angleDistance(h->second.pose, simulator.groundTruth()) <= M_PI / 4;
-        ++rejections[(same_place ? "true place: " : "other place: ") + st.loop_rejection.substr(0, 48)];
-        if (same_place) describeRefusal(engine, st.node_id, st.highest_hypothesis, &refusals);
-      }
-      best_value = std::max(best_value, st.highest_value);
-    }
+    if (!e.camera || !have_scan || simulator.time() - last < p->cfg.acquisition_period) continue;
+    last = simulator.time();
+    const EngineStatistics st = p->engine->process(makeFrame(simulator, scan, p->cfg.use_vision));
+    if (st.processed) recordNode(o, *p, st, session, last, run);
   }
-  // A true revisit (for recall): an earlier node (another session, or 30+ nodes back) within the
-  // radius, facing within 45 deg (the camera looks forward).
-  auto near = [&](const Truth& a, const Truth& b) {
-    return translationDistance(a.pose, b.pose) <= o.revisit_radius && angleDistance(a.pose, b.pose) <= M_PI / 4;
-  };
-  size_t revisits = 0, true_closures = 0, revisits_closed = 0;
-  for (const auto& kv : truth) {
-    bool revisit = false;
-    for (const auto& earlier : truth) {
-      if (earlier.first >= kv.first) break;
-      const bool far_in_graph = earlier.second.session != kv.second.session || kv.first - earlier.first > 30;
-      if (far_in_graph && near(kv.second, earlier.second)) { revisit = true; break; }
-    }
-    revisits += revisit;
-    // A closure is true when its transform agrees with the ground-truth relative pose.
-    auto c = closures.find(kv.first);
-    auto l = closure_links.find(kv.first);
-    bool correct = false;
-    if (c != closures.end() && l != closure_links.end() && truth.count(c->second)) {
-      const Pose2D rel = kv.second.pose.inverse() * truth.at(c->second).pose;
-      const Pose2D err = rel.inverse() * l->second;
-      correct = err.norm() <= 0.5 && std::abs(err.theta) <= 10.0 * M_PI / 180.0;
-    }
-    if (correct) {
-      ++true_closures;
-      revisits_closed += revisit;
-    }
-  }
+}
+
+/** The closures' and revisits' scores and the final (global) map against the ground truth. */
+Score score(const Options& o, const RunStats& run, const Engine& engine) {
+  Score sc;
+  scoreClosures(run, o.revisit_radius, &sc);
   GraphSnapshot graph;
-  std::map<NodeId, Pose2D> poses;
-  engine.globalMap(&graph, &poses);
-  std::vector<Pose2D> est, gt;
-  std::set<int> sessions_in_map;
-  for (const auto& kv : poses) {
-    if (!truth.count(kv.first)) continue;
-    est.push_back(kv.second);
-    gt.push_back(truth.at(kv.first).pose);
-    sessions_in_map.insert(truth.at(kv.first).session);
+  engine.globalMap(&graph, &sc.poses);
+  std::set<int> sessions;
+  for (const auto& kv : sc.poses) {
+    if (!run.truth.count(kv.first)) continue;
+    sc.est.push_back(kv.second);
+    sc.gt.push_back(run.truth.at(kv.first).pose);
+    sessions.insert(run.truth.at(kv.first).session);
   }
-  if (!o.out.empty()) writeOutputs(o.out, truth, poses, closures);
-  auto quantile = [](std::vector<double> v, double q) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, size_t(q * (v.size() - 1) + 0.5))];
-  };
-  const double med = quantile(times, 0.5), p99 = quantile(times, 0.99);
-  const double feat_med = quantile(feature_times, 0.5), feat_p99 = quantile(feature_times, 0.99);
-  const double precision = closures.empty() ? 1.0 : double(true_closures) / closures.size();
-  const double recall = revisits ? double(revisits_closed) / revisits : 0.0;
-  const double ate = absoluteTrajectoryError(est, gt);
-  std::printf("sessions %d, nodes %zu, collisions %d; loop closures %zu (%zu true), true revisits %zu, "
-              "closed %zu; proximity links %zu\n", o.sessions, truth.size(), simulator.collisions(),
-              closures.size(), true_closures, revisits, revisits_closed, proximity);
-  std::printf("precision %.3f, recall %.3f; final map: %zu nodes from %zu session(s), ATE %.3f m\n", precision,
-              recall, est.size(), sessions_in_map.size(), ate);
-  std::printf("iteration time median %.1f ms, p99 %.1f ms (T = %.0f ms), WM max %zu; features median %.1f ms, "
-              "p99 %.1f ms\n", med, p99, o.time_limit * 1000, wm_max, feat_med, feat_p99);
-  std::printf("loop closure (likelihood, Bayes filter, registration, ICP) median %.1f ms, p99 %.1f ms; words per "
-              "node median %.0f, with a 3D point %.0f\n", quantile(lc_times, 0.5), quantile(lc_times, 0.99),
-              quantile(words_per_node, 0.5), quantile(points_per_node, 0.5));
-  std::printf("highest hypothesis value seen %.3f; refused proposals:", best_value);
-  for (const auto& kv : rejections) std::printf(" [%s] x%d", kv.first.c_str(), kv.second);
-  std::printf("\n");
-  if (refusals.count > 0) {
-    std::printf("refused true-place proposals: %d; per node pair (mean): words %.1f and %.1f, with 3D points %.1f "
-                "and %.1f, unique common words %.1f, of which with 3D points in both %.1f\n", refusals.count,
-                refusals.words[0] / refusals.count, refusals.words[1] / refusals.count,
-                refusals.points[0] / refusals.count, refusals.points[1] / refusals.count,
-                refusals.common / refusals.count, refusals.common3d / refusals.count);
-  }
-  std::printf("at true revisits: %d nodes, highest hypothesis a true place at %d (value median %.3f, p90 %.3f), "
-              "value >= H %d, closure accepted %d\n", revisit_stats.revisits, revisit_stats.at_true_place,
-              quantile(revisit_stats.values, 0.5), quantile(revisit_stats.values, 0.9), revisit_stats.proposed,
-              revisit_stats.closed);
-  std::printf("same proposals, registration alone (no ICP): %d proposals; 3d3d accepts %d (%d true), pnp %d (%d true)\n",
-              estimation_stats.proposals, estimation_stats.accepted[0], estimation_stats.correct[0],
-              estimation_stats.accepted[1], estimation_stats.correct[1]);
-  if (o.json) {
+  sc.sessions_in_map = sessions.size();
+  return sc;
+}
+
+/** Closures, precision / recall, ATE, times (the first four lines) and, with --json, one JSON line. */
+void printSummary(const Options& o, const RunStats& run, const Score& sc, int collisions, bool json_line) {
+  const double med = quantile(run.times, 0.5), p99 = quantile(run.times, 0.99);
+  const double feat_med = quantile(run.feature_times, 0.5), feat_p99 = quantile(run.feature_times, 0.99);
+  const double precision = run.closures.empty() ? 1.0 : double(sc.true_closures) / run.closures.size();
+  const double recall = sc.revisits ? double(sc.revisits_closed) / sc.revisits : 0.0;
+  const double ate = absoluteTrajectoryError(sc.est, sc.gt);
+  if (json_line) {
     std::printf("{\"nodes\": %zu, \"loop_closures\": %zu, \"true_loop_closures\": %zu, \"true_revisits\": %zu, "
                 "\"precision\": %.4f, \"recall\": %.4f, \"proximity_links\": %zu, \"sessions_joined\": %zu, "
                 "\"ate_m\": %.4f, \"time_ms_median\": %.2f, \"time_ms_p99\": %.2f, \"wm_size_max\": %zu, "
                 "\"features_ms_median\": %.2f}\n",
-                truth.size(), closures.size(), true_closures, revisits, precision, recall, proximity,
-                sessions_in_map.size(), ate, med, p99, wm_max, feat_med);
+                run.truth.size(), run.closures.size(), sc.true_closures, sc.revisits, precision, recall,
+                run.proximity, sc.sessions_in_map, ate, med, p99, run.wm_max, feat_med);
+    return;
   }
+  std::printf("sessions %d, nodes %zu, collisions %d; loop closures %zu (%zu true), true revisits %zu, "
+              "closed %zu; proximity links %zu\n", o.sessions, run.truth.size(), collisions,
+              run.closures.size(), sc.true_closures, sc.revisits, sc.revisits_closed, run.proximity);
+  std::printf("precision %.3f, recall %.3f; final map: %zu nodes from %zu session(s), ATE %.3f m\n", precision,
+              recall, sc.est.size(), sc.sessions_in_map, ate);
+  std::printf("iteration time median %.1f ms, p99 %.1f ms (T = %.0f ms), WM max %zu; features median %.1f ms, "
+              "p99 %.1f ms\n", med, p99, o.time_limit * 1000, run.wm_max, feat_med, feat_p99);
+  std::printf("loop closure (likelihood, Bayes filter, registration, ICP) median %.1f ms, p99 %.1f ms; words per "
+              "node median %.0f, with a 3D point %.0f\n", quantile(run.lc_times, 0.5), quantile(run.lc_times, 0.99),
+              quantile(run.words_per_node, 0.5), quantile(run.points_per_node, 0.5));
+}
+
+/** Refused proposals, where true revisits were lost, and both estimations on the same proposals. */
+void printDiagnostics(const RunStats& run) {
+  std::printf("highest hypothesis value seen %.3f; refused proposals:", run.best_value);
+  for (const auto& kv : run.rejections) std::printf(" [%s] x%d", kv.first.c_str(), kv.second);
+  std::printf("\n");
+  const RefusalStats& rf = run.refusals;
+  if (rf.count > 0) {
+    std::printf("refused true-place proposals: %d; per node pair (mean): words %.1f and %.1f, with 3D points %.1f "
+                "and %.1f, unique common words %.1f, of which with 3D points in both %.1f\n", rf.count,
+                rf.words[0] / rf.count, rf.words[1] / rf.count, rf.points[0] / rf.count, rf.points[1] / rf.count,
+                rf.common / rf.count, rf.common3d / rf.count);
+  }
+  const RevisitStats& rs = run.revisit_stats;
+  std::printf("at true revisits: %d nodes, highest hypothesis a true place at %d (value median %.3f, p90 %.3f), "
+              "value >= H %d, closure accepted %d\n", rs.revisits, rs.at_true_place, quantile(rs.values, 0.5),
+              quantile(rs.values, 0.9), rs.proposed, rs.closed);
+  const EstimationStats& es = run.estimation_stats;
+  std::printf("same proposals, registration alone (no ICP): %d proposals; 3d3d accepts %d (%d true), pnp %d (%d true)\n",
+              es.proposals, es.accepted[0], es.correct[0], es.accepted[1], es.correct[1]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  try {
+    if (!parse(argc, argv, &o)) throw std::invalid_argument("usage");
+  } catch (const std::exception&) {
+    std::fprintf(stderr, "%s", kUsage);
+    return 2;
+  }
+  Pipeline p;
+  const Status s = setup(o, &p);
+  if (!s.ok()) return std::fprintf(stderr, "splam_sim_eval: %s\n", s.toString().c_str()), 1;
+  RunStats run;
+  for (int session = 0; session < o.sessions; ++session) runSession(o, session, &p, &run);
+  const Score sc = score(o, run, *p.engine);
+  if (!o.out.empty()) writeOutputs(o.out, run.truth, sc.poses, run.closures);
+  printSummary(o, run, sc, p.simulator.collisions(), false);
+  printDiagnostics(run);
+  if (o.json) printSummary(o, run, sc, p.simulator.collisions(), true);
   return 0;
 }

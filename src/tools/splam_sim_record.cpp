@@ -176,37 +176,32 @@ class Recorder {
   int frames_ = 0;
 };
 
-}  // namespace
 
-int main(int argc, char** argv) {
-  Options o;
-  if (!parseArgs(argc, argv, &o)) {
-    std::fprintf(stderr, "usage: splam_sim_record (--out DIR | --bag OUT.bag | both) [--world FILE] [--route NAME] "
-                         "[--seed N] [--max-time S] [--camera-rate HZ] [--width W --height H] [--reset-at S]\n");
-    return 2;
-  }
-  sim::World world;
-  Status s = sim::loadWorldFile(o.world, &world);
-  if (s.ok() && !world.routes.count(o.route)) s = Status(StatusCode::kNotFound, o.world + ": no route '" + o.route + "'");
-  sim::Simulator simulator;
+const char kUsage[] =
+    "usage: splam_sim_record (--out DIR | --bag OUT.bag | both) [--world FILE] [--route NAME] "
+    "[--seed N] [--max-time S] [--camera-rate HZ] [--width W --height H] [--reset-at S]\n";
+
+/** Prints a failed status on stderr; true when it failed. */
+bool failed(const Status& s) {
+  if (s.ok()) return false;
+  std::fprintf(stderr, "%s\n", s.toString().c_str());
+  return true;
+}
+
+/** Loads the world (which must have the route) and starts the simulator; warnings on stderr. */
+Status setup(const Options& o, sim::World* world, sim::Simulator* simulator) {
+  Status s = sim::loadWorldFile(o.world, world);
+  if (s.ok() && !world->routes.count(o.route)) s = Status(StatusCode::kNotFound, o.world + ": no route '" + o.route + "'");
   std::vector<std::string> warnings;
-  if (s.ok()) s = simulator.init(world, o.config, &warnings);
+  if (s.ok()) s = simulator->init(*world, o.config, &warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  if (!s.ok()) {
-    std::fprintf(stderr, "%s\n", s.toString().c_str());
-    return 1;
-  }
-  Recorder rec(o.out, simulator);
-  if (!o.out.empty() && !rec.open()) {
-    std::fprintf(stderr, "cannot write into %s\n", o.out.c_str());
-    return 1;
-  }
-  splam_mm::bridge::SimBagWriter bag;
-  if (!o.bag.empty() && !(s = bag.open(o.bag, simulator)).ok()) {
-    std::fprintf(stderr, "%s\n", s.toString().c_str());
-    return 1;
-  }
-  sim::RouteFollower route(world.routes.at(o.route), sim::RouteConfig());
+  return s;
+}
+
+/** Drives the route until its end or --max-time, writing every sensor to both outputs (each does
+ *  nothing unless opened). False when images cannot be written. */
+bool record(const Options& o, sim::Simulator& simulator, sim::RouteFollower& route, Recorder& rec,
+            splam_mm::bridge::SimBagWriter& bag) {
   sim::RgbdImage img;
   sim::LaserScanData scan;
   bool reset_done = false;
@@ -232,17 +227,31 @@ int main(int argc, char** argv) {
     if (e.camera) {
       simulator.renderCamera(&img);
       bag.frame(t, img);
-      if (!rec.frame(t, img)) {
-        std::fprintf(stderr, "cannot write images into %s\n", o.out.c_str());
-        return 1;
-      }
+      if (!rec.frame(t, img)) return false;
     }
   }
-  rec.readme();
-  if (!o.bag.empty() && !(s = bag.close()).ok()) {
-    std::fprintf(stderr, "%s\n", s.toString().c_str());
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (!parseArgs(argc, argv, &o)) return std::fprintf(stderr, "%s", kUsage), 2;
+  sim::World world;
+  sim::Simulator simulator;
+  if (failed(setup(o, &world, &simulator))) return 1;
+  Recorder rec(o.out, simulator);
+  if (!o.out.empty() && !rec.open()) return std::fprintf(stderr, "cannot write into %s\n", o.out.c_str()), 1;
+  splam_mm::bridge::SimBagWriter bag;
+  if (!o.bag.empty() && failed(bag.open(o.bag, simulator))) return 1;
+  sim::RouteFollower route(world.routes.at(o.route), sim::RouteConfig());
+  if (!record(o, simulator, route, rec, bag)) {
+    std::fprintf(stderr, "cannot write images into %s\n", o.out.c_str());
     return 1;
   }
+  rec.readme();
+  if (!o.bag.empty() && failed(bag.close())) return 1;
   std::printf("recorded %d frames, %.1f s of route '%s' (%s), %d collisions -> %s\n", rec.frames(), simulator.time(),
               o.route.c_str(), route.done() ? "completed" : "stopped at --max-time", simulator.collisions(),
               (o.out.empty() ? o.bag : o.out).c_str());
