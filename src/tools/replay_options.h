@@ -21,7 +21,7 @@ struct ReplayOptions {
    *  engine's constant variances), 1 translation only (--odom-model-translation, the default with
    *  --odom-noise), 2 translation and rotation (--odom-model), 3 translation and the rotation's
    *  random part only, without the systematic heading drift (--odom-model-random-rotation). */
-  int odom_model = -1;
+  int odom_model = 1;
   int toro_principal_clamp = -1;  // --toro-principal-clamp 1 / --toro-axis-clamp 0; -1 = the default
   /** --carmen-profile / --no-carmen-profile: the CARMEN proximity profile (L 2.0 m, C 0.5, 3.0 m
    *  initial matching distance, 2.5 m correction limit, information scale 0.3); -1 = default (on

@@ -15,6 +15,7 @@
 #include <map>
 #include <vector>
 
+#include "splam_mm/core/geometry/trajectory.h"
 #include "splam_mm/core/memory/graph.h"
 #include "replay_link_errors.h"
 
@@ -30,13 +31,8 @@ struct RpePair {
 inline std::vector<RpePair> rpePairs(const std::vector<core::Pose2D>& est, const std::vector<core::Pose2D>& gt) {
   std::vector<RpePair> out;
   const size_t n = std::min(est.size(), gt.size());
-  std::vector<double> travel(n, 0.0);
-  for (size_t i = 1; i < n; ++i) travel[i] = travel[i - 1] + core::translationDistance(gt[i - 1], gt[i]);
-  size_t j = 0;
-  for (size_t i = 0; i < n; ++i) {
-    j = std::max(j, i + 1);
-    while (j < n && travel[j] - travel[i] < 1.0) ++j;
-    if (j >= n) break;
+  for (const auto& ij : core::relativePosePairs(std::vector<core::Pose2D>(gt.begin(), gt.begin() + n))) {
+    const size_t i = ij.first, j = ij.second;
     const core::Pose2D g = gt[i].inverse() * gt[j], m = est[i].inverse() * est[j];
     RpePair p;
     p.i = i;

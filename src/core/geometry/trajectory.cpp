@@ -39,18 +39,28 @@ double absoluteTrajectoryError(const std::vector<Pose2D>& est, const std::vector
   return std::sqrt(sum / static_cast<double>(n));
 }
 
-RelativeError relativePoseError(const std::vector<Pose2D>& est, const std::vector<Pose2D>& gt,
-                                double min_travel) {
-  RelativeError r;
-  const size_t n = std::min(est.size(), gt.size());
+std::vector<std::pair<size_t, size_t>> relativePosePairs(const std::vector<Pose2D>& gt, double min_travel) {
+  std::vector<std::pair<size_t, size_t>> out;
+  const size_t n = gt.size();
   std::vector<double> travel(n, 0.0);
   for (size_t i = 1; i < n; ++i) travel[i] = travel[i - 1] + translationDistance(gt[i - 1], gt[i]);
-  std::vector<double> te, re;
   size_t j = 0;
   for (size_t i = 0; i < n; ++i) {
     j = std::max(j, i + 1);
     while (j < n && travel[j] - travel[i] < min_travel) ++j;
     if (j >= n) break;
+    out.emplace_back(i, j);
+  }
+  return out;
+}
+
+RelativeError relativePoseError(const std::vector<Pose2D>& est, const std::vector<Pose2D>& gt,
+                                double min_travel) {
+  RelativeError r;
+  const size_t n = std::min(est.size(), gt.size());
+  std::vector<double> te, re;
+  for (const auto& ij : relativePosePairs(std::vector<Pose2D>(gt.begin(), gt.begin() + n), min_travel)) {
+    const size_t i = ij.first, j = ij.second;
     const Pose2D e = (gt[i].inverse() * gt[j]).inverse() * (est[i].inverse() * est[j]);
     te.push_back(e.norm());
     re.push_back(std::abs(e.theta) * 180.0 / M_PI);

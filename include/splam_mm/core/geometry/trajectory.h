@@ -6,6 +6,7 @@
 #include <ostream>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "splam_mm/core/common/status.h"
@@ -31,8 +32,12 @@ struct RelativeError {
   size_t pairs = 0;
 };
 
-/** For each i, the first later j with at least `min_travel` m of ground-truth path between them;
- *  error of (GT_i^-1 GT_j)^-1 (EST_i^-1 EST_j): translation (m) and rotation (deg). */
+/** The pairs of the relative pose error: for each i, the first later j with at least `min_travel`
+ *  m of ground-truth path between them (indices into `truth`). */
+std::vector<std::pair<size_t, size_t>> relativePosePairs(const std::vector<Pose2D>& truth, double min_travel = 1.0);
+
+/** Over relativePosePairs(truth, min_travel): error of (GT_i^-1 GT_j)^-1 (EST_i^-1 EST_j),
+ *  translation (m) and rotation (deg). */
 RelativeError relativePoseError(const std::vector<Pose2D>& estimate, const std::vector<Pose2D>& truth,
                                 double min_travel = 1.0);
 
