@@ -1,7 +1,8 @@
 // Consecutive-scan registration against a CARMEN log's corrected poses (issue 5, the RPE floor):
 //   splam_scan_check --carmen LOG [--period S] [--map-nodes K] [--beams gmapping|inclusive|centered]
 //                    [--laser-offset M] [--truth-guess] [--seed N] [--stretch M] [--max-range M]
-//                    [--normal-neighbors K]
+//                    [--normal-neighbors K] [--fusion-oracle] [--consistency K [--passes N]
+//                    [--damping D] [--likelihood-field RES] [--likelihood-sigma M] [--print-corrections]]
 // Picks the scans the replay turns into nodes (acquisition period S, default the engine's 1 s, and
 // motion), registers each against the previous one (K <= 1) or against the previous K scans placed
 // at their chained poses (the engine's scan-to-local-map neighbor link, K default 4) with the
@@ -17,6 +18,14 @@
 // deg from -90 + step/2. --laser-offset M: the laser is M metres ahead of the pose frame.
 // --max-range M: readings at or beyond M are dropped (toLaserScan, default 40 m); --normal-neighbors K:
 // icp/normal_neighbors.
+// --fusion-oracle: also the lowest RPE of a chain whose increments blend the registrations with the
+// noisy odometry by fixed per-axis weights, the weights searched with the truth known (fusionOracle).
+// --consistency K [--passes N] [--damping D] [--likelihood-field RES [--likelihood-sigma M]]
+// [--print-corrections]: instead of the chain, registers every scan against its K neighbours on each
+// side at the corrected poses (scanConsistency, src/tools/scan_consistency.h) and prints per pass the
+// RMS of the corrections (along / lateral in the scan's frame, heading) and the RPE of the moved poses
+// against the corrected ones, then their lag curve; --print-corrections lists pass 1 per scan
+// (`scan i along lateral heading_deg translation_constraint`).
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -28,6 +37,7 @@
 #include "splam_mm/core/laser/carmen_log.h"
 #include "splam_mm/core/laser/proximity_detection.h"
 #include "replay_link_errors.h"
+#include "scan_consistency.h"
 
 using namespace splam_mm::core;
 using splam_mm::tools::meanOf;
@@ -35,19 +45,28 @@ using splam_mm::tools::percentile;
 
 namespace {
 
+splam_mm::tools::ScanConsistencyConfig noConsistency() {
+  splam_mm::tools::ScanConsistencyConfig c;
+  c.neighbors = 0;
+  return c;
+}
+
 struct Options {
   std::string carmen, beams = "gmapping";
   double period = EngineConfig().acquisition_period, laser_offset = 0.0, stretch = 5.0, max_range = 40.0;
   int normal_neighbors = IcpConfig().normal_neighbors;
   int map_nodes = 4;
   unsigned seed = 1;
-  bool truth_guess = false;
+  bool truth_guess = false, fusion_oracle = false, print_corrections = false;
+  splam_mm::tools::ScanConsistencyConfig consistency = noConsistency();  // neighbors 0: not measured
 };
 
 bool parse(int argc, char** argv, Options* o) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--truth-guess") { o->truth_guess = true; continue; }
+    if (a == "--fusion-oracle") { o->fusion_oracle = true; continue; }
+    if (a == "--print-corrections") { o->print_corrections = true; continue; }
     if (i + 1 >= argc) return false;
     const std::string v = argv[++i];
     if (a == "--carmen") o->carmen = v;
@@ -59,7 +78,17 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--stretch") o->stretch = std::stod(v);
     else if (a == "--max-range") o->max_range = std::stod(v);
     else if (a == "--normal-neighbors") o->normal_neighbors = std::stoi(v);
+    else if (a == "--consistency") o->consistency.neighbors = std::stoi(v);
+    else if (a == "--passes") o->consistency.passes = std::stoi(v);
+    else if (a == "--damping") o->consistency.damping = std::stod(v);
+    else if (a == "--likelihood-field") o->consistency.likelihood_resolution = std::stod(v);
+    else if (a == "--likelihood-sigma") o->consistency.likelihood_sigma = std::stod(v);
     else return false;
+  }
+  const auto& c = o->consistency;
+  if (c.neighbors < 0 || c.passes < 1 || !(c.damping > 0.0 && c.damping <= 1.0) || c.likelihood_resolution < 0.0 ||
+      !(c.likelihood_sigma > 0.0)) {
+    return false;
   }
   return !o->carmen.empty() && (o->beams == "gmapping" || o->beams == "inclusive" || o->beams == "centered");
 }
@@ -118,6 +147,7 @@ double standardError(const std::vector<double>& v) {
 
 struct PairErrors {
   std::vector<double> trans, rot_deg, ex, ey, eth_deg, chi2;
+  std::vector<Pose2D> steps;  // the chained increments
   double dot = 0.0, gt_sq = 0.0;
   int accepted = 0, failed = 0;
 };
@@ -128,7 +158,7 @@ std::vector<Pose2D> chain(const Selected& s, const Options& o, PairErrors* pe) {
   ic.normal_neighbors = o.normal_neighbors;
   const Icp2D icp(ic);
   std::map<NodeId, Pose2D> poses{{0, Pose2D()}};
-  const ScanProvider scans = [&s](NodeId i) { return i < s.scans.size() ? &s.scans[i] : nullptr; };
+  const ScanProvider scans = [&s](NodeId i) { return i >= 0 && static_cast<size_t>(i) < s.scans.size() ? &s.scans[i] : nullptr; };
   std::vector<Pose2D> chained{Pose2D()};
   for (size_t i = 1; i < s.scans.size(); ++i) {
     const Pose2D gt = s.truth[i - 1].inverse() * s.truth[i];
@@ -155,6 +185,7 @@ std::vector<Pose2D> chain(const Selected& s, const Options& o, PairErrors* pe) {
     } else {
       ++pe->failed;
     }
+    pe->steps.push_back(rel);
     chained.push_back(chained.back() * rel);
     poses[i] = chained.back();
   }
@@ -215,6 +246,50 @@ void lags(const std::vector<Pose2D>& est, const std::vector<Pose2D>& gt) {
               std::sqrt(std::max(0.0, abc(0)) / 4), std::sqrt(std::max(0.0, abc(1))));
 }
 
+double rms(const std::vector<double>& v) {
+  double q = 0.0;
+  for (double x : v) q += x * x;
+  return v.empty() ? 0.0 : std::sqrt(q / v.size());
+}
+
+// --consistency: the corrections the scans ask of the corrected poses, pass by pass.
+void consistency(const Selected& s, const Options& o) {
+  splam_mm::tools::ScanConsistencyConfig c = o.consistency;
+  c.icp = EngineConfig().icp;
+  c.icp.normal_neighbors = o.normal_neighbors;
+  const auto passes = splam_mm::tools::scanConsistency(s.scans, s.truth, c);
+  for (size_t k = 0; k < passes.size(); ++k) {
+    std::vector<double> along, lateral, heading;
+    for (size_t i = 0; i < passes[k].corrections.size(); ++i) {
+      const auto& sc = passes[k].corrections[i];
+      if (!sc.accepted) continue;
+      along.push_back(sc.correction.x);
+      lateral.push_back(sc.correction.y);
+      heading.push_back(sc.correction.theta * 180.0 / M_PI);
+      if (k == 0 && o.print_corrections) {
+        std::printf("scan %zu %+.4f %+.4f %+.3f %.4f\n", i, sc.correction.x, sc.correction.y,
+                    sc.correction.theta * 180.0 / M_PI, sc.translation_constraint);
+      }
+    }
+    const RelativeError re = relativePoseError(passes[k].poses, s.truth);
+    std::printf("consistency K %d pass %zu: corrections RMS along %.4f lateral %.4f m heading %.3f deg (%zu of %zu "
+                "refused); RPE of the moved poses vs corrected %.4f +- %.4f m, %.3f deg\n", c.neighbors, k + 1,
+                rms(along), rms(lateral), rms(heading), s.scans.size() - along.size(), s.scans.size(), re.trans_mean,
+                re.trans_std, re.rot_mean);
+  }
+  if (!passes.empty()) lags(passes.back().poses, s.truth);
+}
+
+// --fusion-oracle: the chain's increments blended with the odometry, best fixed weights.
+void fusion(const Selected& s, const PairErrors& pe) {
+  std::vector<Pose2D> odom;
+  for (size_t i = 1; i < s.odom.size(); ++i) odom.push_back(s.odom[i - 1].inverse() * s.odom[i]);
+  const splam_mm::tools::FusionOracle f = splam_mm::tools::fusionOracle(pe.steps, odom, s.truth);
+  std::printf("fusion oracle (fixed weights of the registrations, searched against the truth): along %.1f lateral "
+              "%.1f heading %.1f: RPE %.4f +- %.4f m, %.3f deg\n", f.w_x, f.w_y, f.w_theta, f.rpe.trans_mean,
+              f.rpe.trans_std, f.rpe.rot_mean);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -223,7 +298,9 @@ int main(int argc, char** argv) {
     if (!parse(argc, argv, &o)) {
       std::fprintf(stderr, "usage: splam_scan_check --carmen LOG [--period S] [--map-nodes K] "
                            "[--beams gmapping|inclusive|centered] [--laser-offset M] [--truth-guess] "
-                           "[--seed N] [--stretch M] [--max-range M] [--normal-neighbors K]\n");
+                           "[--seed N] [--stretch M] [--max-range M] [--normal-neighbors K] [--fusion-oracle] "
+                           "[--consistency K [--passes N] [--damping D] [--likelihood-field RES] "
+                           "[--likelihood-sigma M] [--print-corrections]]\n");
       return 2;
     }
   } catch (const std::exception&) {
@@ -237,6 +314,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   const Selected s = select(log, o);
+  if (o.consistency.neighbors > 0) {
+    consistency(s, o);
+    return 0;
+  }
   PairErrors pe;
   const std::vector<Pose2D> est = chain(s, o, &pe);
   std::printf("scans %zu, selected %zu, pairs accepted %d, refused %d (K %d, beams %s, laser offset %.3f m, %s guess)\n",
@@ -254,6 +335,7 @@ int main(int argc, char** argv) {
   std::printf("chained registrations: RPE %.4f +- %.4f m, %.3f deg; ATE %.3f m\n", re.trans_mean, re.trans_std,
               re.rot_mean, absoluteTrajectoryError(est, s.truth));
   lags(est, s.truth);
+  if (o.fusion_oracle) fusion(s, pe);
   std::printf("noisy odometry (seed %u): RPE %.4f +- %.4f m, %.3f deg\n", o.seed, ro.trans_mean, ro.trans_std,
               ro.rot_mean);
   return 0;
