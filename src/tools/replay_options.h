@@ -22,6 +22,14 @@ struct ReplayOptions {
    *  --odom-noise), 2 translation and rotation (--odom-model), 3 translation and the rotation's
    *  random part only, without the systematic heading drift (--odom-model-random-rotation). */
   int odom_model = 1;
+  /** --noise-per-scan: the --odom-noise model stepped once per laser frame, as before the CARMEN ODOM
+   *  lines were read (default: once per odometry message, ODOM lines and laser lines in file order). */
+  bool noise_per_scan = false;
+  /** Set by the replay from the input, not an option: sqrt(sum d_step^2 / sum d_frame^2) over the
+   *  clean odometry, d_step the distance of each noise step and d_frame that between consecutive
+   *  frames (1 when the noise steps once per frame). The random part of the noise over a frame has
+   *  this share of model * d_frame, and the engine's odometry covariance is scaled by it. */
+  double odom_step_ratio = 1.0;
   int toro_principal_clamp = -1;  // --toro-principal-clamp 1 / --toro-axis-clamp 0; -1 = the default
   /** --carmen-profile / --no-carmen-profile: the CARMEN proximity profile (L 2.0 m, C 0.5, 3.0 m
    *  initial matching distance, 2.5 m correction limit, information scale 0.3); -1 = default (on
@@ -67,6 +75,7 @@ inline int replayUsage(const char* why) {
 inline bool parseReplayFlag(const std::string& a, ReplayOptions* o) {
   if (a == "--odom-noise") o->odom_noise = true;
   else if (a == "--laser-only") o->laser_only = true;
+  else if (a == "--noise-per-scan") o->noise_per_scan = true;
   else if (a == "--json") o->json = true;
   else if (a == "--link-errors") o->link_errors = true;
   else if (a == "--odom-model") o->odom_model = 2;
@@ -140,14 +149,39 @@ inline bool parseReplayOptions(int argc, char** argv, ReplayOptions* o) {
 // drift (0.3 deg/m), fused into every neighbor link as if it were random, bends the map between
 // loop closures (aces: fewer proximity links, ATE 0.65-1.27 m; README "Offline replay").
 // rotation 2 adds the rotation with the drift as if random, 3 the rotation's random part only.
-inline void setOdometryModel(const core::OdometryNoiseModel& m, int rotation, core::EngineConfig* cfg) {
+// step_ratio (ReplayOptions::odom_step_ratio) scales the random parts: a noise stepped per odometry
+// message over a frame of several messages adds up to less than model * d_frame.
+inline void setOdometryModel(const core::OdometryNoiseModel& m, int rotation, core::EngineConfig* cfg,
+                             double step_ratio = 1.0) {
   cfg->odometry_linear_variance = 1e-6;
-  cfg->odometry_linear_sigma_per_m = m.translation_sigma_ratio + std::abs(m.distance_scale_error);
+  cfg->odometry_linear_sigma_per_m = m.translation_sigma_ratio * step_ratio + std::abs(m.distance_scale_error);
   if (rotation < 2) return;
   cfg->odometry_angular_variance = 1e-7;
-  cfg->odometry_angular_sigma_per_rad = m.rotation_sigma_ratio;
+  cfg->odometry_angular_sigma_per_rad = m.rotation_sigma_ratio * step_ratio;
   cfg->odometry_angular_sigma_per_m =
-      m.rotation_sigma_per_meter + (rotation == 2 ? std::abs(m.heading_drift_per_meter) : 0.0);
+      m.rotation_sigma_per_meter * step_ratio + (rotation == 2 ? std::abs(m.heading_drift_per_meter) : 0.0);
+}
+
+/** ReplayOptions::odom_step_ratio of a clean odometry stream: frames[k] the odometry of frame k,
+ *  before[k] the odometry messages between frame k - 1 and frame k (empty: the noise steps per frame). */
+inline double odometryStepRatio(const std::vector<core::Pose2D>& frames,
+                                const std::vector<std::vector<core::Pose2D>>& before) {
+  double steps = 0.0, whole = 0.0;
+  for (size_t k = 1; k < frames.size(); ++k) {
+    const double d = (frames[k - 1].inverse() * frames[k]).norm();
+    whole += d * d;
+    core::Pose2D last = frames[k - 1];
+    if (k < before.size()) {
+      for (const core::Pose2D& p : before[k]) {
+        const double s = (last.inverse() * p).norm();
+        steps += s * s;
+        last = p;
+      }
+    }
+    const double s = (last.inverse() * frames[k]).norm();
+    steps += s * s;
+  }
+  return whole > 0.0 ? std::min(1.0, std::sqrt(steps / whole)) : 1.0;
 }
 
 /** The noise model --odom-noise applies (the default; --no-heading-drift: without the drift). */
@@ -185,7 +219,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
   if (o.correlative_window >= 0) p.correlative.window_translation = o.correlative_window;
   if (o.correlative_rotation >= 0) p.correlative.window_rotation = o.correlative_rotation;
   if (o.verify_constraint >= 0) p.verify_max_translation_constraint = o.verify_constraint;
-  if (o.odom_noise && o.odom_model != 0) setOdometryModel(replayNoiseModel(o), o.odom_model, cfg);
+  if (o.odom_noise && o.odom_model != 0) setOdometryModel(replayNoiseModel(o), o.odom_model, cfg, o.odom_step_ratio);
   if (!o.backend.empty() && !core::parseBackend(o.backend, &cfg->optimizer.backend)) return false;
   if (o.global_optimize_max_nodes >= 0) cfg->global_map.optimize_max_nodes = o.global_optimize_max_nodes;
   if (o.optimizer_iterations > 0) cfg->optimizer.iterations = o.optimizer_iterations;

@@ -43,6 +43,7 @@ using Options = ReplayOptions;
 struct Input {
   std::vector<Frame> frames;
   std::vector<Pose2D> truth;  // per frame; empty when there is none
+  std::vector<std::vector<Pose2D>> odom_before;  // per frame: the log's odometry messages before it (CARMEN ODOM)
 };
 
 Status loadCarmen(const Options& o, Input* in) {
@@ -56,6 +57,7 @@ Status loadCarmen(const Options& o, Input* in) {
     f.scan = toLaserScan(c);
     in->frames.push_back(std::move(f));
     in->truth.push_back(c.pose);
+    in->odom_before.push_back(c.odom_before);
   }
   return Status::Ok();
 }
@@ -127,6 +129,7 @@ namespace {
 // Frame count limit, repeated stamps (acquisition period 0), and the odometry noise.
 void prepareInput(Options* o, Input* in) {
   if (o->max_frames && in->frames.size() > o->max_frames) in->frames.resize(o->max_frames);
+  if (in->odom_before.size() > in->frames.size()) in->odom_before.resize(in->frames.size());
   size_t repeated = 0;  // some logs print stamps with too few digits: they never increase
   for (size_t i = 1; i < in->frames.size(); ++i) repeated += in->frames[i].stamp <= in->frames[i - 1].stamp;
   if (o->period < 0 && repeated * 2 > in->frames.size()) {
@@ -136,8 +139,22 @@ void prepareInput(Options* o, Input* in) {
   }
   if (!o->odom_noise) in->truth.clear();  // corrected odometry is its own truth: nothing to score
   if (o->odom_noise) {
+    std::vector<Pose2D> clean;
+    for (const Frame& f : in->frames) clean.push_back(f.odom);
+    size_t messages = 0;
+    for (const auto& b : in->odom_before) messages += b.size();
+    if (!o->noise_per_scan && messages > 0) {
+      o->odom_step_ratio = splam_mm::tools::odometryStepRatio(clean, in->odom_before);
+      std::fprintf(stderr, "splam_replay: odometry noise stepped per odometry message (%zu between the %zu frames); "
+                           "random share over a frame %.3f\n", messages, in->frames.size(), o->odom_step_ratio);
+    }
     OdometryNoise noise(splam_mm::tools::replayNoiseModel(*o), o->seed);
-    for (Frame& f : in->frames) f.odom = noise.apply(f.odom);
+    for (size_t k = 0; k < in->frames.size(); ++k) {
+      if (!o->noise_per_scan && k < in->odom_before.size()) {
+        for (const Pose2D& p : in->odom_before[k]) noise.apply(p);  // a step per odometry message
+      }
+      in->frames[k].odom = noise.apply(in->frames[k].odom);
+    }
   }
 }
 

@@ -117,6 +117,15 @@ Status parseCarmenLine(const std::string& text, int line, CarmenScan* scan) {
   return st;
 }
 
+Status parseCarmenOdom(const std::string& text, int line, Pose2D* pose) {
+  std::istringstream in(text);
+  std::string tag;
+  if (!(in >> tag) || tag != "ODOM") return Status(StatusCode::kNotFound, "not an ODOM line");
+  Fields f(&in);
+  if (!readPose(&f, pose)) return lineError(line, "ODOM: bad pose fields");
+  return Status::Ok();
+}
+
 Status readCarmenLog(const std::string& path, std::vector<CarmenScan>* scans,
                      const CarmenReadOptions& options) {
   scans->clear();
@@ -126,6 +135,7 @@ Status readCarmenLog(const std::string& path, std::vector<CarmenScan>* scans,
   char buf[8192];
   int line_number = 0;
   Status result;
+  std::vector<Pose2D> pending;  // ODOM poses since the last laser line
   bool eof = false;
   while (!eof) {
     line.clear();
@@ -140,12 +150,21 @@ Status readCarmenLog(const std::string& path, std::vector<CarmenScan>* scans,
     ++line_number;
     while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
     CarmenScan s;
-    const Status st = parseCarmenLine(line, line_number, &s);
-    if (st.code() == StatusCode::kNotFound) continue;
+    Status st = parseCarmenLine(line, line_number, &s);
+    bool odom_line = false;
+    if (st.code() == StatusCode::kNotFound) {
+      Pose2D odom;
+      st = parseCarmenOdom(line, line_number, &odom);
+      odom_line = st.ok();
+      if (odom_line) pending.push_back(odom);
+    }
+    if (st.code() == StatusCode::kNotFound || odom_line) continue;
     if (!st.ok()) {
       result = Status(st.code(), path + ": " + st.message());
       break;
     }
+    s.odom_before = std::move(pending);
+    pending.clear();
     scans->push_back(std::move(s));
     if (options.max_scans > 0 && scans->size() >= options.max_scans) break;
   }

@@ -81,6 +81,57 @@ TEST(CarmenLog, MalformedLineIsAnErrorWithItsLineNumber) {
   std::remove(path.c_str());
 }
 
+TEST(CarmenLog, KeepsTheOdomLinesBeforeEachScan) {
+  const std::string path = writeTemp("odom.log",
+      "ODOM 1 2 0.1 0 0 0 1 h 1\nODOM 1.5 2 0.1 0 0 0 1.1 h 1.1\n"
+      "FLASER 3 1 1 1 2 2 0.2 2 2 0.2 1.2 h 1.2\n"
+      "ODOM 2.5 2 0.2 0.1 0 0 1.3 h 1.3\n"
+      "FLASER 3 1 1 1 3 2 0.3 3 2 0.3 1.4 h 1.4\n"
+      "FLASER 3 1 1 1 4 2 0.3 4 2 0.3 1.5 h 1.5\n"
+      "ODOM 9 9 9 0 0 0 1.6 h 1.6\n");
+  std::vector<CarmenScan> scans;
+  ASSERT_TRUE(readCarmenLog(path, &scans).ok());
+  ASSERT_EQ(scans.size(), 3u);
+  ASSERT_EQ(scans[0].odom_before.size(), 2u);
+  EXPECT_DOUBLE_EQ(scans[0].odom_before[0].x, 1.0);
+  EXPECT_DOUBLE_EQ(scans[0].odom_before[1].x, 1.5);
+  EXPECT_NEAR(scans[0].odom_before[1].theta, 0.1, 1e-12);
+  ASSERT_EQ(scans[1].odom_before.size(), 1u);
+  EXPECT_DOUBLE_EQ(scans[1].odom_before[0].x, 2.5);
+  EXPECT_NEAR(scans[1].odom_before[0].theta, 0.2, 1e-12);
+  EXPECT_TRUE(scans[2].odom_before.empty());  // and the ODOM line after the last scan is dropped
+  std::remove(path.c_str());
+}
+
+TEST(CarmenLog, ReadsTheAcesOdometryStream) {
+  std::vector<CarmenScan> scans;
+  ASSERT_TRUE(readCarmenLog(kAces, &scans).ok());
+  size_t n = 0;
+  for (const CarmenScan& s : scans) n += s.odom_before.size();
+  // awk '$1=="ODOM"{c++} $1=="FLASER"{n=c} END{print n, c}': 7625 of the 7814 ODOM lines come before
+  // the last FLASER line; 7 lie between the first two scans, the first of them at the first scan's pose.
+  EXPECT_EQ(n, 7625u);
+  ASSERT_EQ(scans[1].odom_before.size(), 7u);
+  EXPECT_NEAR(scans[1].odom_before[0].x, 0.89706, 1e-9);
+  EXPECT_NEAR(scans[1].odom_before[0].theta, -0.454003, 1e-9);
+}
+
+TEST(CarmenLog, MalformedOdomLineIsAnErrorWithItsLineNumber) {
+  const std::string path = writeTemp("bad_odom.log",
+      "FLASER 3 1 1 1 2 2 0.2 2 2 0.2 1.2 h 1.2\nODOM 1 2 0 0 0 0 1 h 1\nODOM 1 y 0 0 0 0 1 h 1\n");
+  std::vector<CarmenScan> scans;
+  const Status st = readCarmenLog(path, &scans);
+  EXPECT_EQ(st.code(), StatusCode::kCorrupt);
+  EXPECT_NE(st.message().find("line 3"), std::string::npos) << st.message();
+  Pose2D p;
+  EXPECT_EQ(parseCarmenOdom("ODOM 1 2 nan 0 0 0 1 h 1", 1, &p).code(), StatusCode::kCorrupt);
+  EXPECT_EQ(parseCarmenOdom("FLASER 1 1.0 0 0 0 0 0 0 1 h 1", 1, &p).code(), StatusCode::kNotFound);
+  ASSERT_TRUE(parseCarmenOdom("ODOM 1 2 0.5 0 0 0 1 h 1", 1, &p).ok());
+  EXPECT_DOUBLE_EQ(p.y, 2.0);
+  EXPECT_NEAR(p.theta, 0.5, 1e-12);
+  std::remove(path.c_str());
+}
+
 TEST(CarmenLog, NonFinitePoseIsRejectedAndMissingFileIsNotFound) {
   CarmenScan s;
   EXPECT_FALSE(parseCarmenLine("FLASER 1 1.0 nan 0 0 0 0 0 1 h 1", 1, &s).ok());

@@ -29,6 +29,9 @@ struct CarmenScan {
   Pose2D odom;                 // robot odometry pose
   double stamp = 0.0;          // s (the line's timestamp)
   int line = 0;                // 1-based line number in the file
+  /** Poses (x y theta) of the ODOM lines logged after the previous laser line and before this one,
+   *  in file order: the odometry stream between two scans (CARMEN logs odometry at ~10 Hz). */
+  std::vector<Pose2D> odom_before;
 };
 
 struct CarmenReadOptions {
@@ -36,13 +39,18 @@ struct CarmenReadOptions {
   size_t max_scans = 0;
 };
 
-/** Reads every FLASER / ROBOTLASER1 line. A malformed laser line is a kCorrupt error naming the line
- *  number; a missing file is kNotFound. .gz files are decompressed on the fly. */
+/** Reads every FLASER / ROBOTLASER1 line, with the ODOM lines before each (CarmenScan::odom_before;
+ *  ODOM lines after the last laser line are dropped). A malformed laser or ODOM line is a kCorrupt
+ *  error naming the line number; a missing file is kNotFound. .gz files are decompressed on the fly. */
 Status readCarmenLog(const std::string& path, std::vector<CarmenScan>* scans,
                      const CarmenReadOptions& options = CarmenReadOptions());
 
 /** Parses one FLASER / ROBOTLASER1 line (without newline). Returns kNotFound for other message types. */
 Status parseCarmenLine(const std::string& line, int line_number, CarmenScan* scan);
+
+/** Parses one ODOM line (`ODOM x y theta tv rv accel timestamp host logger_timestamp`) into its pose.
+ *  Returns kNotFound for other message types, kCorrupt for a malformed or non-finite pose. */
+Status parseCarmenOdom(const std::string& line, int line_number, Pose2D* pose);
 
 /** Points of the valid readings (finite, > min_range, < max_usable_range) in the laser frame; the
  *  laser pose in the base frame is identity (CARMEN's x y theta are the laser's pose). */

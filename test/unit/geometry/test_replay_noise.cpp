@@ -1,0 +1,67 @@
+// splam_replay's odometry noise over a log's odometry stream (src/tools/replay_options.h).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "../../../src/tools/replay_options.h"
+#include "splam_mm/core/geometry/trajectory.h"
+
+namespace splam_mm {
+namespace tools {
+namespace {
+
+using core::Pose2D;
+
+TEST(OdometryStepRatio, FourEqualMessagesPerFrameHalveTheRandomPart) {
+  // Frames 1 m apart along x, three messages between each pair: four 0.25 m noise steps per frame.
+  std::vector<Pose2D> frames;
+  std::vector<std::vector<Pose2D>> before;
+  for (int k = 0; k < 5; ++k) {
+    frames.emplace_back(1.0 * k, 0.0, 0.0);
+    before.emplace_back();
+    if (k > 0) for (int m = 1; m <= 3; ++m) before.back().emplace_back(k - 1 + 0.25 * m, 0.0, 0.0);
+  }
+  EXPECT_NEAR(odometryStepRatio(frames, before), 0.5, 1e-12);  // sqrt(4 * 0.25^2 / 1^2)
+  EXPECT_DOUBLE_EQ(odometryStepRatio(frames, {}), 1.0);       // no messages: one step per frame
+  EXPECT_DOUBLE_EQ(odometryStepRatio({Pose2D()}, {}), 1.0);
+}
+
+TEST(OdometryStepRatio, ScaledModelMatchesTheSpreadOfTheNoiseApplied) {
+  // Irregular messages (0.1, 0.3, 0.6 m) between frames 1 m apart; the noise stepped per message.
+  std::vector<Pose2D> frames{Pose2D()}, stream{Pose2D()};
+  std::vector<std::vector<Pose2D>> before{{}};
+  for (int k = 1; k <= 20; ++k) {
+    before.push_back({Pose2D(k - 0.9, 0, 0), Pose2D(k - 0.6, 0, 0)});
+    frames.emplace_back(k, 0.0, 0.0);
+  }
+  const double ratio = odometryStepRatio(frames, before);
+  EXPECT_NEAR(ratio, std::sqrt(0.01 + 0.09 + 0.36), 1e-12);
+  core::OdometryNoiseModel m;
+  m.distance_scale_error = 0.0;
+  m.heading_drift_per_meter = 0.0;
+  m.rotation_sigma_per_meter = 0.0;
+  core::EngineConfig cfg;
+  setOdometryModel(m, 1, &cfg, ratio);
+  double sq = 0.0;
+  int n = 0;
+  for (uint32_t seed = 1; seed <= 400; ++seed) {
+    core::OdometryNoise noise(m, seed);
+    Pose2D last = noise.apply(frames[0]);
+    for (size_t k = 1; k < frames.size(); ++k) {
+      for (const Pose2D& p : before[k]) noise.apply(p);
+      const Pose2D now = noise.apply(frames[k]);
+      const Pose2D step = last.inverse() * now;  // true step: (1, 0, 0); no rotation noise
+      sq += (step.x - 1.0) * (step.x - 1.0) + step.y * step.y;
+      ++n;
+      last = now;
+    }
+  }
+  const double sigma_per_axis = std::sqrt(sq / (2.0 * n));
+  EXPECT_NEAR(sigma_per_axis, cfg.odometry_linear_sigma_per_m * 1.0, 0.05 * cfg.odometry_linear_sigma_per_m);
+  EXPECT_LT(cfg.odometry_linear_sigma_per_m, 0.75 * m.translation_sigma_ratio);
+}
+
+}  // namespace
+}  // namespace tools
+}  // namespace splam_mm
