@@ -39,7 +39,7 @@ icp:
   max_correspondence_distance: 0.1   # m
   initial_correspondence_distance: 1.0  # m (annealed down to the maximum above)
   iterations: 50
-  neighbor_map_nodes: 4          # scan-to-local-map neighbor links over this many previous nodes (0: scan to scan; config/laser.yaml)
+  neighbor_map_nodes: 6          # scan-to-local-map neighbor links over this many previous nodes (0: scan to scan; config/laser.yaml)
   neighbor_translation_sigma: 0.0  # m, each axis: added in quadrature to the neighbor ICP's covariance before fusion (0: off)
   neighbor_rotation_sigma: 0.0   # rad, the same for the rotation (README "Offline replay": no RPE gain measured)
 proximity:
