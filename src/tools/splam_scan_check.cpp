@@ -1,13 +1,14 @@
 // Consecutive-scan registration against a CARMEN log's corrected poses (issue 5, the RPE floor):
 //   splam_scan_check --carmen LOG [--period S] [--map-nodes K] [--beams gmapping|inclusive|centered]
 //                    [--laser-offset M] [--truth-guess] [--seed N] [--stretch M] [--max-range M]
-//                    [--normal-neighbors K] [--fusion-oracle] [--consistency K [--passes N]
+//                    [--normal-neighbors K] [--noise-per-scan] [--fusion-oracle] [--consistency K [--passes N]
 //                    [--damping D] [--likelihood-field RES] [--likelihood-sigma M] [--print-corrections]]
 // Picks the scans the replay turns into nodes (acquisition period S, default the engine's 1 s, and
 // motion), registers each against the previous one (K <= 1) or against the previous K scans placed
 // at their chained poses (the engine's scan-to-local-map neighbor link, K default 4) with the
 // engine's default ICP, from the noisy-odometry guess of `splam_replay --odom-noise --seed N`
-// (--truth-guess: the corrected increment). Prints, against the corrected increments: the error
+// (--truth-guess: the corrected increment; the noise stepped per odometry message as the replay's,
+// --noise-per-scan: per laser line). Prints, against the corrected increments: the error
 // (mean / median / p90, rotation), its signed mean in the step's frame (along-track x, lateral y,
 // heading), the distance scale sum(icp . gt) / sum(|gt|^2), the mean chi2 with the ICP information;
 // over straight stretches (heading change < 3 deg over >= --stretch m, default 5) the chained
@@ -57,7 +58,7 @@ struct Options {
   int normal_neighbors = IcpConfig().normal_neighbors;
   int map_nodes = 4;
   unsigned seed = 1;
-  bool truth_guess = false, fusion_oracle = false, print_corrections = false;
+  bool truth_guess = false, fusion_oracle = false, print_corrections = false, noise_per_scan = false;
   splam_mm::tools::ScanConsistencyConfig consistency = noConsistency();  // neighbors 0: not measured
 };
 
@@ -66,6 +67,7 @@ bool parse(int argc, char** argv, Options* o) {
     const std::string a = argv[i];
     if (a == "--truth-guess") { o->truth_guess = true; continue; }
     if (a == "--fusion-oracle") { o->fusion_oracle = true; continue; }
+    if (a == "--noise-per-scan") { o->noise_per_scan = true; continue; }
     if (a == "--print-corrections") { o->print_corrections = true; continue; }
     if (i + 1 >= argc) return false;
     const std::string v = argv[++i];
@@ -123,6 +125,9 @@ Selected select(const std::vector<CarmenScan>& log, const Options& o) {
   const double period = repeated * 2 > log.size() ? 0.0 : o.period;
   double last_stamp = -1e300;
   for (const CarmenScan& c : log) {
+    if (!o.noise_per_scan) {
+      for (const Pose2D& p : c.odom_before) noise.apply(p);  // a step per odometry message, as the replay
+    }
     const Pose2D odom = noise.apply(c.odom);  // every frame, as the replay does
     if (c.stamp - last_stamp < period - 1e-9) continue;
     if (!s.odom.empty()) {
@@ -298,7 +303,7 @@ int main(int argc, char** argv) {
     if (!parse(argc, argv, &o)) {
       std::fprintf(stderr, "usage: splam_scan_check --carmen LOG [--period S] [--map-nodes K] "
                            "[--beams gmapping|inclusive|centered] [--laser-offset M] [--truth-guess] "
-                           "[--seed N] [--stretch M] [--max-range M] [--normal-neighbors K] [--fusion-oracle] "
+                           "[--seed N] [--stretch M] [--max-range M] [--normal-neighbors K] [--noise-per-scan] [--fusion-oracle] "
                            "[--consistency K [--passes N] [--damping D] [--likelihood-field RES] "
                            "[--likelihood-sigma M] [--print-corrections]]\n");
       return 2;
