@@ -11,11 +11,11 @@ icp:
   max_rotation: 0.8                     # rad: idem for the rotation (0 disables)
   normal_neighbors: 5                   # reference neighbours used to fit each point's line
   min_sigma: 0.01                       # m: floor of the residual standard deviation in the information matrix
-  information_scale: 1.0                # multiplies the ICP information (calibration, README "Offline replay")
+  information_scale: 1.0                # multiplies the ICP information (calibration, docs/carmen_replay_history.md)
   neighbor_map_nodes: 6                 # neighbor link ICP against the merged scans of this many previous nodes
                                         # (at their optimized poses; scan to local map); 0 or 1: the previous scan only
   neighbor_translation_sigma: 0.0       # m, each axis: added in quadrature to the neighbor link ICP's covariance
-                                        # before fusion with odometry (0: off; no RPE gain measured, README "Offline replay")
+                                        # before fusion with odometry (0: off; no RPE gain measured, docs/carmen_replay_history.md)
   neighbor_rotation_sigma: 0.0          # rad: the same for the rotation
 proximity:
   radius: 4.0                           # R (m): local-map nodes within this distance are candidates (STM excluded)

@@ -41,7 +41,7 @@ icp:
   iterations: 50
   neighbor_map_nodes: 6          # scan-to-local-map neighbor links over this many previous nodes (0: scan to scan; config/laser.yaml)
   neighbor_translation_sigma: 0.0  # m, each axis: added in quadrature to the neighbor ICP's covariance before fusion (0: off)
-  neighbor_rotation_sigma: 0.0   # rad, the same for the rotation (README "Offline replay": no RPE gain measured)
+  neighbor_rotation_sigma: 0.0   # rad, the same for the rotation (docs/carmen_replay_history.md: no RPE gain measured)
 proximity:
   radius: 4.0                    # R (m), also Heuristic 2's radius
   close_radius: 0.5              # L (m)
