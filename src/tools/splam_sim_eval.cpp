@@ -6,9 +6,10 @@
 //
 //   splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] [--width W --height H]
 //                  [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H]
-//                  [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--db OUT.db] [--json]
+//                  [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only]
+//                  [--neighbor-map-nodes K] [--db OUT.db] [--json]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
-// (default FeatureConfig's; 0 = features on the full image).
+// (default FeatureConfig's; 0 = features on the full image); --neighbor-map-nodes: icp/neighbor_map_nodes.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -42,6 +43,7 @@ struct Options {
   double sift_contrast = FeatureConfig().sift_contrast_threshold;
   double threshold = LoopClosureConfig().threshold;
   int min_inliers = RegistrationConfig().min_inliers;
+  int neighbor_map_nodes = EngineConfig().neighbor_map_nodes;
   EstimationType estimation = RegistrationConfig().estimation;
   bool rebuild_wait = false;
   double pnp_error = RegistrationConfig().pnp_reprojection_error;
@@ -70,6 +72,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--sift-contrast") o->sift_contrast = std::stod(v);
     else if (a == "--threshold") o->threshold = std::stod(v);
     else if (a == "--min-inliers") o->min_inliers = std::stoi(v);
+    else if (a == "--neighbor-map-nodes") o->neighbor_map_nodes = std::stoi(v);
     else if (a == "--pnp-error") o->pnp_error = std::stod(v);
     else if (a == "--estimation") { if (!parseEstimationType(v, &o->estimation).ok()) return false; }
     else return false;
@@ -145,7 +148,8 @@ void writeOutputs(const std::string& dir, const std::map<NodeId, Truth>& truth,
 const char kUsage[] =
     "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
     "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H] [--min-inliers I] "
-    "[--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--world FILE] [--db OUT.db] [--out DIR] "
+    "[--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--neighbor-map-nodes K] [--world FILE] "
+    "[--db OUT.db] [--out DIR] "
     "[--json]\n";
 
 /** The simulator, the long-term store and the engine of a run. */
@@ -165,6 +169,7 @@ EngineConfig engineConfig(const Options& o) {
   cfg.features.sift_contrast_threshold = o.sift_contrast;
   cfg.loop_closure.threshold = o.threshold;
   cfg.registration.min_inliers = o.min_inliers;
+  cfg.neighbor_map_nodes = o.neighbor_map_nodes;
   cfg.registration.estimation = o.estimation;
   cfg.registration.pnp_reprojection_error = o.pnp_error;
   cfg.loop_closure.vocabulary.rebuild_wait = o.rebuild_wait;
