@@ -67,7 +67,8 @@ inline int replayUsage(const char* why) {
                "       [--neighbor-map-nodes K] [--optimizer-iterations N] [--toro-refine N]\n"
                "       [--toro-iterations N] [--toro-init given|tree|chordal_rotations|chordal]\n"
                "       [--toro-first-iteration N] [--toro-refine-rate C] [--toro-principal-clamp | --toro-axis-clamp]\n"
-               "       [--worst-links N] [--rpe-pairs N] [--odom-model-random-rotation] [--no-heading-drift]\n");
+               "       [--worst-links N] [--rpe-pairs N] [--odom-model-random-rotation] [--no-heading-drift]\n"
+               "       [--noise-per-scan]\n");
   return 2;
 }
 

@@ -10,7 +10,10 @@
 // (README, "Offline replay").
 //
 // The ground truth of a CARMEN log is its own (corrected) poses when --odom-noise is used. The
-// default noise model is documented in the README (OdometryNoiseModel).
+// default noise model is documented in the README (OdometryNoiseModel); it is stepped once per
+// odometry message (the log's ODOM lines and its laser lines, in file order; --noise-per-scan: once
+// per laser line), and the engine's odometry covariance is scaled by the random share over a frame
+// (odometryStepRatio).
 #include <unistd.h>
 
 #include <algorithm>
