@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/geometry/trajectory.h"
@@ -164,7 +165,9 @@ inline void setOdometryModel(const core::OdometryNoiseModel& m, int rotation, co
 }
 
 /** ReplayOptions::odom_step_ratio of a clean odometry stream: frames[k] the odometry of frame k,
- *  before[k] the odometry messages between frame k - 1 and frame k (empty: the noise steps per frame). */
+ *  before[k] the odometry messages between frame k - 1 and frame k (empty: the noise steps per frame).
+ *  Capped at 1: a stream whose steps add up to more than the frames' (freiburg-079: 1.057, jumps
+ *  at the scans) keeps the per-frame model. */
 inline double odometryStepRatio(const std::vector<core::Pose2D>& frames,
                                 const std::vector<std::vector<core::Pose2D>>& before) {
   double steps = 0.0, whole = 0.0;
@@ -183,6 +186,16 @@ inline double odometryStepRatio(const std::vector<core::Pose2D>& frames,
     steps += s * s;
   }
   return whole > 0.0 ? std::min(1.0, std::sqrt(steps / whole)) : 1.0;
+}
+
+/** The noisy odometry of a frame whose clean odometry is `odom`: the noise stepped over the odometry
+ *  messages logged before it (`before`, unless per_scan), then over the frame's own. */
+inline core::Pose2D noisyFrameOdometry(core::OdometryNoise* noise, const std::vector<core::Pose2D>& before,
+                                       const core::Pose2D& odom, bool per_scan) {
+  if (!per_scan) {
+    for (const core::Pose2D& p : before) noise->apply(p);
+  }
+  return noise->apply(odom);
 }
 
 /** The noise model --odom-noise applies (the default; --no-heading-drift: without the drift). */

@@ -14,7 +14,6 @@
 // with the truth known (an oracle no estimator has). Returns the grid point of lowest RPE.
 #pragma once
 
-#include <algorithm>
 #include <map>
 #include <vector>
 
@@ -61,14 +60,13 @@ inline bool registerScan(const ScanConsistencyConfig& cfg, const core::Icp2D& ic
   if (nodes.empty()) return false;
   std::map<NodeId, core::Pose2D> poses;
   for (NodeId id : nodes) poses[id] = cur[id];
-  poses[i] = cur[i];
   const core::ScanProvider provider = [&scans](NodeId id) {
     return id >= 0 && id < static_cast<NodeId>(scans.size()) ? &scans[id] : nullptr;
   };
   const NodeId frame = nodes.front();
-  const core::Pose2D guess = cur[frame].inverse() * cur[i];
+  const core::LaserScan2D map = core::mergeGroupScans(nodes, frame, poses, -1.0, provider);
   core::IcpResult r;
-  core::Status st = core::alignToLocalMap(icp, nodes, frame, poses, provider, scans[i], guess, &r);
+  core::Status st = icp.align(map, scans[i], cur[frame].inverse() * cur[i], &r);
   if (!st.ok() || !r.accepted) return false;
   core::Pose2D registered = r.transform;
   if (cfg.likelihood_resolution > 0.0) {
@@ -82,8 +80,7 @@ inline bool registerScan(const ScanConsistencyConfig& cfg, const core::Icp2D& ic
     cc.min_score = 0.0;
     cc.max_ambiguity = 1.0;
     core::CorrelativeResult cr;
-    st = core::CorrelativeMatcher(cc).match(core::mergeGroupScans(nodes, frame, poses, -1.0, provider), scans[i],
-                                            registered, &cr);
+    st = core::CorrelativeMatcher(cc).match(map, scans[i], registered, &cr);
     if (!st.ok()) return false;
     registered = cr.transform;
   }

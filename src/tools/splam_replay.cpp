@@ -53,14 +53,14 @@ Status loadCarmen(const Options& o, Input* in) {
   std::vector<CarmenScan> scans;
   Status s = readCarmenLog(o.carmen, &scans);
   if (!s.ok()) return s;
-  for (const CarmenScan& c : scans) {
+  for (CarmenScan& c : scans) {
     Frame f;
     f.stamp = c.stamp;
     f.odom = c.odom;
     f.scan = toLaserScan(c);
     in->frames.push_back(std::move(f));
     in->truth.push_back(c.pose);
-    in->odom_before.push_back(c.odom_before);
+    in->odom_before.push_back(std::move(c.odom_before));
   }
   return Status::Ok();
 }
@@ -152,11 +152,10 @@ void prepareInput(Options* o, Input* in) {
                            "random share over a frame %.3f\n", messages, in->frames.size(), o->odom_step_ratio);
     }
     OdometryNoise noise(splam_mm::tools::replayNoiseModel(*o), o->seed);
+    const std::vector<Pose2D> none;
     for (size_t k = 0; k < in->frames.size(); ++k) {
-      if (!o->noise_per_scan && k < in->odom_before.size()) {
-        for (const Pose2D& p : in->odom_before[k]) noise.apply(p);  // a step per odometry message
-      }
-      in->frames[k].odom = noise.apply(in->frames[k].odom);
+      const std::vector<Pose2D>& before = k < in->odom_before.size() ? in->odom_before[k] : none;
+      in->frames[k].odom = splam_mm::tools::noisyFrameOdometry(&noise, before, in->frames[k].odom, o->noise_per_scan);
     }
   }
 }

@@ -38,6 +38,7 @@
 #include "splam_mm/core/laser/carmen_log.h"
 #include "splam_mm/core/laser/proximity_detection.h"
 #include "replay_link_errors.h"
+#include "replay_options.h"
 #include "scan_consistency.h"
 
 using namespace splam_mm::core;
@@ -46,12 +47,6 @@ using splam_mm::tools::percentile;
 
 namespace {
 
-splam_mm::tools::ScanConsistencyConfig noConsistency() {
-  splam_mm::tools::ScanConsistencyConfig c;
-  c.neighbors = 0;
-  return c;
-}
-
 struct Options {
   std::string carmen, beams = "gmapping";
   double period = EngineConfig().acquisition_period, laser_offset = 0.0, stretch = 5.0, max_range = 40.0;
@@ -59,7 +54,8 @@ struct Options {
   int map_nodes = 4;
   unsigned seed = 1;
   bool truth_guess = false, fusion_oracle = false, print_corrections = false, noise_per_scan = false;
-  splam_mm::tools::ScanConsistencyConfig consistency = noConsistency();  // neighbors 0: not measured
+  bool run_consistency = false;  // --consistency K given
+  splam_mm::tools::ScanConsistencyConfig consistency;
 };
 
 bool parse(int argc, char** argv, Options* o) {
@@ -80,7 +76,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--stretch") o->stretch = std::stod(v);
     else if (a == "--max-range") o->max_range = std::stod(v);
     else if (a == "--normal-neighbors") o->normal_neighbors = std::stoi(v);
-    else if (a == "--consistency") o->consistency.neighbors = std::stoi(v);
+    else if (a == "--consistency") { o->consistency.neighbors = std::stoi(v); o->run_consistency = true; }
     else if (a == "--passes") o->consistency.passes = std::stoi(v);
     else if (a == "--damping") o->consistency.damping = std::stod(v);
     else if (a == "--likelihood-field") o->consistency.likelihood_resolution = std::stod(v);
@@ -88,7 +84,7 @@ bool parse(int argc, char** argv, Options* o) {
     else return false;
   }
   const auto& c = o->consistency;
-  if (c.neighbors < 0 || c.passes < 1 || !(c.damping > 0.0 && c.damping <= 1.0) || c.likelihood_resolution < 0.0 ||
+  if (c.neighbors < 1 || c.passes < 1 || !(c.damping > 0.0 && c.damping <= 1.0) || c.likelihood_resolution < 0.0 ||
       !(c.likelihood_sigma > 0.0)) {
     return false;
   }
@@ -125,10 +121,7 @@ Selected select(const std::vector<CarmenScan>& log, const Options& o) {
   const double period = repeated * 2 > log.size() ? 0.0 : o.period;
   double last_stamp = -1e300;
   for (const CarmenScan& c : log) {
-    if (!o.noise_per_scan) {
-      for (const Pose2D& p : c.odom_before) noise.apply(p);  // a step per odometry message, as the replay
-    }
-    const Pose2D odom = noise.apply(c.odom);  // every frame, as the replay does
+    const Pose2D odom = splam_mm::tools::noisyFrameOdometry(&noise, c.odom_before, c.odom, o.noise_per_scan);
     if (c.stamp - last_stamp < period - 1e-9) continue;
     if (!s.odom.empty()) {
       const Pose2D d = s.odom.back().inverse() * odom;
@@ -319,7 +312,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const Selected s = select(log, o);
-  if (o.consistency.neighbors > 0) {
+  if (o.run_consistency) {
     consistency(s, o);
     return 0;
   }

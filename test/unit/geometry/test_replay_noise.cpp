@@ -47,10 +47,9 @@ TEST(OdometryStepRatio, ScaledModelMatchesTheSpreadOfTheNoiseApplied) {
   int n = 0;
   for (uint32_t seed = 1; seed <= 400; ++seed) {
     core::OdometryNoise noise(m, seed);
-    Pose2D last = noise.apply(frames[0]);
+    Pose2D last = noisyFrameOdometry(&noise, before[0], frames[0], false);
     for (size_t k = 1; k < frames.size(); ++k) {
-      for (const Pose2D& p : before[k]) noise.apply(p);
-      const Pose2D now = noise.apply(frames[k]);
+      const Pose2D now = noisyFrameOdometry(&noise, before[k], frames[k], false);  // as splam_replay
       const Pose2D step = last.inverse() * now;  // true step: (1, 0, 0); no rotation noise
       sq += (step.x - 1.0) * (step.x - 1.0) + step.y * step.y;
       ++n;
@@ -60,6 +59,22 @@ TEST(OdometryStepRatio, ScaledModelMatchesTheSpreadOfTheNoiseApplied) {
   const double sigma_per_axis = std::sqrt(sq / (2.0 * n));
   EXPECT_NEAR(sigma_per_axis, cfg.odometry_linear_sigma_per_m * 1.0, 0.05 * cfg.odometry_linear_sigma_per_m);
   EXPECT_LT(cfg.odometry_linear_sigma_per_m, 0.75 * m.translation_sigma_ratio);
+}
+
+TEST(NoisyFrameOdometry, PerScanIgnoresTheMessagesBetweenFrames) {
+  const core::OdometryNoiseModel m;
+  const std::vector<Pose2D> before{Pose2D(0.3, 0, 0), Pose2D(0.6, 0.1, 0.1)};
+  core::OdometryNoise a(m, 7), b(m, 7), one(m, 7);
+  noisyFrameOdometry(&a, {}, Pose2D(), true);
+  noisyFrameOdometry(&b, {}, Pose2D(), false);
+  one.apply(Pose2D());
+  const Pose2D per_scan = noisyFrameOdometry(&a, before, Pose2D(1, 0, 0), true);
+  const Pose2D per_message = noisyFrameOdometry(&b, before, Pose2D(1, 0, 0), false);
+  const Pose2D one_step = one.apply(Pose2D(1, 0, 0));  // one 1 m step, the messages ignored
+  EXPECT_DOUBLE_EQ(per_scan.x, one_step.x);
+  EXPECT_DOUBLE_EQ(per_scan.y, one_step.y);
+  EXPECT_DOUBLE_EQ(per_scan.theta, one_step.theta);
+  EXPECT_NE(per_message.x, one_step.x);  // three steps: other draws
 }
 
 }  // namespace
