@@ -51,25 +51,28 @@ struct ReplayOptions {
   size_t max_frames = 0;
 };
 
+constexpr const char kReplayUsage[] =
+    "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
+    "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
+    "       [--backend toro|exact] [--max-link-chi2 X] [--global-optimize-max-nodes N]\n"
+    "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n"
+    "       [--link-errors] [--odom-model | --odom-model-translation | --no-odom-model] [--no-odom-fusion]\n"
+    "       [--carmen-profile | --no-carmen-profile] [--neighbor-translation-sigma M]\n"
+    "       [--neighbor-rotation-sigma RAD]\n"
+    "       [--close-radius M] [--proximity-ratio R] [--proximity-icp-distance M]\n"
+    "       [--proximity-max-translation M] [--correlative 0|1|2] [--correlative-window M]\n"
+    "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n"
+    "       [--verify-constraint X]\n"
+    "       [--neighbor-map-nodes K] [--optimizer-iterations N] [--toro-refine N]\n"
+    "       [--toro-iterations N] [--toro-init given|tree|chordal_rotations|chordal]\n"
+    "       [--toro-first-iteration N] [--toro-refine-rate C] [--toro-principal-clamp | --toro-axis-clamp]\n"
+    "       [--worst-links N] [--rpe-pairs N] [--odom-model-random-rotation] [--no-heading-drift]\n"
+    "       [--noise-per-scan]\n";
+
+/** Prints "splam_replay: WHY" (when given) and the usage on stderr; returns 2. */
 inline int replayUsage(const char* why) {
   if (why) std::fprintf(stderr, "splam_replay: %s\n", why);
-  std::fprintf(stderr,
-               "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
-               "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
-               "       [--backend toro|exact] [--max-link-chi2 X] [--global-optimize-max-nodes N]\n"
-               "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n"
-               "       [--link-errors] [--odom-model | --odom-model-translation | --no-odom-model] [--no-odom-fusion]\n"
-               "       [--carmen-profile | --no-carmen-profile] [--neighbor-translation-sigma M]\n"
-               "       [--neighbor-rotation-sigma RAD]\n"
-               "       [--close-radius M] [--proximity-ratio R] [--proximity-icp-distance M]\n"
-               "       [--proximity-max-translation M] [--correlative 0|1|2] [--correlative-window M]\n"
-               "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n"
-               "       [--verify-constraint X]\n"
-               "       [--neighbor-map-nodes K] [--optimizer-iterations N] [--toro-refine N]\n"
-               "       [--toro-iterations N] [--toro-init given|tree|chordal_rotations|chordal]\n"
-               "       [--toro-first-iteration N] [--toro-refine-rate C] [--toro-principal-clamp | --toro-axis-clamp]\n"
-               "       [--worst-links N] [--rpe-pairs N] [--odom-model-random-rotation] [--no-heading-drift]\n"
-               "       [--noise-per-scan]\n");
+  std::fputs(kReplayUsage, stderr);
   return 2;
 }
 

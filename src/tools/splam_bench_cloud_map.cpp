@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cli_usage.h"
 #include "splam_mm/core/sim/route.h"
 #include "splam_mm/core/sim/simulator.h"
 #include "splam_mm/core/sim/world_loader.h"
@@ -93,20 +94,26 @@ struct Options {
   CloudMapConfig cfg;
 };
 
-/** Options in pairs (a trailing unpaired argument is ignored). Returns 2 (bad usage, message on
- *  stderr) or 0. */
+const char kUsage[] =
+    "usage: splam_bench_cloud_map [--nodes N] [--repeats R] [--width W --height H] [--voxel M] [--resolution M]\n"
+    "  decode, map-cloud and OctoMap times of N simulated nodes (median / p99 / max, CPU and wall)\n";
+
+/** Options in pairs. Returns 2 (bad usage, message and usage on stderr) or 0. */
 int parseArgs(int argc, char** argv, Options* o) {
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; i += 2) {
     const std::string a = argv[i];
+    if (i + 1 >= argc) return splam_mm::tools::usageError("splam_bench_cloud_map", a + " needs a value", kUsage);
     if (a == "--nodes") o->count = std::atoi(argv[i + 1]);
     else if (a == "--repeats") o->repeats = std::atoi(argv[i + 1]);
     else if (a == "--width") o->sim_config.camera.width = std::atoi(argv[i + 1]);
     else if (a == "--height") o->sim_config.camera.height = std::atoi(argv[i + 1]);
     else if (a == "--voxel") o->cfg.voxel_size = std::atof(argv[i + 1]);
     else if (a == "--resolution") o->cfg.octomap_resolution = std::atof(argv[i + 1]);
-    else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return 2; }
+    else return splam_mm::tools::usageError("splam_bench_cloud_map", "unknown option " + a, kUsage);
   }
-  if (o->count < 1 || o->repeats < 1 || !o->cfg.validate().ok()) { std::fprintf(stderr, "bad option value\n"); return 2; }
+  if (o->count < 1 || o->repeats < 1 || !o->cfg.validate().ok()) {
+    return splam_mm::tools::usageError("splam_bench_cloud_map", "bad option value", kUsage);
+  }
   return 0;
 }
 
@@ -158,6 +165,7 @@ void timeMaps(const std::vector<PlacedColoredCloud>& placed, const CloudMapConfi
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   Options o;
   if (const int rc = parseArgs(argc, argv, &o)) return rc;
   const CloudMapConfig& cfg = o.cfg;

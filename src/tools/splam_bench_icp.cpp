@@ -1,5 +1,5 @@
 // ICP benchmark (issue 4): accuracy and time of Icp2D on real scans with a known perturbation.
-//   splam_bench_icp [--log CARMEN.log.gz] [--pairs N] [--verbose]
+//   splam_bench_icp [--log CARMEN.log.gz] [--verbose]
 // 1) CARMEN consecutive scans (default aces): truth = corrected relative pose, guess = truth * perturbation.
 // 2) URG-04LX scans (../shared/data/urg04lx_mines/exp1.dat, 682 beams, 240 deg): each scan against
 //    itself moved by a known offset (exact truth), the scan size of the AZIMUT-3's laser.
@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_usage.h"
 #include "splam_mm/core/laser/carmen_log.h"
 #include "splam_mm/core/laser/icp2d.h"
 #include "splam_mm/core/laser/mines_log.h"
@@ -130,13 +131,20 @@ size_t benchUrgConsecutive(const Icp2D& icp, const Pose2D& perturbation, Stats* 
 
 }  // namespace
 
+const char kUsage[] =
+    "usage: splam_bench_icp [--log CARMEN.log.gz] [--verbose]\n"
+    "  accuracy and time of Icp2D on CARMEN and URG-04LX scans (default log: " SPLAM_DATA_DIR
+    "/carmen/aces-corrected.log.gz)\n";
+
 int main(int argc, char** argv) {
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   std::string log = std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz";
   bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--log" && i + 1 < argc) log = argv[++i];
     else if (a == "--verbose") verbose = true;
+    else return splam_mm::tools::usageError("splam_bench_icp", "unknown option or missing value: " + a, kUsage);
   }
   std::vector<CarmenScan> scans;
   const Status st = readCarmenLog(log, &scans);

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_usage.h"
 #include "splam_mm/core/vision/loop_closure.h"
 
 using namespace splam_mm::core;
@@ -156,7 +157,14 @@ void growth(int n_nodes, uint32_t seed, const LoopClosureConfig& config) {
 
 }  // namespace
 
+const char kUsage[] =
+    "usage: splam_bench_lcd [--sizes 1000,5000,20000] [--queries N] [--seed S] [--float-index kmeans|kdtrees]\n"
+    "                       [--kmeans-iterations N] [--search-checks N] [--growth] [--sync-rebuild]\n"
+    "  time of one loop closure detection step against WMs of the given sizes (synthetic, seeded)\n";
+
 int main(int argc, char** argv) {
+  using splam_mm::tools::usageError;
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   std::vector<int> sizes{1000, 5000, 20000};
   int queries = 100;
   uint32_t seed = 1;
@@ -172,10 +180,7 @@ int main(int argc, char** argv) {
       config.vocabulary.background_rebuild = false;
       continue;
     }
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "%s needs a value\n", a.c_str());
-      return 2;
-    }
+    if (i + 1 >= argc) return usageError("splam_bench_lcd", a + " needs a value", kUsage);
     const std::string v = argv[++i];
     if (a == "--queries")
       queries = std::max(1, std::stoi(v));
@@ -183,8 +188,7 @@ int main(int argc, char** argv) {
       seed = static_cast<uint32_t>(std::stoul(v));
     else if (a == "--float-index") {
       if (!parseFloatIndexType(v, &config.vocabulary.float_index).ok()) {
-        std::fprintf(stderr, "--float-index: kmeans or kdtrees\n");
-        return 2;
+        return usageError("splam_bench_lcd", "--float-index: kmeans or kdtrees", kUsage);
       }
     } else if (a == "--kmeans-iterations") {
       config.vocabulary.kmeans_iterations = std::max(1, std::stoi(v));
@@ -195,11 +199,7 @@ int main(int argc, char** argv) {
       std::stringstream ss(v);
       for (std::string tok; std::getline(ss, tok, ',');) sizes.push_back(std::stoi(tok));
     } else {
-      std::fprintf(stderr,
-                   "usage: splam_bench_lcd [--sizes 1000,5000,20000] [--queries N] "
-                   "[--seed S] [--float-index kmeans|kdtrees] "
-                   "[--kmeans-iterations N] [--search-checks N] [--growth] [--sync-rebuild]\n");
-      return 2;
+      return usageError("splam_bench_lcd", "unknown option " + a, kUsage);
     }
   }
   std::printf(

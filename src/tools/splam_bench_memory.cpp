@@ -23,6 +23,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cli_usage.h"
 #include "splam_mm/core/memory/memory.h"
 #include "splam_mm/core/memory/sqlite_store.h"
 
@@ -300,12 +301,20 @@ int graphRead(const Options& o, std::mt19937& rng) {
 
 }  // namespace
 
+const char kUsage[] =
+    "usage: splam_bench_memory [--nodes N] [--db PATH] [--cost-per-wm-node S] [--seed N] [--keep]\n"
+    "  global graph read at the paper's 11-session size, then growth to N nodes under T = 0.2 s\n";
+
 int main(int argc, char** argv) {
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&](const char* what) -> std::string {
-      if (i + 1 >= argc) { std::fprintf(stderr, "%s needs a value\n", what); std::exit(2); }
+      if (i + 1 >= argc) {
+        splam_mm::tools::usageError("splam_bench_memory", std::string(what) + " needs a value", kUsage);
+        std::exit(2);
+      }
       return argv[++i];
     };
     if (a == "--nodes") o.nodes = std::stoll(next("--nodes"));
@@ -313,11 +322,7 @@ int main(int argc, char** argv) {
     else if (a == "--cost-per-wm-node") o.cost_per_wm_node = std::stod(next("--cost-per-wm-node"));
     else if (a == "--seed") o.seed = static_cast<unsigned>(std::stoul(next("--seed")));
     else if (a == "--keep") o.keep = true;
-    else {
-      std::printf("usage: splam_bench_memory [--nodes N] [--db PATH] [--cost-per-wm-node S] "
-                  "[--seed N] [--keep]\n");
-      return a == "--help" || a == "-h" ? 0 : 2;
-    }
+    else return splam_mm::tools::usageError("splam_bench_memory", "unknown option " + a, kUsage);
   }
   std::mt19937 rng(o.seed);
   std::printf("== global graph read at the paper's 11-session size\n");

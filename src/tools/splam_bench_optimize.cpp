@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_usage.h"
 #include "splam_mm/core/optimization/graph_optimizer.h"
 #include "splam_mm/core/optimization/pose_graph_io.h"
 #include "../../test/unit/optimization/grid_walk.h"  // test::gridWalk, test::walkGraph (header-only)
@@ -179,7 +180,17 @@ void benchFalseLoops(const std::string& name) {
 
 }  // namespace
 
+const char kUsage[] =
+    "usage: splam_bench_optimize [--quick] [--only files|local|loops] [--repeat N] [--epsilon E]\n"
+    "                            [--file-iterations N] [--toro-recompute-preconditioner] [--toro-refine-rate C]\n"
+    "                            [--local-iterations N] [--local-refine R]\n"
+    "                            [--toro-init given|tree|chordal_rotations|chordal] [--toro-first-iteration N]\n"
+    "  optimizer back ends on the pose graphs of " SPLAM_DATA_DIR "/pose_graphs, a synthetic local map\n"
+    "  and false loop closures (see the header of src/tools/splam_bench_optimize.cpp)\n";
+
 int main(int argc, char** argv) {
+  using splam_mm::tools::usageError;
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   bool quick = false;
   int repeats = 1;
   std::string only;  // files | local | loops
@@ -195,10 +206,16 @@ int main(int argc, char** argv) {
     else if (a == "--local-iterations" && i + 1 < argc) g_local_iterations = std::max(0, std::atoi(argv[++i]));
     else if (a == "--local-refine" && i + 1 < argc) g_local_refine = std::max(0, std::atoi(argv[++i]));
     else if (a == "--toro-first-iteration" && i + 1 < argc) g_first = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--toro-init" && i + 1 < argc && !parseTreeInitialization(argv[++i], &g_init)) {
-      std::fprintf(stderr, "--toro-init needs given, tree, chordal_rotations or chordal\n");
-      return 1;
+    else if (a == "--toro-init" && i + 1 < argc) {
+      if (!parseTreeInitialization(argv[++i], &g_init)) {
+        return usageError("splam_bench_optimize", "--toro-init needs given, tree, chordal_rotations or chordal", kUsage);
+      }
+    } else {
+      return usageError("splam_bench_optimize", "unknown option or missing value: " + a, kUsage);
     }
+  }
+  if (!only.empty() && only != "files" && only != "local" && only != "loops") {
+    return usageError("splam_bench_optimize", "--only needs files, local or loops", kUsage);
   }
   if (only.empty() || only == "files") benchFiles(repeats);
   if (only.empty() || only == "local") benchLocalMap(quick ? 3 : 21);

@@ -19,8 +19,10 @@
 #include <cstring>
 #include <functional>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "cli_usage.h"
 #include "splam_mm/core/optimization/global_guess.h"
 #include "splam_mm/core/optimization/graph_optimizer.h"
 #include "splam_mm/core/planning/dwa.h"
@@ -209,8 +211,18 @@ void benchGrid() {
 
 }  // namespace
 
+const char kUsage[] =
+    "usage: splam_bench_planning [--quick]\n"
+    "  TPP planning and global map time against global graph size (synthetic, seeded), A* and DWA on a\n"
+    "  400 x 400 costmap; --quick stops at smaller maps\n";
+
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quick") == 0) quick = true;
+    else return splam_mm::tools::usageError("splam_bench_planning", std::string("unknown option ") + argv[i], kUsage);
+  }
   benchTpp(quick);
   benchGlobalMap(quick);
   benchGrid();

@@ -21,6 +21,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cli_usage.h"
 #include "splam_mm/core/sim/route.h"
 #include "splam_mm/core/vision/features.h"
 #include "splam_mm/core/sim/simulator.h"
@@ -116,10 +117,17 @@ struct Options {
   sim::SimulatorConfig config;
 };
 
-/** Options in pairs (a trailing unpaired argument is ignored); false on an unknown option. */
+const char kUsage[] =
+    "usage: splam_bench_sim [--world FILE] [--frames N] [--width W --height H] [--pitch RAD] [--save DIR]\n"
+    "                       [--pose X,Y,DEG] [--reference 1]\n"
+    "  time per frame of the simulator's sensors along the world's mapping route (default world: the\n"
+    "  office); --save DIR writes the first frame and a top view; --pose teleports there first\n";
+
+/** Options in pairs; false (message and usage on stderr) on an unknown option or a missing value. */
 bool parseArgs(int argc, char** argv, Options* o) {
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; i += 2) {
     const std::string a = argv[i];
+    if (i + 1 >= argc) return splam_mm::tools::usageError("splam_bench_sim", a + " needs a value", kUsage), false;
     if (a == "--world") o->world_file = argv[i + 1];
     else if (a == "--frames") o->frames = std::atoi(argv[i + 1]);
     else if (a == "--width") o->config.camera.width = std::atoi(argv[i + 1]);
@@ -128,7 +136,7 @@ bool parseArgs(int argc, char** argv, Options* o) {
     else if (a == "--pitch") o->config.camera.pitch = std::atof(argv[i + 1]);
     else if (a == "--pose") o->pose_arg = argv[i + 1];
     else if (a == "--reference") o->reference = std::atoi(argv[i + 1]) != 0;
-    else { std::fprintf(stderr, "unknown option %s\n", a.c_str()); return false; }
+    else return splam_mm::tools::usageError("splam_bench_sim", "unknown option " + a, kUsage), false;
   }
   return true;
 }
@@ -227,6 +235,7 @@ void printTimings(const Options& o, const Timings& t) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   Options o;
   if (!parseArgs(argc, argv, &o)) return 2;
   sim::World world;

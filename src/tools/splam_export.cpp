@@ -9,6 +9,7 @@
 #include <map>
 #include <string>
 
+#include "cli_usage.h"
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/memory/sqlite_store.h"
 #include "splam_mm/core/optimization/pose_graph_io.h"
@@ -48,11 +49,16 @@ Status exportOctoMap(const Engine& engine, const GraphSnapshot& graph, const std
 
 }  // namespace
 
+const char kUsage[] =
+    "usage: splam_export DB [--g2o OUT.g2o] [--grid PREFIX] [--octomap OUT.bt] [--json]\n"
+    "  summary of an LTM database (read only); --g2o the optimized graph, --grid PREFIX the occupancy\n"
+    "  grid (PREFIX.pgm + PREFIX.yaml), --octomap the 3D map\n";
+
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help") {
-    std::fprintf(stderr, "usage: splam_export DB [--g2o OUT.g2o] [--grid PREFIX] [--octomap OUT.bt] [--json]\n");
-    return 2;
-  }
+  using splam_mm::tools::usageError;
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
+  if (argc < 2) return usageError("splam_export", "missing DB", kUsage);
+  if (argv[1][0] == '-') return usageError("splam_export", "the first argument is the DB, not " + std::string(argv[1]), kUsage);
   std::string db = argv[1], g2o, grid, octomap;
   bool json = false;
   for (int i = 2; i < argc; ++i) {
@@ -61,7 +67,7 @@ int main(int argc, char** argv) {
     else if (i + 1 < argc && a == "--g2o") g2o = argv[++i];
     else if (i + 1 < argc && a == "--grid") grid = argv[++i];
     else if (i + 1 < argc && a == "--octomap") octomap = argv[++i];
-    else return std::fprintf(stderr, "splam_export: unknown option %s\n", a.c_str()), 2;
+    else return usageError("splam_export", "unknown option or missing value: " + a, kUsage);
   }
   Status s;
   SqliteStoreOptions ro;

@@ -23,6 +23,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cli_usage.h"
 #include "splam_mm/core/memory/policies.h"
 #include "splam_mm/core/vision/features.h"
 #include "splam_mm/core/vision/image_files.h"
@@ -390,6 +391,7 @@ void printSummary(const Options& opt, const Setup& setup, const Totals& t, const
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   Options opt;
   std::string err;
   if (!parseArgs(argc, argv, &opt, &err)) {

@@ -17,10 +17,12 @@
 // Writes OUT_DIR/images/ and OUT_DIR/gt.png (pixel (i, j) = 255 when image i closes a loop with
 // earlier image j, 1-based). Use an STM of at least 2 nodes so that frames of one visit are not
 // candidates of each other.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <functional>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "cli_usage.h"
 
 namespace {
 
@@ -130,24 +134,46 @@ void writePasses(const std::vector<cv::Mat>& frames, const std::vector<Place>& p
   }
 }
 
+const char kUsage[] =
+    "usage: splam_make_lcd_sequence OUT_DIR [--seed N] [--grid G] [--frames F]\n"
+    "  writes a seeded loop closure sequence (OUT_DIR/images/, OUT_DIR/gt.png) for splam_lcd from the\n"
+    "  frames of " SPLAM_DATA_DIR "/rgbd_frames (defaults: seed 1, grid 3, frames 3)\n";
+
+/** OUT_DIR and the options; 0, or 2 after printing the reason and the usage on stderr. */
+int parseArgs(int argc, char** argv, std::string* out, unsigned* seed, int* grid, int* n_frames) {
+  using splam_mm::tools::usageError;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.empty() || a[0] != '-') {
+      if (!out->empty()) return usageError("splam_make_lcd_sequence", "more than one OUT_DIR: " + a, kUsage);
+      *out = a;
+      continue;
+    }
+    if (a != "--seed" && a != "--grid" && a != "--frames") {
+      return usageError("splam_make_lcd_sequence", "unknown option " + a, kUsage);
+    }
+    if (i + 1 >= argc) return usageError("splam_make_lcd_sequence", a + " needs a value", kUsage);
+    try {
+      const std::string v = argv[++i];
+      if (a == "--seed") *seed = static_cast<unsigned>(std::stoul(v));
+      if (a == "--grid") *grid = std::max(1, std::stoi(v));
+      if (a == "--frames") *n_frames = std::max(1, std::stoi(v));
+    } catch (const std::exception&) {
+      return usageError("splam_make_lcd_sequence", a + " needs a number", kUsage);
+    }
+  }
+  if (out->empty()) return usageError("splam_make_lcd_sequence", "missing OUT_DIR", kUsage);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr,
-                 "usage: splam_make_lcd_sequence OUT_DIR [--seed N] [--grid G] "
-                 "[--frames F]\n");
-    return 2;
-  }
-  const std::string out = argv[1];
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
+  std::string out;
   unsigned seed = 1;
   int grid = 3, n_frames = 3;
-  for (int i = 2; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--seed") seed = static_cast<unsigned>(std::stoul(argv[i + 1]));
-    if (a == "--grid") grid = std::max(1, std::stoi(argv[i + 1]));
-    if (a == "--frames") n_frames = std::max(1, std::stoi(argv[i + 1]));
-  }
+  if (const int rc = parseArgs(argc, argv, &out, &seed, &grid, &n_frames)) return rc;
   const std::string data = std::string(SPLAM_DATA_DIR) + "/rgbd_frames/";
   const std::vector<cv::Mat> frames{cv::imread(data + "rtabmap_gtest_rgbd/rgb/17.jpg"),
                                     cv::imread(data + "tum_fr1xyz/rgb/1305031102.211214.png")};

@@ -16,6 +16,7 @@
 #include <functional>
 #include <string>
 
+#include "cli_usage.h"
 #include "splam_mm/core/optimization/graph_optimizer.h"
 #include "splam_mm/core/optimization/pose_graph_io.h"
 
@@ -23,14 +24,15 @@ using namespace splam_mm::core;
 
 namespace {
 
-int usage(const char* msg) {
-  std::fprintf(stderr, "splam_optimize: %s\nusage: splam_optimize INPUT [--backend toro|exact] "
-               "[--objective chi2|isotropic|chi2_node_frame] [--output OUT.g2o] [--gt GROUND_TRUTH] [--json] [--format F] "
-               "[--iterations N] [--root ID] [--toro-init given|tree|chordal_rotations|chordal] [--toro-refine N]\n"
-               "       [--toro-refine-rate C] [--toro-first-iteration N] [--toro-principal-clamp | --toro-axis-clamp]\n"
-               "       [--reject-chi2 X]\n", msg);
-  return 2;
-}
+const char kUsage[] =
+    "usage: splam_optimize INPUT [--backend toro|exact] [--objective chi2|isotropic|chi2_node_frame]\n"
+    "       [--output OUT.g2o] [--gt GROUND_TRUTH] [--json] [--format auto|g2o|toro|isam|poses]\n"
+    "       [--iterations N] [--root ID] [--toro-init given|tree|chordal_rotations|chordal] [--toro-refine N]\n"
+    "       [--toro-refine-rate C] [--toro-first-iteration N] [--toro-principal-clamp | --toro-axis-clamp]\n"
+    "       [--reject-chi2 X]\n"
+    "  optimizes a 2D pose graph file (g2o, TORO, iSAM); exit status 0 done, 1 bad input, 2 bad usage\n";
+
+int usage(const char* msg) { return splam_mm::tools::usageError("splam_optimize", msg, kUsage); }
 
 bool parseFormat(const std::string& s, GraphFormat* f) {
   if (s == "auto") *f = GraphFormat::kAuto;
@@ -193,6 +195,7 @@ void printJson(const Args& a, const PoseGraph2D& graph, const OptimizationResult
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   Args a;
   if (const int rc = parseArgs(argc, argv, &a)) return rc;
   PoseGraph2D graph;

@@ -27,6 +27,7 @@
 #include <rosbag/view.h>
 #include <sensor_msgs/LaserScan.h>
 
+#include "cli_usage.h"
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/laser/carmen_log.h"
 #include "splam_mm/core/laser/icp_odometry.h"
@@ -273,6 +274,7 @@ int fail(const Status& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(splam_mm::tools::kReplayUsage);
   Options o;
   try {
     if (!splam_mm::tools::parseReplayOptions(argc, argv, &o)) {

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_usage.h"
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/geometry/trajectory.h"
 #include "splam_mm/core/laser/carmen_log.h"
@@ -57,6 +58,13 @@ struct Options {
   bool run_consistency = false;  // --consistency K given
   splam_mm::tools::ScanConsistencyConfig consistency;
 };
+
+const char kUsage[] =
+    "usage: splam_scan_check --carmen LOG [--period S] [--map-nodes K] [--beams gmapping|inclusive|centered]\n"
+    "       [--laser-offset M] [--truth-guess] [--seed N] [--stretch M] [--max-range M] [--normal-neighbors K]\n"
+    "       [--noise-per-scan] [--fusion-oracle]\n"
+    "       [--consistency K [--passes N] [--damping D] [--likelihood-field RES] [--likelihood-sigma M]\n"
+    "        [--print-corrections]]\n";
 
 bool parse(int argc, char** argv, Options* o) {
   for (int i = 1; i < argc; ++i) {
@@ -291,19 +299,14 @@ void fusion(const Selected& s, const PairErrors& pe) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   Options o;
   try {
     if (!parse(argc, argv, &o)) {
-      std::fprintf(stderr, "usage: splam_scan_check --carmen LOG [--period S] [--map-nodes K] "
-                           "[--beams gmapping|inclusive|centered] [--laser-offset M] [--truth-guess] "
-                           "[--seed N] [--stretch M] [--max-range M] [--normal-neighbors K] [--noise-per-scan] [--fusion-oracle] "
-                           "[--consistency K [--passes N] [--damping D] [--likelihood-field RES] "
-                           "[--likelihood-sigma M] [--print-corrections]]\n");
-      return 2;
+      return splam_mm::tools::usageError("splam_scan_check", "unknown option, missing value or bad value", kUsage);
     }
   } catch (const std::exception&) {
-    std::fprintf(stderr, "splam_scan_check: bad number in the options\n");
-    return 2;
+    return splam_mm::tools::usageError("splam_scan_check", "bad number in the options", kUsage);
   }
   std::vector<CarmenScan> log;
   const Status st = readCarmenLog(o.carmen, &log);

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_usage.h"
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/memory/sqlite_store.h"
 #include "splam_mm/core/sim/route.h"
@@ -354,12 +355,14 @@ void printDiagnostics(const RunStats& run) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   Options o;
   try {
-    if (!parse(argc, argv, &o)) throw std::invalid_argument("usage");
+    if (!parse(argc, argv, &o)) {
+      return splam_mm::tools::usageError("splam_sim_eval", "unknown option, missing value or bad value", kUsage);
+    }
   } catch (const std::exception&) {
-    std::fprintf(stderr, "%s", kUsage);
-    return 2;
+    return splam_mm::tools::usageError("splam_sim_eval", "bad number in the options", kUsage);
   }
   Pipeline p;
   const Status s = setup(o, &p);

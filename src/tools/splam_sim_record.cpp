@@ -29,6 +29,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cli_usage.h"
 #include "splam_mm/bridge/sim_bag_writer.h"
 #include "splam_mm/core/sim/route.h"
 #include "splam_mm/core/sim/simulator.h"
@@ -236,8 +237,12 @@ bool record(const Options& o, sim::Simulator& simulator, sim::RouteFollower& rou
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   Options o;
-  if (!parseArgs(argc, argv, &o)) return std::fprintf(stderr, "%s", kUsage), 2;
+  if (!parseArgs(argc, argv, &o)) {
+    return splam_mm::tools::usageError("splam_sim_record", "unknown option, missing value, or neither --out nor --bag",
+                                       kUsage);
+  }
   sim::World world;
   sim::Simulator simulator;
   if (failed(setup(o, &world, &simulator))) return 1;
