@@ -8,6 +8,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
+#ifdef SPLAM_SIFT_XFEATURES2D  // OpenCV < 4.4 with opencv_contrib (CMakeLists.txt)
+#include <opencv2/xfeatures2d.hpp>
+#endif
 
 namespace splam_mm {
 namespace core {
@@ -69,6 +72,26 @@ Status FeatureConfig::validate() const {
   return Status::Ok();
 }
 
+namespace {
+
+/** SIFT where this build has it, else null (the caller falls back to ORB). */
+cv::Ptr<cv::Feature2D> createSift(const FeatureConfig& c) {
+#if defined(SPLAM_SIFT_XFEATURES2D)
+  try {  // opencv_contrib built without OPENCV_ENABLE_NONFREE throws here
+    return cv::xfeatures2d::SIFT::create(0, 3, c.sift_contrast_threshold, c.sift_edge_threshold);
+  } catch (const cv::Exception&) {
+    return nullptr;
+  }
+#elif SPLAM_HAVE_SIFT
+  return cv::SIFT::create(0, 3, c.sift_contrast_threshold, c.sift_edge_threshold);
+#else
+  (void)c;
+  return nullptr;
+#endif
+}
+
+}  // namespace
+
 struct FeatureExtractor::Impl {
   cv::Ptr<cv::Feature2D> detector;
   cv::Ptr<cv::Feature2D> descriptor;  // same as detector unless GFTT+ORB
@@ -83,13 +106,16 @@ FeatureExtractor::FeatureExtractor(const FeatureConfig& config) : config_(config
     config_warning_ = "invalid feature config (" + s.message() + "), defaults used";
     config_ = FeatureConfig();
   }
+  if (config_.detector == DetectorType::kSift && !(impl_->detector = createSift(config_))) {
+    config_warning_ = "features/detector SIFT is not available in this build (OpenCV " CV_VERSION
+                      " without SIFT), ORB used";
+    config_.detector = DetectorType::kOrb;
+  }
   const int n = config_.max_features;
   switch (config_.detector) {
     // SIFT keeps every keypoint and extract() cuts to max_features: SIFT's own cut (nth_element
     // over keypoints gathered by parallel workers) breaks ties differently from run to run.
-    case DetectorType::kSift:
-      impl_->detector = cv::SIFT::create(0, 3, config_.sift_contrast_threshold,
-                                         config_.sift_edge_threshold);
+    case DetectorType::kSift:  // created above
       break;
     case DetectorType::kOrb:
       impl_->detector = cv::ORB::create(n);

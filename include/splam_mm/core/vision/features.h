@@ -19,6 +19,14 @@ namespace splam_mm {
 namespace core {
 
 enum class DetectorType { kSift = 0, kOrb, kGfttOrb, kAkaze };
+
+// SPLAM_HAVE_SIFT (set by CMakeLists.txt): 1 when this build has SIFT (cv::SIFT of OpenCV >= 4.4, or
+// cv::xfeatures2d::SIFT of opencv_contrib below 4.4), 0 otherwise (e.g. Ubuntu 20.04's OpenCV 4.2
+// without contrib): then ORB is the default detector and a SIFT request falls back to ORB with a warning.
+#ifndef SPLAM_HAVE_SIFT
+#define SPLAM_HAVE_SIFT 1
+#endif
+constexpr DetectorType kDefaultDetector = SPLAM_HAVE_SIFT ? DetectorType::kSift : DetectorType::kOrb;
 /** Float descriptors (SIFT; stored one byte per dimension) or packed binary ones (ORB, AKAZE). */
 enum class DescriptorKind { kFloat = 0, kBinary };
 
@@ -29,7 +37,7 @@ DescriptorKind descriptorKindOf(DetectorType type);
 
 struct FeatureConfig {
   /** `features/detector` */
-  DetectorType detector = DetectorType::kSift;
+  DetectorType detector = kDefaultDetector;
   /** `features/max_features`: the strongest responses are kept. */
   int max_features = 400;
   /** `features/mask_from_depth`: detect only where the depth is valid (when depth is given). */
