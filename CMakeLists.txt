@@ -7,6 +7,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra)
+# Every binary records only the shared libraries it uses (with the static core below, a tool loads
+# what its part of the core needs, not all of OpenCV/PCL/ROS).
+add_link_options(-Wl,--as-needed)
 
 set(SPLAM_ROS_DEPS
   roscpp nodelet pluginlib std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs
@@ -16,7 +19,38 @@ set(SPLAM_ROS_DEPS
 
 find_package(catkin REQUIRED COMPONENTS ${SPLAM_ROS_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
+set(SPLAM_OPENCV_COMPONENTS core imgproc imgcodecs features2d calib3d flann)
+find_package(OpenCV REQUIRED COMPONENTS ${SPLAM_OPENCV_COMPONENTS})
+# SIFT: cv::SIFT from OpenCV 4.4 on; below (Ubuntu 20.04 / Noetic: 4.2) cv::xfeatures2d::SIFT when
+# opencv_contrib is found, otherwise ORB becomes the default detector (features.h, SPLAM_HAVE_SIFT).
+# SPLAM_SIFT=main|xfeatures2d|none forces one (to test the fallbacks on a newer OpenCV).
+set(SPLAM_SIFT "auto" CACHE STRING "SIFT implementation: auto, main, xfeatures2d or none")
+set(SPLAM_SIFT_SOURCE "${SPLAM_SIFT}")
+if(SPLAM_SIFT_SOURCE STREQUAL "auto")
+  if(OpenCV_VERSION VERSION_GREATER_EQUAL 4.4)
+    set(SPLAM_SIFT_SOURCE main)
+  else()
+    find_package(OpenCV QUIET COMPONENTS xfeatures2d)
+    if(OpenCV_xfeatures2d_FOUND)
+      set(SPLAM_SIFT_SOURCE xfeatures2d)
+    else()
+      set(SPLAM_SIFT_SOURCE none)
+    endif()
+  endif()
+endif()
+if(SPLAM_SIFT_SOURCE STREQUAL "main")
+  message(STATUS "splam_mm: OpenCV ${OpenCV_VERSION}: SIFT from cv::SIFT (default detector SIFT)")
+elseif(SPLAM_SIFT_SOURCE STREQUAL "xfeatures2d")
+  list(APPEND SPLAM_OPENCV_COMPONENTS xfeatures2d)
+  message(STATUS "splam_mm: OpenCV ${OpenCV_VERSION} < 4.4: SIFT from opencv_contrib's xfeatures2d "
+    "(default detector SIFT; ORB with a warning if that build lacks the nonfree SIFT)")
+elseif(SPLAM_SIFT_SOURCE STREQUAL "none")
+  message(WARNING "splam_mm: OpenCV ${OpenCV_VERSION} has no SIFT (needs >= 4.4 or opencv_contrib's "
+    "xfeatures2d): ORB is the default detector and features/detector SIFT falls back to ORB")
+else()
+  message(FATAL_ERROR "SPLAM_SIFT must be auto, main, xfeatures2d or none, not '${SPLAM_SIFT}'")
+endif()
+find_package(OpenCV REQUIRED COMPONENTS ${SPLAM_OPENCV_COMPONENTS})  # OpenCV_LIBS of the final list
 find_package(PCL REQUIRED COMPONENTS common kdtree search registration features filters)
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)  # CARMEN .log.gz reader (src/core/laser/carmen_log.cpp)
@@ -54,17 +88,28 @@ catkin_package(
   CATKIN_DEPENDS ${SPLAM_ROS_DEPS} message_runtime
   DEPENDS EIGEN3)
 
-# Where tests and benchmarks find ../shared/data (read in place, never copied).
-get_filename_component(SPLAM_REAL_SOURCE_DIR "${PROJECT_SOURCE_DIR}" REALPATH)
+# Where tests and benchmarks find ../shared/data (read in place, never copied). The checkout is the
+# real folder of package.xml: the workspace's src/splam_mm holds links to the checkout's entries.
+get_filename_component(SPLAM_REAL_PACKAGE_XML "${PROJECT_SOURCE_DIR}/package.xml" REALPATH)
+get_filename_component(SPLAM_REAL_SOURCE_DIR "${SPLAM_REAL_PACKAGE_XML}" DIRECTORY)
 set(SPLAM_DATA_DIR "${SPLAM_REAL_SOURCE_DIR}/../shared/data" CACHE PATH "shared evaluation data")
 
-# ---- the ROS-free core: one library (DESIGN.md §3) ----
+# ---- the ROS-free core: one library (DESIGN.md §3), static and position independent: each program
+# and the nodelet library take the parts they use ----
 file(GLOB_RECURSE SPLAM_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
-add_library(splam_mm_core ${SPLAM_CORE_SOURCES})
+add_library(splam_mm_core STATIC ${SPLAM_CORE_SOURCES})
 target_include_directories(splam_mm_core PUBLIC include ${EIGEN3_INCLUDE_DIR}
   PRIVATE src/core ${FLANN_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_include_directories(splam_mm_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(splam_mm_core PRIVATE ${PCL_DEFINITIONS})
+if(SPLAM_SIFT_SOURCE STREQUAL "none")
+  target_compile_definitions(splam_mm_core PUBLIC SPLAM_HAVE_SIFT=0)
+else()
+  target_compile_definitions(splam_mm_core PUBLIC SPLAM_HAVE_SIFT=1)
+endif()
+if(SPLAM_SIFT_SOURCE STREQUAL "xfeatures2d")
+  target_compile_definitions(splam_mm_core PRIVATE SPLAM_SIFT_XFEATURES2D)
+endif()
 target_link_libraries(splam_mm_core PRIVATE ${OpenCV_LIBS} ${SPLAM_PCL_LIBRARIES} SQLite::SQLite3
   ${FLANN_LIBRARIES} ${OCTOMAP_LIBRARIES} ZLIB::ZLIB Boost::system Boost::filesystem pthread)
 target_link_libraries(splam_mm_core PRIVATE yaml-cpp)  # simulator world loader
@@ -86,22 +131,37 @@ foreach(src ${SPLAM_NODE_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} splam_mm_ros ${catkin_LIBRARIES})
 endforeach()
+# Only the tools that include ROS headers (rosbag, messages, the bridge) link ROS.
 file(GLOB SPLAM_TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.cpp)
+set(SPLAM_PROGRAMS)  # every program of src/nodes and src/tools (installed; scripts/check_programs)
+foreach(src ${SPLAM_NODE_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  list(APPEND SPLAM_PROGRAMS ${name})
+endforeach()
 foreach(src ${SPLAM_TOOL_SOURCES})
   get_filename_component(name ${src} NAME_WE)
+  list(APPEND SPLAM_PROGRAMS ${name})
   add_executable(${name} ${src})
-  target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
+  target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(${name} PRIVATE SPLAM_DATA_DIR="${SPLAM_DATA_DIR}"
     SPLAM_SOURCE_DIR="${SPLAM_REAL_SOURCE_DIR}")
-  target_link_libraries(${name} splam_mm_core ${OpenCV_LIBS} ${catkin_LIBRARIES})
-  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
+  target_link_libraries(${name} splam_mm_core ${OpenCV_LIBS})
+  file(STRINGS ${src} ros_includes REGEX "^#include [<\"](ros/|rosbag/|splam_mm/bridge/|[a-z_0-9]+_msgs/)")
+  if(ros_includes)
+    target_include_directories(${name} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+    target_link_libraries(${name} ${catkin_LIBRARIES})
+    add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
+  endif()
 endforeach()
 if(TARGET splam_mm_ros)  # --bag: rosbag through the bridge's conversions
   target_link_libraries(splam_sim_record splam_mm_ros)
 endif()
 
-# ---- tests: one gtest binary per folder of test/unit (a core module) and test/bridge ----
+# ---- tests: one gtest binary per folder of test/unit (a core module) and test/bridge, built into
+# the build tree (test_bin/), not the package's devel lib folder that rosrun lists ----
 if(CATKIN_ENABLE_TESTING)
+  set(SPLAM_PACKAGE_RUNTIME_DIR ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/test_bin)
   file(GLOB SPLAM_UNIT_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS test/unit/*)
   foreach(dir ${SPLAM_UNIT_DIRS})
     file(GLOB test_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
@@ -119,6 +179,7 @@ if(CATKIN_ENABLE_TESTING)
     catkin_add_gtest(test_bridge ${SPLAM_BRIDGE_TESTS})
     target_link_libraries(test_bridge splam_mm_ros gtest_main ${catkin_LIBRARIES})
   endif()
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${SPLAM_PACKAGE_RUNTIME_DIR})
   find_package(rostest REQUIRED)
   file(GLOB SPLAM_ROSTESTS CONFIGURE_DEPENDS test/integration/*.test)
   foreach(t ${SPLAM_ROSTESTS})
@@ -126,10 +187,24 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
 endif()
 
-# ---- install ----
+# ---- install (catkin_make install; the install space runs rosrun/roslaunch like the devel space) ----
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(TARGETS splam_mm_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+if(TARGET splam_mm_ros)  # every nodelet (nodelets.xml: lib/libsplam_mm_ros)
+  install(TARGETS splam_mm_ros
+    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+endif()
+install(TARGETS ${SPLAM_PROGRAMS} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# The Python scripts a user runs with rosrun (scripts/splam_workspace.py beside them); setup, test
+# and demo work on the checkout and are not installed.
+catkin_install_python(PROGRAMS scripts/teleop scripts/patrol_eval scripts/splam_job scripts/report
+  scripts/sim_topview scripts/sim_lcd_sequence scripts/make_office_world scripts/rpe_seed_split
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/splam_workspace.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# launch files, config/*.yaml, config/worlds, config/splam.rviz
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
