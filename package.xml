@@ -44,10 +44,25 @@
   <depend>octomap</depend>
   <depend>boost</depend>
   <depend>yaml-cpp</depend>
+  <depend>zlib</depend>          <!-- CARMEN .log.gz reader -->
+  <depend>lz4</depend>           <!-- FLANN's compressed indexes -->
   <exec_depend>message_runtime</exec_depend>
+  <!-- launch files and scripts/ -->
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>rviz</exec_depend>                <!-- sim_rviz.launch, replay.launch rviz:=true -->
+  <exec_depend>python3-matplotlib</exec_depend>  <!-- scripts/report, scripts/sim_topview -->
+  <exec_depend>python3-yaml</exec_depend>        <!-- scripts/sim_topview -->
+  <!-- The real robot only (launch/azimut3.launch with drivers:=true): the Hokuyo and Xtion drivers.
+       Not packaged on Debian 12; on Ubuntu/Noetic they come from packages.ros.org. -->
+  <exec_depend>urg_node</exec_depend>
+  <exec_depend>openni2_launch</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
 
   <export>
     <nodelet plugin="${prefix}/nodelets.xml"/>
