@@ -102,10 +102,11 @@ target_include_directories(splam_mm_core PUBLIC include ${EIGEN3_INCLUDE_DIR}
   PRIVATE src/core ${FLANN_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_include_directories(splam_mm_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(splam_mm_core PRIVATE ${PCL_DEFINITIONS})
+# SPLAM_HAVE_SIFT defaults to 1 in features.h: the users of the core see it only when it is 0.
 if(SPLAM_SIFT_SOURCE STREQUAL "none")
   target_compile_definitions(splam_mm_core PUBLIC SPLAM_HAVE_SIFT=0)
 else()
-  target_compile_definitions(splam_mm_core PUBLIC SPLAM_HAVE_SIFT=1)
+  target_compile_definitions(splam_mm_core PRIVATE SPLAM_HAVE_SIFT=1)
 endif()
 if(SPLAM_SIFT_SOURCE STREQUAL "xfeatures2d")
   target_compile_definitions(splam_mm_core PRIVATE SPLAM_SIFT_XFEATURES2D)
