@@ -189,7 +189,8 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # ---- install (catkin_make install; the install space runs rosrun/roslaunch like the devel space) ----
-install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+# Folders from the checkout itself: in the workspace they are links, which install would copy as links.
+install(DIRECTORY ${SPLAM_REAL_SOURCE_DIR}/include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(TARGETS splam_mm_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
@@ -208,4 +209,5 @@ catkin_install_python(PROGRAMS scripts/teleop scripts/patrol_eval scripts/splam_
 install(FILES scripts/splam_workspace.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # launch files, config/*.yaml, config/worlds, config/splam.rviz
-install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY ${SPLAM_REAL_SOURCE_DIR}/launch ${SPLAM_REAL_SOURCE_DIR}/config
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
