@@ -82,17 +82,20 @@ if(SPLAM_SRVS)
 endif()
 generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs sensor_msgs)
 
+# Where tests and benchmarks find ../shared/data (read in place, never copied). The checkout is the
+# real folder of package.xml: the workspace's src/splam_mm holds links to the checkout's entries.
+get_filename_component(SPLAM_REAL_PACKAGE_XML "${PROJECT_SOURCE_DIR}/package.xml" REALPATH)
+get_filename_component(SPLAM_REAL_SOURCE_DIR "${SPLAM_REAL_PACKAGE_XML}" DIRECTORY)
+set(SPLAM_DATA_DIR "${SPLAM_REAL_SOURCE_DIR}/../shared/data" CACHE PATH "shared evaluation data")
+# ... and launch files and rostests: $(env SPLAM_DATA_DIR), set by the workspace's setup.bash.
+catkin_add_env_hooks(50.splam_mm SHELLS sh DIRECTORY ${PROJECT_SOURCE_DIR}/env-hooks)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES splam_mm_core
   CATKIN_DEPENDS ${SPLAM_ROS_DEPS} message_runtime
   DEPENDS EIGEN3)
 
-# Where tests and benchmarks find ../shared/data (read in place, never copied). The checkout is the
-# real folder of package.xml: the workspace's src/splam_mm holds links to the checkout's entries.
-get_filename_component(SPLAM_REAL_PACKAGE_XML "${PROJECT_SOURCE_DIR}/package.xml" REALPATH)
-get_filename_component(SPLAM_REAL_SOURCE_DIR "${SPLAM_REAL_PACKAGE_XML}" DIRECTORY)
-set(SPLAM_DATA_DIR "${SPLAM_REAL_SOURCE_DIR}/../shared/data" CACHE PATH "shared evaluation data")
 
 # ---- the ROS-free core: one library (DESIGN.md §3), static and position independent: each program
 # and the nodelet library take the parts they use ----

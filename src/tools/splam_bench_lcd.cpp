@@ -22,6 +22,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -170,37 +171,41 @@ int main(int argc, char** argv) {
   uint32_t seed = 1;
   LoopClosureConfig config;
   bool grow = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--growth") {
-      grow = true;
-      continue;
-    }
-    if (a == "--sync-rebuild") {
-      config.vocabulary.background_rebuild = false;
-      continue;
-    }
-    if (i + 1 >= argc) return usageError("splam_bench_lcd", a + " needs a value", kUsage);
-    const std::string v = argv[++i];
-    if (a == "--queries")
-      queries = std::max(1, std::stoi(v));
-    else if (a == "--seed")
-      seed = static_cast<uint32_t>(std::stoul(v));
-    else if (a == "--float-index") {
-      if (!parseFloatIndexType(v, &config.vocabulary.float_index).ok()) {
-        return usageError("splam_bench_lcd", "--float-index: kmeans or kdtrees", kUsage);
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--growth") {
+        grow = true;
+        continue;
       }
-    } else if (a == "--kmeans-iterations") {
-      config.vocabulary.kmeans_iterations = std::max(1, std::stoi(v));
-    } else if (a == "--search-checks") {
-      config.vocabulary.search_checks = std::max(1, std::stoi(v));
-    } else if (a == "--sizes") {
-      sizes.clear();
-      std::stringstream ss(v);
-      for (std::string tok; std::getline(ss, tok, ',');) sizes.push_back(std::stoi(tok));
-    } else {
-      return usageError("splam_bench_lcd", "unknown option " + a, kUsage);
+      if (a == "--sync-rebuild") {
+        config.vocabulary.background_rebuild = false;
+        continue;
+      }
+      if (i + 1 >= argc) return usageError("splam_bench_lcd", a + " needs a value", kUsage);
+      const std::string v = argv[++i];
+      if (a == "--queries")
+        queries = std::max(1, std::stoi(v));
+      else if (a == "--seed")
+        seed = static_cast<uint32_t>(std::stoul(v));
+      else if (a == "--float-index") {
+        if (!parseFloatIndexType(v, &config.vocabulary.float_index).ok()) {
+          return usageError("splam_bench_lcd", "--float-index: kmeans or kdtrees", kUsage);
+        }
+      } else if (a == "--kmeans-iterations") {
+        config.vocabulary.kmeans_iterations = std::max(1, std::stoi(v));
+      } else if (a == "--search-checks") {
+        config.vocabulary.search_checks = std::max(1, std::stoi(v));
+      } else if (a == "--sizes") {
+        sizes.clear();
+        std::stringstream ss(v);
+        for (std::string tok; std::getline(ss, tok, ',');) sizes.push_back(std::stoi(tok));
+      } else {
+        return usageError("splam_bench_lcd", "unknown option " + a, kUsage);
+      }
     }
+  } catch (const std::exception&) {
+    return splam_mm::tools::usageError("splam_bench_lcd", "bad number in the options", kUsage);
   }
   std::printf(
       "splam_bench_lcd: quantization + TF-IDF likelihood + Bayes posterior per new node "

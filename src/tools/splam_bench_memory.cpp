@@ -17,6 +17,7 @@
 #include <fstream>
 #include <random>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -308,21 +309,25 @@ const char kUsage[] =
 int main(int argc, char** argv) {
   if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&](const char* what) -> std::string {
-      if (i + 1 >= argc) {
-        splam_mm::tools::usageError("splam_bench_memory", std::string(what) + " needs a value", kUsage);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--nodes") o.nodes = std::stoll(next("--nodes"));
-    else if (a == "--db") o.db = next("--db");
-    else if (a == "--cost-per-wm-node") o.cost_per_wm_node = std::stod(next("--cost-per-wm-node"));
-    else if (a == "--seed") o.seed = static_cast<unsigned>(std::stoul(next("--seed")));
-    else if (a == "--keep") o.keep = true;
-    else return splam_mm::tools::usageError("splam_bench_memory", "unknown option " + a, kUsage);
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      auto next = [&](const char* what) -> std::string {
+        if (i + 1 >= argc) {
+          splam_mm::tools::usageError("splam_bench_memory", std::string(what) + " needs a value", kUsage);
+          std::exit(2);
+        }
+        return argv[++i];
+      };
+      if (a == "--nodes") o.nodes = std::stoll(next("--nodes"));
+      else if (a == "--db") o.db = next("--db");
+      else if (a == "--cost-per-wm-node") o.cost_per_wm_node = std::stod(next("--cost-per-wm-node"));
+      else if (a == "--seed") o.seed = static_cast<unsigned>(std::stoul(next("--seed")));
+      else if (a == "--keep") o.keep = true;
+      else return splam_mm::tools::usageError("splam_bench_memory", "unknown option " + a, kUsage);
+    }
+  } catch (const std::exception&) {
+    return splam_mm::tools::usageError("splam_bench_memory", "bad number in the options", kUsage);
   }
   std::mt19937 rng(o.seed);
   std::printf("== global graph read at the paper's 11-session size\n");
