@@ -30,6 +30,7 @@ ImageU8 uniform(int w, int h, int channels, uint8_t value) {
 }  // namespace
 
 TEST(Features, RealFrameGivesAtMostMaxFeaturesWith3DPointsFromDepth) {
+  if (!SPLAM_HAVE_SIFT) GTEST_SKIP() << "the figures are SIFT's; this build has no SIFT";
   const Frame f = vision_test::loadRtabmapFrame("17");
   ASSERT_TRUE(f.ok);
   FeatureExtractor fx;
@@ -206,6 +207,7 @@ TEST(Features, EveryDetectorAndGreyOrColourInputs) {
                                                    {DetectorType::kGfttOrb, 32},
                                                    {DetectorType::kAkaze, 61}};
   for (const auto& c : cases) {
+    if (c.first == DetectorType::kSift && !SPLAM_HAVE_SIFT) continue;  // ORB instead: the test below
     FeatureConfig config;
     config.detector = c.first;
     config.max_features = 150;
@@ -261,4 +263,24 @@ TEST(Features, ConfigParsingAndValidation) {
   FeatureResult r;
   ASSERT_TRUE(fx.extract(uniform(64, 64, 1, 0), nullptr, nullptr, &r).ok());
   EXPECT_TRUE(hasWarning(r, "invalid feature config"));
+}
+
+// SIFT needs OpenCV >= 4.4 or opencv_contrib's xfeatures2d (CMakeLists.txt sets SPLAM_HAVE_SIFT).
+// Where the build has it, it is the default and gives 128-byte float descriptors; where it has
+// not, ORB is the default and a SIFT request gives ORB's 32-byte binary ones with a warning.
+TEST(Features, SiftWhereTheBuildHasItElseOrbWithAWarning) {
+  const bool have_sift = SPLAM_HAVE_SIFT;
+  EXPECT_EQ(FeatureConfig().detector, have_sift ? DetectorType::kSift : DetectorType::kOrb);
+  const Frame f = vision_test::loadTumFrame("1305031102.211214", false);
+  ASSERT_TRUE(f.ok);
+  FeatureConfig config;
+  config.detector = DetectorType::kSift;
+  config.max_features = 150;
+  FeatureExtractor fx(config);
+  FeatureResult r;
+  ASSERT_TRUE(fx.extract(f.image, nullptr, nullptr, &r).ok());
+  ASSERT_FALSE(r.words.empty());
+  EXPECT_EQ(r.words[0].descriptor.size(), have_sift ? 128u : 32u);
+  EXPECT_EQ(fx.descriptorKind(), have_sift ? DescriptorKind::kFloat : DescriptorKind::kBinary);
+  EXPECT_EQ(hasWarning(r, "SIFT is not available"), !have_sift);
 }
