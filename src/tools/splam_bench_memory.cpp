@@ -164,6 +164,7 @@ int growth(const Options& o, std::mt19937& rng) {
   long rss_at_t = -1, rss_max_after_t = 0;
   int64_t t_reached = -1;
   double end_ms_with_transfer = 0.0;
+  int64_t wal_max = 0;  // largest -wal file seen after any commit (bytes)
   for (int64_t i = 1; i <= o.nodes; ++i) {
     Node n = makeNode(i, pool, rng);
     const auto t0 = Clock::now();
@@ -183,6 +184,7 @@ int growth(const Options& o, std::mt19937& rng) {
     const IterationResult ir = memory.endIteration(modelled + (add_ms + retrieve_ms) / 1000.0);
     const double end_ms = msSince(t2);
     if (!ir.store_status.ok()) return std::fprintf(stderr, "%s\n", ir.store_status.toString().c_str()), 1;
+    wal_max = std::max(wal_max, store->walStatus().wal_bytes);
     if (t_reached < 0 && ir.requested_transfers > 0) {
       t_reached = i;
       wm_at_t = memory.wm().size();
@@ -201,9 +203,10 @@ int growth(const Options& o, std::mt19937& rng) {
     if (i % 10000 == 0 || i == o.nodes) {
       const long rss = rssKb();
       if (t_reached >= 0) rss_max_after_t = std::max(rss_max_after_t, rss);
-      std::printf("  %7lld nodes: WM %5zu  LTM %7zu  RSS %6.1f MiB  db %.2f GB\n",
+      const WalStatus w = store->walStatus();
+      std::printf("  %7lld nodes: WM %5zu  LTM %7zu  RSS %6.1f MiB  db %.2f GB  wal %.1f MB (max %.1f)\n",
                   static_cast<long long>(i), memory.wm().size(), memory.ltmSize(), rss / 1024.0,
-                  fileBytes(o.db) / 1e9);
+                  fileBytes(o.db) / 1e9, w.wal_bytes / 1e6, wal_max / 1e6);
       std::fflush(stdout);
     }
   }
@@ -219,6 +222,10 @@ int growth(const Options& o, std::mt19937& rng) {
               transferred, transferred ? end_ms_with_transfer / transferred : 0.0);
   std::printf("RSS: %.1f MiB when T was first reached, %.1f MiB max afterwards\n", rss_at_t / 1024.0,
               rss_max_after_t / 1024.0);
+  const WalStatus w = store->walStatus();
+  std::printf("WAL: max %.1f MB after any commit (bound %.1f MB), %d background checkpoints, %d forced "
+              "in a commit\n", wal_max / 1e6, SqliteStoreOptions().max_wal_bytes / 1e6,
+              w.background_checkpoints, w.forced_checkpoints);
   store->checkpoint();
   std::printf("database: %.3f GB, %.1f kB per node\n", fileBytes(o.db) / 1e9,
               fileBytes(o.db) / 1e3 / static_cast<double>(memory.totalNodes()));

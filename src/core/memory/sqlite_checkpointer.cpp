@@ -13,6 +13,14 @@ SqliteStore::Checkpointer::Checkpointer(const std::string& path) {
     return;
   }
   sqlite3_busy_timeout(db_, 100);
+  // A connection that has never read the database has not opened its WAL either: a checkpoint on it
+  // is a no-op (SQLITE_OK, log size -1). One read makes it see the WAL.
+  if (sqlite3_exec(db_, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr) !=
+      SQLITE_OK) {
+    sqlite3_close_v2(db_);
+    db_ = nullptr;
+    return;
+  }
   thread_ = std::thread([this] { run(); });
 }
 
@@ -39,6 +47,16 @@ int SqliteStore::Checkpointer::completed() const {
   return completed_;
 }
 
+void SqliteStore::Checkpointer::exclusive(const std::function<void()>& f) {
+  std::lock_guard<std::mutex> run(run_mutex_);
+  f();
+}
+
+int64_t SqliteStore::Checkpointer::lastCheckpointedFrames() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return last_checkpointed_;
+}
+
 void SqliteStore::Checkpointer::run() {
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
@@ -47,9 +65,15 @@ void SqliteStore::Checkpointer::run() {
     requested_ = false;
     lock.unlock();
     // A failed or partial checkpoint is harmless: the WAL keeps the data and the next one retries.
-    sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+    int log_frames = -1, checkpointed = -1, rc = SQLITE_OK;
+    {
+      std::lock_guard<std::mutex> run(run_mutex_);
+      rc = sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, &log_frames,
+                                     &checkpointed);
+    }
     lock.lock();
     ++completed_;
+    last_checkpointed_ = rc == SQLITE_OK ? checkpointed : -1;
   }
 }
 

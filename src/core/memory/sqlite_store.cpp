@@ -1,6 +1,7 @@
 #include "splam_mm/core/memory/sqlite_store.h"
 
 #include <sqlite3.h>
+#include <sys/stat.h>
 
 #include <sstream>
 
@@ -29,6 +30,9 @@ Status configure(sqlite3* db, const SqliteStoreOptions& options) {
   if (options.max_size_bytes > 0) {
     const int64_t pages = std::max<int64_t>(1, options.max_size_bytes / 4096);
     s = sqlite::exec(db, "PRAGMA max_page_count = " + std::to_string(pages));
+  }
+  if (s.ok() && options.max_wal_bytes > 0) {  // a reset WAL file is cut back to this size
+    s = sqlite::exec(db, "PRAGMA journal_size_limit = " + std::to_string(options.max_wal_bytes / 4));
   }
   return s;
 }
@@ -79,6 +83,7 @@ std::unique_ptr<SqliteStore> SqliteStore::open(const std::string& path,
                                                std::to_string(sqlite::kSchemaVersion));
     return nullptr;
   }
+  store->max_wal_bytes_ = options.read_only ? 0 : std::max<int64_t>(0, options.max_wal_bytes);
   if (!options.read_only && options.background_checkpoint) {
     store->checkpointer_.reset(new Checkpointer(path));
     if (store->checkpointer_->ok()) {
@@ -119,6 +124,33 @@ Status SqliteStore::checkIntegrity() {
 Status SqliteStore::checkpoint() {
   const int rc = sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
   return sqlite::toStatus(db_, rc, "checkpoint");
+}
+
+WalStatus SqliteStore::walStatus() const {
+  WalStatus w;
+  struct stat st;
+  if (::stat((path_ + "-wal").c_str(), &st) == 0) w.wal_bytes = static_cast<int64_t>(st.st_size);
+  if (checkpointer_) {
+    w.background_checkpoints = checkpointer_->completed();
+    w.last_checkpointed_frames = checkpointer_->lastCheckpointedFrames();
+  }
+  w.forced_checkpoints = forced_checkpoints_;
+  return w;
+}
+
+void SqliteStore::boundWal() {
+  if (max_wal_bytes_ <= 0) return;
+  struct stat st;
+  if (::stat((path_ + "-wal").c_str(), &st) != 0 || st.st_size <= max_wal_bytes_) return;
+  // The checkpointer fell behind (or cannot run): copy and truncate here, once, so the WAL stays
+  // within one transaction of its bound. A failure is harmless: the data stay in the WAL.
+  // SQLite refuses a second checkpoint while one runs (SQLITE_BUSY, no busy handler), so wait for the
+  // background one to finish first.
+  auto truncate = [this] {
+    sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+  };
+  if (checkpointer_) checkpointer_->exclusive(truncate); else truncate();
+  ++forced_checkpoints_;
 }
 
 Status SqliteStore::insertNode(const Node& n) {
@@ -234,6 +266,7 @@ Status SqliteStore::commit(const WriteBatch& b) {
     commits_since_checkpoint_ = 0;
     checkpointer_->request();
   }
+  boundWal();
   return s;
 }
 

@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <fstream>
+#include <thread>
 
 #include "splam_mm/core/memory/memory.h"
 #include "splam_mm/core/memory/sqlite_store.h"
@@ -321,6 +324,86 @@ TEST(SqliteStore, ReadOnlyDatabaseRefusesWritesAndMemoryKeepsNodes) {
   }
   EXPECT_EQ(memory.nodes().size(), 31u);  // the restored node plus all 30: nothing lost
   EXPECT_GT(memory.pendingChanges(), 0u);
+}
+
+int64_t fileBytes(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 ? static_cast<int64_t>(st.st_size) : 0;
+}
+
+/** Adds node `i` with a blob of `bytes` and ends the iteration (one commit). */
+Status commitBlobNode(Memory* memory, int i, size_t bytes) {
+  Node n = makeNode(i, 0, 0);
+  n.data.rgb_jpeg.assign(bytes, static_cast<uint8_t>(i));
+  if (!memory->addNode(n).added) return Status(StatusCode::kInvalidArgument, "node not added");
+  return memory->endIteration(0.0).store_status;
+}
+
+TEST(SqliteStore, BackgroundCheckpointsCopyTheWalIntoTheDatabase) {
+  TempDb tmp("ckpt");
+  std::shared_ptr<SqliteStore> store = openOk(tmp.path());
+  MemoryConfig cfg;
+  Memory memory(cfg, store);
+  ASSERT_TRUE(memory.init(0.0).ok());
+  const size_t blob = 40000;
+  for (int i = 1; i <= 40; ++i) ASSERT_TRUE(commitBlobNode(&memory, i, blob).ok());
+  // 40 commits at the default 16 per checkpoint: two requests. Wait for them (bounded).
+  for (int k = 0; k < 200 && store->walStatus().background_checkpoints < 2; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  const WalStatus w = store->walStatus();
+  ASSERT_GE(w.background_checkpoints, 2);
+  EXPECT_GT(w.last_checkpointed_frames, 0) << "the checkpoint copied nothing back";
+  // The first 32 nodes' blobs (32 x 40 kB) are now in the main file, not only in the WAL.
+  EXPECT_GT(fileBytes(tmp.path()), static_cast<int64_t>(32 * blob));
+  EXPECT_EQ(w.forced_checkpoints, 0);
+}
+
+TEST(SqliteStore, WalStaysWithinItsBoundAfterEveryCommit) {
+  TempDb tmp("walbound");
+  SqliteStoreOptions options;
+  options.max_wal_bytes = 1 << 20;
+  std::shared_ptr<SqliteStore> store = openOk(tmp.path(), options);
+  MemoryConfig cfg;
+  Memory memory(cfg, store);
+  ASSERT_TRUE(memory.init(0.0).ok());
+  const size_t blob = 40000;
+  const int count = 200;  // 8 MB of blobs in all
+  int64_t largest = 0;
+  for (int i = 1; i <= count; ++i) {
+    ASSERT_TRUE(commitBlobNode(&memory, i, blob).ok());
+    largest = std::max(largest, fileBytes(tmp.path() + "-wal"));
+  }
+  // One transaction (a node of 40 kB plus its pages) may pass the bound before it is cut back.
+  EXPECT_LE(largest, options.max_wal_bytes + 4 * static_cast<int64_t>(blob));
+  StoreSummary sum;
+  ASSERT_TRUE(store->summary(&sum).ok());
+  EXPECT_EQ(sum.nodes, count);  // every iteration's node was committed
+  std::vector<Node> loaded;
+  ASSERT_TRUE(store->loadNodes({1, 100, static_cast<NodeId>(count)}, true, &loaded).ok());
+  ASSERT_EQ(loaded.size(), 3u);
+  for (const Node& n : loaded) {
+    EXPECT_EQ(n.data.rgb_jpeg, std::vector<uint8_t>(blob, static_cast<uint8_t>(n.id)));
+  }
+  EXPECT_TRUE(store->checkIntegrity().ok());
+}
+
+TEST(SqliteStore, WalBoundHoldsWithoutTheBackgroundCheckpointer) {
+  TempDb tmp("walbound_fg");
+  SqliteStoreOptions options;
+  options.background_checkpoint = false;
+  options.max_wal_bytes = 1 << 20;
+  std::shared_ptr<SqliteStore> store = openOk(tmp.path(), options);
+  MemoryConfig cfg;
+  Memory memory(cfg, store);
+  ASSERT_TRUE(memory.init(0.0).ok());
+  int64_t largest = 0;
+  for (int i = 1; i <= 150; ++i) {
+    ASSERT_TRUE(commitBlobNode(&memory, i, 40000).ok());
+    largest = std::max(largest, fileBytes(tmp.path() + "-wal"));
+  }
+  EXPECT_LE(largest, options.max_wal_bytes + 4 * 40000);
+  EXPECT_TRUE(store->checkIntegrity().ok());
 }
 
 TEST(SqliteStore, FullDiskFailsTheCommitCleanlyAndKeepsEarlierData) {

@@ -22,6 +22,20 @@ struct SqliteStoreOptions {
    *  low). False: SQLite's automatic checkpoints, inside commits. */
   bool background_checkpoint = true;
   int checkpoint_every_commits = 16;
+  /** Bound of the write-ahead log (bytes). The background checkpoints keep it near
+   *  `checkpoint_every_commits` commits; should it still pass this bound after a commit (the
+   *  checkpointer lagging or refused), the commit checkpoints it itself (TRUNCATE), so the WAL never
+   *  exceeds the bound by more than one transaction. SQLite also truncates the reused WAL file to a
+   *  quarter of it (journal_size_limit). 0: no bound. */
+  int64_t max_wal_bytes = 64LL * 1024 * 1024;
+};
+
+/** State of the write-ahead log, for benchmarks and statistics. */
+struct WalStatus {
+  int64_t wal_bytes = 0;                 // size of the -wal file now
+  int background_checkpoints = 0;        // completed by the checkpointer thread
+  int64_t last_checkpointed_frames = -1; // frames the last background checkpoint copied (-1: none)
+  int forced_checkpoints = 0;            // run inside a commit because the WAL passed its bound
 };
 
 class SqliteStore : public LongTermStore {
@@ -54,6 +68,8 @@ class SqliteStore : public LongTermStore {
   Status checkIntegrity();
   /** Writes the WAL back into the main file (also done when the store is closed). */
   Status checkpoint();
+  /** Size of the WAL file and checkpoint counters (cheap: one stat). */
+  WalStatus walStatus() const;
 
  private:
   SqliteStore(sqlite3* db, std::string path);
@@ -68,6 +84,9 @@ class SqliteStore : public LongTermStore {
   std::unique_ptr<Checkpointer> checkpointer_;
   int commits_since_checkpoint_ = 0;
   int checkpoint_every_ = 16;
+  int64_t max_wal_bytes_ = 0;
+  int forced_checkpoints_ = 0;
+  void boundWal();
 };
 
 }  // namespace core
