@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "splam_mm/core/laser/scan_filter.h"
+
 namespace splam_mm {
 namespace bridge {
 
@@ -9,7 +11,10 @@ core::LaserScan2D fromMsg(const sensor_msgs::LaserScan& scan, const core::Pose2D
                           size_t* invalid) {
   core::LaserScan2D out;
   out.laser_pose = laser_in_base;
-  out.max_range = scan.range_max;
+  // A driver may declare any range_max (1e21 seen): beams beyond a 2D laser's physical range are
+  // invalid, whatever the message says.
+  const float range_max = core::clampLaserRange(scan.range_max);
+  out.max_range = range_max;
   size_t bad = 0;
   if (!std::isfinite(scan.angle_min) || !std::isfinite(scan.angle_increment)) {
     if (invalid) *invalid = scan.ranges.size();  // no beam has a direction
@@ -18,7 +23,7 @@ core::LaserScan2D fromMsg(const sensor_msgs::LaserScan& scan, const core::Pose2D
   out.points.reserve(scan.ranges.size());
   for (size_t i = 0; i < scan.ranges.size(); ++i) {
     const float r = scan.ranges[i];
-    if (!std::isfinite(r) || r < scan.range_min || r >= scan.range_max) {
+    if (!std::isfinite(r) || r < scan.range_min || r >= range_max) {
       ++bad;
       continue;
     }

@@ -30,6 +30,7 @@
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/laser/carmen_log.h"
 #include "splam_mm/core/laser/icp_odometry.h"
+#include "splam_mm/core/laser/scan_filter.h"
 #include "splam_mm/core/laser/mines_log.h"
 #include "splam_mm/core/memory/sqlite_store.h"
 #include "replay_link_errors.h"
@@ -88,10 +89,10 @@ Status loadBag(const Options& o, Input* in) {
       if (!msg) continue;
       Frame f;
       f.stamp = msg->header.stamp.toSec();
-      f.scan.max_range = msg->range_max;
+      f.scan.max_range = clampLaserRange(msg->range_max);  // a driver may declare 1e21 m
       for (size_t i = 0; i < msg->ranges.size(); ++i) {
         const float r = msg->ranges[i];
-        if (!std::isfinite(r) || r < msg->range_min || r >= msg->range_max) continue;
+        if (!std::isfinite(r) || r < msg->range_min || r >= f.scan.max_range) continue;
         const double a = msg->angle_min + i * msg->angle_increment;
         f.scan.points.emplace_back(r * std::cos(a), r * std::sin(a));
       }

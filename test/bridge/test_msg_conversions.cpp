@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "splam_mm/bridge/msg_conversions.h"
+#include "splam_mm/core/laser/scan_filter.h"
 
 namespace splam_mm {
 namespace bridge {
@@ -28,6 +29,21 @@ TEST(MsgConversions, ScanToBaseFramePointsSkippingInvalidRanges) {
   EXPECT_NEAR(s.points[1].x(), 0.2, 1e-6);
   EXPECT_NEAR(s.points[1].y(), 2.0, 1e-6);
   EXPECT_FLOAT_EQ(s.max_range, 4.0f);
+}
+
+TEST(MsgConversions, HugeFiniteRangesAreClampedToThePhysicalLimit) {
+  sensor_msgs::LaserScan scan;
+  scan.angle_min = 0.f;
+  scan.angle_increment = 0.01f;
+  scan.range_min = 0.1f;
+  scan.range_max = 1e21f;  // as declared by the faulty driver
+  scan.ranges = {1e20f, 2.0f, 1e20f, 3.0f, 99.0f};
+  size_t invalid = 0;
+  const core::LaserScan2D s = fromMsg(scan, core::Pose2D(), &invalid);
+  EXPECT_EQ(invalid, 2u);
+  ASSERT_EQ(s.points.size(), 3u);  // 2 m, 3 m and 99 m (below the 100 m limit)
+  EXPECT_FLOAT_EQ(s.max_range, core::kMaxLaserRange);
+  for (const auto& p : s.points) EXPECT_LT(p.norm(), 100.f);
 }
 
 TEST(MsgConversions, InfiniteRangesBadAnglesAndEmptyScansGiveNoPoints) {

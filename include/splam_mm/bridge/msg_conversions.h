@@ -13,7 +13,8 @@ namespace splam_mm {
 namespace bridge {
 
 /** Scan -> base-frame points, given the laser's pose in the base frame. NaN/Inf ranges and ranges
- *  outside [range_min, range_max) are skipped and counted in *invalid (if given); a scan whose
+ *  outside [range_min, range_max) are skipped, range_max clamped to core::kMaxLaserRange (100 m)
+ *  whatever the message declares, and counted in *invalid (if given); a scan whose
  *  angle_min or angle_increment is not finite has no valid beam. */
 core::LaserScan2D fromMsg(const sensor_msgs::LaserScan& scan, const core::Pose2D& laser_in_base,
                           size_t* invalid = nullptr);

@@ -66,6 +66,10 @@ struct EngineConfig {
    *  node's scan only. 6: ATE <= 0.15 m and RPE <= 0.03 m on aces, csail and freiburg-079, seeds
    *  1-3, where 4 left csail seed 3 at 0.170 m ATE (README "Offline replay"). */
   int neighbor_map_nodes = 6;
+  /** `laser/max_points`: the node's scan keeps at most this many points (evenly in beam order)
+   *  before any registration; a UTM-30LX's full scan is 1081 beams, a URG-04LX's 683. ICP costs
+   *  grow with the points: 200,000 beams took 30 s in one iteration without the cap. */
+  int scan_max_points = 1081;
   /** `icp/neighbor_translation_sigma` (m, each axis) and `icp/neighbor_rotation_sigma` (rad): added
    *  in quadrature to the neighbor link ICP's covariance before it is fused with odometry (0: the ICP
    *  information as it is). The ICP information reflects the residuals only; registrations of
@@ -113,6 +117,7 @@ struct EngineStatistics {
   int rejected_links = 0;               // removed by the optimizer's loop-closure safety check
   int retrieved = 0, transferred = 0;
   bool neighbor_refined = false;        // ICP accepted on the neighbor link
+  int scan_points_decimated = 0;        // scan points over laser/max_points, dropped evenly
   Pose2D map_to_odom;
   Status store_status;
   std::vector<std::string> warnings;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine_vision.h"
+#include "splam_mm/core/laser/scan_filter.h"
 
 namespace splam_mm {
 namespace core {
@@ -29,6 +30,9 @@ Status EngineConfig::validate() const {
   if (!(std::isfinite(neighbor_translation_sigma) && neighbor_translation_sigma >= 0.0 &&
         std::isfinite(neighbor_rotation_sigma) && neighbor_rotation_sigma >= 0.0)) {
     return Status(StatusCode::kInvalidArgument, "icp/neighbor_*_sigma must be finite and >= 0");
+  }
+  if (scan_max_points < 10) {
+    return Status(StatusCode::kInvalidArgument, "parameter laser/max_points must be >= 10");
   }
   if (neighbor_map_nodes < 0) {
     return Status(StatusCode::kInvalidArgument, "parameter icp/neighbor_map_nodes must be >= 0");
@@ -148,13 +152,13 @@ bool Engine::removeTemporaryLink(NodeId a, NodeId b) {
 bool Engine::prepareNode(const Frame& f, Node* node, EngineStatistics* st) {
   node->pose = f.odom;
   node->stamp = f.stamp;
-  node->data.scan.laser_pose = f.scan.laser_pose;
-  node->data.scan.max_range = f.scan.max_range;
-  size_t bad = 0;
-  for (const auto& p : f.scan.points) {
-    if (p.allFinite()) node->data.scan.points.push_back(p); else ++bad;
+  const ScanFilterCounts c = filterScan(f.scan, config_.scan_max_points, &node->data.scan);
+  if (c.non_finite) st->warnings.push_back(std::to_string(c.non_finite) + " non-finite scan points dropped");
+  if (c.out_of_range) {
+    st->warnings.push_back(std::to_string(c.out_of_range) + " scan points beyond the range limit of " +
+                           std::to_string(node->data.scan.max_range) + " m dropped");
   }
-  if (bad) st->warnings.push_back(std::to_string(bad) + " non-finite scan points dropped");
+  st->scan_points_decimated = static_cast<int>(c.decimated);
   if (!vision_ || f.rgb.empty()) return true;
   node->data.camera = f.camera;
   const bool depth_ok = !f.depth.empty() && f.camera.isValid() && f.depth.width == f.rgb.width &&

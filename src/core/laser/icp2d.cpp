@@ -12,12 +12,17 @@ namespace {
 
 Status invalid(const std::string& m) { return Status(StatusCode::kInvalidArgument, m); }
 
-// The scan's points (already in its base frame, see LaserScan2D); false if any is not finite.
+// Coordinates beyond this (m) are a fault upstream (filterScan keeps scans within kMaxLaserRange of
+// the laser, merged local maps add the radius R): their squared distances would overflow a float.
+constexpr float kMaxCoordinate = 1e4f;
+
+// The scan's points (already in its base frame, see LaserScan2D); false if any is not finite or
+// absurdly far.
 bool toBase(const LaserScan2D& scan, std::vector<Eigen::Vector2f>* out) {
   out->clear();
   out->reserve(scan.points.size());
   for (const auto& p : scan.points) {
-    if (!p.allFinite()) return false;
+    if (!p.allFinite() || p.cwiseAbs().maxCoeff() > kMaxCoordinate) return false;
     out->push_back(p);
   }
   return true;
@@ -144,8 +149,8 @@ Status Icp2D::align(const LaserScan2D& reference, const LaserScan2D& moving, con
   if (!cs.ok()) return cs;
   if (!guess.isFinite()) return invalid("ICP guess is not finite");
   std::vector<Eigen::Vector2f> ref, mov;
-  if (!toBase(reference, &ref)) return invalid("reference scan has NaN/Inf points or laser pose");
-  if (!toBase(moving, &mov)) return invalid("moving scan has NaN/Inf points or laser pose");
+  if (!toBase(reference, &ref)) return invalid("reference scan has NaN/Inf or farther than 10 km points");
+  if (!toBase(moving, &mov)) return invalid("moving scan has NaN/Inf or farther than 10 km points");
   if (static_cast<int>(ref.size()) < config_.min_points || static_cast<int>(mov.size()) < config_.min_points) {
     return invalid("ICP needs at least " + std::to_string(config_.min_points) + " points per scan (got " +
                    std::to_string(ref.size()) + " and " + std::to_string(mov.size()) + ")");

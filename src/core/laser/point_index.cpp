@@ -2,6 +2,8 @@
 
 #include <flann/flann.hpp>
 
+#include <cmath>
+
 namespace splam_mm {
 namespace core {
 
@@ -35,8 +37,12 @@ bool PointIndex2D::nearest(const Eigen::Vector2f& q, int* index, float* squared_
   flann::Matrix<float> qm(query, 1, 2);
   flann::Matrix<int> im(&idx, 1, 1);
   flann::Matrix<float> dm(&dist, 1, 1);
+  if (!q.allFinite()) return false;
   impl_->index->knnSearch(qm, im, dm, 1, impl_->params);
-  if (idx < 0) return false;
+  // FLANN leaves the result untouched (or garbage) when no distance is below its initial worst
+  // (squared distances that overflow to inf): check before anyone indexes with it.
+  const int n = static_cast<int>(impl_->data.size() / 2);
+  if (idx < 0 || idx >= n || !std::isfinite(dist)) return false;
   *index = idx;
   *squared_distance = dist;
   return true;
@@ -44,7 +50,7 @@ bool PointIndex2D::nearest(const Eigen::Vector2f& q, int* index, float* squared_
 
 std::vector<int> PointIndex2D::knn(const Eigen::Vector2f& q, int k) const {
   std::vector<int> out;
-  if (!impl_->index || k <= 0) return out;
+  if (!impl_->index || k <= 0 || !q.allFinite()) return out;
   k = std::min<int>(k, static_cast<int>(impl_->data.size() / 2));
   float query[2] = {q.x(), q.y()};
   std::vector<int> idx(k, -1);
@@ -53,8 +59,9 @@ std::vector<int> PointIndex2D::knn(const Eigen::Vector2f& q, int k) const {
   flann::Matrix<int> im(idx.data(), 1, k);
   flann::Matrix<float> dm(dist.data(), 1, k);
   impl_->index->knnSearch(qm, im, dm, k, impl_->params);
-  for (int i : idx) {
-    if (i >= 0) out.push_back(i);
+  const int n = static_cast<int>(impl_->data.size() / 2);
+  for (int j = 0; j < k; ++j) {
+    if (idx[j] >= 0 && idx[j] < n && std::isfinite(dist[j])) out.push_back(idx[j]);
   }
   return out;
 }

@@ -7,6 +7,7 @@
 
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/laser/carmen_log.h"
+#include "splam_mm/core/laser/scan_filter.h"
 #include "splam_mm/core/memory/sqlite_store.h"
 
 namespace splam_mm {
@@ -43,6 +44,45 @@ TEST(Engine, DropsFramesAsSpecified) {
   ASSERT_FALSE(back.warnings.empty());
   EXPECT_NE(back.warnings[0].find("backwards"), std::string::npos);
   EXPECT_EQ(e.memory().totalNodes(), 3u);
+}
+
+TEST(Engine, HostileScansAreFilteredAndDecimatedBeforeRegistration) {
+  EngineConfig c = laserOnly();
+  c.scan_max_points = 500;
+  Engine e(c, nullptr);
+  ASSERT_TRUE(e.init(0.0).ok());
+  // A room 4 x 4 m seen from its centre, 100,000 beams; the second frame also has beams of 1e20 m
+  // with a declared range of 1e21 m (the input that crashed ICP's point index).
+  auto room = [](int beams, bool hostile) {
+    LaserScan2D s;
+    s.max_range = hostile ? 1e21f : 5.f;
+    for (int i = 0; i < beams; ++i) {
+      const double a = 2 * M_PI * i / beams;
+      const double r = 2.0 / std::max(std::abs(std::cos(a)), std::abs(std::sin(a)));
+      const double k = hostile && i % 2 ? 1e20 : r;
+      s.points.emplace_back(static_cast<float>(k * std::cos(a)), static_cast<float>(k * std::sin(a)));
+    }
+    return s;
+  };
+  Frame f0 = frameAt(0.0, Pose2D(0, 0, 0));
+  f0.scan = room(100000, false);
+  const EngineStatistics s0 = e.process(f0);
+  ASSERT_TRUE(s0.processed) << s0.dropped_reason;
+  EXPECT_EQ(s0.scan_points_decimated, 100000 - 500);
+  Frame f1 = frameAt(1.0, Pose2D(0.05, 0, 0));
+  f1.scan = room(100000, true);
+  const EngineStatistics s1 = e.process(f1);
+  ASSERT_TRUE(s1.processed) << s1.dropped_reason;
+  EXPECT_EQ(s1.scan_points_decimated, 50000 - 500);
+  bool warned = false;
+  for (const auto& w : s1.warnings) warned |= w.find("beyond the range limit") != std::string::npos;
+  EXPECT_TRUE(warned);
+  const Node* n = e.memory().node(s1.node_id);
+  ASSERT_NE(n, nullptr);
+  EXPECT_EQ(n->data.scan.points.size(), 500u);
+  EXPECT_FLOAT_EQ(n->data.scan.max_range, kMaxLaserRange);
+  for (const auto& p : n->data.scan.points) EXPECT_LT(p.norm(), 3.0f);
+  EXPECT_TRUE(s1.neighbor_refined);  // the room registers: same place, 5 cm apart
 }
 
 TEST(Engine, TemporaryLinksJoinRamNodesAndOnlyTemporaryOnesAreRemoved) {
