@@ -30,6 +30,7 @@ void readLaser(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "icp/iterations", &c->icp.max_iterations);
   readParam(nh, "icp/information_scale", &c->icp.information_scale);
   readParam(nh, "icp/neighbor_map_nodes", &c->neighbor_map_nodes);
+  readParam(nh, "laser/max_points", &c->scan_max_points);
   readParam(nh, "icp/neighbor_translation_sigma", &c->neighbor_translation_sigma);
   readParam(nh, "icp/neighbor_rotation_sigma", &c->neighbor_rotation_sigma);
   readParam(nh, "proximity/radius", &c->proximity.radius);
