@@ -1,11 +1,13 @@
 #include "sqlite_checkpointer.h"
 
 #include <sqlite3.h>
+#include <sys/stat.h>
 
 namespace splam_mm {
 namespace core {
 
-SqliteStore::Checkpointer::Checkpointer(const std::string& path) {
+SqliteStore::Checkpointer::Checkpointer(const std::string& path, int64_t truncate_above_bytes)
+    : wal_path_(path + "-wal"), truncate_above_(truncate_above_bytes) {
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr) !=
       SQLITE_OK) {
     sqlite3_close_v2(db_);
@@ -70,6 +72,11 @@ void SqliteStore::Checkpointer::run() {
       std::lock_guard<std::mutex> run(run_mutex_);
       rc = sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, &log_frames,
                                      &checkpointed);
+      struct stat st;
+      if (rc == SQLITE_OK && truncate_above_ > 0 && ::stat(wal_path_.c_str(), &st) == 0 &&
+          st.st_size > truncate_above_) {
+        sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+      }
     }
     lock.lock();
     ++completed_;

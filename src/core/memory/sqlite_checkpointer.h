@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <functional>
 #include <mutex>
+#include <cstdint>
 #include <string>
 #include <thread>
 
@@ -19,7 +20,10 @@ class SqliteStore::Checkpointer {
  public:
   /** Opens the second connection; `ok()` is false if it could not (the store then falls back to
    *  SQLite's automatic checkpoints). */
-  explicit Checkpointer(const std::string& path);
+  /** After each PASSIVE checkpoint, a WAL file still larger than `truncate_above_bytes` (> 0) is
+   *  truncated (TRUNCATE: waits for the writer's current commit, then copies only what the PASSIVE
+   *  pass could not). Without it, a writer that commits back to back never lets the WAL restart. */
+  Checkpointer(const std::string& path, int64_t truncate_above_bytes);
   ~Checkpointer();
   bool ok() const { return db_ != nullptr; }
   void request();  // wakes the thread; returns at once
@@ -32,6 +36,8 @@ class SqliteStore::Checkpointer {
  private:
   void run();
   sqlite3* db_ = nullptr;
+  std::string wal_path_;
+  int64_t truncate_above_ = 0;
   std::thread thread_;
   mutable std::mutex mutex_;
   std::mutex run_mutex_;  // held while a checkpoint runs

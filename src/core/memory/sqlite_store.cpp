@@ -85,7 +85,7 @@ std::unique_ptr<SqliteStore> SqliteStore::open(const std::string& path,
   }
   store->max_wal_bytes_ = options.read_only ? 0 : std::max<int64_t>(0, options.max_wal_bytes);
   if (!options.read_only && options.background_checkpoint) {
-    store->checkpointer_.reset(new Checkpointer(path));
+    store->checkpointer_.reset(new Checkpointer(path, store->max_wal_bytes_ / 4));
     if (store->checkpointer_->ok()) {
       sqlite::exec(db, "PRAGMA wal_autocheckpoint = 0");
       store->checkpoint_every_ = std::max(1, options.checkpoint_every_commits);

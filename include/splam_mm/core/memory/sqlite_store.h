@@ -23,7 +23,8 @@ struct SqliteStoreOptions {
   bool background_checkpoint = true;
   int checkpoint_every_commits = 16;
   /** Bound of the write-ahead log (bytes). The background checkpoints keep it near
-   *  `checkpoint_every_commits` commits; should it still pass this bound after a commit (the
+   *  `checkpoint_every_commits` commits (a PASSIVE pass, then TRUNCATE when the file is still over a
+   *  quarter of the bound); should it still pass this bound after a commit (the
    *  checkpointer lagging or refused), the commit checkpoints it itself (TRUNCATE), so the WAL never
    *  exceeds the bound by more than one transaction. SQLite also truncates the reused WAL file to a
    *  quarter of it (journal_size_limit). 0: no bound. */
