@@ -14,7 +14,7 @@ namespace tools {
 
 struct ReplayOptions {
   std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
-  std::string trajectory, odom_trajectory, grid;
+  std::string trajectory, odom_trajectory, grid, noisy_log;
   bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_fusion = true;
   /** --no-heading-drift (diagnostic): the --odom-noise model without its systematic heading drift. */
   bool heading_drift = true;
@@ -67,7 +67,7 @@ constexpr const char kReplayUsage[] =
     "       [--toro-iterations N] [--toro-init given|tree|chordal_rotations|chordal]\n"
     "       [--toro-first-iteration N] [--toro-refine-rate C] [--toro-principal-clamp | --toro-axis-clamp]\n"
     "       [--worst-links N] [--rpe-pairs N] [--odom-model-random-rotation] [--no-heading-drift]\n"
-    "       [--noise-per-scan]\n";
+    "       [--noise-per-scan] [--write-noisy-log FILE]\n";
 
 /** Prints "splam_replay: WHY" (when given) and the usage on stderr; returns 2. */
 inline int replayUsage(const char* why) {
@@ -106,6 +106,7 @@ inline bool parseReplayValue(const std::string& a, const std::string& v, ReplayO
   else if (a == "--trajectory") o->trajectory = v;
   else if (a == "--odom-trajectory") o->odom_trajectory = v;
   else if (a == "--grid") o->grid = v;
+  else if (a == "--write-noisy-log") o->noisy_log = v;
   else if (a == "--backend") o->backend = v;
   else if (a == "--seed") o->seed = static_cast<uint32_t>(std::stoul(v));
   else if (a == "--max-frames") o->max_frames = std::stoul(v);

@@ -13,7 +13,8 @@
 // default noise model is documented in the README (OdometryNoiseModel); it is stepped once per
 // odometry message (the log's ODOM lines and its laser lines, in file order; --noise-per-scan: once
 // per laser line), and the engine's odometry covariance is scaled by the random share over a frame
-// (odometryStepRatio).
+// (odometryStepRatio). --write-noisy-log FILE (with --carmen) writes the laser lines with the
+// odometry the engine was given, so another SLAM can run on exactly the same input.
 #include <unistd.h>
 
 #include <algorithm>
@@ -49,6 +50,7 @@ struct Input {
   std::vector<Frame> frames;
   std::vector<Pose2D> truth;  // per frame; empty when there is none
   std::vector<std::vector<Pose2D>> odom_before;  // per frame: the log's odometry messages before it (CARMEN ODOM)
+  std::vector<CarmenScan> carmen;  // per frame, the log's lines as read (--write-noisy-log)
 };
 
 Status loadCarmen(const Options& o, Input* in) {
@@ -63,8 +65,24 @@ Status loadCarmen(const Options& o, Input* in) {
     in->frames.push_back(std::move(f));
     in->truth.push_back(c.pose);
     in->odom_before.push_back(std::move(c.odom_before));
+    if (!o.noisy_log.empty()) in->carmen.push_back(std::move(c));
   }
   return Status::Ok();
+}
+
+/** --write-noisy-log: the CARMEN log's laser lines with the odometry this replay used (pose and
+ *  odometry fields both; ranges and stamps unchanged; no ODOM lines), for running another SLAM on
+ *  exactly the same input. */
+Status writeNoisyLog(const Options& o, const Input& in) {
+  if (o.noisy_log.empty()) return Status::Ok();
+  std::vector<CarmenScan> out(in.carmen.begin(), in.carmen.begin() + std::min(in.carmen.size(), in.frames.size()));
+  for (size_t k = 0; k < out.size(); ++k) {
+    out[k].pose = out[k].odom = in.frames[k].odom;
+    out[k].odom_before.clear();
+  }
+  const Status s = writeCarmenLog(o.noisy_log, out);
+  if (s.ok()) std::fprintf(stderr, "splam_replay: wrote the input it used (%zu laser lines) to %s\n", out.size(), o.noisy_log.c_str());
+  return s;
 }
 
 Status loadMines(const Options& o, Input* in) {
@@ -284,10 +302,12 @@ int main(int argc, char** argv) {
   } catch (const std::exception&) {
     return splam_mm::tools::replayUsage("bad number in the options");
   }
+  if (!o.noisy_log.empty() && o.carmen.empty()) return splam_mm::tools::replayUsage("--write-noisy-log needs --carmen");
   Input in;
   Status s = !o.carmen.empty() ? loadCarmen(o, &in) : !o.mines.empty() ? loadMines(o, &in) : loadBag(o, &in);
   if (!s.ok()) return fail(s);
   prepareInput(&o, &in);
+  if (!(s = writeNoisyLog(o, in)).ok()) return fail(s);
   EngineConfig cfg;
   if (!splam_mm::tools::replayEngineConfig(o, &cfg)) return splam_mm::tools::replayUsage("--backend toro|exact");
   for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());

@@ -3,6 +3,8 @@
 #include <zlib.h>
 
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <sstream>
 
 namespace splam_mm {
@@ -175,6 +177,48 @@ Status readCarmenLog(const std::string& path, std::vector<CarmenScan>* scans,
   }
   gzclose(file);
   return result;
+}
+
+namespace {
+
+bool hasFlaserGeometry(const CarmenScan& s) {
+  const int n = static_cast<int>(s.ranges.size());
+  const double inc = M_PI / ((n % 2) == 1 ? std::max(1, n - 1) : n);
+  return s.max_range == 0.0 && s.angle_min == -M_PI / 2 && s.angle_increment == inc;
+}
+
+void printPose(std::FILE* f, const Pose2D& p) { std::fprintf(f, " %.17g %.17g %.17g", p.x, p.y, p.theta); }
+
+void writeScanLine(std::FILE* f, const CarmenScan& s) {
+  const bool flaser = hasFlaserGeometry(s);
+  const size_t n = s.ranges.size();
+  if (flaser) {
+    std::fprintf(f, "FLASER %zu", n);
+  } else {  // type, start, field of view, resolution, max range, accuracy, remission mode
+    std::fprintf(f, "ROBOTLASER1 0 %.17g %.17g %.17g %.17g 0.01 0 %zu", s.angle_min,
+                 s.angle_increment * static_cast<double>(n > 0 ? n - 1 : 0), s.angle_increment,
+                 s.max_range, n);
+  }
+  for (float r : s.ranges) std::fprintf(f, " %.9g", r);
+  if (!flaser) std::fprintf(f, " 0");  // no remissions
+  printPose(f, s.pose);
+  printPose(f, s.odom);
+  if (!flaser) std::fprintf(f, " 0 0 0 0 0");  // velocities and safety distances
+  std::fprintf(f, " %.17g splam_mm %.17g\n", s.stamp, s.stamp);
+}
+
+}  // namespace
+
+Status writeCarmenLog(const std::string& path, const std::vector<CarmenScan>& scans) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "w"), &std::fclose);
+  if (!f) return Status(StatusCode::kIoError, "cannot write '" + path + "'");
+  std::fprintf(f.get(), "# written by splam_mm (writeCarmenLog): %zu laser lines, no ODOM lines\n",
+               scans.size());
+  for (const CarmenScan& s : scans) writeScanLine(f.get(), s);
+  if (std::ferror(f.get()) || std::fflush(f.get()) != 0) {
+    return Status(StatusCode::kIoError, "writing '" + path + "' failed");
+  }
+  return Status::Ok();
 }
 
 LaserScan2D toLaserScan(const CarmenScan& scan, double max_usable_range, double min_range) {

@@ -140,3 +140,34 @@ TEST(CarmenLog, NonFinitePoseIsRejectedAndMissingFileIsNotFound) {
   CarmenScan other;
   EXPECT_EQ(parseCarmenLine("ODOM 1 2 3", 1, &other).code(), StatusCode::kNotFound);
 }
+
+TEST(CarmenLog, WrittenLogReadsBackToTheSameScans) {
+  std::vector<CarmenScan> scans;
+  ASSERT_TRUE(readCarmenLog(kAces, &scans, {20}).ok());
+  ASSERT_EQ(scans.size(), 20u);
+  // Replace the poses as splam_replay --write-noisy-log does, and add a ROBOTLASER1-shaped scan.
+  for (size_t i = 0; i < scans.size(); ++i) {
+    scans[i].pose = scans[i].odom = Pose2D(0.1 * i + 1.0 / 3.0, -0.2 * i, 0.01 * i - M_PI / 7);
+  }
+  CarmenScan r;
+  ASSERT_TRUE(parseCarmenLine("ROBOTLASER1 0 -2.0943951 4.1887902 0.0061359 5.6 0.01 0 3 1.0 2.0 "
+                              "9.0 0 0.1 0.2 0.3 0.0 0.0 0.3 0 0 0 0 0 55.5 host 55.6", 7, &r).ok());
+  scans.push_back(r);
+  const std::string path = ::testing::TempDir() + "splam_written.log";
+  ASSERT_TRUE(writeCarmenLog(path, scans).ok());
+  std::vector<CarmenScan> back;
+  ASSERT_TRUE(readCarmenLog(path, &back).ok());
+  ASSERT_EQ(back.size(), scans.size());
+  for (size_t i = 0; i < scans.size(); ++i) {
+    EXPECT_EQ(back[i].ranges, scans[i].ranges) << i;
+    EXPECT_EQ(back[i].angle_min, scans[i].angle_min) << i;
+    EXPECT_EQ(back[i].angle_increment, scans[i].angle_increment) << i;
+    EXPECT_EQ(back[i].max_range, scans[i].max_range) << i;
+    EXPECT_EQ(back[i].pose.x, scans[i].pose.x) << i;
+    EXPECT_EQ(back[i].odom.theta, scans[i].odom.theta) << i;
+    EXPECT_EQ(back[i].stamp, scans[i].stamp) << i;
+    EXPECT_TRUE(back[i].odom_before.empty());
+  }
+  EXPECT_FALSE(writeCarmenLog("/nonexistent_dir/x.log", scans).ok());
+  std::remove(path.c_str());
+}

@@ -52,6 +52,12 @@ Status parseCarmenLine(const std::string& line, int line_number, CarmenScan* sca
  *  Returns kNotFound for other message types, kCorrupt for a malformed or non-finite pose. */
 Status parseCarmenOdom(const std::string& line, int line_number, Pose2D* pose);
 
+/** Writes scans as a CARMEN log that readCarmenLog reads back to the same ranges, angles, poses and
+ *  stamps (numbers printed to round-trip exactly): FLASER lines where the scan has FLASER's geometry
+ *  (180 deg from -90 deg, no declared max range), ROBOTLASER1 lines otherwise; no ODOM lines
+ *  (`odom_before` is not written). kIoError when the file cannot be written. */
+Status writeCarmenLog(const std::string& path, const std::vector<CarmenScan>& scans);
+
 /** Points of the valid readings (finite, > min_range, < max_usable_range) in the laser frame; the
  *  laser pose in the base frame is identity (CARMEN's x y theta are the laser's pose). */
 LaserScan2D toLaserScan(const CarmenScan& scan, double max_usable_range = 40.0,
