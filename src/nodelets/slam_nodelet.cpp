@@ -329,7 +329,7 @@ bool SlamNodelet::getMap(GetMap::Request& req, GetMap::Response& res) {
   core::GraphSnapshot graph;
   std::map<core::NodeId, core::Pose2D> poses;
   core::Status s;
-  if (req.global) {
+  if (req.global_map) {
     s = engine_->globalMap(&graph, &poses);
   } else {
     graph = m.localMap();

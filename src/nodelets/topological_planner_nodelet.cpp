@@ -162,7 +162,7 @@ void TopologicalPlannerNodelet::work() {
 bool TopologicalPlannerNodelet::fetchGlobalMap(core::GraphSnapshot* graph, std::map<core::NodeId, core::Pose2D>* poses,
                                                core::NodeId* root, std::string* why) {
   GetMap srv;
-  srv.request.global = true;
+  srv.request.global_map = true;
   srv.request.optimized = true;
   if (!get_map_client_.call(srv)) {
     *why = "get_map (Slam nodelet) did not answer";

@@ -215,11 +215,11 @@ class SlamNodelet(unittest.TestCase):
         self.assertAlmostEqual(self.grids[-1].info.resolution, 0.05, places=6)
         self.assertGreater(self.tf_map_odom[-1].header.stamp.to_sec(), T0)  # simulated time of the bag
 
-        local = rospy.ServiceProxy("get_map", GetMap)(False, True)
+        local = rospy.ServiceProxy("get_map", GetMap)(global_map=False, optimized=True)
         self.assertEqual(local.status, 0, local.message)
         self.assertGreaterEqual(len(local.graph.nodes), (PART1 + PART2) // 2)
         self.assertGreaterEqual(len(local.graph.links), len(local.graph.nodes) - 1)
-        glob = rospy.ServiceProxy("get_map", GetMap)(True, True)
+        glob = rospy.ServiceProxy("get_map", GetMap)(global_map=True, optimized=True)
         self.assertEqual(glob.status, 0, glob.message)
         self.assertEqual(len(glob.graph.nodes), len(local.graph.nodes))  # nothing in LTM yet
 
