@@ -1,9 +1,10 @@
 // splam_lcd: runs the appearance-based loop closure detector (with STM/WM/LTM memory management)
-// over a directory of images in sorted file-name order and, with a ground-truth image, measures it.
+// over a directory of images in natural file-name order (2.jpg before 10.jpg, listImageFiles) and,
+// with a ground-truth image, measures it.
 //
 //   splam_lcd IMAGE_DIR [--gt GT_IMAGE] [--json] [options]   (--help lists them)
 //
-// Ground truth: pixel (row i, column j) non-zero when image i (1-based, in sorted order, corrupt
+// Ground truth: pixel (row i, column j) non-zero when image i (1-based, in that order, corrupt
 // files included in the count) closes a loop with earlier image j. Node id = image index.
 // Memory: S STM nodes; WM nodes are hypotheses; after an iteration whose detection time (all but
 // feature extraction) exceeds T, WM nodes move to LTM (kept here in RAM) by Heuristic 1; the
@@ -387,6 +388,21 @@ void printSummary(const Options& opt, const Setup& setup, const Totals& t, const
       jsonNumber(maxOf(t.lcd_ms)).c_str(), t.wm_max, lcd.ltmSize(), lcd.vocabularySize());
 }
 
+// The order the images are processed in (their ids 1..N, the ground truth's rows and columns):
+// the count and the first and last few names, so a misnumbered folder shows at once.
+void printOrder(const std::vector<std::string>& images) {
+  const size_t n = images.size(), k = 3;
+  std::printf("order: %zu images by natural file-name order:", n);
+  for (size_t i = 0; i < n; ++i) {
+    if (i == k && n > 2 * k) {
+      std::printf(" ...");
+      i = n - k;
+    }
+    std::printf(" %s", fileName(images[i]).c_str());
+  }
+  std::printf("\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -407,6 +423,7 @@ int main(int argc, char** argv) {
   }
   Totals totals;
   totals.images = static_cast<int>(images.size());
+  printOrder(images);
   if (!setup.gt.empty() && (setup.gt.rows < totals.images || setup.gt.cols < totals.images)) {
     std::fprintf(stderr, "warning: ground truth is %dx%d for %d images: missing pixels = no loop\n",
                  setup.gt.rows, setup.gt.cols, totals.images);

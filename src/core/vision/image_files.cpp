@@ -23,6 +23,44 @@ bool hasImageExtension(const std::string& path) {
   return exts.count(e) > 0;
 }
 
+namespace {
+
+bool isDigit(char c) { return c >= '0' && c <= '9'; }
+
+// Compares the digit runs starting at a[i] and b[j] as numbers (any length: leading zeros skipped,
+// then the longer run is larger, then digit by digit); advances i and j past the runs.
+int compareNumbers(const std::string& a, size_t* i, const std::string& b, size_t* j) {
+  size_t ai = *i, bj = *j;
+  while (ai < a.size() && a[ai] == '0') ++ai;
+  while (bj < b.size() && b[bj] == '0') ++bj;
+  size_t ae = ai, be = bj;
+  while (ae < a.size() && isDigit(a[ae])) ++ae;
+  while (be < b.size() && isDigit(b[be])) ++be;
+  *i = ae;
+  *j = be;
+  if (ae - ai != be - bj) return ae - ai < be - bj ? -1 : 1;
+  const int c = a.compare(ai, ae - ai, b, bj, be - bj);
+  return c < 0 ? -1 : c > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+bool naturalLess(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (isDigit(a[i]) && isDigit(b[j])) {
+      const int c = compareNumbers(a, &i, b, &j);
+      if (c != 0) return c < 0;
+    } else if (a[i] != b[j]) {
+      return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
+    } else {
+      ++i, ++j;
+    }
+  }
+  if ((i < a.size()) != (j < b.size())) return j < b.size();  // the shorter rest first
+  return a < b;  // equal as numbers ("01" and "1"): the plain string decides
+}
+
 Status listImageFiles(const std::string& dir, std::vector<std::string>* paths) {
   paths->clear();
   boost::system::error_code ec;
@@ -35,7 +73,9 @@ Status listImageFiles(const std::string& dir, std::vector<std::string>* paths) {
   }
   if (ec) return Status(StatusCode::kIoError, "cannot list " + dir + ": " + ec.message());
   std::sort(found.begin(), found.end(),
-            [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
+            [](const fs::path& a, const fs::path& b) {
+              return naturalLess(a.filename().string(), b.filename().string());
+            });
   for (const auto& p : found) paths->push_back(p.string());
   return Status::Ok();
 }

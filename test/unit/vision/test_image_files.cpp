@@ -1,3 +1,12 @@
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "splam_mm/core/vision/image_files.h"
@@ -50,4 +59,45 @@ TEST(ImageFiles, LimitImageSizeKeepsTheAspect) {
   EXPECT_EQ(im.data[0], 7);
   limitImageSize(&im, 0);  // no limit
   EXPECT_EQ(im.width, 200);
+}
+
+TEST(ImageFiles, NaturalOrderComparesDigitRunsAsNumbers) {
+  EXPECT_TRUE(naturalLess("2.jpg", "10.jpg"));
+  EXPECT_FALSE(naturalLess("10.jpg", "2.jpg"));
+  EXPECT_TRUE(naturalLess("img9_b.png", "img10_a.png"));   // the number decides before the rest
+  EXPECT_TRUE(naturalLess("img10_a.png", "img10_b.png"));  // same number: the rest decides
+  EXPECT_TRUE(naturalLess("a.jpg", "b.jpg"));              // no digits: plain order
+  EXPECT_FALSE(naturalLess("b.jpg", "a.jpg"));
+  EXPECT_TRUE(naturalLess("abc.jpg", "abcd.jpg"));
+  EXPECT_TRUE(naturalLess("9.jpg", "a.jpg"));              // '9' < 'a' as characters
+  EXPECT_TRUE(naturalLess("x2", "x2y"));                   // a prefix comes first
+  EXPECT_TRUE(naturalLess("99999999999999999999.png", "100000000000000000000.png"));  // > 64 bits
+  // Leading zeros: 007 is 7, after 6 and before 8; "007" and "7" tie as numbers, the string decides.
+  EXPECT_TRUE(naturalLess("006.jpg", "7.jpg"));
+  EXPECT_TRUE(naturalLess("007.jpg", "8.jpg"));
+  EXPECT_TRUE(naturalLess("007.jpg", "7.jpg"));
+  EXPECT_FALSE(naturalLess("7.jpg", "007.jpg"));
+  EXPECT_FALSE(naturalLess("7.jpg", "7.jpg"));  // irreflexive
+  std::vector<std::string> v{"10.jpg", "img2.png", "1.jpg", "001.jpg", "b.jpg", "2.jpg", "img10.png", "a.jpg"};
+  std::sort(v.begin(), v.end(), naturalLess);
+  const std::vector<std::string> want{"001.jpg", "1.jpg", "2.jpg", "10.jpg", "a.jpg", "b.jpg", "img2.png",
+                                      "img10.png"};
+  EXPECT_EQ(v, want);
+}
+
+TEST(ImageFiles, ListsNumberedFilesInNumericOrder) {
+  char tmpl[] = "/tmp/splam_image_files_XXXXXX";
+  ASSERT_NE(mkdtemp(tmpl), nullptr);
+  const std::string dir = tmpl;
+  for (int i = 12; i >= 1; --i) {  // created out of order: the order must come from the names
+    std::ofstream(dir + "/" + std::to_string(i) + ".jpg") << "x";
+  }
+  std::ofstream(dir + "/notes.txt") << "not an image";
+  std::vector<std::string> paths;
+  ASSERT_TRUE(listImageFiles(dir, &paths).ok());
+  ASSERT_EQ(paths.size(), 12u);
+  for (int i = 1; i <= 12; ++i) EXPECT_EQ(fileName(paths[i - 1]), std::to_string(i) + ".jpg");
+  for (const auto& p : paths) std::remove(p.c_str());
+  std::remove((dir + "/notes.txt").c_str());
+  rmdir(tmpl);
 }

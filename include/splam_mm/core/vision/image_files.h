@@ -14,7 +14,11 @@ namespace core {
 
 /** By extension, case-insensitive: jpg jpeg png bmp pgm ppm pnm tif tiff webp. */
 bool hasImageExtension(const std::string& path);
-/** Regular files of `dir` with an image extension, full paths sorted by file name. */
+/** Natural order of file names: runs of digits compare as numbers ("2.jpg" < "10.jpg"), the rest
+ *  character by character; names equal that way ("01" and "1") are ordered by the plain string. */
+bool naturalLess(const std::string& a, const std::string& b);
+/** Regular files of `dir` with an image extension, full paths in the natural order of their file
+ *  names (naturalLess), so that 1.jpg ... 84.jpg come as numbered. */
 Status listImageFiles(const std::string& dir, std::vector<std::string>* paths);
 /** The file name without folder and extension. */
 std::string fileStem(const std::string& path);
