@@ -65,8 +65,15 @@ Status Engine::init(double stamp) {
       vision_->detector.vocabulary().setNextWordId(static_cast<WordId>(summary.words + 1));
     }
   }
-  // The working memory of the last run came back: its words and hypotheses too.
+  // The working memory of the last run came back: its words and hypotheses too. Each node is
+  // placed where the last run's optimizer left it (its stored map pose), so that get_map, the grid
+  // and splam_export of a reopened database stay in the run's map frame; guessPose (through a
+  // link, else the odometry pose) only places nodes stored without one.
   std::vector<NodeId> restored(memory_->wm().begin(), memory_->wm().end());
+  for (NodeId id : restored) {
+    const Node* n = memory_->node(id);
+    if (n && n->has_map_pose) poses_[id] = n->map_pose;
+  }
   for (NodeId id : restored) restoreToWm(id);
   return Status::Ok();
 }
