@@ -1,0 +1,134 @@
+#!/usr/bin/python3
+"""rostest checker (see offline_agreement.test): the offline outputs of a recorded database agree
+with the map the robot used.
+
+Records a small database with splam_replay (a real ACES segment, seeded odometry noise), whose
+--trajectory and --grid are the live engine's global map and grid at the end of the run. Then the
+node poses of every offline output must be those of the run's map frame, i.e. the stored map poses
+(nodes.map_x, map_y, map_theta): splam_export's --g2o vertices and --grid origin, scripts/report's
+plotted poses (map_poses.csv), and the get_map answer of a Slam node opened on (a copy of) the
+database."""
+import math
+import os
+import shutil
+import sqlite3
+import subprocess
+import tempfile
+import time
+import unittest
+
+import rospkg
+import rospy
+import rostest
+from splam_mm.srv import GetMap
+
+FRAMES = 150
+TOL_XY, TOL_TH = 0.05, 0.01  # m, rad: the global map's re-optimization moves nodes this little
+
+
+def run(cmd, timeout=240):
+    done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout)
+    out = done.stdout.decode(errors="replace")
+    if done.returncode != 0:
+        raise AssertionError("%s failed (%d):\n%s" % (" ".join(cmd), done.returncode, out))
+    return out
+
+
+def angle(a):
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def read_g2o(path):
+    poses = {}
+    with open(path) as f:
+        for line in f:
+            t = line.split()
+            if t and t[0] == "VERTEX_SE2":
+                poses[int(t[1])] = (float(t[2]), float(t[3]), float(t[4]))
+    return poses
+
+
+def read_origin(prefix):
+    with open(prefix + ".yaml") as f:
+        for line in f:
+            k, _, v = line.partition(":")
+            if k.strip() == "origin":
+                return [float(x) for x in v.strip().strip("[]").split(",")]
+    raise AssertionError("no origin in %s.yaml" % prefix)
+
+
+class OfflineAgreement(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="splam_offline_")
+        self.db = os.path.join(self.dir, "run.db")
+        self.node = None
+
+    def tearDown(self):
+        if self.node and self.node.poll() is None:
+            self.node.terminate()
+            self.node.wait(timeout=20)
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def assertSamePoses(self, got, want, what):
+        self.assertEqual(sorted(got), sorted(want), "%s: not the same nodes" % what)
+        dxy = max(math.hypot(got[k][0] - want[k][0], got[k][1] - want[k][1]) for k in want)
+        dth = max(abs(angle(got[k][2] - want[k][2])) for k in want)
+        print("%s: largest difference %.4f m, %.5f rad over %d nodes" % (what, dxy, dth, len(want)))
+        self.assertLess(dxy, TOL_XY, what)
+        self.assertLess(dth, TOL_TH, what)
+
+    def test_outputs_agree_with_the_stored_map(self):
+        log = rospy.get_param("~carmen_log")
+        pkg = rospkg.RosPack().get_path("splam_mm")
+        live_grid = os.path.join(self.dir, "live_grid")
+        run(["rosrun", "splam_mm", "splam_replay", "--carmen", log, "--odom-noise", "--seed", "1",
+             "--max-frames", str(FRAMES), "--laser-only", "--db", self.db,
+             "--trajectory", os.path.join(self.dir, "live.tum"), "--grid", live_grid])
+        db = sqlite3.connect(self.db)
+        rows = db.execute("SELECT id, stamp, map_x, map_y, map_theta FROM nodes").fetchall()
+        db.close()
+        self.assertGreater(len(rows), 50)
+        self.assertTrue(all(r[2] is not None for r in rows), "a node without a stored map pose")
+        stored = {r[0]: (r[2], r[3], r[4]) for r in rows}
+        by_stamp = {round(r[1], 4): r[0] for r in rows}
+        live = {}
+        with open(os.path.join(self.dir, "live.tum")) as f:
+            for line in f:
+                t = line.split()
+                live[by_stamp[round(float(t[0]), 4)]] = (
+                    float(t[1]), float(t[2]), 2 * math.atan2(float(t[6]), float(t[7])))
+        self.assertSamePoses(live, stored, "live global map vs stored map poses")
+
+        exported_grid = os.path.join(self.dir, "export_grid")
+        run(["rosrun", "splam_mm", "splam_export", self.db, "--g2o", os.path.join(self.dir, "export.g2o"),
+             "--grid", exported_grid])
+        self.assertSamePoses(read_g2o(os.path.join(self.dir, "export.g2o")), stored,
+                             "splam_export --g2o vs stored map poses")
+        res = 0.05
+        for a, b in zip(read_origin(exported_grid)[:2], read_origin(live_grid)[:2]):
+            self.assertLess(abs(a - b), 2 * res, "splam_export --grid origin vs the live grid's")
+
+        report = os.path.join(self.dir, "report")
+        run(["/usr/bin/python3", os.path.join(pkg, "scripts", "report"), self.db, "--out", report])
+        plotted = {}
+        with open(os.path.join(report, "map_poses.csv")) as f:
+            next(f)
+            for line in f:
+                t = line.split(",")
+                plotted[int(t[0])] = (float(t[2]), float(t[3]), float(t[4]))
+        self.assertSamePoses(plotted, stored, "scripts/report map_poses.csv vs stored map poses")
+
+        reopened = os.path.join(self.dir, "reopened.db")
+        shutil.copy(self.db, reopened)  # the Slam node starts a new session in it
+        self.node = subprocess.Popen(["rosrun", "splam_mm", "slam_node", "__name:=slam_reopened",
+                                      "_database_path:=" + reopened, "_subscribe_rgbd:=false"])
+        rospy.wait_for_service("get_map", timeout=60)
+        r = rospy.ServiceProxy("get_map", GetMap)(global_map=True, optimized=True)
+        self.assertEqual(r.status, 0, r.message)
+        served = {n.id: (n.pose.x, n.pose.y, n.pose.theta) for n in r.graph.nodes}
+        self.assertSamePoses(served, stored, "get_map of the reopened database vs stored map poses")
+
+
+if __name__ == "__main__":
+    rospy.init_node("offline_agreement_test")
+    rostest.rosrun("splam_mm", "offline_agreement", OfflineAgreement)
