@@ -5,6 +5,9 @@
 // Prints the database's summary (schema, nodes, links per type, maps, words, statistics); --g2o
 // writes the optimized global graph (VERTEX_SE2 / EDGE_SE2), --grid the global occupancy grid in
 // map_server format (PREFIX.pgm + PREFIX.yaml), --octomap an OctoMap of the nodes' depth data.
+// All in the run's map frame: the global map is the one the live Slam nodelet serves on get_map
+// when reopened on this database (Engine::globalMap from the stored map poses), so the grid agrees
+// with waypoints and poses recorded during the run.
 #include <cstdio>
 #include <map>
 #include <string>
@@ -91,7 +94,7 @@ int main(int argc, char** argv) {
     PoseGraph2D pg = PoseGraph2D::fromSnapshot(graph);
     for (auto& kv : pg.poses) kv.second = poses.count(kv.first) ? poses.at(kv.first) : kv.second;
     if (!(s = writeG2o(g2o, pg)).ok()) return fail(s);
-    std::printf("g2o: %s, %zu vertices, %zu edges (the newest node's map, optimized)\n", g2o.c_str(),
+    std::printf("g2o: %s, %zu vertices, %zu edges (the newest node's map, map frame)\n", g2o.c_str(),
                 pg.poses.size(), pg.links.size());
   }
   if (!grid.empty()) {
