@@ -3,11 +3,11 @@
 with the map the robot used.
 
 Records a small database with splam_replay (a real ACES segment, seeded odometry noise), whose
---trajectory and --grid are the live engine's global map and grid at the end of the run. Then the
-node poses of every offline output must be those of the run's map frame, i.e. the stored map poses
-(nodes.map_x, map_y, map_theta): splam_export's --g2o vertices and --grid origin, scripts/report's
-plotted poses (map_poses.csv), and the get_map answer of a Slam node opened on (a copy of) the
-database."""
+--trajectory and --grid are the live engine's global map and grid at the end of the run. Every
+offline output must be in the run's map frame: splam_export's --g2o vertices and --grid, and the
+get_map answer of a Slam node opened on (a copy of) the database, equal the live global map and
+grid; scripts/report's plotted poses (map_poses.csv) are the stored map poses (nodes.map_x, map_y,
+map_theta), which the live global map's optimization moves by a few decimetres at most."""
 import math
 import os
 import shutil
@@ -22,8 +22,12 @@ import rospy
 import rostest
 from splam_mm.srv import GetMap
 
-FRAMES = 150
-TOL_XY, TOL_TH = 0.05, 0.01  # m, rad: the global map's re-optimization moves nodes this little
+FRAMES = 0  # the whole log (~390 nodes, a few s): its loops make the end map differ from chained links
+EXACT = (1e-5, 1e-5)  # m, rad: the same poses, through text files of 6 decimals
+# m, rad: the global map's own optimization (its back end, root the newest node) moves the stored
+# poses of the last local map this little (measured on this log: 0.22 m, 0.012 rad); a reopened
+# database anchored elsewhere was off by metres and tenths of a radian.
+REFINED = (0.5, 0.05)
 
 
 def run(cmd, timeout=240):
@@ -69,20 +73,23 @@ class OfflineAgreement(unittest.TestCase):
             self.node.wait(timeout=20)
         shutil.rmtree(self.dir, ignore_errors=True)
 
-    def assertSamePoses(self, got, want, what):
+    def assertSamePoses(self, got, want, what, tolerance):
         self.assertEqual(sorted(got), sorted(want), "%s: not the same nodes" % what)
         dxy = max(math.hypot(got[k][0] - want[k][0], got[k][1] - want[k][1]) for k in want)
         dth = max(abs(angle(got[k][2] - want[k][2])) for k in want)
-        print("%s: largest difference %.4f m, %.5f rad over %d nodes" % (what, dxy, dth, len(want)))
-        self.assertLess(dxy, TOL_XY, what)
-        self.assertLess(dth, TOL_TH, what)
+        print("%s: largest difference %.6f m, %.6f rad over %d nodes" % (what, dxy, dth, len(want)))
+        self.assertLess(dxy, tolerance[0], what)
+        self.assertLess(dth, tolerance[1], what)
 
     def test_outputs_agree_with_the_stored_map(self):
         log = rospy.get_param("~carmen_log")
         pkg = rospkg.RosPack().get_path("splam_mm")
         live_grid = os.path.join(self.dir, "live_grid")
-        run(["rosrun", "splam_mm", "splam_replay", "--carmen", log, "--odom-noise", "--seed", "1",
-             "--max-frames", str(FRAMES), "--laser-only", "--db", self.db,
+        frames = ["--max-frames", str(FRAMES)] if FRAMES else []
+        # T = 0: no transfer, so that the run (and the stored poses: the last local map) do not depend on
+        # this machine's speed; test_engine's EngineReopen covers a database mostly in LTM.
+        run(["rosrun", "splam_mm", "splam_replay", "--carmen", log, "--odom-noise", "--seed", "1"] + frames +
+            ["--laser-only", "--time-limit", "0", "--db", self.db,
              "--trajectory", os.path.join(self.dir, "live.tum"), "--grid", live_grid])
         db = sqlite3.connect(self.db)
         rows = db.execute("SELECT id, stamp, map_x, map_y, map_theta FROM nodes").fetchall()
@@ -97,16 +104,18 @@ class OfflineAgreement(unittest.TestCase):
                 t = line.split()
                 live[by_stamp[round(float(t[0]), 4)]] = (
                     float(t[1]), float(t[2]), 2 * math.atan2(float(t[6]), float(t[7])))
-        self.assertSamePoses(live, stored, "live global map vs stored map poses")
+        self.assertSamePoses(live, stored, "live global map vs stored map poses", REFINED)
 
         exported_grid = os.path.join(self.dir, "export_grid")
         run(["rosrun", "splam_mm", "splam_export", self.db, "--g2o", os.path.join(self.dir, "export.g2o"),
              "--grid", exported_grid])
-        self.assertSamePoses(read_g2o(os.path.join(self.dir, "export.g2o")), stored,
-                             "splam_export --g2o vs stored map poses")
-        res = 0.05
+        self.assertSamePoses(read_g2o(os.path.join(self.dir, "export.g2o")), live,
+                             "splam_export --g2o vs the live global map", EXACT)
+        res = 0.05  # m, the grid's resolution
         for a, b in zip(read_origin(exported_grid)[:2], read_origin(live_grid)[:2]):
-            self.assertLess(abs(a - b), 2 * res, "splam_export --grid origin vs the live grid's")
+            self.assertLess(abs(a - b), 0.5 * res, "splam_export --grid origin vs the live grid's")
+        with open(exported_grid + ".pgm", "rb") as f, open(live_grid + ".pgm", "rb") as g:
+            self.assertEqual(f.read(), g.read(), "splam_export --grid cells vs the live grid's")
 
         report = os.path.join(self.dir, "report")
         run(["/usr/bin/python3", os.path.join(pkg, "scripts", "report"), self.db, "--out", report])
@@ -116,7 +125,7 @@ class OfflineAgreement(unittest.TestCase):
             for line in f:
                 t = line.split(",")
                 plotted[int(t[0])] = (float(t[2]), float(t[3]), float(t[4]))
-        self.assertSamePoses(plotted, stored, "scripts/report map_poses.csv vs stored map poses")
+        self.assertSamePoses(plotted, stored, "scripts/report map_poses.csv vs stored map poses", EXACT)
 
         reopened = os.path.join(self.dir, "reopened.db")
         shutil.copy(self.db, reopened)  # the Slam node starts a new session in it
@@ -126,7 +135,7 @@ class OfflineAgreement(unittest.TestCase):
         r = rospy.ServiceProxy("get_map", GetMap)(global_map=True, optimized=True)
         self.assertEqual(r.status, 0, r.message)
         served = {n.id: (n.pose.x, n.pose.y, n.pose.theta) for n in r.graph.nodes}
-        self.assertSamePoses(served, stored, "get_map of the reopened database vs stored map poses")
+        self.assertSamePoses(served, live, "get_map of the reopened database vs the live global map", EXACT)
 
 
 if __name__ == "__main__":
