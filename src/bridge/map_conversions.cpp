@@ -4,8 +4,19 @@
 #include <cmath>
 #include <cstring>
 
+#include "splam_mm/bridge/msg_conversions.h"
+
 namespace splam_mm {
 namespace bridge {
+
+nav_msgs::OccupancyGrid toGridMsg(const core::OccupancyGrid& grid, const std::string& frame, const ros::Time& stamp) {
+  nav_msgs::OccupancyGrid msg;
+  toMsg(grid, &msg);
+  msg.header.frame_id = frame;
+  msg.header.stamp = stamp;
+  msg.info.map_load_time = stamp;
+  return msg;
+}
 
 void toMsg(const core::ColoredCloud& cloud, sensor_msgs::PointCloud2* msg) {
   msg->height = 1;

@@ -33,6 +33,7 @@ std::map<core::NodeId, bridge::MemoryPlace> placesOf(const core::Memory& m) {
 SlamNodelet::~SlamNodelet() {
   stop_ = true;
   mailbox_cv_.notify_all();
+  grid_cv_.notify_all();
   if (worker_.joinable()) worker_.join();
   maps_.reset();
 }
@@ -67,7 +68,6 @@ void SlamNodelet::onInit() {
   if (!openEngine()) return;
   tf_buffer_.reset(new tf2_ros::Buffer());
   tf_listener_.reset(new tf2_ros::TransformListener(*tf_buffer_));
-  grid_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("grid_map", 1, true);
   graph_pub_ = nh.advertise<MapGraph>("local_graph", 1, true);
   markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("graph_markers", 1, true);
   info_pub_ = nh.advertise<Info>("info", 10);
@@ -78,6 +78,7 @@ void SlamNodelet::onInit() {
   save_srv_ = nh.advertiseService("save_database", &SlamNodelet::saveDatabase, this);
   maps_->start(nh);
   setupPlanning(nh);
+  setupGrid(nh);
   worker_ = std::thread([this] { work(); });
   tf_timer_ = nh.createTimer(ros::Duration(1.0 / std::max(1.0, tf_rate_)), &SlamNodelet::publishTf, this);
   if (subscribe_scan_) scan_sub_ = nh.subscribe("scan", 5, &SlamNodelet::onScan, this);
@@ -210,33 +211,43 @@ void SlamNodelet::work() {
   while (!stop_) {
     std::unique_ptr<core::Frame> frame;
     ros::Time stamp;
+    bool grid_wanted = false;
     {
       std::unique_lock<std::mutex> lock(mailbox_mutex_);
-      mailbox_cv_.wait(lock, [this] { return stop_ || mailbox_; });
+      mailbox_cv_.wait(lock, [this] { return stop_ || mailbox_ || grid_request_; });
       if (stop_) return;
       frame = std::move(mailbox_);
       stamp = mailbox_stamp_;
+      grid_wanted = grid_request_;
+      grid_request_ = false;
     }
-    core::EngineStatistics st;
-    {
-      std::lock_guard<std::mutex> lock(engine_mutex_);
-      if (!engine_) continue;
-      applyPlannedPath();
-      st = engine_->process(*frame);
-    }
-    for (const std::string& w : st.warnings) NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: %s", w.c_str());
-    if (!st.store_status.ok()) {
-      NODELET_ERROR_THROTTLE(5.0, "splam_mm/Slam: database: %s (nodes stay in memory)",
-                             st.store_status.message().c_str());
-    }
-    if (!st.processed) continue;
-    {
-      std::lock_guard<std::mutex> lock(correction_mutex_);
-      map_to_odom_ = st.map_to_odom;
-    }
-    publishOutputs(st, stamp);
-    maps_->onIteration();
+    if (frame) iterate(std::move(frame), stamp);
+    if (grid_wanted) serveGrid();
   }
+}
+
+void SlamNodelet::iterate(std::unique_ptr<core::Frame> frame, const ros::Time& stamp) {
+  core::EngineStatistics st;
+  {
+    std::lock_guard<std::mutex> lock(engine_mutex_);
+    if (!engine_) return;
+    applyPlannedPath();
+    st = engine_->process(*frame);
+  }
+  for (const std::string& w : st.warnings) NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: %s", w.c_str());
+  if (!st.store_status.ok()) {
+    NODELET_ERROR_THROTTLE(5.0, "splam_mm/Slam: database: %s (nodes stay in memory)",
+                           st.store_status.message().c_str());
+  }
+  if (!st.processed) return;
+  {
+    std::lock_guard<std::mutex> lock(correction_mutex_);
+    map_to_odom_ = st.map_to_odom;
+  }
+  map_stamp_ = stamp;
+  ++map_version_;
+  publishOutputs(st, stamp);
+  maps_->onIteration();
 }
 
 void SlamNodelet::publishOutputs(const core::EngineStatistics& st, const ros::Time& stamp) {
@@ -269,37 +280,20 @@ void SlamNodelet::publishOutputs(const core::EngineStatistics& st, const ros::Ti
   info.map_3d_builds = maps_->builds();
   info_pub_.publish(info);
   // Lazy: the grid and the graph are assembled only while someone listens (latched for late ones).
-  const bool want_grid = grid_pub_.getNumSubscribers() > 0;
+  if (gridSubscribed()) serveGrid();
   const bool want_markers = markers_pub_.getNumSubscribers() > 0;
-  const bool want_graph = graph_pub_.getNumSubscribers() > 0 || want_markers;
-  if (!want_grid && !want_graph) return;
+  if (graph_pub_.getNumSubscribers() == 0 && !want_markers) return;
   std::lock_guard<std::mutex> lock(engine_mutex_);
   if (!engine_) return;
-  if (want_grid) {
-    core::OccupancyGrid grid;
-    const core::Status s = engine_->occupancyGrid(false, &grid);
-    if (s.ok()) {
-      nav_msgs::OccupancyGrid msg;
-      bridge::toMsg(grid, &msg);
-      msg.header.stamp = stamp;
-      msg.header.frame_id = map_frame_;
-      msg.info.map_load_time = stamp;
-      grid_pub_.publish(msg);
-    } else {
-      NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: grid: %s", s.message().c_str());
-    }
+  const core::Memory& m = engine_->memory();
+  const std::map<core::NodeId, bridge::MemoryPlace> place = placesOf(m);
+  const core::GraphSnapshot local = m.localMap();
+  if (graph_pub_.getNumSubscribers() > 0) {
+    MapGraph msg = bridge::toMsg(local, engine_->poses(), place, st.node_id, map_frame_);
+    msg.header.stamp = stamp;
+    graph_pub_.publish(msg);
   }
-  if (want_graph) {
-    const core::Memory& m = engine_->memory();
-    const std::map<core::NodeId, bridge::MemoryPlace> place = placesOf(m);
-    const core::GraphSnapshot local = m.localMap();
-    if (graph_pub_.getNumSubscribers() > 0) {
-      MapGraph msg = bridge::toMsg(local, engine_->poses(), place, st.node_id, map_frame_);
-      msg.header.stamp = stamp;
-      graph_pub_.publish(msg);
-    }
-    if (want_markers) markers_pub_.publish(bridge::toMarkers(local, engine_->poses(), place, map_frame_));
-  }
+  if (want_markers) markers_pub_.publish(bridge::toMarkers(local, engine_->poses(), place, map_frame_));
 }
 
 void SlamNodelet::publishTf(const ros::TimerEvent&) {
@@ -347,6 +341,7 @@ bool SlamNodelet::newSession(NewSession::Request&, NewSession::Response& res) {
   std::lock_guard<std::mutex> lock(engine_mutex_);
   if (!engine_) return res.status = 1, res.message = "the SLAM engine is not running", true;
   res.map_id = engine_->newSession(ros::Time::now().toSec());
+  ++map_version_;
   last_accepted_stamp_ = -1e300;
   res.status = 0;
   res.message = "new session with map id " + std::to_string(res.map_id);
@@ -380,6 +375,7 @@ bool SlamNodelet::saveDatabase(SaveDatabase::Request& req, SaveDatabase::Respons
     closed_ = true;
     engine_.reset();
     store_.reset();
+    ++map_version_;
     res.message += " and closed";
   }
   return true;

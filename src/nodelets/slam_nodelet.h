@@ -11,7 +11,11 @@
 //    after each iteration and building only while subscribed (slam_map_outputs.h);
 //  - service callbacks take the engine lock, so they wait at most for the iteration in progress;
 //  - planning hooks (slam_nodelet_planning.cpp): `upcoming_nodes` callbacks only store the list,
-//    which the worker hands to the engine (Heuristic 2) before its next iteration.
+//    which the worker hands to the engine (Heuristic 2) before its next iteration;
+//  - the 2D grid (slam_nodelet_grid.cpp): the worker assembles it after an iteration while `map`,
+//    `map_metadata` or `grid_map` has subscribers, and on request: a new subscriber's connection and
+//    a `static_map` call only raise a flag in the mailbox; the `static_map` callback returns the
+//    cached grid when it is from the current map, otherwise waits for the worker's answer.
 #pragma once
 
 #include <atomic>
@@ -24,6 +28,8 @@
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
 #include <message_filters/synchronizer.h>
+#include <nav_msgs/GetMap.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -64,6 +70,7 @@ class SlamNodelet : public nodelet::Nodelet {
   void startRgbdWatchdog(ros::NodeHandle& nh);  // slam_nodelet_inputs.cpp
   void checkRgbd(const ros::WallTimerEvent&);
   void work();
+  void iterate(std::unique_ptr<core::Frame> frame, const ros::Time& stamp);
   void publishOutputs(const core::EngineStatistics& st, const ros::Time& stamp);
   void publishTf(const ros::TimerEvent&);
   bool getMap(GetMap::Request& req, GetMap::Response& res);
@@ -76,6 +83,12 @@ class SlamNodelet : public nodelet::Nodelet {
   void onUpcoming(const PlannedPath::ConstPtr& msg);
   void applyPlannedPath();  // worker thread, engine lock held
   bool temporaryLink(TemporaryLink::Request& req, TemporaryLink::Response& res);
+  // The 2D grid: map, map_metadata, grid_map, static_map (slam_nodelet_grid.cpp).
+  void setupGrid(ros::NodeHandle& nh);
+  bool gridSubscribed() const;
+  void requestGrid();                     // any thread: cheap
+  void serveGrid();                       // worker thread: assemble if stale, publish if new
+  bool staticMap(nav_msgs::GetMap::Request& req, nav_msgs::GetMap::Response& res);
 
   std::string map_frame_ = "map", odom_frame_ = "odom", base_frame_ = "base_link";
   std::string database_path_;
@@ -114,7 +127,7 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<core::Frame> latest_rgbd_;  // images + camera, waiting for a scan
   std::atomic<uint64_t> rgb_count_{0}, depth_count_{0}, info_count_{0}, synced_count_{0};  // since the last check
   ros::WallTimer rgbd_watchdog_;
-  ros::Publisher grid_pub_, graph_pub_, markers_pub_, info_pub_;
+  ros::Publisher graph_pub_, markers_pub_, info_pub_;
   ros::ServiceServer get_map_srv_, new_session_srv_, label_srv_, pause_srv_, save_srv_;
   ros::Timer tf_timer_;
   ros::Subscriber upcoming_sub_;
@@ -123,6 +136,18 @@ class SlamNodelet : public nodelet::Nodelet {
   bool upcoming_pending_ = false;
   std::vector<core::PathNode> upcoming_;  // map frame
   core::Pose2D upcoming_robot_;
+  // The 2D grid (slam_nodelet_grid.cpp).
+  ros::Publisher map_pub_, metadata_pub_, grid_alias_pub_;  // map, map_metadata, grid_map (deprecated)
+  ros::ServiceServer static_map_srv_;
+  bool grid_request_ = false;                // under mailbox_mutex_: the worker assembles the grid
+  std::atomic<uint64_t> map_version_{1};     // bumped when the map changes (iteration, new session)
+  ros::Time map_stamp_;                      // the last processed frame's stamp (worker thread)
+  std::mutex grid_mutex_;                    // everything below
+  std::condition_variable grid_cv_;
+  nav_msgs::OccupancyGrid::Ptr grid_;        // the latest assembled grid, or null
+  uint64_t grid_version_ = 0, published_version_ = 0;  // map_version_ of grid_ and of the last publication
+  uint64_t grid_tickets_ = 0, grid_served_ = 0;        // static_map requests asked and answered
+  std::string grid_error_;                   // why the last assembly failed ("" when it did not)
   std::unique_ptr<SlamMapOutputs> maps_;  // after engine_ and engine_mutex_: destroyed first
 };
 

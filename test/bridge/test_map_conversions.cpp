@@ -28,6 +28,34 @@ void expectColor(const std_msgs::ColorRGBA& c, double r, double g, double b) {
   EXPECT_FLOAT_EQ(c.a, 1.f);
 }
 
+TEST(MapConversions, GridToStampedOccupancyGridInTheMapFrame) {
+  core::OccupancyGrid g;  // 3 x 2 cells of 0.05 m, corner at (-1, 2.5)
+  g.resolution = 0.05;
+  g.origin_x = -1.0, g.origin_y = 2.5;
+  g.width = 3, g.height = 2;
+  g.cells = {-1, 0, 100, 0, 0, -1};  // row 0 then row 1
+  const nav_msgs::OccupancyGrid m = toGridMsg(g, "map", ros::Time(42.25));
+  EXPECT_EQ(m.header.frame_id, "map");
+  EXPECT_DOUBLE_EQ(m.header.stamp.toSec(), 42.25);
+  EXPECT_DOUBLE_EQ(m.info.map_load_time.toSec(), 42.25);
+  EXPECT_FLOAT_EQ(m.info.resolution, 0.05f);
+  EXPECT_EQ(m.info.width, 3u);
+  EXPECT_EQ(m.info.height, 2u);
+  EXPECT_DOUBLE_EQ(m.info.origin.position.x, -1.0);
+  EXPECT_DOUBLE_EQ(m.info.origin.position.y, 2.5);
+  EXPECT_DOUBLE_EQ(m.info.origin.position.z, 0.0);
+  EXPECT_DOUBLE_EQ(m.info.origin.orientation.w, 1.0);  // no rotation
+  EXPECT_DOUBLE_EQ(m.info.origin.orientation.z, 0.0);
+  const std::vector<int8_t> expected = {-1, 0, 100, 0, 0, -1};
+  EXPECT_EQ(m.data, expected);
+  // The cell of the map point (-0.9, 2.56): column 2, row 1 -> index 1 * width + 2 = 5.
+  const int col = static_cast<int>(std::floor((-0.9 - m.info.origin.position.x) / m.info.resolution));
+  const int row = static_cast<int>(std::floor((2.56 - m.info.origin.position.y) / m.info.resolution));
+  EXPECT_EQ(col, 2);
+  EXPECT_EQ(row, 1);
+  EXPECT_EQ(m.data[static_cast<size_t>(row * static_cast<int>(m.info.width) + col)], g.at(2, 1));
+}
+
 TEST(MapConversions, ColoredCloudToPointCloud2) {
   core::ColoredCloud cloud(2);
   cloud[0].p = Eigen::Vector3f(1.f, 2.f, 3.f);

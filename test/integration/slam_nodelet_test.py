@@ -3,8 +3,9 @@
 
 Writes a bag from a real CARMEN segment (ACES) at test time, then plays it in three parts with
 `rosbag play --clock` (simulated time): part 1 with nobody subscribed to the 3D outputs (they must
-not be built), part 2 with cloud_map and octomap_occupied subscribed, part 3 while paused; then,
-resumed, bad scans (all NaN, a laser frame without tf) must be skipped where a good one is not."""
+not be built) nor to the grid (static_map must assemble it on request, then `map` arrive latched),
+part 2 with cloud_map and octomap_occupied subscribed, part 3 while paused; then, resumed, bad scans
+(all NaN, a laser frame without tf) must be skipped where a good one is not."""
 import gzip
 import math
 import os
@@ -19,7 +20,8 @@ import rosbag
 import rospy
 import rostest
 from geometry_msgs.msg import TransformStamped
-from nav_msgs.msg import OccupancyGrid
+from nav_msgs.msg import MapMetaData, OccupancyGrid
+from nav_msgs.srv import GetMap as GetGridMap
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan, PointCloud2
 from tf2_msgs.msg import TFMessage
@@ -89,8 +91,8 @@ class SlamNodelet(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
         self.tf_map_odom, self.grids, self.infos, self.clouds, self.octos = [], [], [], [], []
+        self.metadata, self.aliases = [], []
         rospy.Subscriber("/tf", TFMessage, self.on_tf, queue_size=50)
-        rospy.Subscriber("grid_map", OccupancyGrid, lambda m: self.keep(self.grids, m), queue_size=2)
         rospy.Subscriber("info", Info, lambda m: self.keep(self.infos, m), queue_size=100)
         self.dir = tempfile.mkdtemp(prefix="splam_rostest_")
         self.bag = os.path.join(self.dir, "aces.bag")
@@ -136,6 +138,60 @@ class SlamNodelet(unittest.TestCase):
                     return True
             time.sleep(0.1)
         return False
+
+    def settle(self):
+        """Waits until no iteration was reported for 1.5 s (the bag is over: the map stays as it is)."""
+        count, since = -1, time.time()
+        end = time.time() + 20
+        while time.time() < end and time.time() - since < 1.5:
+            with self.lock:
+                n = len(self.infos)
+            if n != count:
+                count, since = n, time.time()
+            time.sleep(0.1)
+
+    def assert_same_grid(self, a, b):
+        self.assertEqual(a.header.frame_id, b.header.frame_id)
+        self.assertEqual((a.info.width, a.info.height), (b.info.width, b.info.height))
+        self.assertAlmostEqual(a.info.resolution, b.info.resolution, places=6)
+        self.assertAlmostEqual(a.info.origin.position.x, b.info.origin.position.x, places=6)
+        self.assertAlmostEqual(a.info.origin.position.y, b.info.origin.position.y, places=6)
+        differ = sum(1 for u, v in zip(a.data, b.data) if u != v)
+        self.assertEqual(differ, 0, "%d of %d cells differ" % (differ, len(a.data)))
+
+    def check_grid_on_request(self):
+        """Nobody subscribed to the grid yet: static_map assembles it; then `map` and `map_metadata`
+        arrive latched (a subscriber that connects after the last iteration) with that grid."""
+        self.settle()
+        static = rospy.ServiceProxy("static_map", GetGridMap)().map
+        self.assertEqual(static.header.frame_id, "map")
+        self.assertAlmostEqual(static.info.resolution, 0.05, places=6)
+        self.assertEqual(len(static.data), static.info.width * static.info.height)
+        self.assertIn(100, list(static.data), "static_map: no occupied cell")
+        self.assertIn(0, list(static.data), "static_map: no free cell")
+        self.assertGreater(static.header.stamp.to_sec(), T0)  # the stamp of the last mapped scan
+        rospy.Subscriber("map", OccupancyGrid, lambda m: self.keep(self.grids, m), queue_size=2)
+        rospy.Subscriber("map_metadata", MapMetaData, lambda m: self.keep(self.metadata, m), queue_size=2)
+        self.assertTrue(self.wait(lambda: self.grids and self.metadata, 10), "no latched map / map_metadata")
+        self.assert_same_grid(self.grids[-1], static)
+        meta = self.metadata[-1]
+        self.assertEqual((meta.width, meta.height), (static.info.width, static.info.height))
+        self.assertAlmostEqual(meta.resolution, 0.05, places=6)
+        self.assertAlmostEqual(meta.origin.position.x, static.info.origin.position.x, places=6)
+
+    def check_grid_matches_static_map(self):
+        """After more mapping: the latest `map`, static_map and a late `grid_map` (the deprecated
+        alias) are one grid."""
+        self.settle()
+        time.sleep(0.5)  # the last iteration's publication
+        static = rospy.ServiceProxy("static_map", GetGridMap)().map
+        with self.lock:
+            latest = self.grids[-1]
+        self.assert_same_grid(latest, static)
+        self.assertGreater(len(self.grids), 1, "map was not republished after new iterations")
+        rospy.Subscriber("grid_map", OccupancyGrid, lambda m: self.keep(self.aliases, m), queue_size=2)
+        self.assertTrue(self.wait(lambda: self.aliases, 10), "no latched grid_map")
+        self.assert_same_grid(self.aliases[-1], static)
 
     def check_3d_outputs(self):
         """Only now subscribed: built (lazily), in the map frame; the ACES log has no RGB-D: empty."""
@@ -198,11 +254,12 @@ class SlamNodelet(unittest.TestCase):
 
     def test_bag_mapping_and_services(self):
         self.make_bag()
-        for name in ("get_map", "label_current_node", "new_session", "set_paused", "save_octomap"):
+        for name in ("get_map", "static_map", "label_current_node", "new_session", "set_paused", "save_octomap"):
             rospy.wait_for_service(name, timeout=30)
         self.play(0.0, LEAD + DT * (PART1 - 0.5))
         self.assertTrue(self.wait(lambda: len(self.infos) >= PART1 // 2, 20),
                         "only %d iterations reported" % len(self.infos))
+        self.check_grid_on_request()
         self.check_3d_outputs()
         self.play(LEAD + DT * (PART1 - 0.5), DT * PART2)
         self.assertTrue(self.wait(lambda: len(self.infos) >= (PART1 + PART2) // 2, 20),
@@ -210,9 +267,10 @@ class SlamNodelet(unittest.TestCase):
         self.assertTrue(self.wait(lambda: self.infos[-1].map_3d_builds >= 1, 10), "3D outputs never built")
         self.assertTrue(self.wait(lambda: self.tf_map_odom, 10), "no tf map->odom")
         self.assertTrue(self.wait(lambda: self.grids and 100 in self.grids[-1].data, 10),
-                        "no grid_map with occupied cells")
+                        "no map with occupied cells")
         self.assertEqual(self.grids[-1].header.frame_id, "map")
         self.assertAlmostEqual(self.grids[-1].info.resolution, 0.05, places=6)
+        self.check_grid_matches_static_map()
         self.assertGreater(self.tf_map_odom[-1].header.stamp.to_sec(), T0)  # simulated time of the bag
 
         local = rospy.ServiceProxy("get_map", GetMap)(False, True)
