@@ -1,10 +1,10 @@
 # Statistics of one SLAM iteration.
 std_msgs/Header header                # stamp: the frame's time; frame_id: the map frame
-int64 iteration
+int64 iteration                       # the engine's iteration number (count)
 int64 node_id                         # node created by this iteration
-int32 stm_size
-int32 wm_size
-int32 ltm_size
+int32 stm_size                        # nodes in STM (count)
+int32 wm_size                         # nodes in WM (count)
+int32 ltm_size                        # nodes in LTM (count)
 int32 local_map_size                  # nodes in the local map
 int64 loop_closure_id                 # accepted loop closure (0: none)
 int64 highest_hypothesis              # highest loop-closure hypothesis (0: none)

@@ -1,12 +1,40 @@
 #include "splam_mm/bridge/params.h"
 
+#include <cstdio>
+
 namespace splam_mm {
 namespace bridge {
+namespace {
+
+ParamObserver& observer() {
+  static ParamObserver o;
+  return o;
+}
+
+}  // namespace
+
+void setParamObserver(ParamObserver o) { observer() = std::move(o); }
+
+namespace detail {
+const ParamObserver& paramObserver() { return observer(); }
+std::string paramText(bool v) { return v ? "true" : "false"; }
+std::string paramText(int v) { return std::to_string(v); }
+std::string paramText(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.10g", v);
+  return text;
+}
+std::string paramText(const std::string& v) { return v; }
+}  // namespace detail
 
 void readParam(const ros::NodeHandle& nh, const std::string& name, float* value) {
   double v = *value;
   nh.param(name, v, v);
   *value = static_cast<float>(v);
+  if (!observer()) return;
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.7g", static_cast<double>(*value));  // a float's digits
+  observer()(name, text);
 }
 
 namespace {

@@ -1,0 +1,153 @@
+// docs/ros_api.md cannot drift from the Config structs: every parameter that the bridge's readers
+// (and the Slam nodelet's 3D outputs) read is documented under its nodelet, with the default that
+// the code leaves when the parameter is unset. The values come from the code itself, through
+// bridge::setParamObserver, on a private namespace where nothing is set (no master needed: an
+// unreachable master makes every read return its default). The names of the parameters read
+// directly by the nodelets (nh.param), the topics and the services are checked by
+// test/integration/ros_api_doc_test.py.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <ros/ros.h>
+
+#include "splam_mm/bridge/params.h"
+#include "splam_mm/bridge/planning_params.h"
+#include "splam_mm/bridge/sim_conversions.h"
+#include "../../src/nodelets/slam_map_outputs.h"
+
+namespace splam_mm {
+namespace bridge {
+namespace {
+
+using Section = std::map<std::string, std::string>;  // parameter name (without ~) -> default cell
+
+std::string docPath() {
+  std::string here = __FILE__;  // .../test/bridge/test_ros_api_defaults.cpp
+  return here.substr(0, here.rfind("/test/bridge/")) + "/docs/ros_api.md";
+}
+
+/** The parameter tables of docs/ros_api.md: `## splam_mm/<Nodelet>` sections, rows
+ *  "| `~name` | type | default | unit | meaning |". */
+std::map<std::string, Section> readDoc(const std::string& path) {
+  std::map<std::string, Section> doc;
+  std::ifstream in(path);
+  std::string line, nodelet;
+  const std::regex heading("^## splam_mm/(\\w+)");
+  const std::regex row("^\\|\\s*`~([^`]+)`\\s*\\|[^|]*\\|([^|]*)\\|");
+  std::smatch m;
+  while (std::getline(in, line)) {
+    if (std::regex_search(line, m, heading)) {
+      nodelet = m[1];
+    } else if (line.rfind("## ", 0) == 0) {
+      nodelet.clear();
+    } else if (!nodelet.empty() && std::regex_search(line, m, row)) {
+      std::string cell = m[2];
+      cell = std::regex_replace(cell, std::regex("^\\s+|\\s+$"), "");
+      if (cell.size() >= 2 && cell.front() == '`' && cell.back() == '`') cell = cell.substr(1, cell.size() - 2);
+      if (cell == "\"\"") cell.clear();
+      doc[nodelet][m[1]] = cell;
+    }
+  }
+  return doc;
+}
+
+bool sameValue(const std::string& doc, const std::string& code) {
+  if (doc == code) return true;
+  char* end_doc = nullptr;
+  char* end_code = nullptr;
+  const double a = std::strtod(doc.c_str(), &end_doc), b = std::strtod(code.c_str(), &end_code);
+  if (doc.empty() || code.empty() || *end_doc != '\0' || *end_code != '\0') return false;
+  return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b));
+}
+
+struct Reading {
+  std::string nodelet, name, value;
+};
+
+/** Every parameter the readers read, with the value left when nothing is set. */
+std::vector<Reading> readDefaults() {
+  static bool initialized = false;
+  if (!initialized) {
+    int argc = 0;
+    ros::init(argc, nullptr, "splam_ros_api_defaults",
+              ros::init_options::AnonymousName | ros::init_options::NoSigintHandler | ros::init_options::NoRosout);
+    initialized = true;
+  }
+  std::vector<Reading> out;
+  std::string nodelet;
+  setParamObserver([&](const std::string& name, const std::string& value) { out.push_back({nodelet, name, value}); });
+  ros::NodeHandle pnh("~");
+  nodelet = "Slam";
+  core::EngineConfig engine;
+  engine.use_vision = false;  // as SlamNodelet::onInit: ~subscribe_rgbd's default
+  engine.use_laser = true;    // ~subscribe_scan's default
+  EXPECT_TRUE(readEngineConfig(pnh, &engine).ok());
+  std::mutex mutex;
+  std::unique_ptr<core::Engine> none;
+  nodelets::SlamMapOutputs maps("map", &mutex, &none);
+  EXPECT_TRUE(maps.readParams(pnh).ok());
+  nodelet = "TopologicalPlanner";
+  core::TopologicalPlannerConfig planner;
+  core::PathFollowerConfig follower;
+  EXPECT_TRUE(readTopologicalConfig(pnh, &planner, &follower).ok());
+  nodelet = "MetricPlanner";
+  core::MetricControllerConfig controller;
+  core::LocalCostmapConfig local;
+  EXPECT_TRUE(readMetricConfig(pnh, &controller, &local).ok());
+  nodelet = "ObstacleDetection";
+  core::GroundSegmentationConfig ground;
+  EXPECT_TRUE(readGroundSegmentationConfig(pnh, &ground).ok());
+  nodelet = "Simulator";
+  core::sim::SimulatorConfig sim;
+  EXPECT_TRUE(readSimulatorConfig(pnh, &sim).ok());
+  core::sim::RouteConfig route;
+  EXPECT_TRUE(readRouteConfig(pnh, &route).ok());
+  setParamObserver(ParamObserver());
+  return out;
+}
+
+TEST(RosApiDoc, EveryReaderParameterIsDocumentedWithTheConfigDefault) {
+  const std::map<std::string, Section> doc = readDoc(docPath());
+  ASSERT_FALSE(doc.empty()) << "no `## splam_mm/<Nodelet>` section with parameters in " << docPath();
+  const std::vector<Reading> readings = readDefaults();
+  ASSERT_GT(readings.size(), 100u) << "the observer saw too few parameter reads";
+  size_t checked = 0;
+  for (const Reading& r : readings) {
+    const auto section = doc.find(r.nodelet);
+    const bool documented = section != doc.end() && section->second.count(r.name);
+    EXPECT_TRUE(documented) << "docs/ros_api.md: `~" << r.name << "` (default " << r.value
+                            << ") is read by splam_mm/" << r.nodelet << " but not in its parameter table";
+    if (!documented) continue;
+    const std::string& written = section->second.at(r.name);
+    EXPECT_TRUE(sameValue(written, r.value)) << "docs/ros_api.md: splam_mm/" << r.nodelet << " `~" << r.name
+                                             << "` default is `" << written << "`, the code's is `" << r.value << "`";
+    ++checked;
+  }
+  std::cout << "checked " << checked << " defaults of " << readings.size() << " parameter reads" << std::endl;
+}
+
+TEST(RosApiDoc, ValuesCompareAsNumbersOrText) {  // the comparison the check above relies on
+  EXPECT_TRUE(sameValue("0.3", "0.3000000000"));
+  EXPECT_TRUE(sameValue("20", "20"));
+  EXPECT_TRUE(sameValue("toro", "toro"));
+  EXPECT_TRUE(sameValue("", ""));
+  EXPECT_FALSE(sameValue("0.3", "0.31"));
+  EXPECT_FALSE(sameValue("true", "false"));
+  EXPECT_FALSE(sameValue("1", "true"));
+  EXPECT_FALSE(sameValue("", "0"));
+}
+
+}  // namespace
+}  // namespace bridge
+}  // namespace splam_mm
