@@ -124,6 +124,13 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t ${SPLAM_ROSTESTS})
     add_rostest(${t})
   endforeach()
+  # docs/ros_api.md against the code, one rostest: names both ways (ros_api_doc_test.py) and the
+  # Config struct defaults (this gtest, which needs a master for its node handle)
+  if(TARGET splam_mm_ros)
+    add_rostest_gtest(test_ros_api_defaults test/docs/ros_api.test test/docs/test_ros_api_defaults.cpp)
+    target_link_libraries(test_ros_api_defaults splam_mm_ros ${catkin_LIBRARIES})
+    target_compile_definitions(test_ros_api_defaults PRIVATE SPLAM_SOURCE_DIR="${SPLAM_REAL_SOURCE_DIR}")
+  endif()
 endif()
 
 # ---- install ----

@@ -65,7 +65,7 @@ void SlamNodelet::serveGrid() {
     {
       std::lock_guard<std::mutex> lock(engine_mutex_);
       s = engine_ ? engine_->occupancyGrid(false, &g)
-                  : core::Status(core::StatusCode::kFailedPrecondition, "the SLAM engine is not running");
+                  : core::Status(core::StatusCode::kInternal, "the SLAM engine is not running");
     }
     if (s.ok()) {
       grid.reset(new nav_msgs::OccupancyGrid(bridge::toGridMsg(g, map_frame_, map_stamp_)));

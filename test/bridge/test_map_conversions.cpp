@@ -48,9 +48,9 @@ TEST(MapConversions, GridToStampedOccupancyGridInTheMapFrame) {
   EXPECT_DOUBLE_EQ(m.info.origin.orientation.z, 0.0);
   const std::vector<int8_t> expected = {-1, 0, 100, 0, 0, -1};
   EXPECT_EQ(m.data, expected);
-  // The cell of the map point (-0.9, 2.56): column 2, row 1 -> index 1 * width + 2 = 5.
-  const int col = static_cast<int>(std::floor((-0.9 - m.info.origin.position.x) / m.info.resolution));
-  const int row = static_cast<int>(std::floor((2.56 - m.info.origin.position.y) / m.info.resolution));
+  // The map point (-0.875, 2.575), the centre of column 2, row 1 -> index 1 * width + 2 = 5.
+  const int col = static_cast<int>(std::floor((-0.875 - m.info.origin.position.x) / m.info.resolution));
+  const int row = static_cast<int>(std::floor((2.575 - m.info.origin.position.y) / m.info.resolution));
   EXPECT_EQ(col, 2);
   EXPECT_EQ(row, 1);
   EXPECT_EQ(m.data[static_cast<size_t>(row * static_cast<int>(m.info.width) + col)], g.at(2, 1));

@@ -17,7 +17,7 @@ namespace bridge {
 /** Sees every parameter read through readParam: its name (relative to the node handle) and the
  *  value readParam leaves, i.e. the Config default when the parameter is unset (bool as true/false,
  *  numbers as %.10g, floats as %.7g). For tests and tools: the check of docs/ros_api.md's defaults
- *  (test/bridge/test_ros_api_defaults.cpp). None by default; not synchronized: set it before
+ *  (test/docs/test_ros_api_defaults.cpp). None by default; not synchronized: set it before
  *  reading, clear it (an empty function) after. */
 using ParamObserver = std::function<void(const std::string& name, const std::string& value)>;
 void setParamObserver(ParamObserver observer);

@@ -1,16 +1,17 @@
 // docs/ros_api.md cannot drift from the Config structs: every parameter that the bridge's readers
 // (and the Slam nodelet's 3D outputs) read is documented under its nodelet, with the default that
 // the code leaves when the parameter is unset. The values come from the code itself, through
-// bridge::setParamObserver, on a private namespace where nothing is set (no master needed: an
-// unreachable master makes every read return its default). The names of the parameters read
+// bridge::setParamObserver, on this test node's private namespace, where nothing is set (run by
+// test/docs/ros_api.test: a node handle needs a master). The names of the parameters read
 // directly by the nodelets (nh.param), the topics and the services are checked by
-// test/integration/ros_api_doc_test.py.
+// test/docs/ros_api_doc_test.py.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -32,10 +33,7 @@ namespace {
 
 using Section = std::map<std::string, std::string>;  // parameter name (without ~) -> default cell
 
-std::string docPath() {
-  std::string here = __FILE__;  // .../test/bridge/test_ros_api_defaults.cpp
-  return here.substr(0, here.rfind("/test/bridge/")) + "/docs/ros_api.md";
-}
+std::string docPath() { return std::string(SPLAM_SOURCE_DIR) + "/docs/ros_api.md"; }
 
 /** The parameter tables of docs/ros_api.md: `## splam_mm/<Nodelet>` sections, rows
  *  "| `~name` | type | default | unit | meaning |". */
@@ -77,13 +75,6 @@ struct Reading {
 
 /** Every parameter the readers read, with the value left when nothing is set. */
 std::vector<Reading> readDefaults() {
-  static bool initialized = false;
-  if (!initialized) {
-    int argc = 0;
-    ros::init(argc, nullptr, "splam_ros_api_defaults",
-              ros::init_options::AnonymousName | ros::init_options::NoSigintHandler | ros::init_options::NoRosout);
-    initialized = true;
-  }
   std::vector<Reading> out;
   std::string nodelet;
   setParamObserver([&](const std::string& name, const std::string& value) { out.push_back({nodelet, name, value}); });
@@ -151,3 +142,9 @@ TEST(RosApiDoc, ValuesCompareAsNumbersOrText) {  // the comparison the check abo
 }  // namespace
 }  // namespace bridge
 }  // namespace splam_mm
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "ros_api_defaults");
+  return RUN_ALL_TESTS();
+}

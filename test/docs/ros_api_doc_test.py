@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""docs/ros_api.md cannot drift from the code (run by ros_api_doc.test, so its result reaches the
-JUnit summary of scripts/test; it needs no ROS graph).
+"""docs/ros_api.md cannot drift from the code (run by test/docs/ros_api.test, so its result reaches
+the JUnit summary of scripts/test; it needs no ROS graph: `--no-ros` runs it as a plain unittest).
 
 From the sources it extracts, per nodelet of nodelets.xml (the files src/nodelets/<stem>*.cpp/.h of
 its class, e.g. SlamNodelet -> slam_nodelet*.cpp, plus every src/bridge function they call,
@@ -14,7 +14,7 @@ each launch file; from src/nodes every executable. Then checks that each appears
 under the right nodelet and list, with the type the code names, that every name the doc lists is
 in the code, and that the literal defaults of the nodelets' own `param` calls (a literal or a member
 initialized in the class) are the doc's. The defaults of the Config struct parameters are checked
-by test/bridge/test_ros_api_defaults.cpp, from the structs themselves."""
+by test/docs/test_ros_api_defaults.cpp, from the structs themselves."""
 import os
 import re
 import sys
