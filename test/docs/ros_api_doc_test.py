@@ -12,8 +12,8 @@ served (`advertiseService("name"`) and called (`serviceClient<T>("name"`), the a
 used (`new XServer(nh, "name"` / `new XClient(nh, "name"`); from launch/ every `<arg name=...>` of
 each launch file; from src/nodes every executable. Then checks that each appears in docs/ros_api.md
 under the right nodelet and list, with the type the code names, that every name the doc lists is
-in the code, and that the literal defaults of the nodelets' own `param` calls (a literal or a member
-initialized in the class) are the doc's. The defaults of the Config struct parameters are checked
+in the code, and that the literal defaults of the nodelets' own `param` calls (a literal, a member
+initialized in the class, or a field of a core Config struct the nodelet declares) are the doc's. The defaults of the Config struct parameters are checked
 by test/docs/test_ros_api_defaults.cpp, from the structs themselves."""
 import os
 import re
@@ -174,6 +174,24 @@ class CodeApi:
         return {"Published topics": pub, "Subscribed topics": sub, "Services": srv, "Services called": cli,
                 "Action servers": aserv, "Action clients": acli}
 
+    def struct_default(self, nodelet, expr):
+        """`var.field` where the nodelet declares `core::XConfig var;`: the field's in-class initializer
+        in include/splam_mm/core (e.g. IcpOdometry's icp.correspondence_ratio -> IcpConfig's 0.3)."""
+        m = re.fullmatch(r"(\w+)\.(\w+)", expr or "")
+        if not m:
+            return None
+        decl = re.search(r"\bcore::(\w+)\s+%s\s*;" % m.group(1), self.text(nodelet))
+        if not decl:
+            return None
+        for base, _, names in os.walk(os.path.join(self.root, "include", "splam_mm", "core")):
+            for n in names:
+                body = re.search(r"\bstruct %s\s*\{(.*?)^\};" % decl.group(1),
+                                 strip_comments(read(os.path.join(base, n))), re.S | re.M)
+                if body:
+                    init = re.search(r"\b%s\s*=\s*([-+\w.]+)\s*[,;]" % m.group(2), body.group(1))
+                    return init.group(1) if init else None
+        return None
+
     def member_default(self, nodelet, member):
         """The in-class initializer of `member` in the nodelet's files: `member = literal` or `member{literal}`."""
         text = self.text(nodelet)
@@ -273,6 +291,8 @@ class RosApiDoc(unittest.TestCase):
                 value = literal(expr)
                 if value is None and expr and re.fullmatch(r"\w+_", expr):
                     value = literal(self.code.member_default(nodelet, expr))
+                if value is None:
+                    value = literal(self.code.struct_default(nodelet, expr))
                 if value is None or name not in doc:
                     continue
                 checked += 1
@@ -319,6 +339,8 @@ class RosApiDoc(unittest.TestCase):
         for name in ("~map_frame", "~memory/stm_size", "~optimizer/backend", "~map_3d_period", "~cloud/voxel_size"):
             self.assertIn(name, slam)
         self.assertEqual(literal(slam["~database_path"]), "splam_mm.db")
+        icp = self.code.params("IcpOdometry")["~icp/correspondence_ratio"]
+        self.assertEqual(self.code.struct_default("IcpOdometry", icp), "0.3")  # IcpConfig's
         topics = self.code.topics("Slam")
         self.assertEqual(topics["Published topics"].get("map"), "nav_msgs/OccupancyGrid")
         self.assertIn("rgb/image", topics["Subscribed topics"])  # message_filters
