@@ -117,7 +117,7 @@ if(CATKIN_ENABLE_TESTING)
   file(GLOB SPLAM_BRIDGE_TESTS CONFIGURE_DEPENDS test/bridge/*.cpp)
   if(SPLAM_BRIDGE_TESTS AND TARGET splam_mm_ros)
     catkin_add_gtest(test_bridge ${SPLAM_BRIDGE_TESTS})
-    target_link_libraries(test_bridge splam_mm_ros gtest_main ${catkin_LIBRARIES})
+    target_link_libraries(test_bridge splam_mm_ros gtest_main ${catkin_LIBRARIES} yaml-cpp)  # test_config_yaml
   endif()
   find_package(rostest REQUIRED)
   file(GLOB SPLAM_ROSTESTS CONFIGURE_DEPENDS test/integration/*.test)

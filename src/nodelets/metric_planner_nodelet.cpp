@@ -48,12 +48,15 @@ MetricPlannerNodelet::~MetricPlannerNodelet() {
 void MetricPlannerNodelet::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
-  pnh.param("map_frame", map_frame_, map_frame_);
-  pnh.param("odom_frame", odom_frame_, odom_frame_);
-  pnh.param("base_frame", base_frame_, base_frame_);
-  pnh.param("camera_frame", camera_frame_, camera_frame_);
-  pnh.param("stale_timeout", stale_timeout_, stale_timeout_);
-  core::Status s = bridge::readMetricConfig(pnh, &config_, &local_config_);
+  const bridge::RosParamSource params(pnh);
+  bridge::MetricPlannerNodeletParams p;
+  bridge::readMetricNodeletParams(params, &p);
+  map_frame_ = p.map_frame;
+  odom_frame_ = p.odom_frame;
+  base_frame_ = p.base_frame;
+  camera_frame_ = p.camera_frame;
+  stale_timeout_ = p.stale_timeout;
+  core::Status s = bridge::readMetricConfig(params, &config_, &local_config_);
   if (s.ok()) s = local_.init(local_config_);
   if (s.ok()) {
     controller_ = core::MetricController(config_);

@@ -64,11 +64,12 @@ class MetricPlannerNodelet : public nodelet::Nodelet {
   void finish(const core::MetricCommand& c);
   void publishCostmap(const core::Costmap& c);
 
-  std::string map_frame_ = "map", odom_frame_ = "odom", base_frame_ = "base_link";
-  std::string camera_frame_ = "camera_rgb_optical_frame";
+  // bridge::MetricPlannerNodeletParams (defaults and meaning there), copied in onInit.
+  std::string map_frame_, odom_frame_, base_frame_;
+  std::string camera_frame_;
   bool have_camera_ = false;
   Eigen::Vector3d camera_in_base_ = Eigen::Vector3d::Zero();
-  double stale_timeout_ = 1.0;  // s
+  double stale_timeout_ = 0.0;  // s
   core::MetricControllerConfig config_;
   core::LocalCostmapConfig local_config_;
   core::MetricController controller_;  // control thread only

@@ -34,8 +34,11 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    pnh.param("base_frame", base_frame_, base_frame_);
-    const core::Status s = bridge::readGroundSegmentationConfig(pnh, &config_);
+    const bridge::RosParamSource params(pnh);
+    bridge::ObstacleDetectionNodeletParams p;
+    bridge::readObstacleDetectionNodeletParams(params, &p);
+    base_frame_ = p.base_frame;
+    const core::Status s = bridge::readGroundSegmentationConfig(params, &config_);
     if (!s.ok()) {
       NODELET_ERROR("splam_mm/ObstacleDetection: %s; the nodelet stays idle", s.message().c_str());
       return;
@@ -117,7 +120,7 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
     return cloud;
   }
 
-  std::string base_frame_ = "base_link";
+  std::string base_frame_;  // bridge::ObstacleDetectionNodeletParams
   core::GroundSegmentationConfig config_;
   std::mutex mutex_;
   sensor_msgs::Image::ConstPtr depth_;

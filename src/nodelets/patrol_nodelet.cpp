@@ -28,6 +28,7 @@
 #include <splam_mm/SetGoal.h>
 #include <splam_mm/SetWaypoints.h>
 
+#include "splam_mm/bridge/planning_params.h"
 #include "splam_mm/core/planning/patrol.h"
 #include "worker_thread.h"
 
@@ -55,18 +56,18 @@ class PatrolNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
-    pnh_.param("retry_delay", retry_delay_, retry_delay_);
-    pnh_.param("dwell_time", dwell_time_, dwell_time_);
-    std::vector<std::string> stored;
-    pnh_.param("waypoints", stored, stored);
+    bridge::PatrolNodeletParams p;
+    bridge::readPatrolNodeletParams(bridge::RosParamSource(pnh_), &p);
+    retry_delay_ = p.retry_delay;
+    dwell_time_ = p.dwell_time;
     std::vector<core::PatrolWaypoint> waypoints;
-    for (const std::string& s : stored) {
+    for (const std::string& s : p.waypoints) {
       core::PatrolWaypoint w;
       if (core::parseWaypoint(s, &w).ok()) waypoints.push_back(w);
       else NODELET_WARN("splam_mm/Patrol: ~waypoints: empty entry skipped");
     }
     if (!waypoints.empty()) patrol_.setWaypoints(waypoints);
-    if (pnh_.param("autostart", false) && !patrol_.start().ok()) {
+    if (p.autostart && !patrol_.start().ok()) {
       NODELET_WARN("splam_mm/Patrol: ~autostart without waypoints: waiting for set_waypoints");
     }
     status_pub_ = nh.advertise<PatrolStatus>("patrol_status", 10, true);
@@ -211,8 +212,8 @@ class PatrolNodelet : public nodelet::Nodelet {
   }
 
   ros::NodeHandle pnh_;
-  double retry_delay_ = 2.0;  // s (ROS time) after a refused goal
-  double dwell_time_ = 1.0;   // s (ROS time) spent at a waypoint before the next
+  double retry_delay_ = 0.0;  // s (ROS time) after a refused goal (bridge::PatrolNodeletParams)
+  double dwell_time_ = 0.0;   // s (ROS time) spent at a waypoint before the next
   std::mutex mutex_;
   core::PatrolSequencer patrol_;
   uint32_t goal_seq_ = 0;  // planner goal in flight (0: none)

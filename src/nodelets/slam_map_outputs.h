@@ -67,8 +67,8 @@ class SlamMapOutputs {
   std::mutex* engine_mutex_;
   const std::unique_ptr<core::Engine>* engine_;
   core::CloudMapConfig config_;
-  double period_ = 2.0;  // s, map_3d_period
-  std::string default_path_ = "splam_mm.bt";
+  double period_ = 0.0;  // s, map_3d_period (bridge::MapOutputParams: defaults there)
+  std::string default_path_;
   double save_timeout_ = 60.0;  // s
 
   std::mutex mutex_;  // everything below that the map thread shares

@@ -40,20 +40,23 @@ SlamNodelet::~SlamNodelet() {
 void SlamNodelet::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
-  pnh.param("map_frame", map_frame_, map_frame_);
-  pnh.param("odom_frame", odom_frame_, odom_frame_);
-  pnh.param("base_frame", base_frame_, base_frame_);
-  pnh.param("tf_rate", tf_rate_, tf_rate_);
-  pnh.param("tf_tolerance", tf_tolerance_, tf_tolerance_);
-  pnh.param("database_path", database_path_, std::string("splam_mm.db"));
-  pnh.param("delete_database_on_start", delete_database_on_start_, false);
-  pnh.param("subscribe_scan", subscribe_scan_, subscribe_scan_);
-  pnh.param("subscribe_rgbd", subscribe_rgbd_, subscribe_rgbd_);
-  pnh.param("approx_sync", approx_sync_, approx_sync_);
-  pnh.param("rgbd_tolerance", rgbd_tolerance_, rgbd_tolerance_);
+  const bridge::RosParamSource params(pnh);
+  bridge::SlamNodeletParams p;
+  bridge::readSlamNodeletParams(params, &p);
+  map_frame_ = p.map_frame;
+  odom_frame_ = p.odom_frame;
+  base_frame_ = p.base_frame;
+  tf_rate_ = p.tf_rate;
+  tf_tolerance_ = p.tf_tolerance;
+  database_path_ = p.database_path;
+  delete_database_on_start_ = p.delete_database_on_start;
+  subscribe_scan_ = p.subscribe_scan;
+  subscribe_rgbd_ = p.subscribe_rgbd;
+  approx_sync_ = p.approx_sync;
+  rgbd_tolerance_ = p.rgbd_tolerance;
   config_.use_vision = subscribe_rgbd_;  // vision/enabled may still turn it off
   config_.use_laser = subscribe_scan_;
-  const core::Status s = bridge::readEngineConfig(pnh, &config_);
+  const core::Status s = bridge::readEngineConfig(params, &config_);
   if (!s.ok()) {
     NODELET_ERROR("splam_mm/Slam: %s; the nodelet stays idle", s.message().c_str());
     return;

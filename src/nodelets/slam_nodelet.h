@@ -77,12 +77,13 @@ class SlamNodelet : public nodelet::Nodelet {
   void applyPlannedPath();  // worker thread, engine lock held
   bool temporaryLink(TemporaryLink::Request& req, TemporaryLink::Response& res);
 
-  std::string map_frame_ = "map", odom_frame_ = "odom", base_frame_ = "base_link";
+  // bridge::SlamNodeletParams (defaults and meaning there), copied in onInit.
+  std::string map_frame_, odom_frame_, base_frame_;
   std::string database_path_;
-  double tf_rate_ = 20.0, tf_tolerance_ = 0.1;
+  double tf_rate_ = 0.0, tf_tolerance_ = 0.0;
   bool delete_database_on_start_ = false;
-  bool subscribe_scan_ = true, subscribe_rgbd_ = false, approx_sync_ = true;
-  double rgbd_tolerance_ = 0.2;  // s, an RGB-D frame joins a scan this close in time
+  bool subscribe_scan_ = false, subscribe_rgbd_ = false, approx_sync_ = false;
+  double rgbd_tolerance_ = 0.0;
   core::EngineConfig config_;
 
   std::shared_ptr<core::SqliteStore> store_;

@@ -28,12 +28,12 @@ SlamMapOutputs::~SlamMapOutputs() {
 }
 
 core::Status SlamMapOutputs::readParams(const ros::NodeHandle& pnh) {
-  bridge::readParam(pnh, "map_3d_period", &period_);
-  bridge::readParam(pnh, "octomap/path", &default_path_);
-  if (!(period_ >= 0.0)) {
-    return core::Status(core::StatusCode::kInvalidArgument, "parameter map_3d_period must be >= 0 (s)");
-  }
-  return bridge::readCloudMapConfig(pnh, &config_);
+  bridge::MapOutputParams p;
+  const core::Status s = bridge::readMapOutputParams(bridge::RosParamSource(pnh), &p);
+  period_ = p.map_3d_period;
+  default_path_ = p.octomap_path;
+  config_ = p.cloud;
+  return s;
 }
 
 void SlamMapOutputs::start(ros::NodeHandle& nh) {

@@ -57,12 +57,15 @@ TopologicalPlannerNodelet::~TopologicalPlannerNodelet() {
 void TopologicalPlannerNodelet::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
-  pnh.param("map_frame", map_frame_, map_frame_);
-  pnh.param("base_frame", base_frame_, base_frame_);
-  pnh.param("set_goal_timeout", set_goal_timeout_, set_goal_timeout_);
-  pnh.param("use_move_base", use_move_base_, use_move_base_);
-  pnh.param("update_period", update_period_, update_period_);
-  const core::Status s = bridge::readTopologicalConfig(pnh, &planner_config_, &follower_config_);
+  const bridge::RosParamSource params(pnh);
+  bridge::TopologicalPlannerNodeletParams p;
+  bridge::readTopologicalNodeletParams(params, &p);
+  map_frame_ = p.map_frame;
+  base_frame_ = p.base_frame;
+  set_goal_timeout_ = p.set_goal_timeout;
+  use_move_base_ = p.use_move_base;
+  update_period_ = p.update_period;
+  const core::Status s = bridge::readTopologicalConfig(params, &planner_config_, &follower_config_);
   if (!s.ok()) {
     NODELET_ERROR("splam_mm/TopologicalPlanner: %s; the nodelet stays idle", s.message().c_str());
     return;

@@ -67,10 +67,11 @@ class TopologicalPlannerNodelet : public nodelet::Nodelet {
   void publishPath(const core::TopologicalPath& path);
   void publishUpcoming(const std::vector<core::PathNode>& upcoming, const core::Pose2D& robot);
 
-  std::string map_frame_ = "map", base_frame_ = "base_link";
-  double set_goal_timeout_ = 30.0;
-  double update_period_ = 1.0;  // s (wall): the follower steps at least this often
-  bool use_move_base_ = true;
+  // bridge::TopologicalPlannerNodeletParams (defaults and meaning there), copied in onInit.
+  std::string map_frame_, base_frame_;
+  double set_goal_timeout_ = 0.0;
+  double update_period_ = 0.0;  // s (wall): the follower steps at least this often
+  bool use_move_base_ = false;
   core::TopologicalPlannerConfig planner_config_;
   core::PathFollowerConfig follower_config_;
   std::unique_ptr<core::TopologicalPlanner> planner_;

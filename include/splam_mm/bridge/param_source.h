@@ -1,0 +1,53 @@
+// Where the bridge's parameter readers get their values: the node's private parameters
+// (RosParamSource) or, in the tests, a YAML file read without a ROS master (test/bridge/
+// test_config_yaml.cpp checks config/*.yaml against the Config defaults through the same readers).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <ros/node_handle.h>
+
+namespace splam_mm {
+namespace bridge {
+
+/** Reads `name` into *value when the parameter is set; the value already there is the default. */
+class ParamSource {
+ public:
+  virtual ~ParamSource() = default;
+  virtual void read(const std::string& name, bool* value) const = 0;
+  virtual void read(const std::string& name, int* value) const = 0;
+  virtual void read(const std::string& name, double* value) const = 0;
+  virtual void read(const std::string& name, std::string* value) const = 0;
+  virtual void read(const std::string& name, std::vector<std::string>* value) const = 0;
+};
+
+/** The parameters of a node handle (a nodelet's private one). */
+class RosParamSource : public ParamSource {
+ public:
+  explicit RosParamSource(const ros::NodeHandle& nh) : nh_(nh) {}
+  void read(const std::string& name, bool* value) const override { nh_.param(name, *value, *value); }
+  void read(const std::string& name, int* value) const override { nh_.param(name, *value, *value); }
+  void read(const std::string& name, double* value) const override { nh_.param(name, *value, *value); }
+  void read(const std::string& name, std::string* value) const override { nh_.param(name, *value, *value); }
+  void read(const std::string& name, std::vector<std::string>* value) const override {
+    nh_.param(name, *value, *value);
+  }
+
+ private:
+  const ros::NodeHandle& nh_;
+};
+
+template <typename T>
+void readParam(const ParamSource& source, const std::string& name, T* value) {
+  source.read(name, value);
+}
+/** Through a double (ROS parameters have no float). */
+inline void readParam(const ParamSource& source, const std::string& name, float* value) {
+  double v = *value;
+  source.read(name, &v);
+  *value = static_cast<float>(v);
+}
+
+}  // namespace bridge
+}  // namespace splam_mm
