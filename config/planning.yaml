@@ -1,7 +1,9 @@
-# Parameters of the planning core (issue 7), for the splam_mm/TopologicalPlanner,
-# splam_mm/MetricPlanner and splam_mm/ObstacleDetection nodelets (private namespaces). Defaults: the
-# core's Config structs in include/splam_mm/core/planning/ (the paper's Table 1 for D, F, R, U, Z);
-# this file repeats them with comments. A bad value is refused at start-up by Config::validate().
+# Parameters of the splam_mm/TopologicalPlanner, MetricPlanner, ObstacleDetection and Patrol
+# nodelets (private namespaces; launch/include/splam_mm_nodelets.launch loads this file into each).
+# Every value is the code's default (the core's Config structs in include/splam_mm/core/planning/,
+# the paper's Table 1 for D, F, R, U, Z; the nodelets' own: bridge::*NodeletParams); test_bridge's
+# ConfigYaml test fails when a value here drifts from the code or a key is read by none of them.
+# A bad value is refused at start-up by Config::validate().
 
 # ---- TopologicalPlanner: TopologicalPlannerConfig + PathFollowerConfig ----
 planner:

@@ -1,6 +1,8 @@
-# Parameters of the splam_mm/Slam nodelet (private namespace). Defaults: the core's Config structs
-# (the paper's Table 1, DESIGN.md §2); this file repeats them with comments. A bad value is refused
-# at start-up with a clear error and the nodelet stays idle.
+# Parameters of the splam_mm/Slam nodelet (private namespace), loaded by slam.launch and
+# launch/include/splam_mm_nodelets.launch. Every value is the code's default (the core's Config
+# structs, the paper's Table 1, DESIGN.md §2; the nodelet's own parameters: bridge::SlamNodeletParams);
+# test_bridge's ConfigYaml test fails when a value here drifts from the code or a key is not read.
+# A bad value is refused at start-up with a clear error and the nodelet stays idle.
 map_frame: map
 odom_frame: odom
 base_frame: base_link
@@ -38,17 +40,40 @@ icp:
   correspondence_ratio: 0.3      # C
   max_correspondence_distance: 0.1   # m
   initial_correspondence_distance: 1.0  # m (annealed down to the maximum above)
-  iterations: 50
-  neighbor_map_nodes: 6          # scan-to-local-map neighbor links over this many previous nodes (0: scan to scan; config/laser.yaml)
+  iterations: 50                 # maximum ICP iterations
+  information_scale: 1.0         # multiplies the ICP information (calibration)
+  neighbor_map_nodes: 6          # neighbor link ICP against the merged scans of this many previous nodes
+                                 # (at their optimized poses; scan to local map); 0 or 1: the previous scan only
   neighbor_translation_sigma: 0.0  # m, each axis: added in quadrature to the neighbor ICP's covariance before fusion (0: off)
-  neighbor_rotation_sigma: 0.0   # rad, the same for the rotation (docs/carmen_replay_history.md: no RPE gain measured)
+  neighbor_rotation_sigma: 0.0   # rad, the same for the rotation
 proximity:
-  radius: 4.0                    # R (m), also Heuristic 2's radius
-  close_radius: 0.5              # L (m)
-  correlative:
-    mode: 1                      # capture-range search when the proximity ICP is refused (0 off, 2 always; config/laser.yaml)
-  verify:
-    max_translation_constraint: 0.3  # corridor-like proximity ICPs that slid from the guess must pass the ambiguity test (0 off; config/laser.yaml)
+  radius: 4.0                    # R (m): local-map nodes within this distance are candidates (STM excluded); also Heuristic 2's radius
+  close_radius: 0.5              # L (m): a group counts only if its nearest node is this close; merged scans keep one node per L cluster
+  icp:                           # override icp/* for the proximity links (default: the same values)
+    correspondence_ratio: 0.3    # C of the proximity ICP (splam_replay uses 0.5 on the CARMEN logs)
+    initial_correspondence_distance: 1.0  # m (splam_replay: 3.0, long-range lasers, drift before a loop)
+    max_translation: 1.0         # m: larger corrections of the graph's guess are rejected (splam_replay: 2.5)
+    information_scale: 1.0       # multiplies the proximity links' ICP information
+  correlative:                   # capture-range search (Olson 2009 correlative matching) before the proximity ICP
+    mode: 1                      # 0 off, 1 when ICP from the graph's guess is not accepted, 2 always
+    window_translation: 1.0      # m: +- x and y searched around the guess
+    window_rotation: 0.35        # rad: +- theta searched (20 deg)
+    resolution: 0.05             # m: likelihood grid cell and translation step
+    angular_step: 0.0175         # rad: rotation step (1 deg; the ICP refines it)
+    sigma: 0.05                  # m: standard deviation of the likelihood field around the group's points
+    max_points: 100              # new-scan points scored (evenly subsampled)
+    min_score: 0.3               # best mean likelihood (0..1) below which there is no candidate
+    ambiguity_radius: 0.3        # m: translations farther than this from the best one are "elsewhere"
+    max_ambiguity: 0.9           # no match if elsewhere scores above this fraction of the best (corridors)
+    icp_initial_distance: 0.3    # m: initial matching distance of the ICP that refines the correlative pose
+    max_searches: 1              # correlative searches per new node at most (nearest groups first)
+  verify:                        # ambiguity check of poorly constrained proximity ICPs (corridors)
+    max_translation_constraint: 0.3  # an accepted ICP whose weakest translation direction holds less than this share
+                                 # of the normal matrix (0..0.5; corridor ~0.01, room ~0.45) and that moved
+                                 # farther than correlative/ambiguity_radius from its start pose is kept only
+                                 # if a correlative search around it finds a unique peak at its pose (0 disables)
+    window_translation: 1.0      # m: +- x and y of that search around the ICP pose
+    window_rotation: 0.035       # rad: +- theta of that search (2 deg)
 loop_closure:
   threshold: 0.11                # H
   icp_refinement: true           # a visual closure must also pass ICP when both nodes have scans
@@ -60,7 +85,7 @@ features:
   detector: SIFT                 # SIFT | ORB | GFTT_ORB | AKAZE
   max_features: 400
   max_width: 0                   # px: wider images are downscaled for features, 0 = full size (320 for 640x480 at T = 0.2 s)
-  sift_contrast_threshold: 0.04  # SIFT's weak-extremum filter (lower: more keypoints on low-contrast images, README)
+  sift_contrast_threshold: 0.04  # SIFT's weak-extremum filter (lower: more keypoints on low-contrast images)
   sift_edge_threshold: 10.0      # SIFT's edge-response filter
 vocabulary:
   float_index: kmeans            # kmeans (deterministic for a seed) | kdtrees (FLANN randomized, faster rebuilds)
@@ -68,17 +93,27 @@ vocabulary:
   background_rebuild: true       # rebuild the word index on its own thread when it has doubled
   rebuild_swap_after: 10         # the rebuilt index takes over when done, at least this many nodes later
   rebuild_wait: false            # true: take over exactly then, waiting for the build (reproducible runs)
+# The local map's pose-graph optimizer (DESIGN.md §1 step 6). The Slam engine's toro runs from the
+# local map's current poses (core::warmStartToroConfig()); splam_optimize's batch defaults
+# (core::OptimizerConfig: chordal start, 0 + 50 passes from pass 100 at rate 2) differ.
 optimizer:
-  backend: toro                  # toro | exact (all optimizer parameters: config/optimizer.yaml)
-  # The local map's toro runs from its current poses (core::warmStartToroConfig; config/optimizer.yaml has the batch defaults):
-  toro_init: given               # warm start: the local map's current optimized poses
-  toro_iterations: 50            # passes of TORO's step, then toro_refine_iterations (50) refinement passes
-  toro_first_iteration: 1        # TORO's schedule from pass 1
+  backend: toro                  # toro (tree parameterization + SGD) | exact (chordal init + sparse Levenberg-Marquardt)
+  toro_init: given               # given (the current poses) | tree | chordal_rotations | chordal
+  toro_iterations: 50            # passes of TORO's step, then toro_refine_iterations refinement passes
+  toro_refine_iterations: 50     # passes of plain preconditioned SGD (node step (c/k) M^-1 W r)
+  toro_first_iteration: 1        # number of the first pass of both schedules (> 1: smaller first steps)
   toro_refine_rate: 6.0          # c of the refinement passes
+  toro_constant_step: false      # one step factor per dimension instead of TORO's per-constraint |path|/sum(M^-1)
+  toro_recompute_preconditioner: false  # rebuild M before every pass, as TORO does (+5 ms on a 1,000-node local map)
+  toro_principal_clamp: false    # true: clamp each step along its information's principal directions, then per axis
   iterations: 50                 # exact back end / robust stage: maximum LM iterations
-  toro_principal_clamp: false    # toro: TORO's per-axis clamp (true: principal directions, then per axis; config/optimizer.yaml)
-  max_link_chi2: 50.0            # loop-closure safety threshold (0 disables)
-# The global map (get_map global, the planner's input, the global grid): LTM nodes start at the pose
+  epsilon: 1.0e-6                # exact: stop when an iteration's relative cost decrease is below this
+  # Loop-closure safety check (only when the plain solution has a link beyond max_link_chi2):
+  max_link_chi2: 50.0            # a link whose e^T Omega e exceeds this triggers the check (0 disables)
+  robust_phi: 10.0               # DCS Phi of the robust stage; 0 = only the iterative rejection
+  rejection_fraction: 0.5        # iterative rejection: per round, loop links above this fraction of the worst go
+  max_rejection_rounds: 50       # maximum re-optimizations after rejections
+# The global map (get_map with global_map: true, the planner's input, the global grid): LTM nodes start at the pose
 # the local map's optimizer gave them when they left WM (stored in the database, schema 3), placed
 # along a tree grown from the local map; then re-optimized if not larger than optimize_max_nodes.
 global_map:

@@ -149,7 +149,7 @@ inline bool parseReplayOptions(int argc, char** argv, ReplayOptions* o) {
 // systematic errors added to them as if they were random, small floors. Translation only (the
 // default): the rotation keeps the engine's constant variance, since the model's systematic heading
 // drift (0.3 deg/m), fused into every neighbor link as if it were random, bends the map between
-// loop closures (aces: fewer proximity links, ATE 0.65-1.27 m; docs/carmen_replay_history.md).
+// loop closures (aces: fewer proximity links, ATE 0.65-1.27 m; measured in the git history of docs/carmen_replay_history.md).
 // rotation 2 adds the rotation with the drift as if random, 3 the rotation's random part only.
 // step_ratio (ReplayOptions::odom_step_ratio) scales the random parts: a noise stepped per odometry
 // message over a frame of several messages adds up to less than model * d_frame.

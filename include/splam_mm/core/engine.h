@@ -70,7 +70,7 @@ struct EngineConfig {
    *  in quadrature to the neighbor link ICP's covariance before it is fused with odometry (0: the ICP
    *  information as it is). The ICP information reflects the residuals only; registrations of
    *  consecutive CARMEN scans disagree with the corrected poses by a per-pose noise that no residual
-   *  shows (docs/carmen_replay_history.md, `splam_scan_check`). */
+   *  shows (`splam_scan_check`; git history of docs/carmen_replay_history.md). */
   double neighbor_translation_sigma = 0.0;
   double neighbor_rotation_sigma = 0.0;
   MemoryConfig memory;

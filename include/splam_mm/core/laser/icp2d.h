@@ -48,7 +48,7 @@ struct IcpConfig {
   /** `icp/min_sigma` (m): floor of the residual standard deviation used in the information. */
   double min_sigma = 0.01;
   /** `icp/information_scale`: multiplies the information (calibration against measured link
-   *  errors: mean chi2 of the links ~ 3, docs/carmen_replay_history.md). */
+   *  errors: mean chi2 of the links ~ 3, git history of docs/carmen_replay_history.md). */
   double information_scale = 1.0;
 
   Status validate() const;
