@@ -50,7 +50,6 @@ core::Status readMapOutputParams(const ParamSource& source, MapOutputParams* par
 
 /** Every engine parameter of DESIGN.md §2 (and the rest of config/slam.yaml); then validate(). */
 core::Status readEngineConfig(const ParamSource& source, core::EngineConfig* config);
-core::Status readEngineConfig(const ros::NodeHandle& nh, core::EngineConfig* config);
 /** cloud/decimation, cloud/max_depth, cloud/voxel_size, octomap/resolution; then validate(). */
 core::Status readCloudMapConfig(const ParamSource& source, core::CloudMapConfig* config);
 
