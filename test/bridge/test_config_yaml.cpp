@@ -140,6 +140,18 @@ std::vector<std::string> problems(const YAML::Node& root, const YamlSource& sour
   return out;
 }
 
+/** Parameters a reader looks up that the file does not list (the file is the users' reference),
+ *  except those in `absent` (set by launch args, with a reason there). */
+std::vector<std::string> missing(const YamlSource& source, const std::set<std::string>& absent) {
+  std::vector<std::string> out;
+  for (const auto& kv : source.lookups()) {
+    if (!kv.second.in_file && !absent.count(kv.first) && (out.empty() || out.back() != kv.first)) {
+      out.push_back(kv.first);
+    }
+  }
+  return out;
+}
+
 std::string joined(const std::vector<std::string>& lines) {
   std::string s;
   for (const std::string& l : lines) s += "\n  " + l;
@@ -183,6 +195,8 @@ TEST(ConfigYaml, SlamYamlIsTheSlamNodeletDefaults) {
   EXPECT_GT(source.lookups().size(), 80u);  // the readers ran
   const std::vector<std::string> p = problems(root, source, Overrides{});
   EXPECT_TRUE(p.empty()) << "config/slam.yaml:" << joined(p);
+  const std::vector<std::string> m = missing(source, {});
+  EXPECT_TRUE(m.empty()) << "read by the Slam nodelet, missing from config/slam.yaml:" << joined(m);
 }
 
 TEST(ConfigYaml, PlanningYamlIsThePlanningNodeletsDefaults) {
@@ -192,6 +206,10 @@ TEST(ConfigYaml, PlanningYamlIsThePlanningNodeletsDefaults) {
   EXPECT_GT(source.lookups().size(), 60u);
   const std::vector<std::string> p = problems(root, source, Overrides{});
   EXPECT_TRUE(p.empty()) << "config/planning.yaml:" << joined(p);
+  // The patrol's list and autostart come from the launch args `waypoints` and `autostart_patrol`
+  // (they are commented in the file).
+  const std::vector<std::string> m = missing(source, {"waypoints", "autostart"});
+  EXPECT_TRUE(m.empty()) << "read by a planning nodelet, missing from config/planning.yaml:" << joined(m);
 }
 
 // The check itself: a drifted value, a wrong type, an unknown key and a stale override are caught.
@@ -212,6 +230,10 @@ TEST(ConfigYaml, ProblemsAreFound) {
   // An override listed with its reason is accepted.
   EXPECT_EQ(problems(root, source, Overrides{{"tf_rate", "test"}, {"memory/stm_size", "test"},
                                              {"odom_frame", "test"}}).size(), 3u);  // not the type error
+  // Keys read but not in the file: base_frame is one, map_frame is not.
+  const std::vector<std::string> m = missing(source, {});
+  EXPECT_NE(std::find(m.begin(), m.end(), "base_frame"), m.end());
+  EXPECT_EQ(std::find(m.begin(), m.end(), "map_frame"), m.end());
 }
 
 }  // namespace
