@@ -222,7 +222,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
     p.icp.correspondence_ratio = 0.5;
     p.icp.initial_correspondence_distance = 3.0;
     p.icp.max_translation = 2.5;
-    p.icp.information_scale = 0.3;  // mean chi2 of the proximity links 4-11 instead of 13-63 (README)
+    p.icp.information_scale = 0.3;  // mean chi2 of the proximity links 4-11 instead of 13-63 (git history of README.md)
   }
   if (o.close_radius > 0) p.close_radius = o.close_radius;
   if (o.proximity_ratio >= 0) p.icp.correspondence_ratio = o.proximity_ratio;

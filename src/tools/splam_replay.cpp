@@ -7,10 +7,10 @@
 // the rotation, --no-odom-model keeps the engine's constant variances); --carmen applies the CARMEN
 // proximity profile unless --no-carmen-profile; the proximity options set L, the proximity ICP's C,
 // initial matching distance, correction limit and information scale, and the correlative search
-// (README, "Offline replay").
+// (docs/evaluation.md, "Offline replay of the CARMEN logs").
 //
 // The ground truth of a CARMEN log is its own (corrected) poses when --odom-noise is used. The
-// default noise model is documented in the README (OdometryNoiseModel); it is stepped once per
+// default noise model is documented in docs/evaluation.md (OdometryNoiseModel); it is stepped once per
 // odometry message (the log's ODOM lines and its laser lines, in file order; --noise-per-scan: once
 // per laser line), and the engine's odometry covariance is scaled by the random share over a frame
 // (odometryStepRatio).

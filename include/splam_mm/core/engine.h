@@ -64,7 +64,7 @@ struct EngineConfig {
    *  scans of this many previous nodes of the session (the previous one first, then back along the
    *  neighbor links, at their optimized poses): scan to local map. 0 or 1: scan to the previous
    *  node's scan only. 6: ATE <= 0.15 m and RPE <= 0.03 m on aces, csail and freiburg-079, seeds
-   *  1-3, where 4 left csail seed 3 at 0.170 m ATE (README "Offline replay"). */
+   *  1-3, where 4 left csail seed 3 at 0.170 m ATE (git history of README.md, "Offline replay"). */
   int neighbor_map_nodes = 6;
   /** `icp/neighbor_translation_sigma` (m, each axis) and `icp/neighbor_rotation_sigma` (rad): added
    *  in quadrature to the neighbor link ICP's covariance before it is fused with odometry (0: the ICP

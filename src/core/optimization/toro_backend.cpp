@@ -29,7 +29,7 @@
 // iterations and every pass projects onto them again. From a poor start the plain step is too
 // slow (chained odometry, c = 10: 8.6e6 after 200 passes), hence after TORO's passes, which bring
 // in the map's shape (the engine's warm start, warmStartToroConfig: 50 + 50 from pass 1, c = 6).
-// Figures: README, "Pose-graph optimizer".
+// Figures: docs/evaluation.md, "Pose-graph optimizer".
 //
 // Initial guess (`toro_init`): the given poses, the BFS tree composition, or the chordal relaxation
 // of the exact back end (headings only with translations composed along the tree, or headings and

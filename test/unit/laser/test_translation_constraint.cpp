@@ -33,7 +33,7 @@ double constraintOf(const LaserScan2D& ref, const LaserScan2D& moving, const Pos
   return r.translation_constraint;
 }
 
-// The proximity ICP as the CARMEN profile sets it (README "Offline replay"), correlative search off.
+// The proximity ICP as the CARMEN profile sets it (docs/evaluation.md, "Offline replay"), correlative search off.
 ProximityConfig carmenProximity() {
   ProximityConfig c;
   c.close_radius = 4.0;  // the gate of the test pairs (the profile: 2.0)

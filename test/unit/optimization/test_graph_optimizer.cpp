@@ -257,7 +257,7 @@ TEST(GraphOptimizer, ToroYieldsAlongTheWeakDirectionOfAnisotropicInformation) {
     cfg.objective = o;
     cfg.max_link_chi2 = 0.0;
     cfg.toro_refine_iterations = 0;  // TORO's own step only
-    cfg.toro_principal_clamp = true;  // TORO's per-axis clamp ends 0.134 m off (README)
+    cfg.toro_principal_clamp = true;  // TORO's per-axis clamp ends 0.134 m off (git history of README.md)
     OptimizationResult r;
     ASSERT_TRUE(GraphOptimizer(cfg).optimize(g, 1, &r).ok());
     EXPECT_LT(translationDistance(r.poses.at(2), best), 0.005) << objectiveName(o);

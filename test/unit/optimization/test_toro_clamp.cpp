@@ -2,7 +2,7 @@
 // aces local map has y-theta correlations ~0.6), with both clamps (TORO's per-axis clamp, the
 // default, and the principal-direction clamp capped per axis): chi2 must decrease with more passes
 // and end within 3x the exact minimum. The divergence the per-axis cap removes was measured on the
-// real aces graph (README), not reproduced by this synthetic one (without the cap the principal
+// real aces graph (git history of README.md), not reproduced by this synthetic one (without the cap the principal
 // clamp converges here too: 283 / 258 / 249 / 246 at 25 / 50 / 100 / 200 passes, exact 202.8).
 #include <gtest/gtest.h>
 

@@ -22,7 +22,7 @@
 //    window) finds that pose to be the unique peak: the best translation within the ambiguity
 //    radius of it and nothing farther scoring above `correlative.max_ambiguity` of the best.
 //    Otherwise it counts as not accepted (mode 1 then tries the correlative search). Along a
-//    corridor the scans cannot move the guess: a far correction there is ICP sliding (README).
+//    corridor the scans cannot move the guess: a far correction there is ICP sliding (git history of README.md).
 // The information of a proximity link is the proximity ICP's (`icp.information_scale` calibrates it).
 // Links go from the new node to the group's nearest node (transform: pose of the nearest node in
 // the new node's frame). Plain data in, proposed links out: nothing is modified.

@@ -60,13 +60,13 @@ struct OptimizerConfig {
   int iterations = 50;
   /** `optimizer/toro_iterations`: passes of TORO's step (toro back end, >= 0), followed by
    *  toro_refine_iterations passes; together >= 1. 0 by default: from the chordal start TORO's
-   *  large first steps undo it (Manhattan chi2_node_frame 3,566 -> 3,855 with 50 + 50, README). */
+   *  large first steps undo it (Manhattan chi2_node_frame 3,566 -> 3,855 with 50 + 50, git history of README.md). */
   int toro_iterations = 0;
   /** `optimizer/epsilon`: exact back end stops when the relative cost decrease of an iteration is
    *  below this (1e-6: the further decrease is < 1e-6 of the cost on the issue-4 files, measured). */
   double epsilon = 1e-6;
   /** `optimizer/toro_init`: initial guess of the toro back end (given | tree | chordal_rotations |
-   *  chordal). The chordal ones ignore the input poses but the root's (README, Pose-graph optimizer).
+   *  chordal). The chordal ones ignore the input poses but the root's (docs/evaluation.md, Pose-graph optimizer).
    *  chordal by default, the exact back end's start: from chained odometry TORO's passes alone stop
    *  far from the optimum on Manhattan (+101% with 50 + 50 passes, +50% with 200 + 200). */
   TreeInitialization toro_init = TreeInitialization::kChordal;
@@ -86,16 +86,16 @@ struct OptimizerConfig {
   /** `optimizer/toro_principal_clamp`: clamp a constraint's step along the principal directions of
    *  its rotated information, then per axis (true), or per global axis only, as TORO does (false,
    *  the default: on the CARMEN replays it gave lower ATE at half the iteration time, and the
-   *  principal clamp is better on Manhattan-like graphs; README "Pose-graph optimizer"). */
+   *  principal clamp is better on Manhattan-like graphs; git history of README.md). */
   bool toro_principal_clamp = false;
   /** `optimizer/toro_refine_iterations`: passes of plain preconditioned SGD (node step
    *  (c / k) M^-1 W r, k = first, first + 1, ...) after the toro_iterations passes (0: none).
    *  Its fixed point is the true objective's. 50 + 50 take the time 100 passes of TORO's step
-   *  took, with better maps (local map chi2 790 -> 614.5, exact 583.6; README). */
+   *  took, with better maps (local map chi2 790 -> 614.5, exact 583.6; git history of README.md). */
   int toro_refine_iterations = 50;
   /** `optimizer/toro_refine_rate`: c of the refinement passes (2 from the chordal start; 6, the
    *  warm start's, was a compromise at 100 + 200 passes from the given poses: Intel did best at 8,
-   *  City10000 at 6, Manhattan at 4; README). */
+   *  City10000 at 6, Manhattan at 4; git history of README.md). */
   double toro_refine_rate = 2.0;
   /** `optimizer/max_link_chi2`: loop-closure safety threshold on any link's e^T Omega e (0 disables). */
   double max_link_chi2 = 50.0;
@@ -113,7 +113,7 @@ struct OptimizerConfig {
  *  the local map's current poses (toro_init given, 50 passes of TORO's step from pass 1, then 50
  *  refinement passes at rate 6). The chordal start of the defaults above, made for graphs given
  *  with chained odometry, was measured on the CARMEN replays: ATE better on two runs of nine, worse
- *  on three (README, "Pose-graph optimizer"). */
+ *  on three (docs/evaluation.md, "Pose-graph optimizer"). */
 OptimizerConfig warmStartToroConfig();
 
 struct RejectedLink {

@@ -58,7 +58,7 @@ struct CameraConfig {
   double fx = 0.0, fy = 0.0, cx = -1.0, cy = -1.0;
   /** Mount in base_link (m, rad): camera_link at (x, y, z), turned by yaw about z, then pitched
    *  by `pitch` about its y axis (positive: looking down, like the AZIMUT-3's Kinect). 0.2 rad:
-   *  0.35 sees more floor but too few features for appearance loop closure (README). */
+   *  0.35 sees more floor but too few features for appearance loop closure (git history of README.md). */
   double x = 0.1, y = 0.0, z = 1.0, yaw = 0.0, pitch = 0.2;
   double rate = 15.0;              // Hz (15..30)
   double depth_min = 0.5, depth_max = 4.5;      // m; outside -> 0 (no depth)

@@ -41,12 +41,12 @@ struct FeatureConfig {
   /** `features/max_width` (px): a wider image is downscaled (area averaging, same aspect) to this
    *  width for detection and description, keypoints are mapped back to full-resolution pixels
    *  (their 3D points come from the full-resolution depth); 0 = always full resolution. SIFT's
-   *  cost grows with the pixel count (~300 ms for 640x480 here, README): with T = 0.2 s and a
+   *  cost grows with the pixel count (~300 ms for 640x480 here, git history of README.md): with T = 0.2 s and a
    *  640x480 camera set 320. It also halves the number of SIFT features of a real frame. */
   int max_width = 0;
   /** `features/sift_contrast_threshold`, `features/sift_edge_threshold`: SIFT's (Lowe's) filters
    *  of weak and edge-like extrema (OpenCV's defaults 0.04 and 10). A lower contrast threshold
-   *  finds more keypoints on low-contrast images (simulated walls and posters, README). */
+   *  finds more keypoints on low-contrast images (simulated walls and posters, git history of README.md). */
   double sift_contrast_threshold = 0.04;
   double sift_edge_threshold = 10.0;
   Status validate() const;
