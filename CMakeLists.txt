@@ -118,6 +118,7 @@ if(CATKIN_ENABLE_TESTING)
   if(SPLAM_BRIDGE_TESTS AND TARGET splam_mm_ros)
     catkin_add_gtest(test_bridge ${SPLAM_BRIDGE_TESTS})
     target_link_libraries(test_bridge splam_mm_ros gtest_main ${catkin_LIBRARIES} yaml-cpp)  # test_config_yaml
+    target_compile_definitions(test_bridge PRIVATE SPLAM_SOURCE_DIR="${SPLAM_REAL_SOURCE_DIR}")  # config/*.yaml
   endif()
   find_package(rostest REQUIRED)
   file(GLOB SPLAM_ROSTESTS CONFIGURE_DEPENDS test/integration/*.test)

@@ -5,6 +5,12 @@
 # ConfigYaml test fails when a value here drifts from the code or a key is read by none of them.
 # A bad value is refused at start-up by Config::validate().
 
+# ---- Frames (each nodelet reads those it needs; the launch include sets base_frame and camera_frame) ----
+map_frame: map
+odom_frame: odom                 # MetricPlanner: scans and clouds placed with the odometry at their stamp
+base_frame: base_link
+camera_frame: camera_rgb_optical_frame  # MetricPlanner: the depth image's frame (line-of-sight clearing)
+
 # ---- TopologicalPlanner: TopologicalPlannerConfig + PathFollowerConfig ----
 planner:
   goal_radius: 0.5               # D (m): success when the robot is this close to the goal node

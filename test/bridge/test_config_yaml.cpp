@@ -13,7 +13,6 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <typeinfo>
 #include <vector>
 
 #include "splam_mm/bridge/param_source.h"
@@ -24,11 +23,7 @@ namespace splam_mm {
 namespace bridge {
 namespace {
 
-std::string configDir() {
-  std::string here = __FILE__;  // <package>/test/bridge/test_config_yaml.cpp
-  for (int i = 0; i < 3; ++i) here = here.substr(0, here.find_last_of('/'));
-  return here + "/config/";
-}
+std::string configDir() { return std::string(SPLAM_SOURCE_DIR) + "/config/"; }
 
 std::string text(bool v) { return v ? "true" : "false"; }
 std::string text(int v) { return std::to_string(v); }
@@ -44,6 +39,14 @@ std::string text(const std::vector<std::string>& v) {
   for (const std::string& e : v) s += (s.size() > 1 ? ", " : "") + e;
   return s + "]";
 }
+
+template <typename T>
+const char* typeName();
+template <> const char* typeName<bool>() { return "bool"; }
+template <> const char* typeName<int>() { return "int"; }
+template <> const char* typeName<double>() { return "double"; }
+template <> const char* typeName<std::string>() { return "string"; }
+template <> const char* typeName<std::vector<std::string>>() { return "list of strings"; }
 
 template <typename T>
 bool same(const T& a, const T& b) { return a == b; }
@@ -93,7 +96,7 @@ class YamlSource : public ParamSource {
       } catch (const YAML::Exception& e) {
         l.equal = false;
         l.error = true;
-        l.file_value = "not a " + std::string(typeid(T).name()) + ": " + e.what();
+        l.file_value = "not a " + std::string(typeName<T>()) + ": " + e.what();
       }
     }
     lookups_.emplace(name, l);
