@@ -39,7 +39,7 @@ void readParam(const ros::NodeHandle& nh, const std::string& name, float* value)
 
 namespace {
 
-void readMemory(const ros::NodeHandle& nh, core::MemoryConfig* m) {
+void readMemory(const ParamSource& nh, core::MemoryConfig* m) {
   readParam(nh, "memory/stm_size", &m->stm_size);
   readParam(nh, "memory/time_limit", &m->time_limit);
   readParam(nh, "memory/max_retrieved", &m->max_retrieved);
@@ -50,7 +50,7 @@ void readMemory(const ros::NodeHandle& nh, core::MemoryConfig* m) {
   readParam(nh, "memory/min_rotation", &m->min_rotation);
 }
 
-void readLaser(const ros::NodeHandle& nh, core::EngineConfig* c) {
+void readLaser(const ParamSource& nh, core::EngineConfig* c) {
   readParam(nh, "laser/enabled", &c->use_laser);
   readParam(nh, "icp/correspondence_ratio", &c->icp.correspondence_ratio);
   readParam(nh, "icp/max_correspondence_distance", &c->icp.max_correspondence_distance);
@@ -88,7 +88,7 @@ void readLaser(const ros::NodeHandle& nh, core::EngineConfig* c) {
   readParam(nh, "grid/resolution", &c->grid.resolution);
 }
 
-core::Status readBackend(const ros::NodeHandle& nh, const std::string& name, core::OptimizerBackend* backend) {
+core::Status readBackend(const ParamSource& nh, const std::string& name, core::OptimizerBackend* backend) {
   std::string text = core::backendName(*backend);
   readParam(nh, name, &text);
   if (!core::parseBackend(text, backend)) {
@@ -98,7 +98,7 @@ core::Status readBackend(const ros::NodeHandle& nh, const std::string& name, cor
   return core::Status::Ok();
 }
 
-core::Status readTreeInitialization(const ros::NodeHandle& nh, const std::string& name, core::TreeInitialization* init) {
+core::Status readTreeInitialization(const ParamSource& nh, const std::string& name, core::TreeInitialization* init) {
   std::string text = core::treeInitializationName(*init);
   readParam(nh, name, &text);
   if (!core::parseTreeInitialization(text, init)) {
@@ -108,7 +108,7 @@ core::Status readTreeInitialization(const ros::NodeHandle& nh, const std::string
   return core::Status::Ok();
 }
 
-core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfig* c) {
+core::Status readVisionAndOptimizer(const ParamSource& nh, core::EngineConfig* c) {
   readParam(nh, "vision/enabled", &c->use_vision);
   std::string detector = core::detectorTypeName(c->features.detector);
   readParam(nh, "features/detector", &detector);
@@ -155,7 +155,7 @@ core::Status readVisionAndOptimizer(const ros::NodeHandle& nh, core::EngineConfi
 
 }  // namespace
 
-core::Status readEngineConfig(const ros::NodeHandle& nh, core::EngineConfig* c) {
+core::Status readEngineConfig(const ParamSource& nh, core::EngineConfig* c) {
   readParam(nh, "acquisition_period", &c->acquisition_period);
   readParam(nh, "odometry/linear_variance", &c->odometry_linear_variance);
   readParam(nh, "odometry/angular_variance", &c->odometry_angular_variance);
@@ -170,7 +170,30 @@ core::Status readEngineConfig(const ros::NodeHandle& nh, core::EngineConfig* c) 
   return c->validate();
 }
 
-core::Status readCloudMapConfig(const ros::NodeHandle& nh, core::CloudMapConfig* c) {
+void readSlamNodeletParams(const ParamSource& nh, SlamNodeletParams* p) {
+  readParam(nh, "map_frame", &p->map_frame);
+  readParam(nh, "odom_frame", &p->odom_frame);
+  readParam(nh, "base_frame", &p->base_frame);
+  readParam(nh, "tf_rate", &p->tf_rate);
+  readParam(nh, "tf_tolerance", &p->tf_tolerance);
+  readParam(nh, "database_path", &p->database_path);
+  readParam(nh, "delete_database_on_start", &p->delete_database_on_start);
+  readParam(nh, "subscribe_scan", &p->subscribe_scan);
+  readParam(nh, "subscribe_rgbd", &p->subscribe_rgbd);
+  readParam(nh, "approx_sync", &p->approx_sync);
+  readParam(nh, "rgbd_tolerance", &p->rgbd_tolerance);
+}
+
+core::Status readMapOutputParams(const ParamSource& nh, MapOutputParams* p) {
+  readParam(nh, "map_3d_period", &p->map_3d_period);
+  readParam(nh, "octomap/path", &p->octomap_path);
+  if (!(p->map_3d_period >= 0.0)) {
+    return core::Status(core::StatusCode::kInvalidArgument, "parameter map_3d_period must be >= 0 (s)");
+  }
+  return readCloudMapConfig(nh, &p->cloud);
+}
+
+core::Status readCloudMapConfig(const ParamSource& nh, core::CloudMapConfig* c) {
   readParam(nh, "cloud/decimation", &c->decimation);
   readParam(nh, "cloud/max_depth", &c->max_depth);
   readParam(nh, "cloud/voxel_size", &c->voxel_size);

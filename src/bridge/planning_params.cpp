@@ -5,7 +5,7 @@
 namespace splam_mm {
 namespace bridge {
 
-core::Status readTopologicalConfig(const ros::NodeHandle& nh, core::TopologicalPlannerConfig* p,
+core::Status readTopologicalConfig(const ParamSource& nh, core::TopologicalPlannerConfig* p,
                                    core::PathFollowerConfig* f) {
   readParam(nh, "planner/reverse_penalty", &p->reverse_penalty);
   readParam(nh, "planner/distance_weight", &p->distance_weight);
@@ -21,7 +21,7 @@ core::Status readTopologicalConfig(const ros::NodeHandle& nh, core::TopologicalP
 
 namespace {
 
-void readCostmap(const ros::NodeHandle& nh, core::CostmapConfig* c) {
+void readCostmap(const ParamSource& nh, core::CostmapConfig* c) {
   readParam(nh, "costmap/robot_radius", &c->robot_radius);
   readParam(nh, "costmap/inflation_radius", &c->inflation_radius);
   readParam(nh, "costmap/cost_scaling", &c->cost_scaling);
@@ -29,7 +29,7 @@ void readCostmap(const ros::NodeHandle& nh, core::CostmapConfig* c) {
   readParam(nh, "costmap/unknown_cost", &c->unknown_cost);
 }
 
-void readDwa(const ros::NodeHandle& nh, core::DwaConfig* d) {
+void readDwa(const ParamSource& nh, core::DwaConfig* d) {
   readParam(nh, "local_planner/max_vel_x", &d->max_v);
   readParam(nh, "local_planner/min_vel_x", &d->min_v);
   readParam(nh, "local_planner/max_vel_theta", &d->max_w);
@@ -47,7 +47,7 @@ void readDwa(const ros::NodeHandle& nh, core::DwaConfig* d) {
   readParam(nh, "local_planner/goal_tolerance", &d->goal_tolerance);
 }
 
-void readController(const ros::NodeHandle& nh, core::MetricControllerConfig* c) {
+void readController(const ParamSource& nh, core::MetricControllerConfig* c) {
   readParam(nh, "controller/lookahead", &c->lookahead);
   readParam(nh, "controller/goal_tolerance", &c->goal_tolerance);
   readParam(nh, "controller/replan_period", &c->replan_period);
@@ -63,7 +63,7 @@ void readController(const ros::NodeHandle& nh, core::MetricControllerConfig* c) 
 
 }  // namespace
 
-core::Status readMetricConfig(const ros::NodeHandle& nh, core::MetricControllerConfig* c,
+core::Status readMetricConfig(const ParamSource& nh, core::MetricControllerConfig* c,
                               core::LocalCostmapConfig* local) {
   core::CostmapConfig costmap;
   readCostmap(nh, &costmap);
@@ -82,7 +82,34 @@ core::Status readMetricConfig(const ros::NodeHandle& nh, core::MetricControllerC
   return s.ok() ? local->validate() : s;
 }
 
-core::Status readGroundSegmentationConfig(const ros::NodeHandle& nh, core::GroundSegmentationConfig* c) {
+void readTopologicalNodeletParams(const ParamSource& nh, TopologicalPlannerNodeletParams* p) {
+  readParam(nh, "map_frame", &p->map_frame);
+  readParam(nh, "base_frame", &p->base_frame);
+  readParam(nh, "set_goal_timeout", &p->set_goal_timeout);
+  readParam(nh, "use_move_base", &p->use_move_base);
+  readParam(nh, "update_period", &p->update_period);
+}
+
+void readMetricNodeletParams(const ParamSource& nh, MetricPlannerNodeletParams* p) {
+  readParam(nh, "map_frame", &p->map_frame);
+  readParam(nh, "odom_frame", &p->odom_frame);
+  readParam(nh, "base_frame", &p->base_frame);
+  readParam(nh, "camera_frame", &p->camera_frame);
+  readParam(nh, "stale_timeout", &p->stale_timeout);
+}
+
+void readObstacleDetectionNodeletParams(const ParamSource& nh, ObstacleDetectionNodeletParams* p) {
+  readParam(nh, "base_frame", &p->base_frame);
+}
+
+void readPatrolNodeletParams(const ParamSource& nh, PatrolNodeletParams* p) {
+  readParam(nh, "retry_delay", &p->retry_delay);
+  readParam(nh, "dwell_time", &p->dwell_time);
+  readParam(nh, "waypoints", &p->waypoints);
+  readParam(nh, "autostart", &p->autostart);
+}
+
+core::Status readGroundSegmentationConfig(const ParamSource& nh, core::GroundSegmentationConfig* c) {
   readParam(nh, "obstacles/ground_max_angle", &c->ground_max_angle);
   readParam(nh, "obstacles/max_height", &c->max_height);
   readParam(nh, "obstacles/max_ground_height", &c->max_ground_height);

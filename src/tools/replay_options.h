@@ -153,7 +153,7 @@ inline bool parseReplayOptions(int argc, char** argv, ReplayOptions* o) {
 // systematic errors added to them as if they were random, small floors. Translation only (the
 // default): the rotation keeps the engine's constant variance, since the model's systematic heading
 // drift (0.3 deg/m), fused into every neighbor link as if it were random, bends the map between
-// loop closures (aces: fewer proximity links, ATE 0.65-1.27 m; docs/carmen_replay_history.md).
+// loop closures (aces: fewer proximity links, ATE 0.65-1.27 m; measured in the git history of docs/carmen_replay_history.md).
 // rotation 2 adds the rotation with the drift as if random, 3 the rotation's random part only.
 // step_ratio (ReplayOptions::odom_step_ratio) scales the random parts: a noise stepped per odometry
 // message over a frame of several messages adds up to less than model * d_frame.
@@ -226,7 +226,7 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
     p.icp.correspondence_ratio = 0.5;
     p.icp.initial_correspondence_distance = 3.0;
     p.icp.max_translation = 2.5;
-    p.icp.information_scale = 0.3;  // mean chi2 of the proximity links 4-11 instead of 13-63 (README)
+    p.icp.information_scale = 0.3;  // mean chi2 of the proximity links 4-11 instead of 13-63 (git history of README.md)
   }
   if (o.close_radius > 0) p.close_radius = o.close_radius;
   if (o.proximity_ratio >= 0) p.icp.correspondence_ratio = o.proximity_ratio;

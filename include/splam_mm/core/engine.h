@@ -64,7 +64,7 @@ struct EngineConfig {
    *  scans of this many previous nodes of the session (the previous one first, then back along the
    *  neighbor links, at their optimized poses): scan to local map. 0 or 1: scan to the previous
    *  node's scan only. 6: ATE <= 0.15 m and RPE <= 0.03 m on aces, csail and freiburg-079, seeds
-   *  1-3, where 4 left csail seed 3 at 0.170 m ATE (README "Offline replay"). */
+   *  1-3, where 4 left csail seed 3 at 0.170 m ATE (git history of README.md, "Offline replay"). */
   int neighbor_map_nodes = 6;
   /** `laser/max_points`: the node's scan keeps at most this many points (evenly in beam order)
    *  before any registration; a UTM-30LX's full scan is 1081 beams, a URG-04LX's 683. ICP costs
@@ -74,7 +74,7 @@ struct EngineConfig {
    *  in quadrature to the neighbor link ICP's covariance before it is fused with odometry (0: the ICP
    *  information as it is). The ICP information reflects the residuals only; registrations of
    *  consecutive CARMEN scans disagree with the corrected poses by a per-pose noise that no residual
-   *  shows (docs/carmen_replay_history.md, `splam_scan_check`). */
+   *  shows (`splam_scan_check`; git history of docs/carmen_replay_history.md). */
   double neighbor_translation_sigma = 0.0;
   double neighbor_rotation_sigma = 0.0;
   MemoryConfig memory;
