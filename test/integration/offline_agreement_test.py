@@ -5,9 +5,10 @@ with the map the robot used.
 Records a small database with splam_replay (a real ACES segment, seeded odometry noise), whose
 --trajectory and --grid are the live engine's global map and grid at the end of the run. Every
 offline output must be in the run's map frame: splam_export's --g2o vertices and --grid, and the
-get_map answer of a Slam node opened on (a copy of) the database, equal the live global map and
-grid; scripts/report's plotted poses (map_poses.csv) are the stored map poses (nodes.map_x, map_y,
-map_theta), which the live global map's optimization moves by a few decimetres at most."""
+get_map answer of a Slam node opened on (a copy of) the database and scripts/report's plotted
+poses (map_poses.csv) equal the live global map and grid; report --stored draws the stored map
+poses (nodes.map_x, map_y, map_theta), which the live global map's optimization moves by a few
+decimetres at most."""
 import math
 import os
 import shutil
@@ -117,15 +118,17 @@ class OfflineAgreement(unittest.TestCase):
         with open(exported_grid + ".pgm", "rb") as f, open(live_grid + ".pgm", "rb") as g:
             self.assertEqual(f.read(), g.read(), "splam_export --grid cells vs the live grid's")
 
-        report = os.path.join(self.dir, "report")
-        run(["/usr/bin/python3", os.path.join(pkg, "scripts", "report"), self.db, "--out", report])
-        plotted = {}
-        with open(os.path.join(report, "map_poses.csv")) as f:
-            next(f)
-            for line in f:
-                t = line.split(",")
-                plotted[int(t[0])] = (float(t[2]), float(t[3]), float(t[4]))
-        self.assertSamePoses(plotted, stored, "scripts/report map_poses.csv vs stored map poses", EXACT)
+        for flags, want, what in (([], live, "the live global map"), (["--stored"], stored, "the stored map poses")):
+            report = os.path.join(self.dir, "report" + "".join(flags))
+            run(["/usr/bin/python3", os.path.join(pkg, "scripts", "report"), self.db, "--out", report] + flags)
+            plotted = {}
+            with open(os.path.join(report, "map_poses.csv")) as f:
+                next(f)
+                for line in f:
+                    t = line.split(",")
+                    plotted[int(t[0])] = (float(t[2]), float(t[3]), float(t[4]))
+            self.assertSamePoses(plotted, want, "scripts/report %s map_poses.csv vs %s" % (" ".join(flags), what),
+                                 EXACT)
 
         reopened = os.path.join(self.dir, "reopened.db")
         shutil.copy(self.db, reopened)  # the Slam node starts a new session in it
