@@ -25,6 +25,7 @@ odometry:
   fuse_with_icp: true            # an accepted ICP neighbor link is fused with the odometry link (information-weighted)
 laser:
   enabled: true                  # ICP refinement of links, proximity detection
+  max_points: 1081               # a scan keeps at most this many points (evenly) before registration
 vision:
   enabled: true                  # appearance loop closure, when subscribe_rgbd is true
 memory:

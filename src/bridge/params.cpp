@@ -28,8 +28,12 @@ std::string paramText(const std::string& v) { return v; }
 }  // namespace detail
 
 void readParam(const ros::NodeHandle& nh, const std::string& name, float* value) {
+  readParam(RosParamSource(nh), name, value);
+}
+
+void readParam(const ParamSource& source, const std::string& name, float* value) {
   double v = *value;
-  nh.param(name, v, v);
+  source.read(name, &v);
   *value = static_cast<float>(v);
   if (!observer()) return;
   char text[32];

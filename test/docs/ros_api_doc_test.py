@@ -299,7 +299,7 @@ class RosApiDoc(unittest.TestCase):
                 if not same(doc[name][1], value):
                     problems.append("splam_mm/%s %s: the doc's default is %r, the code's %r" % (nodelet, name, doc[name][1], value))
         self.assertEqual(problems, [], "\n" + "\n".join(problems))
-        self.assertGreater(checked, 30, "too few literal defaults found: the extraction is broken")
+        self.assertGreater(checked, 15, "too few literal defaults found: the extraction is broken (the nodelets' own parameters read in bridge *NodeletParams have their defaults checked by test_ros_api_defaults)")
 
     def test_topics_services_and_actions_are_documented_both_ways(self):
         problems = []
@@ -338,7 +338,7 @@ class RosApiDoc(unittest.TestCase):
         slam = self.code.params("Slam")
         for name in ("~map_frame", "~memory/stm_size", "~optimizer/backend", "~map_3d_period", "~cloud/voxel_size"):
             self.assertIn(name, slam)
-        self.assertEqual(literal(slam["~database_path"]), "splam_mm.db")
+        self.assertIn("~database_path", slam)  # read in bridge (readSlamNodeletParams): its default is test_ros_api_defaults'
         icp = self.code.params("IcpOdometry")["~icp/correspondence_ratio"]
         self.assertEqual(self.code.struct_default("IcpOdometry", icp), "0.3")  # IcpConfig's
         topics = self.code.topics("Slam")

@@ -79,11 +79,14 @@ std::vector<Reading> readDefaults() {
   std::string nodelet;
   setParamObserver([&](const std::string& name, const std::string& value) { out.push_back({nodelet, name, value}); });
   ros::NodeHandle pnh("~");
+  const RosParamSource src(pnh);
   nodelet = "Slam";
+  SlamNodeletParams slam;
+  readSlamNodeletParams(src, &slam);
   core::EngineConfig engine;
   engine.use_vision = false;  // as SlamNodelet::onInit: ~subscribe_rgbd's default
   engine.use_laser = true;    // ~subscribe_scan's default
-  EXPECT_TRUE(readEngineConfig(pnh, &engine).ok());
+  EXPECT_TRUE(readEngineConfig(src, &engine).ok());
   std::mutex mutex;
   std::unique_ptr<core::Engine> none;
   nodelets::SlamMapOutputs maps("map", &mutex, &none);
@@ -91,14 +94,23 @@ std::vector<Reading> readDefaults() {
   nodelet = "TopologicalPlanner";
   core::TopologicalPlannerConfig planner;
   core::PathFollowerConfig follower;
-  EXPECT_TRUE(readTopologicalConfig(pnh, &planner, &follower).ok());
+  EXPECT_TRUE(readTopologicalConfig(src, &planner, &follower).ok());
+  TopologicalPlannerNodeletParams tpp;
+  readTopologicalNodeletParams(src, &tpp);
   nodelet = "MetricPlanner";
   core::MetricControllerConfig controller;
   core::LocalCostmapConfig local;
-  EXPECT_TRUE(readMetricConfig(pnh, &controller, &local).ok());
+  EXPECT_TRUE(readMetricConfig(src, &controller, &local).ok());
+  MetricPlannerNodeletParams mpp;
+  readMetricNodeletParams(src, &mpp);
   nodelet = "ObstacleDetection";
   core::GroundSegmentationConfig ground;
-  EXPECT_TRUE(readGroundSegmentationConfig(pnh, &ground).ok());
+  EXPECT_TRUE(readGroundSegmentationConfig(src, &ground).ok());
+  ObstacleDetectionNodeletParams obstacles;
+  readObstacleDetectionNodeletParams(src, &obstacles);
+  nodelet = "Patrol";
+  PatrolNodeletParams patrol;
+  readPatrolNodeletParams(src, &patrol);
   nodelet = "Simulator";
   core::sim::SimulatorConfig sim;
   EXPECT_TRUE(readSimulatorConfig(pnh, &sim).ok());

@@ -3,6 +3,7 @@
 // test_config_yaml.cpp checks config/*.yaml against the Config defaults through the same readers).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -38,16 +39,32 @@ class RosParamSource : public ParamSource {
   const ros::NodeHandle& nh_;
 };
 
+/** Sees every parameter read through readParam: its name (relative to the node handle) and the
+ *  value readParam leaves, i.e. the Config default when the parameter is unset (bool as true/false,
+ *  numbers as %.10g, floats as %.7g). For tests and tools: the check of docs/ros_api.md's defaults
+ *  (test/docs/test_ros_api_defaults.cpp). None by default; not synchronized: set it before
+ *  reading, clear it (an empty function) after. */
+using ParamObserver = std::function<void(const std::string& name, const std::string& value)>;
+void setParamObserver(ParamObserver observer);
+
+namespace detail {
+const ParamObserver& paramObserver();
+std::string paramText(bool v);
+std::string paramText(int v);
+std::string paramText(double v);
+std::string paramText(const std::string& v);
+}  // namespace detail
+
 template <typename T>
 void readParam(const ParamSource& source, const std::string& name, T* value) {
   source.read(name, value);
+  if (detail::paramObserver()) detail::paramObserver()(name, detail::paramText(*value));
 }
-/** Through a double (ROS parameters have no float). */
-inline void readParam(const ParamSource& source, const std::string& name, float* value) {
-  double v = *value;
-  source.read(name, &v);
-  *value = static_cast<float>(v);
+inline void readParam(const ParamSource& source, const std::string& name, std::vector<std::string>* value) {
+  source.read(name, value);
 }
+/** Through a double (ROS parameters have no float); observed with a float's digits. */
+void readParam(const ParamSource& source, const std::string& name, float* value);
 
 }  // namespace bridge
 }  // namespace splam_mm

@@ -5,7 +5,6 @@
 // (the node handle in the nodelets, a YAML file in test/bridge/test_config_yaml.cpp).
 #pragma once
 
-#include <functional>
 #include <string>
 
 #include <ros/node_handle.h>
@@ -17,27 +16,11 @@
 namespace splam_mm {
 namespace bridge {
 
-/** Sees every parameter read through readParam: its name (relative to the node handle) and the
- *  value readParam leaves, i.e. the Config default when the parameter is unset (bool as true/false,
- *  numbers as %.10g, floats as %.7g). For tests and tools: the check of docs/ros_api.md's defaults
- *  (test/docs/test_ros_api_defaults.cpp). None by default; not synchronized: set it before
- *  reading, clear it (an empty function) after. */
-using ParamObserver = std::function<void(const std::string& name, const std::string& value)>;
-void setParamObserver(ParamObserver observer);
-
-namespace detail {
-const ParamObserver& paramObserver();
-std::string paramText(bool v);
-std::string paramText(int v);
-std::string paramText(double v);
-std::string paramText(const std::string& v);
-}  // namespace detail
-
-/** Reads `name` into *value when set; the value already there is the default. */
+/** Reads `name` into *value when set; the value already there is the default (observed as the
+ *  ParamSource readers are, param_source.h). */
 template <typename T>
 void readParam(const ros::NodeHandle& nh, const std::string& name, T* value) {
-  nh.param(name, *value, *value);
-  if (detail::paramObserver()) detail::paramObserver()(name, detail::paramText(*value));
+  readParam(RosParamSource(nh), name, value);
 }
 void readParam(const ros::NodeHandle& nh, const std::string& name, float* value);
 
