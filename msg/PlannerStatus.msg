@@ -1,4 +1,5 @@
-# Status of the topological path planner (splam_mm/TopologicalPlanner), on `status` and in SetGoal.
+# Status of the topological path planner (splam_mm/TopologicalPlanner), on `status` (latched) and in
+# SetGoal. At start-up the planner publishes IDLE with goal_seq 0 (no goal yet).
 uint8 IDLE=0
 uint8 ACCEPTED=1
 uint8 EXECUTING=2

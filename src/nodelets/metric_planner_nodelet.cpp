@@ -7,6 +7,7 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2/exceptions.h>
+#include <visualization_msgs/Marker.h>
 
 #include "splam_mm/bridge/msg_conversions.h"
 #include "splam_mm/bridge/planning_params.h"
@@ -38,6 +39,15 @@ std::vector<Eigen::Vector3d> cloudInMap(const sensor_msgs::PointCloud2& cloud, c
   return out;
 }
 
+geometry_msgs::Pose toPoseMsg(const core::Pose2D& p) {
+  geometry_msgs::Pose m;
+  m.position.x = p.x;
+  m.position.y = p.y;
+  m.orientation.z = std::sin(p.theta / 2);
+  m.orientation.w = std::cos(p.theta / 2);
+  return m;
+}
+
 }  // namespace
 
 MetricPlannerNodelet::~MetricPlannerNodelet() {
@@ -53,6 +63,11 @@ void MetricPlannerNodelet::onInit() {
   pnh.param("base_frame", base_frame_, base_frame_);
   pnh.param("camera_frame", camera_frame_, camera_frame_);
   pnh.param("stale_timeout", stale_timeout_, stale_timeout_);
+  pnh.param("feedback_period", feedback_period_, feedback_period_);
+  if (!(feedback_period_ > 0.0)) {
+    NODELET_WARN("splam_mm/MetricPlanner: ~feedback_period %g s must be > 0: 0.2 s used", feedback_period_);
+    feedback_period_ = 0.2;
+  }
   core::Status s = bridge::readMetricConfig(pnh, &config_, &local_config_);
   if (s.ok()) s = local_.init(local_config_);
   if (s.ok()) {
@@ -68,6 +83,7 @@ void MetricPlannerNodelet::onInit() {
   cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
   path_pub_ = nh.advertise<nav_msgs::Path>("metric_path", 1, true);
   costmap_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("local_costmap", 1);
+  footprint_pub_ = nh.advertise<visualization_msgs::Marker>("robot_footprint", 2);
   grid_sub_ = nh.subscribe<nav_msgs::OccupancyGrid>("grid_map", 1, [this](const nav_msgs::OccupancyGrid::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     grid_ = m;
@@ -289,6 +305,51 @@ void MetricPlannerNodelet::publishCostmap(const core::Costmap& c) {
   costmap_pub_.publish(g);
 }
 
+void MetricPlannerNodelet::publishFeedback(const core::Pose2D& robot) {
+  const ros::Time now = ros::Time::now();
+  if (!from_action_ || !server_->isActive() || (now - last_feedback_).toSec() < feedback_period_) return;
+  last_feedback_ = now;
+  move_base_msgs::MoveBaseFeedback f;
+  f.base_position.header.stamp = now;
+  f.base_position.header.frame_id = map_frame_;
+  f.base_position.pose = toPoseMsg(robot);
+  server_->publishFeedback(f);
+}
+
+void MetricPlannerNodelet::publishFootprint() {
+  const ros::Time now = ros::Time::now();
+  if (footprint_pub_.getNumSubscribers() == 0 || (now - last_footprint_pub_).toSec() < 1.0) return;
+  last_footprint_pub_ = now;
+  const double r = config_.local_planner.costmap.robot_radius;
+  visualization_msgs::Marker m;
+  m.header.stamp = now;
+  m.header.frame_id = base_frame_;
+  m.ns = "robot_footprint";
+  m.frame_locked = true;  // rviz moves it with the robot's tf
+  m.action = visualization_msgs::Marker::ADD;
+  m.id = 0;  // the disc the costmaps inflate by (robot_radius), 5 cm high
+  m.type = visualization_msgs::Marker::CYLINDER;
+  m.pose.position.z = 0.025;
+  m.pose.orientation.w = 1.0;
+  m.scale.x = m.scale.y = 2.0 * r;
+  m.scale.z = 0.05;
+  m.color.r = 0.1f;
+  m.color.g = 0.4f;
+  m.color.b = 1.0f;
+  m.color.a = 0.5f;
+  footprint_pub_.publish(m);
+  m.id = 1;  // heading: an arrow from the centre to the front edge
+  m.type = visualization_msgs::Marker::ARROW;
+  m.pose.position.z = 0.06;
+  m.scale.x = r;
+  m.scale.y = m.scale.z = 0.05;
+  m.color.r = 1.0f;
+  m.color.g = 0.8f;
+  m.color.b = 0.0f;
+  m.color.a = 1.0f;
+  footprint_pub_.publish(m);
+}
+
 void MetricPlannerNodelet::controlStep() {
   core::Pose2D goal;
   bool cancel = false;
@@ -308,7 +369,9 @@ void MetricPlannerNodelet::controlStep() {
   if (have_pose) updateCostmaps(robot);
   const core::Costmap local = have_pose ? local_.costmap() : core::Costmap();
   if (have_pose) publishCostmap(local);
+  publishFootprint();
   if (!active_) return;
+  if (have_pose) publishFeedback(robot);
   const double now = ros::Time::now().toSec();
   if (!have_pose || last_scan_stamp_.isZero() || now - last_scan_stamp_.toSec() > stale_timeout_) {
     NODELET_WARN_THROTTLE(5.0, "splam_mm/MetricPlanner: %s: stopped", have_pose ? "the scan is stale" : "no robot pose");
@@ -323,10 +386,7 @@ void MetricPlannerNodelet::controlStep() {
     for (const core::Pose2D& p : controller_.path().poses) {
       geometry_msgs::PoseStamped s;
       s.header = path.header;
-      s.pose.position.x = p.x;
-      s.pose.position.y = p.y;
-      s.pose.orientation.z = std::sin(p.theta / 2);
-      s.pose.orientation.w = std::cos(p.theta / 2);
+      s.pose = toPoseMsg(p);
       path.poses.push_back(s);
     }
     path_pub_.publish(path);

@@ -9,7 +9,10 @@
 // clear along the line of sight); goals from the `move_base` action
 // (move_base_msgs/MoveBaseAction) or `move_base_simple/goal` (geometry_msgs/PoseStamped, rviz).
 // Out: `cmd_vel` (geometry_msgs/Twist), `metric_path` (nav_msgs/Path), `local_costmap`
-// (nav_msgs/OccupancyGrid, the inflated local window at 1 Hz while subscribed), the action's result.
+// (nav_msgs/OccupancyGrid, the inflated local window at 1 Hz while subscribed), `robot_footprint`
+// (visualization_msgs/Marker in ~base_frame, frame_locked: a disc of the costmap's robot_radius and
+// a heading arrow, at 1 Hz while subscribed, for rviz), the action's feedback (base_position: the
+// robot's pose in the map frame, every ~feedback_period s while an action goal is active) and result.
 //
 // Threading: callbacks only store the latest message; one control thread of this nodelet runs at
 // 1 / local_planner/control_period (ROS time, so the simulator's clock paces it): costmap build,
@@ -63,12 +66,15 @@ class MetricPlannerNodelet : public nodelet::Nodelet {
   void publish(double v, double w);
   void finish(const core::MetricCommand& c);
   void publishCostmap(const core::Costmap& c);
+  void publishFeedback(const core::Pose2D& robot);
+  void publishFootprint();
 
   std::string map_frame_ = "map", odom_frame_ = "odom", base_frame_ = "base_link";
   std::string camera_frame_ = "camera_rgb_optical_frame";
   bool have_camera_ = false;
   Eigen::Vector3d camera_in_base_ = Eigen::Vector3d::Zero();
   double stale_timeout_ = 1.0;  // s
+  double feedback_period_ = 0.2;  // s (ROS time) between two action feedbacks
   core::MetricControllerConfig config_;
   core::LocalCostmapConfig local_config_;
   core::MetricController controller_;  // control thread only
@@ -92,8 +98,8 @@ class MetricPlannerNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<Server> server_;
-  ros::Publisher cmd_pub_, path_pub_, costmap_pub_;
-  ros::Time last_costmap_pub_;
+  ros::Publisher cmd_pub_, path_pub_, costmap_pub_, footprint_pub_;
+  ros::Time last_costmap_pub_, last_feedback_, last_footprint_pub_;
   ros::Subscriber grid_sub_, scan_sub_, obstacles_sub_, ground_sub_, simple_goal_sub_;
 };
 

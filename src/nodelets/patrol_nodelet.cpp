@@ -2,15 +2,20 @@
 // Waypoints (node ids or labels) by service (set_waypoints / get_waypoints; optionally persisted in
 // the ~waypoints parameter, read at start-up), sent one by one to the TopologicalPlanner's set_goal;
 // after REACHED or FAILED (or CANCELED, counted as a failure) the next, after the last the first.
-// label_waypoint labels the robot's current node (the Slam nodelet's label_current_node) and
-// appends it, so a user can teleoperate once and then patrol. Out: `patrol_status` (PatrolStatus).
-// Parameters: ~waypoints (list of ids or labels), ~autostart (false), ~dwell_time (1 s at each
-// waypoint), ~retry_delay (2 s after a refused goal).
+// set_waypoints checks every waypoint against the Slam nodelet's global map (get_map, WM + LTM)
+// and refuses an unknown id or label before anything changes; a new list resets the counters;
+// start: false stops the patrol and cancels the planner's goal (cancel_goal); an empty list with
+// start: false only stops. label_waypoint labels the robot's current node (the Slam nodelet's
+// label_current_node) and appends it, so a user can teleoperate once and then patrol; its replies,
+// errors included, carry the true waypoint count (node_id 0 when nothing was labeled).
+// Out: `patrol_status` (PatrolStatus, latched).
+// Parameters: ~waypoints (list of ids or labels; not checked: the map may not be loaded yet),
+// ~autostart (false), ~dwell_time (1 s at each waypoint), ~retry_delay (2 s after a refused goal).
 // Threading: the `status` callback only records terminal states; one worker thread sends the goals
-// (set_goal waits for the planner); the service callbacks take the lock for short updates, and
-// label_waypoint calls label_current_node (which waits at most for one SLAM iteration). The
-// services are served by this nodelet's own spinner thread, never by the manager's pool: a pool
-// thread waiting for label_current_node could hold the very thread the Slam nodelet's queue needs.
+// (set_goal waits for the planner); the service callbacks take the lock for short updates and call
+// get_map / cancel_goal / label_current_node without it. The services are served by this
+// nodelet's own spinner thread, never by the manager's pool: a pool thread waiting for
+// label_current_node or get_map could hold the very thread the Slam nodelet's queue needs.
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 
@@ -20,6 +25,8 @@
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 
+#include <splam_mm/CancelGoal.h>
+#include <splam_mm/GetMap.h>
 #include <splam_mm/GetWaypoints.h>
 #include <splam_mm/LabelNode.h>
 #include <splam_mm/LabelWaypoint.h>
@@ -28,6 +35,7 @@
 #include <splam_mm/SetGoal.h>
 #include <splam_mm/SetWaypoints.h>
 
+#include "splam_mm/bridge/graph_conversions.h"
 #include "splam_mm/core/planning/patrol.h"
 #include "worker_thread.h"
 
@@ -72,6 +80,8 @@ class PatrolNodelet : public nodelet::Nodelet {
     status_pub_ = nh.advertise<PatrolStatus>("patrol_status", 10, true);
     set_goal_ = nh.serviceClient<SetGoal>("set_goal");
     label_ = nh.serviceClient<LabelNode>("label_current_node");
+    cancel_goal_ = nh.serviceClient<CancelGoal>("cancel_goal");
+    get_map_ = nh.serviceClient<GetMap>("get_map");
     planner_sub_ = nh.subscribe("status", 20, &PatrolNodelet::onPlannerStatus, this);
     ros::NodeHandle service_nh(nh);
     service_nh.setCallbackQueue(&service_queue_);
@@ -108,8 +118,9 @@ class PatrolNodelet : public nodelet::Nodelet {
       if (!patrol_.active()) continue;
       if (goal_seq_ == 0) {
         const core::PatrolWaypoint w = patrol_.current();
+        const uint64_t generation = generation_;
         lock.unlock();
-        sendGoal(w);
+        sendGoal(w, generation);
         continue;
       }
       auto it = ended_.find(goal_seq_);
@@ -125,14 +136,23 @@ class PatrolNodelet : public nodelet::Nodelet {
     }
   }
 
-  void sendGoal(const core::PatrolWaypoint& w) {
+  /** Sends `w` (the current waypoint of list `generation`) to the planner. */
+  void sendGoal(const core::PatrolWaypoint& w, uint64_t generation) {
     SetGoal srv;
     srv.request.id = w.id;
     srv.request.label = w.label;
     const bool called = set_goal_.call(srv);
+    const bool accepted = called && srv.response.status == 0;
     std::unique_lock<std::mutex> lock(mutex_);
-    if (!patrol_.active()) return;
-    if (called && srv.response.status == 0) {
+    if (generation != generation_ || !patrol_.active()) {
+      // set_waypoints replaced the list or stopped the patrol while set_goal was planning: a goal
+      // accepted for a stopped patrol is canceled (a new list's first waypoint replaces it anyway)
+      const bool orphan = accepted && !patrol_.active();
+      lock.unlock();
+      if (orphan) cancelPlannerGoal();
+      return;
+    }
+    if (accepted) {
       goal_seq_ = srv.response.planner.goal_seq;
       lock.unlock();
       publishStatus();
@@ -146,26 +166,75 @@ class PatrolNodelet : public nodelet::Nodelet {
     ros::Duration(retry_delay_).sleep();
   }
 
+  /** Cancels the planner's goal; returns what happened, for a service reply. */
+  std::string cancelPlannerGoal() {
+    CancelGoal srv;
+    if (!cancel_goal_.call(srv)) return "cancel_goal (TopologicalPlanner) did not answer";
+    return srv.response.status == 0 ? "planner goal canceled" : "planner: " + srv.response.message;
+  }
+
+  /** Every waypoint must name a node of the global map (WM + LTM). */
+  core::Status checkExist(const std::vector<core::PatrolWaypoint>& waypoints) {
+    GetMap srv;
+    srv.request.global = true;
+    srv.request.optimized = false;
+    if (!get_map_.call(srv)) {
+      return core::Status(core::StatusCode::kInternal, "cannot check the waypoints: get_map (Slam nodelet) did not answer");
+    }
+    if (srv.response.status != 0) {
+      return core::Status(core::StatusCode::kInternal, "cannot check the waypoints: get_map: " + srv.response.message);
+    }
+    return core::checkWaypoints(waypoints, bridge::fromMsg(srv.response.graph));
+  }
+
+  /** set_waypoints' changes, once the list is known to be valid (or empty with start false: stop
+   *  only). Returns whether the patrol was active before. */
+  bool apply(const std::vector<core::PatrolWaypoint>& waypoints, const SetWaypoints::Request& req) {
+    std::vector<std::string> stored;
+    for (const core::PatrolWaypoint& w : waypoints) stored.push_back(w.toString());
+    std::lock_guard<std::mutex> lock(mutex_);
+    const bool was_active = patrol_.active();
+    if (!waypoints.empty()) {
+      patrol_.setWaypoints(waypoints);  // checked by the caller: cannot fail
+      last_result_.clear();
+      if (req.persist) pnh_.setParam("waypoints", stored);
+    }
+    if (req.start) patrol_.start();
+    else patrol_.stop();
+    goal_seq_ = 0;  // the goal in flight (if any) is replaced by the first waypoint, or canceled
+    ++generation_;
+    status_dirty_ = true;
+    worker_.notify();
+    return was_active;
+  }
+
   bool setWaypoints(SetWaypoints::Request& req, SetWaypoints::Response& res) {
     std::vector<core::PatrolWaypoint> waypoints;
-    std::vector<std::string> stored;
     for (const Waypoint& m : req.waypoints) {
       core::PatrolWaypoint w;
       w.id = m.id;
       w.label = m.label;
       waypoints.push_back(w);
-      stored.push_back(w.toString());
     }
-    std::lock_guard<std::mutex> lock(mutex_);
-    core::Status s = patrol_.setWaypoints(waypoints);
-    if (s.ok() && req.start) s = patrol_.start();
-    if (s.ok() && !req.start) patrol_.stop();
-    if (s.ok() && req.persist) pnh_.setParam("waypoints", stored);
-    goal_seq_ = 0;  // the goal in flight (if any) is replaced by the first waypoint
-    res.status = s.ok() ? 0 : static_cast<int32_t>(s.code());
-    res.message = s.ok() ? std::to_string(waypoints.size()) + " waypoints" + (req.start ? ", patrolling" : "") : s.message();
-    worker_.notify();
-    status_dirty_ = true;
+    core::Status s;
+    if (waypoints.empty() && req.start) s = core::Status(core::StatusCode::kInvalidArgument, "the waypoint list is empty");
+    if (s.ok() && !waypoints.empty()) s = checkExist(waypoints);
+    if (!s.ok()) {
+      res.status = static_cast<int32_t>(s.code());
+      res.message = s.message() + "; the patrol is unchanged";
+      NODELET_WARN("splam_mm/Patrol: set_waypoints refused: %s", res.message.c_str());
+      return true;
+    }
+    const bool was_active = apply(waypoints, req);
+    size_t count = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      count = patrol_.waypoints().size();
+    }
+    res.status = 0;
+    res.message = std::to_string(count) + " waypoints" + (waypoints.empty() ? " kept" : "") +
+                  (req.start ? ", patrolling" : ", not patrolling");
+    if (!req.start && was_active) res.message += "; " + cancelPlannerGoal();
     return true;
   }
 
@@ -176,19 +245,36 @@ class PatrolNodelet : public nodelet::Nodelet {
     return true;
   }
 
+  int32_t waypointCount() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return static_cast<int32_t>(patrol_.waypoints().size());
+  }
+
+  /** Every reply carries the true state: node_id is the node labeled (0 when none was) and
+   *  waypoint_count the number of waypoints after the call. */
   bool labelWaypoint(LabelWaypoint::Request& req, LabelWaypoint::Response& res) {
+    res.node_id = 0;
+    res.waypoint_count = waypointCount();
+    if (req.label.empty()) {
+      res.status = static_cast<int32_t>(core::StatusCode::kInvalidArgument);
+      res.message = "a waypoint label cannot be empty";
+      return true;
+    }
     LabelNode srv;
     srv.request.label = req.label;
-    if (req.label.empty()) return res.status = 1, res.message = "a waypoint label cannot be empty", true;
-    if (!label_.call(srv)) return res.status = 1, res.message = "label_current_node (Slam nodelet) did not answer", true;
+    if (!label_.call(srv)) {
+      res.status = static_cast<int32_t>(core::StatusCode::kInternal);
+      res.message = "label_current_node (Slam nodelet) did not answer";
+      return true;
+    }
     res.status = srv.response.status;
     res.message = srv.response.message;
-    res.node_id = srv.response.node_id;
     std::lock_guard<std::mutex> lock(mutex_);
     if (srv.response.status == 0) {
       core::PatrolWaypoint w;
       w.label = req.label;
       patrol_.append(w);
+      res.node_id = srv.response.node_id;
     }
     res.waypoint_count = static_cast<int32_t>(patrol_.waypoints().size());
     return true;
@@ -216,12 +302,13 @@ class PatrolNodelet : public nodelet::Nodelet {
   std::mutex mutex_;
   core::PatrolSequencer patrol_;
   uint32_t goal_seq_ = 0;  // planner goal in flight (0: none)
+  uint64_t generation_ = 0;  // + 1 with each set_waypoints that changes the list or the state
   std::map<uint32_t, PlannerStatus> ended_;
   std::string last_result_;
   bool status_dirty_ = false;
   WorkerThread worker_{mutex_};
   ros::Publisher status_pub_;
-  ros::ServiceClient set_goal_, label_;
+  ros::ServiceClient set_goal_, label_, cancel_goal_, get_map_;
   ros::Subscriber planner_sub_;
   ros::CallbackQueue service_queue_;
   std::unique_ptr<ros::AsyncSpinner> service_spinner_;

@@ -80,6 +80,10 @@ void TopologicalPlannerNodelet::onInit() {
   get_map_client_ = nh.serviceClient<GetMap>("get_map");
   temporary_link_client_ = nh.serviceClient<TemporaryLink>("temporary_link");
   if (use_move_base_) move_base_.reset(new MoveBaseClient(nh, "move_base", false));
+  status_.header.stamp = ros::Time::now();
+  status_.header.frame_id = map_frame_;
+  status_.state = PlannerStatus::IDLE;
+  status_pub_.publish(status_);  // latched: `status` answers before the first goal
   worker_ = std::thread([this] { work(); });
   local_sub_ = nh.subscribe("local_graph", 2, &TopologicalPlannerNodelet::onLocalGraph, this);
   ros::NodeHandle service_nh(nh);

@@ -5,7 +5,8 @@
 // cancel_goal. Uses: `get_map` (global map, optimized) and `temporary_link` of the Slam nodelet,
 // the move_base action (MetricPlanner or any move_base) for the target poses.
 // Out: `global_path` (nav_msgs/Path), `planned_path` (PlannedPath: all path node ids),
-// `upcoming_nodes` (PlannedPath, Heuristic 2), `status` (PlannerStatus).
+// `upcoming_nodes` (PlannedPath, Heuristic 2), `status` (PlannerStatus, latched; IDLE with goal_seq 0
+// from the start, before any goal).
 //
 // Threading: callbacks only store (the latest local graph, the goal request); one worker thread of
 // this nodelet fetches the global map, plans, steps the follower and calls the services. set_goal

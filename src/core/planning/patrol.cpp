@@ -2,6 +2,8 @@
 
 #include <cctype>
 
+#include "splam_mm/core/planning/topological_planner.h"
+
 namespace splam_mm {
 namespace core {
 
@@ -20,6 +22,21 @@ Status parseWaypoint(const std::string& text, PatrolWaypoint* waypoint) {
   return Status::Ok();
 }
 
+Status checkWaypoints(const std::vector<PatrolWaypoint>& waypoints, const GraphSnapshot& map) {
+  for (size_t i = 0; i < waypoints.size(); ++i) {
+    TopologicalGoal goal;
+    goal.id = waypoints[i].id;
+    goal.label = waypoints[i].label;
+    NodeId id = kNoNode;
+    const Status s = resolveGoal(map, goal, &id);
+    if (!s.ok()) {
+      return Status(s.code(), "waypoint " + std::to_string(i) + " (" + waypoints[i].toString() + "): " + s.message() +
+                                  " (global map of " + std::to_string(map.nodes.size()) + " nodes)");
+    }
+  }
+  return Status::Ok();
+}
+
 Status PatrolSequencer::setWaypoints(const std::vector<PatrolWaypoint>& waypoints) {
   if (waypoints.empty()) return Status(StatusCode::kInvalidArgument, "the waypoint list is empty");
   for (size_t i = 0; i < waypoints.size(); ++i) {
@@ -29,6 +46,7 @@ Status PatrolSequencer::setWaypoints(const std::vector<PatrolWaypoint>& waypoint
   }
   waypoints_ = waypoints;
   index_ = 0;
+  counters_ = PatrolCounters();
   return Status::Ok();
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "splam_mm/core/common/status.h"
+#include "splam_mm/core/memory/graph.h"
 #include "splam_mm/core/memory/node.h"
 
 namespace splam_mm {
@@ -22,6 +23,11 @@ struct PatrolWaypoint {
 /** "12" -> id 12; anything else (non-empty) -> a label. kInvalidArgument for an empty string. */
 Status parseWaypoint(const std::string& text, PatrolWaypoint* waypoint);
 
+/** Checks that every waypoint names a node of `map` (the global map, WM + LTM: a node in LTM is
+ *  valid), with the topological planner's resolveGoal: kNotFound naming the first unknown id or
+ *  label (and its index), kInvalidArgument for a waypoint with neither; Ok for an empty list. */
+Status checkWaypoints(const std::vector<PatrolWaypoint>& waypoints, const GraphSnapshot& map);
+
 struct PatrolCounters {
   int cycles = 0;      // completed passes over the list
   int successes = 0;
@@ -31,7 +37,8 @@ struct PatrolCounters {
 class PatrolSequencer {
  public:
   /** kInvalidArgument for an empty list or a waypoint with neither id nor label; the patrol then
-   *  keeps its previous waypoints. A new list restarts from the first waypoint (counters kept). */
+   *  keeps its previous waypoints and counters. A new list restarts from the first waypoint with
+   *  the counters at zero (they count the passes over this list). */
   Status setWaypoints(const std::vector<PatrolWaypoint>& waypoints);
   const std::vector<PatrolWaypoint>& waypoints() const { return waypoints_; }
   /** Appends one (e.g. a node labeled while teleoperating). */
