@@ -2,18 +2,19 @@
      the same include as azimut3.launch) in one manager: map with scripts/teleop or a route, label
      waypoints (rosservice call /label_waypoint wp1), then patrol (set_waypoints with start: true). -->
 <launch>
-  <arg name="route" default=""/>
-  <arg name="clock_mode" default="scaled"/>
-  <arg name="speed" default="1.0"/>
-  <arg name="seed" default="1"/>
-  <arg name="database_path" default="/tmp/splam_sim_patrol.db"/>
-  <arg name="subscribe_rgbd" default="true"/>
-  <!-- the depth camera's obstacles below the laser plane in the MetricPlanner's local costmap -->
-  <arg name="obstacle_detection" default="true"/>
-  <arg name="camera_width" default="320"/>
-  <arg name="camera_height" default="240"/>
-  <arg name="waypoints" default="[]"/>
-  <arg name="autostart_patrol" default="false"/>
+  <arg name="route" default=""
+       doc="scripted route of the world file (e.g. corridor), cmd_vel being ignored while it runs; default empty (ros-args lists empty defaults as required): the robot obeys cmd_vel"/>
+  <arg name="clock_mode" default="scaled" doc="simulator clock: real | scaled | lockstep"/>
+  <arg name="speed" default="1.0" doc="simulated seconds per wall second (clock_mode scaled)"/>
+  <arg name="seed" default="1" doc="simulator noise seed"/>
+  <arg name="database_path" default="/tmp/splam_sim_patrol.db" doc="LTM database (SQLite), deleted on start"/>
+  <arg name="subscribe_rgbd" default="true" doc="true: the Slam nodelet uses the RGB-D camera (loop closure); false: laser only"/>
+  <arg name="obstacle_detection" default="true"
+       doc="the depth camera's obstacles below the laser plane in the MetricPlanner's local costmap"/>
+  <arg name="camera_width" default="320" doc="simulated camera image width (pixels)"/>
+  <arg name="camera_height" default="240" doc="simulated camera image height (pixels)"/>
+  <arg name="waypoints" default="[]" doc="patrol waypoints (node ids or labels), e.g. &quot;[wp1, wp2]&quot;; not checked at start-up"/>
+  <arg name="autostart_patrol" default="false" doc="true: patrol the waypoints arg from the start"/>
   <include file="$(find splam_mm)/launch/sim_only.launch">
     <arg name="route" value="$(arg route)"/>
     <arg name="clock_mode" value="$(arg clock_mode)"/>
