@@ -79,7 +79,6 @@ void TopologicalPlannerNodelet::onInit() {
   target_pub_ = nh.advertise<geometry_msgs::PoseStamped>("planner_target", 1, true);
   get_map_client_ = nh.serviceClient<GetMap>("get_map");
   temporary_link_client_ = nh.serviceClient<TemporaryLink>("temporary_link");
-  if (use_move_base_) move_base_.reset(new MoveBaseClient(nh, "move_base", false));
   status_.header.stamp = ros::Time::now();
   status_.header.frame_id = map_frame_;
   status_.state = PlannerStatus::IDLE;
@@ -138,6 +137,12 @@ bool TopologicalPlannerNodelet::cancelGoal(CancelGoal::Request&, CancelGoal::Res
 }
 
 void TopologicalPlannerNodelet::work() {
+  // The action client waits for a valid ROS time (the simulator's /clock) in its constructor: it is
+  // built here, not in onInit, where that wait held the manager's loader thread, so that a
+  // Simulator loaded into the same manager after this nodelet never started its clock (a deadlock).
+  while (!stop_ && !ros::Time::isValid()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (stop_) return;
+  if (use_move_base_) move_base_.reset(new MoveBaseClient(getNodeHandle(), "move_base", false));
   while (!stop_) {
     MapGraph::ConstPtr local;
     GoalRequest* request = nullptr;  // owned by the waiting service call: touched under mutex_ only

@@ -13,6 +13,7 @@
 // waits (at most ~set_goal_timeout s) for the worker's answer so that it can return the status; so
 // that this wait never holds a thread of the manager's pool (where the Slam nodelet's get_map may be
 // queued behind it: a deadlock), set_goal and cancel_goal are served by this nodelet's own spinner.
+// The move_base action client is created by the worker (its constructor waits for a valid ROS time).
 #pragma once
 
 #include <actionlib/client/simple_action_client.h>
@@ -95,7 +96,7 @@ class TopologicalPlannerNodelet : public nodelet::Nodelet {
 
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  std::unique_ptr<MoveBaseClient> move_base_;
+  std::unique_ptr<MoveBaseClient> move_base_;  // worker thread only
   ros::Publisher path_pub_, planned_pub_, upcoming_pub_, status_pub_, target_pub_;
   ros::Subscriber local_sub_;
   ros::CallbackQueue service_queue_;

@@ -19,7 +19,7 @@ import unittest
 
 import rospy
 import rostest
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from splam_mm.msg import PlannerStatus
 from visualization_msgs.msg import Marker
@@ -32,7 +32,15 @@ class SimNavGoal(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
         self.truth = []
+        self.cmds = 0
+        self.max_cmd = (0.0, 0.0)
         rospy.Subscriber("ground_truth", Odometry, self.on_truth, queue_size=100)
+        rospy.Subscriber("cmd_vel", Twist, self.on_cmd, queue_size=100)
+
+    def on_cmd(self, m):
+        with self.lock:
+            self.cmds += 1
+            self.max_cmd = (max(self.max_cmd[0], abs(m.linear.x)), max(self.max_cmd[1], abs(m.angular.z)))
 
     def on_truth(self, m):
         p, q = m.pose.pose.position, m.pose.pose.orientation
@@ -49,7 +57,7 @@ class SimNavGoal(unittest.TestCase):
             if cond():
                 return
             time.sleep(0.05)
-        self.fail("timed out (%.0f s wall) waiting for %s" % (timeout, what))
+        self.fail("timed out (%.0f s wall) waiting for %s (robot at %s, %d cmd_vel, max |v| |w| %s)" % (timeout, what, self.latest(), self.cmds, self.max_cmd))
 
     def test_idle_footprint_and_nav_goal(self):
         status = rospy.wait_for_message("status", PlannerStatus, timeout=60)
