@@ -1,6 +1,6 @@
 <!-- The splam_mm/Slam nodelet in its own manager (or in an existing one: manager:=NAME
      standalone_manager:=false). Topics are relative and remappable: scan in; tf map->odom,
-     grid_map, local_graph, info out; services get_map, new_session, label_current_node,
+     map (grid_map: deprecated alias), local_graph, info out; services get_map, new_session, label_current_node,
      set_paused, save_database. -->
 <launch>
   <arg name="manager" default="slam_manager"/>

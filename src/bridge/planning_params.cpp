@@ -96,6 +96,7 @@ void readMetricNodeletParams(const ParamSource& nh, MetricPlannerNodeletParams* 
   readParam(nh, "base_frame", &p->base_frame);
   readParam(nh, "camera_frame", &p->camera_frame);
   readParam(nh, "stale_timeout", &p->stale_timeout);
+  readParam(nh, "feedback_period", &p->feedback_period);
 }
 
 void readObstacleDetectionNodeletParams(const ParamSource& nh, ObstacleDetectionNodeletParams* p) {

@@ -5,13 +5,15 @@
 // cancel_goal. Uses: `get_map` (global map, optimized) and `temporary_link` of the Slam nodelet,
 // the move_base action (MetricPlanner or any move_base) for the target poses.
 // Out: `global_path` (nav_msgs/Path), `planned_path` (PlannedPath: all path node ids),
-// `upcoming_nodes` (PlannedPath, Heuristic 2), `status` (PlannerStatus).
+// `upcoming_nodes` (PlannedPath, Heuristic 2), `status` (PlannerStatus, latched; IDLE with goal_seq 0
+// from the start, before any goal).
 //
 // Threading: callbacks only store (the latest local graph, the goal request); one worker thread of
 // this nodelet fetches the global map, plans, steps the follower and calls the services. set_goal
 // waits (at most ~set_goal_timeout s) for the worker's answer so that it can return the status; so
 // that this wait never holds a thread of the manager's pool (where the Slam nodelet's get_map may be
 // queued behind it: a deadlock), set_goal and cancel_goal are served by this nodelet's own spinner.
+// The move_base action client is created by the worker (its constructor waits for a valid ROS time).
 #pragma once
 
 #include <actionlib/client/simple_action_client.h>
@@ -95,7 +97,7 @@ class TopologicalPlannerNodelet : public nodelet::Nodelet {
 
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  std::unique_ptr<MoveBaseClient> move_base_;
+  std::unique_ptr<MoveBaseClient> move_base_;  // worker thread only
   ros::Publisher path_pub_, planned_pub_, upcoming_pub_, status_pub_, target_pub_;
   ros::Subscriber local_sub_;
   ros::CallbackQueue service_queue_;

@@ -169,7 +169,7 @@ class CodeApi:
             srv[m.group(1)] = None
         for m in re.finditer(r"\bserviceClient\s*<\s*([\w:]+)\s*>\s*\(\s*\"([^\"]+)\"", text):
             cli[m.group(2)] = ros_type(m.group(1))
-        for m in re.finditer(r"\bnew\s+(\w+)\s*\(\s*\w+\s*,\s*\"([^\"]+)\"", text):
+        for m in re.finditer(r"\bnew\s+(\w+)\s*\(\s*[\w().]+\s*,\s*\"([^\"]+)\"", text):
             (aserv if m.group(1).endswith("Server") else acli)[m.group(2)] = None
         return {"Published topics": pub, "Subscribed topics": sub, "Services": srv, "Services called": cli,
                 "Action servers": aserv, "Action clients": acli}
@@ -320,7 +320,9 @@ class RosApiDoc(unittest.TestCase):
         for base, _, names in os.walk(launch_dir):
             files += [os.path.relpath(os.path.join(base, n), launch_dir) for n in names if n.endswith(".launch")]
         for f in sorted(files):
-            args = set(re.findall(r"<arg\s+name=\"([^\"]+)\"\s*(?:default=|/>|>)", strip_xml_includes(read(os.path.join(launch_dir, f)))))
+            text = strip_xml_includes(read(os.path.join(launch_dir, f)))
+            # An arg a user can set: one without value= (value= makes a fixed local constant).
+            args = {m.group(1) for m in re.finditer(r"<arg\s+name=\"([^\"]+)\"([^>]*)>", text) if "value=" not in m.group(2)}
             documented = self.launch.get(f)
             if documented is None:
                 problems.append("launch/%s: no ### section under ## Launch files" % f)

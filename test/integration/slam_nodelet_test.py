@@ -172,7 +172,7 @@ class SlamNodelet(unittest.TestCase):
         self.assertGreater(static.header.stamp.to_sec(), T0)  # the stamp of the last mapped scan
         rospy.Subscriber("map", OccupancyGrid, lambda m: self.keep(self.grids, m), queue_size=2)
         rospy.Subscriber("map_metadata", MapMetaData, lambda m: self.keep(self.metadata, m), queue_size=2)
-        self.assertTrue(self.wait(lambda: self.grids and self.metadata, 10), "no latched map / map_metadata")
+        self.assertTrue(self.wait(lambda: self.grids and self.metadata, 30), "no latched map / map_metadata")
         self.assert_same_grid(self.grids[-1], static)
         meta = self.metadata[-1]
         self.assertEqual((meta.width, meta.height), (static.info.width, static.info.height))

@@ -38,6 +38,7 @@ struct MetricPlannerNodeletParams {
   std::string base_frame = "base_link";
   std::string camera_frame = "camera_rgb_optical_frame";  // the depth image's frame
   double stale_timeout = 1.0;  // s: an older scan or robot pose stops the robot
+  double feedback_period = 0.2;  // s (ROS time) between two move_base feedbacks, > 0
 };
 void readMetricNodeletParams(const ParamSource& source, MetricPlannerNodeletParams* params);
 
