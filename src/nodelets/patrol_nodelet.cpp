@@ -177,7 +177,7 @@ class PatrolNodelet : public nodelet::Nodelet {
   /** Every waypoint must name a node of the global map (WM + LTM). */
   core::Status checkExist(const std::vector<core::PatrolWaypoint>& waypoints) {
     GetMap srv;
-    srv.request.global = true;
+    srv.request.global_map = true;
     srv.request.optimized = false;
     if (!get_map_.call(srv)) {
       return core::Status(core::StatusCode::kInternal, "cannot check the waypoints: get_map (Slam nodelet) did not answer");
