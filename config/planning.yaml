@@ -75,6 +75,7 @@ obstacles:
 
 # ---- MetricPlanner: MetricControllerConfig (the control loop around A* and DWA) ----
 stale_timeout: 1.0               # s: a scan or robot pose older than this stops the robot (zero cmd_vel)
+feedback_period: 0.2             # s (ROS time) between two move_base feedbacks (base_position) while a goal is active
 controller:
   lookahead: 1.0                 # m along the global path: the DWA's goal point
   goal_tolerance: 0.2            # m: the move_base goal is reached
