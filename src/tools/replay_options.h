@@ -15,6 +15,7 @@ namespace tools {
 struct ReplayOptions {
   std::string bag, carmen, mines, db = "splam_replay.db", scan_topic = "/scan";
   std::string trajectory, odom_trajectory, grid, noisy_log;
+  bool overwrite = false;  // --overwrite: replace an existing splam_mm database at --db
   bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_fusion = true;
   /** --no-heading-drift (diagnostic): the --odom-noise model without its systematic heading drift. */
   bool heading_drift = true;
@@ -53,7 +54,7 @@ struct ReplayOptions {
 
 constexpr const char kReplayUsage[] =
     "usage: splam_replay (--bag BAG | --carmen LOG | --mines LOG) [--odom-noise] [--seed N]\n"
-    "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db] [--scan-topic T]\n"
+    "       [--laser-only] [--time-limit S] [--period S] [--db OUT.db [--overwrite]] [--scan-topic T]\n"
     "       [--backend toro|exact] [--max-link-chi2 X] [--global-optimize-max-nodes N]\n"
     "       [--trajectory FILE] [--odom-trajectory FILE] [--grid PREFIX] [--max-frames N] [--json]\n"
     "       [--link-errors] [--odom-model | --odom-model-translation | --no-odom-model] [--no-odom-fusion]\n"
@@ -79,6 +80,7 @@ inline int replayUsage(const char* why) {
 /** False on an unknown option or a missing value; throws std::exception on a bad number. */
 inline bool parseReplayFlag(const std::string& a, ReplayOptions* o) {
   if (a == "--odom-noise") o->odom_noise = true;
+  else if (a == "--overwrite") o->overwrite = true;
   else if (a == "--laser-only") o->laser_only = true;
   else if (a == "--noise-per-scan") o->noise_per_scan = true;
   else if (a == "--json") o->json = true;

@@ -36,6 +36,7 @@
 #include "splam_mm/core/laser/mines_log.h"
 #include "splam_mm/core/memory/sqlite_store.h"
 #include "replay_link_errors.h"
+#include "output_database.h"
 #include "replay_options.h"
 #include "replay_rpe_pairs.h"
 
@@ -308,9 +309,11 @@ int main(int argc, char** argv) {
   if (!s.ok()) return fail(s);
   prepareInput(&o, &in);
   if (!(s = writeNoisyLog(o, in)).ok()) return fail(s);
+  if (in.frames.empty()) return fail(Status(StatusCode::kNotFound, "the input has no laser frame: nothing to replay"));
   EngineConfig cfg;
   if (!splam_mm::tools::replayEngineConfig(o, &cfg)) return splam_mm::tools::replayUsage("--backend toro|exact");
-  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());
+  if (!(s = cfg.validate()).ok()) return fail(s);  // before the database is touched
+  if (!(s = splam_mm::tools::prepareOutputDatabase("splam_replay", o.db, o.overwrite)).ok()) return fail(s);
   std::shared_ptr<SqliteStore> store(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());
   if (!store) return fail(s);
   Engine engine(cfg, store);

@@ -7,7 +7,7 @@
 //   splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] [--width W --height H]
 //                  [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H]
 //                  [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only]
-//                  [--neighbor-map-nodes K] [--db OUT.db] [--json]
+//                  [--neighbor-map-nodes K] [--db OUT.db [--overwrite]] [--json]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
 // (default FeatureConfig's; 0 = features on the full image); --neighbor-map-nodes: icp/neighbor_map_nodes.
 #include <algorithm>
@@ -27,6 +27,7 @@
 #include "splam_mm/core/sim/simulator.h"
 #include "splam_mm/core/sim/world_loader.h"
 #include "splam_mm/core/vision/registration.h"
+#include "output_database.h"
 #include "sim_eval_stats.h"
 
 using namespace splam_mm::core;
@@ -49,6 +50,7 @@ struct Options {
   bool rebuild_wait = false;
   double pnp_error = RegistrationConfig().pnp_reprojection_error;
   bool laser_only = false, json = false;
+  bool overwrite = false;  // --overwrite: replace an existing splam_mm database at --db
 };
 
 bool parse(int argc, char** argv, Options* o) {
@@ -56,6 +58,7 @@ bool parse(int argc, char** argv, Options* o) {
     const std::string a = argv[i];
     if (a == "--laser-only") { o->laser_only = true; continue; }
     if (a == "--json") { o->json = true; continue; }
+    if (a == "--overwrite") { o->overwrite = true; continue; }
     if (a == "--rebuild-wait") { o->rebuild_wait = true; continue; }
     if (i + 1 >= argc) return false;
     const std::string v = argv[++i];
@@ -150,7 +153,7 @@ const char kUsage[] =
     "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
     "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H] [--min-inliers I] "
     "[--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--neighbor-map-nodes K] [--world FILE] "
-    "[--db OUT.db] [--out DIR] "
+    "[--db OUT.db [--overwrite]] [--out DIR] "
     "[--json]\n";
 
 /** The simulator, the long-term store and the engine of a run. */
@@ -177,7 +180,7 @@ EngineConfig engineConfig(const Options& o) {
   return cfg;
 }
 
-/** Loads the world, starts the simulator, opens a fresh store at o.db and the engine. */
+/** Loads the world, starts the simulator, opens a fresh store at o.db (output_database.h) and the engine. */
 Status setup(const Options& o, Pipeline* p) {
   Status s = sim::loadWorldFile(o.world, &p->world);
   if (s.ok() && !p->world.routes.count(o.route)) s = Status(StatusCode::kNotFound, "no route '" + o.route + "'");
@@ -187,9 +190,10 @@ Status setup(const Options& o, Pipeline* p) {
   sc.camera.height = o.height;
   sc.camera.pitch = o.pitch;
   if (s.ok()) s = p->simulator.init(p->world, sc);
-  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((o.db + suffix).c_str());
-  if (s.ok()) p->store.reset(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());
   p->cfg = engineConfig(o);
+  if (s.ok()) s = p->cfg.validate();  // everything checked before the database is touched
+  if (s.ok()) s = splam_mm::tools::prepareOutputDatabase("splam_sim_eval", o.db, o.overwrite, true);
+  if (s.ok()) p->store.reset(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());
   p->engine.reset(new Engine(p->cfg, p->store));
   if (s.ok()) s = p->engine->init(0.0);
   return s;

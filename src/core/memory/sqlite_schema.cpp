@@ -142,6 +142,21 @@ Status migrate(sqlite3* db, const std::string& path) {
   return Status::Ok();
 }
 
+Status probe(sqlite3* db, const std::string& path, int* version) {
+  Status s = readVersion(db, version);
+  if (!s.ok()) return Status(StatusCode::kCorrupt, "'" + path + "' is not a database");
+  bool any_table = false;
+  int app_id = 0;
+  if (!(s = hasTables(db, &any_table)).ok() || !(s = readApplicationId(db, &app_id)).ok()) {
+    return Status(StatusCode::kCorrupt, "'" + path + "' is not a database: " + s.message());
+  }
+  if (!any_table) return Status(StatusCode::kCorrupt, "'" + path + "' is an empty file or database, not splam_mm's");
+  if (app_id != kApplicationId) {
+    return Status(StatusCode::kCorrupt, "'" + path + "' is an SQLite database of another application, not splam_mm");
+  }
+  return Status::Ok();
+}
+
 }  // namespace sqlite
 }  // namespace core
 }  // namespace splam_mm

@@ -23,6 +23,9 @@ Status readVersion(sqlite3* db, int* version);
 /** Brings the database to kSchemaVersion (a new file: creates it). Refuses newer versions and
  *  SQLite files of other applications, without modifying them. */
 Status migrate(sqlite3* db, const std::string& path);
+/** Whether `db` is a splam_mm database: Ok with its version, kCorrupt (naming `path`) for an
+ *  SQLite file of another application, one without tables or not a database. Reads only. */
+Status probe(sqlite3* db, const std::string& path, int* version);
 /** Applies the single migration from `from_version` to from_version + 1 (exposed for tests). */
 Status applyMigration(sqlite3* db, int from_version);
 

@@ -97,6 +97,21 @@ std::unique_ptr<SqliteStore> SqliteStore::open(const std::string& path,
   return store;
 }
 
+Status SqliteStore::probe(const std::string& path, int* version) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return Status(StatusCode::kNotFound, "no file '" + path + "'");
+  if (!S_ISREG(st.st_mode)) return Status(StatusCode::kCorrupt, "'" + path + "' is not a regular file");
+  if (st.st_size == 0) return Status(StatusCode::kCorrupt, "'" + path + "' is an empty file, not splam_mm's");
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK) {
+    sqlite3_close_v2(db);
+    return Status(StatusCode::kCorrupt, "'" + path + "' cannot be read as a database");
+  }
+  const Status s = sqlite::probe(db, path, version);
+  sqlite3_close_v2(db);
+  return s;
+}
+
 SqliteStore::SqliteStore(sqlite3* db, std::string path)
     : db_(db), path_(std::move(path)), stmts_(new Statements(db)) {}
 

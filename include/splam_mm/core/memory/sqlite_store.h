@@ -46,6 +46,10 @@ class SqliteStore : public LongTermStore {
    *  for a path that cannot be opened or created. The file is never modified on failure. */
   static std::unique_ptr<SqliteStore> open(const std::string& path,
                                            const SqliteStoreOptions& options, Status* status);
+  /** What is at `path`, read only (nothing is created or changed): kNotFound when there is no
+   *  file, Ok (and its schema version) for a splam_mm database of any version, kCorrupt for
+   *  anything else (another application's database, an empty or non-database file). */
+  static Status probe(const std::string& path, int* version);
   ~SqliteStore() override;
   SqliteStore(const SqliteStore&) = delete;
   SqliteStore& operator=(const SqliteStore&) = delete;
