@@ -98,8 +98,10 @@ inline bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
     *err = "IMAGE_DIR is required";
     return false;
   }
-  if (o->stm_size < 0 || o->max_retrieved < 0 || o->time_limit < 0 || o->depth_scale <= 0) {
-    *err = "negative --stm-size/--max-retrieved/--time-limit or non-positive --depth-scale";
+  // As MemoryConfig::validate: S >= 1 (the new node's neighbours live there), M >= 0, T >= 0.
+  if (o->stm_size < 1 || o->max_retrieved < 0 || !(o->time_limit >= 0) || !(o->depth_scale > 0) ||
+      o->max_size < 0) {
+    *err = "--stm-size must be >= 1, --max-retrieved, --time-limit and --max-size >= 0, --depth-scale > 0";
     return false;
   }
   if (o->verify != "auto" && o->verify != "3d" && o->verify != "epipolar" && o->verify != "none") {

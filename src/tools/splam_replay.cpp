@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -186,6 +187,7 @@ struct RunStats {
   std::vector<double> times;          // ms per processed iteration
   size_t wm_max = 0, loops = 0, proximity = 0, correlative = 0, ambiguous = 0, rejected = 0, store_errors = 0;
   size_t refined = 0;
+  std::set<int> store_error_kinds;  // StatusCode values already explained
 };
 
 RunStats run(Engine* engine, const Input& in) {
@@ -205,7 +207,14 @@ RunStats run(Engine* engine, const Input& in) {
     r.correlative += st.correlative_links;
     r.ambiguous += st.ambiguous_proximity;
     r.rejected += st.rejected_links;
-    r.store_errors += !st.store_status.ok();
+    if (!st.store_status.ok()) {
+      ++r.store_errors;  // why: once per kind of error, the rest only counted
+      if (r.store_error_kinds.insert(static_cast<int>(st.store_status.code())).second) {
+        std::fprintf(stderr, "splam_replay: storing iteration %lld failed: %s (further %s errors only counted)\n",
+                     static_cast<long long>(st.iteration), st.store_status.toString().c_str(),
+                     statusCodeName(st.store_status.code()));
+      }
+    }
     r.refined += st.neighbor_refined;
   }
   if (tty) std::fprintf(stderr, "\n");

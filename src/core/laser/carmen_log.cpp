@@ -50,7 +50,9 @@ bool readRanges(Fields* f, int n, std::vector<float>* ranges) {
 bool readPose(Fields* f, Pose2D* p) {
   double x, y, t;
   if (!f->next(&x) || !f->next(&y) || !f->next(&t)) return false;
+  // 1e6 m: far beyond any indoor or outdoor log; 1e300 would overflow the odometry noise model.
   if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(t)) return false;
+  if (std::abs(x) > 1e6 || std::abs(y) > 1e6 || std::abs(t) > 1e6) return false;
   *p = Pose2D(x, y, t);
   return true;
 }
@@ -61,6 +63,14 @@ Status parseFlaser(Fields* f, int line, CarmenScan* s) {
   if (!readRanges(f, n, &s->ranges)) return lineError(line, "FLASER: expected " + std::to_string(n) + " ranges");
   if (!readPose(f, &s->pose) || !readPose(f, &s->odom)) return lineError(line, "FLASER: bad pose fields");
   if (!f->next(&s->stamp)) return lineError(line, "FLASER: missing timestamp");
+  if (!std::isfinite(s->stamp)) return lineError(line, "FLASER: timestamp is not finite");
+  // After the timestamp come the host name and the logger's timestamp: a number here means the
+  // line has more ranges than its count says (the rest would be read as poses).
+  double extra = 0.0;
+  if (f->next(&extra)) {
+    return lineError(line, "FLASER: more values than " + std::to_string(n) +
+                               " ranges + 6 pose fields + timestamp (a wrong reading count?)");
+  }
   const bool odd = (n % 2) == 1;
   s->angle_min = -M_PI / 2;
   s->angle_increment = M_PI / (odd ? std::max(1, n - 1) : n);
@@ -89,6 +99,7 @@ Status parseRobotLaser(Fields* f, int line, CarmenScan* s) {
     if (!f->next(&skip)) return lineError(line, "ROBOTLASER1: missing velocity fields");
   }
   if (!f->next(&s->stamp)) return lineError(line, "ROBOTLASER1: missing timestamp");
+  if (!std::isfinite(s->stamp)) return lineError(line, "ROBOTLASER1: timestamp is not finite");
   if (!std::isfinite(start) || !std::isfinite(res) || res <= 0.0) {
     return lineError(line, "ROBOTLASER1: bad angular resolution");
   }

@@ -171,3 +171,18 @@ TEST(CarmenLog, WrittenLogReadsBackToTheSameScans) {
   EXPECT_FALSE(writeCarmenLog("/nonexistent_dir/x.log", scans).ok());
   std::remove(path.c_str());
 }
+
+TEST(CarmenLog, AWrongReadingCountANonFiniteStampAndAbsurdPosesAreErrors) {
+  // 5 ranges but a count of 3: two ranges would be read as pose fields.
+  CarmenScan s;
+  Status st = parseCarmenLine("FLASER 3 1.0 2.0 3.0 4.0 5.0 1 2 0.5 1 2 0.5 12.5 host 12.6", 9, &s);
+  EXPECT_EQ(st.code(), StatusCode::kCorrupt);
+  EXPECT_NE(st.message().find("line 9"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("reading count"), std::string::npos) << st.message();
+  EXPECT_TRUE(parseCarmenLine("FLASER 5 1.0 2.0 3.0 4.0 5.0 1 2 0.5 1 2 0.5 12.5 host 12.6", 9, &s).ok());
+  EXPECT_EQ(parseCarmenLine("FLASER 3 1.0 2.0 3.0 1 2 0.5 1 2 0.5 nan host 12.6", 4, &s).code(), StatusCode::kCorrupt);
+  EXPECT_EQ(parseCarmenLine("FLASER 3 1.0 2.0 3.0 1 2 0.5 1 2 0.5 inf host 12.6", 4, &s).code(), StatusCode::kCorrupt);
+  EXPECT_EQ(parseCarmenLine("FLASER 3 1.0 2.0 3.0 1 2 0.5 1e300 2 0.5 12.5 host 12.6", 4, &s).code(), StatusCode::kCorrupt);
+  Pose2D odom;
+  EXPECT_EQ(parseCarmenOdom("ODOM 1e300 0 0 0 0 0 12.5 host 12.6", 3, &odom).code(), StatusCode::kCorrupt);
+}
