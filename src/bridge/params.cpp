@@ -1,5 +1,6 @@
 #include "splam_mm/bridge/params.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace splam_mm {
@@ -186,6 +187,18 @@ void readSlamNodeletParams(const ParamSource& nh, SlamNodeletParams* p) {
   readParam(nh, "subscribe_rgbd", &p->subscribe_rgbd);
   readParam(nh, "approx_sync", &p->approx_sync);
   readParam(nh, "rgbd_tolerance", &p->rgbd_tolerance);
+}
+
+core::Status validate(const SlamNodeletParams& p) {
+  auto bad = [](const std::string& name, const std::string& what) {
+    return core::Status(core::StatusCode::kInvalidArgument, "parameter ~" + name + " must be " + what);
+  };
+  if (!(std::isfinite(p.tf_rate) && p.tf_rate > 0.0)) return bad("tf_rate", "a finite number > 0 (Hz)");
+  if (!(std::isfinite(p.tf_tolerance) && p.tf_tolerance >= 0.0)) return bad("tf_tolerance", "a finite number >= 0 (s)");
+  if (!(std::isfinite(p.rgbd_tolerance) && p.rgbd_tolerance >= 0.0)) return bad("rgbd_tolerance", "a finite number >= 0 (s)");
+  if (p.map_frame.empty() || p.odom_frame.empty() || p.base_frame.empty()) return bad("map_frame, odom_frame and base_frame", "non-empty");
+  if (p.database_path.empty()) return bad("database_path", "a file path");
+  return core::Status::Ok();
 }
 
 core::Status readMapOutputParams(const ParamSource& nh, MapOutputParams* p) {

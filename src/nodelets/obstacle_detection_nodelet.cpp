@@ -38,7 +38,8 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
     bridge::ObstacleDetectionNodeletParams p;
     bridge::readObstacleDetectionNodeletParams(params, &p);
     base_frame_ = p.base_frame;
-    const core::Status s = bridge::readGroundSegmentationConfig(params, &config_);
+    core::Status s = bridge::readGroundSegmentationConfig(params, &config_);
+    if (s.ok() && !params.errors().empty()) s = core::Status(core::StatusCode::kInvalidArgument, params.errors());
     if (!s.ok()) {
       NODELET_ERROR("splam_mm/ObstacleDetection: %s; the nodelet stays idle", s.message().c_str());
       return;

@@ -57,7 +57,9 @@ void SlamNodelet::onInit() {
   rgbd_tolerance_ = p.rgbd_tolerance;
   config_.use_vision = subscribe_rgbd_;  // vision/enabled may still turn it off
   config_.use_laser = subscribe_scan_;
-  const core::Status s = bridge::readEngineConfig(params, &config_);
+  core::Status s = bridge::readEngineConfig(params, &config_);
+  if (s.ok()) s = bridge::validate(p);
+  if (s.ok() && !params.errors().empty()) s = core::Status(core::StatusCode::kInvalidArgument, params.errors());
   if (!s.ok()) {
     NODELET_ERROR("splam_mm/Slam: %s; the nodelet stays idle", s.message().c_str());
     return;

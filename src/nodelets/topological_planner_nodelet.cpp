@@ -65,7 +65,8 @@ void TopologicalPlannerNodelet::onInit() {
   set_goal_timeout_ = p.set_goal_timeout;
   use_move_base_ = p.use_move_base;
   update_period_ = p.update_period;
-  const core::Status s = bridge::readTopologicalConfig(params, &planner_config_, &follower_config_);
+  core::Status s = bridge::readTopologicalConfig(params, &planner_config_, &follower_config_);
+  if (s.ok() && !params.errors().empty()) s = core::Status(core::StatusCode::kInvalidArgument, params.errors());
   if (!s.ok()) {
     NODELET_ERROR("splam_mm/TopologicalPlanner: %s; the nodelet stays idle", s.message().c_str());
     return;

@@ -140,6 +140,38 @@ TEST(RosApiDoc, EveryReaderParameterIsDocumentedWithTheConfigDefault) {
   std::cout << "checked " << checked << " defaults of " << readings.size() << " parameter reads" << std::endl;
 }
 
+// Not a doc check, but it needs a master too: a parameter of the wrong type is named, never
+// silently replaced by its default (nh.param alone returns the default).
+TEST(RosParamSource, WrongTypesAreNamedAndRangesRefused) {
+  ros::NodeHandle pnh("~wrong_types");
+  pnh.setParam("memory/stm_size", 2.5);          // an int parameter given a number
+  pnh.setParam("memory/time_limit", std::string("abc"));
+  pnh.setParam("memory/max_retrieved", 3);       // right type: read
+  pnh.setParam("proximity/radius", 5);           // an int where a double is read: accepted as 5.0
+  const RosParamSource src(pnh);
+  core::EngineConfig c;
+  EXPECT_TRUE(readEngineConfig(src, &c).ok());  // the values it could read are valid
+  EXPECT_EQ(c.memory.stm_size, core::MemoryConfig().stm_size);  // kept, and reported below
+  EXPECT_EQ(c.memory.max_retrieved, 3);
+  EXPECT_DOUBLE_EQ(c.proximity.radius, 5.0);
+  const std::string e = src.errors();
+  EXPECT_NE(e.find("~memory/stm_size has the wrong type (expected an int)"), std::string::npos) << e;
+  EXPECT_NE(e.find("~memory/time_limit has the wrong type (expected a number)"), std::string::npos) << e;
+  EXPECT_EQ(e.find("max_retrieved"), std::string::npos) << e;
+  EXPECT_EQ(e.find("proximity/radius"), std::string::npos) << e;
+
+  SlamNodeletParams p;
+  EXPECT_TRUE(validate(p).ok());
+  p.tf_rate = -5.0;
+  EXPECT_NE(validate(p).message().find("~tf_rate"), std::string::npos);
+  p = SlamNodeletParams();
+  p.tf_tolerance = std::nan("");
+  EXPECT_NE(validate(p).message().find("~tf_tolerance"), std::string::npos);
+  pnh.setParam("memory/time_limit", std::nan(""));
+  core::EngineConfig nan_config;
+  EXPECT_FALSE(readEngineConfig(RosParamSource(pnh), &nan_config).ok());  // validate(): T finite >= 0
+}
+
 TEST(RosApiDoc, ValuesCompareAsNumbersOrText) {  // the comparison the check above relies on
   EXPECT_TRUE(sameValue("0.3", "0.3000000000"));
   EXPECT_TRUE(sameValue("20", "20"));

@@ -23,20 +23,48 @@ class ParamSource {
   virtual void read(const std::string& name, std::vector<std::string>* value) const = 0;
 };
 
-/** The parameters of a node handle (a nodelet's private one). */
+/** The parameters of a node handle (a nodelet's private one). A parameter that is set but of
+ *  another type (a string for a number, 2.5 for an int, ...) keeps the default and is recorded:
+ *  errors() names each one, so that the nodelet refuses to start instead of silently running on
+ *  the default (nh.param alone returns the default for a wrong type). */
 class RosParamSource : public ParamSource {
  public:
   explicit RosParamSource(const ros::NodeHandle& nh) : nh_(nh) {}
-  void read(const std::string& name, bool* value) const override { nh_.param(name, *value, *value); }
-  void read(const std::string& name, int* value) const override { nh_.param(name, *value, *value); }
-  void read(const std::string& name, double* value) const override { nh_.param(name, *value, *value); }
-  void read(const std::string& name, std::string* value) const override { nh_.param(name, *value, *value); }
+  void read(const std::string& name, bool* value) const override { get(name, value, "a bool"); }
+  void read(const std::string& name, int* value) const override { get(name, value, "an int"); }
+  void read(const std::string& name, double* value) const override { get(name, value, "a number"); }
+  void read(const std::string& name, std::string* value) const override { get(name, value, "a string"); }
   void read(const std::string& name, std::vector<std::string>* value) const override {
-    nh_.param(name, *value, *value);
+    get(name, value, "a list of strings");
+  }
+  /** "~a (wrong type: expected a number); ~b (...)" for each parameter of a wrong type; empty if none. */
+  std::string errors() const {
+    std::string out;
+    for (const std::string& e : errors_) out += (out.empty() ? "" : "; ") + e;
+    return out;
   }
 
  private:
+  // roscpp converts on its own (2.5 to an int parameter becomes 3): the stored type is checked first.
+  static bool typeFits(const XmlRpc::XmlRpcValue& v, const bool*) { return v.getType() == XmlRpc::XmlRpcValue::TypeBoolean; }
+  static bool typeFits(const XmlRpc::XmlRpcValue& v, const int*) { return v.getType() == XmlRpc::XmlRpcValue::TypeInt; }
+  static bool typeFits(const XmlRpc::XmlRpcValue& v, const double*) {
+    return v.getType() == XmlRpc::XmlRpcValue::TypeDouble || v.getType() == XmlRpc::XmlRpcValue::TypeInt;
+  }
+  static bool typeFits(const XmlRpc::XmlRpcValue& v, const std::string*) { return v.getType() == XmlRpc::XmlRpcValue::TypeString; }
+  static bool typeFits(const XmlRpc::XmlRpcValue& v, const std::vector<std::string>*) {
+    return v.getType() == XmlRpc::XmlRpcValue::TypeArray;  // the elements: getParam below
+  }
+  template <typename T>
+  void get(const std::string& name, T* value, const char* expected) const {
+    XmlRpc::XmlRpcValue raw;
+    if (!nh_.getParam(name, raw)) return;  // not set: the default stays
+    T v{};
+    if (typeFits(raw, value) && nh_.getParam(name, v)) *value = v;
+    else errors_.push_back("~" + name + " has the wrong type (expected " + expected + ")");
+  }
   const ros::NodeHandle& nh_;
+  mutable std::vector<std::string> errors_;
 };
 
 /** Sees every parameter read through readParam: its name (relative to the node handle) and the

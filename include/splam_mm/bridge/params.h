@@ -39,6 +39,9 @@ struct SlamNodeletParams {
   double rgbd_tolerance = 0.2;  // s, an RGB-D frame joins a scan this close in time
 };
 void readSlamNodeletParams(const ParamSource& source, SlamNodeletParams* params);
+/** tf_rate finite and > 0 (Hz), tf_tolerance and rgbd_tolerance finite and >= 0 (s), frames and
+ *  database_path not empty: kInvalidArgument naming the parameter otherwise. */
+core::Status validate(const SlamNodeletParams& params);
 
 /** The Slam nodelet's 3D outputs: cloud_map, octomap_occupied, save_octomap. */
 struct MapOutputParams {
