@@ -2,6 +2,10 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <stdexcept>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -38,16 +42,20 @@ struct ReplayOptions {
    *  with --carmen). */
   int carmen_profile = -1;
   uint32_t seed = 1;
-  double time_limit = 0.2, period = -1, max_link_chi2 = -1, close_radius = -1, proximity_ratio = -1;
-  double proximity_icp_distance = -1, proximity_max_translation = -1;
-  int correlative_mode = -1, neighbor_map_nodes = -1;
-  int global_optimize_max_nodes = -1, optimizer_iterations = -1, toro_refine = -1, worst_links = 0, rpe_pairs = -1;
-  int toro_iterations = -1, toro_first_iteration = -1;
-  double toro_refine_rate = -1.0;
+  double time_limit = 0.2;
+  /** Engine parameters given on the command line: unset keeps the EngineConfig default; a given
+   *  value always reaches the config, whose validate() refuses it when out of range. */
+  std::optional<double> period, max_link_chi2, close_radius, proximity_ratio;
+  std::optional<double> proximity_icp_distance, proximity_max_translation;
+  std::optional<int> correlative_mode, neighbor_map_nodes;
+  std::optional<int> global_optimize_max_nodes, optimizer_iterations, toro_refine;
+  int worst_links = 0, rpe_pairs = -1;
+  std::optional<int> toro_iterations, toro_first_iteration;
+  std::optional<double> toro_refine_rate;
   std::string toro_init;
-  double correlative_window = -1, correlative_rotation = -1, proximity_info_scale = -1, icp_info_scale = -1;
-  double verify_constraint = -1;
-  double neighbor_translation_sigma = -1, neighbor_rotation_sigma = -1;
+  std::optional<double> correlative_window, correlative_rotation, proximity_info_scale, icp_info_scale;
+  std::optional<double> verify_constraint;
+  std::optional<double> neighbor_translation_sigma, neighbor_rotation_sigma;
   std::string backend;
   size_t max_frames = 0;
 };
@@ -75,6 +83,16 @@ inline int replayUsage(const char* why) {
   if (why) std::fprintf(stderr, "splam_replay: %s\n", why);
   std::fputs(kReplayUsage, stderr);
   return 2;
+}
+
+/** A seed in [0, 2^32 - 1]; throws std::invalid_argument otherwise (std::stoul wrapped -1). */
+inline uint32_t parseSeed(const std::string& v) {
+  size_t used = 0;
+  const long long x = std::stoll(v, &used);
+  if (used != v.size() || x < 0 || x > static_cast<long long>(std::numeric_limits<uint32_t>::max())) {
+    throw std::invalid_argument("--seed must be an integer in [0, 4294967295]");
+  }
+  return static_cast<uint32_t>(x);
 }
 
 /** False on an unknown option or a missing value; throws std::exception on a bad number. */
@@ -110,7 +128,7 @@ inline bool parseReplayValue(const std::string& a, const std::string& v, ReplayO
   else if (a == "--grid") o->grid = v;
   else if (a == "--write-noisy-log") o->noisy_log = v;
   else if (a == "--backend") o->backend = v;
-  else if (a == "--seed") o->seed = static_cast<uint32_t>(std::stoul(v));
+  else if (a == "--seed") o->seed = parseSeed(v);
   else if (a == "--max-frames") o->max_frames = std::stoul(v);
   else if (a == "--correlative") o->correlative_mode = std::stoi(v);
   else if (a == "--neighbor-map-nodes") o->neighbor_map_nodes = std::stoi(v);
@@ -211,16 +229,24 @@ inline core::OdometryNoiseModel replayNoiseModel(const ReplayOptions& o) {
   return m;
 }
 
-/** The engine configuration of the options (laser only: these formats carry no images). */
-inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) {
+/** Copies a given option into the config field (an unset one keeps the field's default). */
+template <typename T, typename F>
+inline void applyGiven(const std::optional<T>& given, F* field) {
+  if (given) *field = static_cast<F>(*given);
+}
+
+/** The engine configuration of the options (laser only: these formats carry no images). Errors:
+ *  an unknown --backend or --toro-init value (kInvalidArgument naming its choices); the ranges are
+ *  the config's validate()'s. */
+inline core::Status replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) {
   cfg->memory.time_limit = o.time_limit;
-  if (o.period >= 0) cfg->acquisition_period = o.period;
-  if (o.max_link_chi2 >= 0) cfg->optimizer.max_link_chi2 = o.max_link_chi2;
+  applyGiven(o.period, &cfg->acquisition_period);
+  applyGiven(o.max_link_chi2, &cfg->optimizer.max_link_chi2);
   cfg->fuse_odometry_with_icp = o.odom_fusion;
-  if (o.icp_info_scale > 0) cfg->icp.information_scale = o.icp_info_scale;
-  if (o.neighbor_map_nodes >= 0) cfg->neighbor_map_nodes = o.neighbor_map_nodes;
-  if (o.neighbor_translation_sigma >= 0) cfg->neighbor_translation_sigma = o.neighbor_translation_sigma;
-  if (o.neighbor_rotation_sigma >= 0) cfg->neighbor_rotation_sigma = o.neighbor_rotation_sigma;
+  applyGiven(o.icp_info_scale, &cfg->icp.information_scale);
+  applyGiven(o.neighbor_map_nodes, &cfg->neighbor_map_nodes);
+  applyGiven(o.neighbor_translation_sigma, &cfg->neighbor_translation_sigma);
+  applyGiven(o.neighbor_rotation_sigma, &cfg->neighbor_rotation_sigma);
   core::ProximityConfig& p = cfg->proximity;
   p.icp = cfg->icp;
   if (o.carmen_profile == 1 || (o.carmen_profile < 0 && !o.carmen.empty())) {
@@ -230,27 +256,32 @@ inline bool replayEngineConfig(const ReplayOptions& o, core::EngineConfig* cfg) 
     p.icp.max_translation = 2.5;
     p.icp.information_scale = 0.3;  // mean chi2 of the proximity links 4-11 instead of 13-63 (git history of README.md)
   }
-  if (o.close_radius > 0) p.close_radius = o.close_radius;
-  if (o.proximity_ratio >= 0) p.icp.correspondence_ratio = o.proximity_ratio;
-  if (o.proximity_icp_distance > 0) p.icp.initial_correspondence_distance = o.proximity_icp_distance;
-  if (o.proximity_max_translation >= 0) p.icp.max_translation = o.proximity_max_translation;
-  if (o.proximity_info_scale > 0) p.icp.information_scale = o.proximity_info_scale;
-  if (o.correlative_mode >= 0) p.correlative.mode = o.correlative_mode;
-  if (o.correlative_window >= 0) p.correlative.window_translation = o.correlative_window;
-  if (o.correlative_rotation >= 0) p.correlative.window_rotation = o.correlative_rotation;
-  if (o.verify_constraint >= 0) p.verify_max_translation_constraint = o.verify_constraint;
+  applyGiven(o.close_radius, &p.close_radius);
+  applyGiven(o.proximity_ratio, &p.icp.correspondence_ratio);
+  applyGiven(o.proximity_icp_distance, &p.icp.initial_correspondence_distance);
+  applyGiven(o.proximity_max_translation, &p.icp.max_translation);
+  applyGiven(o.proximity_info_scale, &p.icp.information_scale);
+  applyGiven(o.correlative_mode, &p.correlative.mode);
+  applyGiven(o.correlative_window, &p.correlative.window_translation);
+  applyGiven(o.correlative_rotation, &p.correlative.window_rotation);
+  applyGiven(o.verify_constraint, &p.verify_max_translation_constraint);
   if (o.odom_noise && o.odom_model != 0) setOdometryModel(replayNoiseModel(o), o.odom_model, cfg, o.odom_step_ratio);
-  if (!o.backend.empty() && !core::parseBackend(o.backend, &cfg->optimizer.backend)) return false;
-  if (o.global_optimize_max_nodes >= 0) cfg->global_map.optimize_max_nodes = o.global_optimize_max_nodes;
-  if (o.optimizer_iterations > 0) cfg->optimizer.iterations = o.optimizer_iterations;
-  if (o.toro_refine >= 0) cfg->optimizer.toro_refine_iterations = o.toro_refine;
-  if (o.toro_iterations >= 0) cfg->optimizer.toro_iterations = o.toro_iterations;
-  if (o.toro_first_iteration > 0) cfg->optimizer.toro_first_iteration = o.toro_first_iteration;
-  if (o.toro_refine_rate > 0) cfg->optimizer.toro_refine_rate = o.toro_refine_rate;
-  if (!o.toro_init.empty() && !core::parseTreeInitialization(o.toro_init, &cfg->optimizer.toro_init)) return false;
+  if (!o.backend.empty() && !core::parseBackend(o.backend, &cfg->optimizer.backend)) {
+    return core::Status(core::StatusCode::kInvalidArgument, "--backend must be toro or exact (got '" + o.backend + "')");
+  }
+  applyGiven(o.global_optimize_max_nodes, &cfg->global_map.optimize_max_nodes);
+  applyGiven(o.optimizer_iterations, &cfg->optimizer.iterations);
+  applyGiven(o.toro_refine, &cfg->optimizer.toro_refine_iterations);
+  applyGiven(o.toro_iterations, &cfg->optimizer.toro_iterations);
+  applyGiven(o.toro_first_iteration, &cfg->optimizer.toro_first_iteration);
+  applyGiven(o.toro_refine_rate, &cfg->optimizer.toro_refine_rate);
+  if (!o.toro_init.empty() && !core::parseTreeInitialization(o.toro_init, &cfg->optimizer.toro_init)) {
+    return core::Status(core::StatusCode::kInvalidArgument,
+                        "--toro-init must be given, tree, chordal_rotations or chordal (got '" + o.toro_init + "')");
+  }
   if (o.toro_principal_clamp >= 0) cfg->optimizer.toro_principal_clamp = o.toro_principal_clamp == 1;
   cfg->use_vision = false;
-  return true;
+  return core::Status::Ok();
 }
 
 }  // namespace tools

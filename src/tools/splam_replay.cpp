@@ -157,7 +157,7 @@ void prepareInput(Options* o, Input* in) {
   if (in->odom_before.size() > in->frames.size()) in->odom_before.resize(in->frames.size());
   size_t repeated = 0;  // some logs print stamps with too few digits: they never increase
   for (size_t i = 1; i < in->frames.size(); ++i) repeated += in->frames[i].stamp <= in->frames[i - 1].stamp;
-  if (o->period < 0 && repeated * 2 > in->frames.size()) {
+  if (!o->period && repeated * 2 > in->frames.size()) {
     std::fprintf(stderr, "splam_replay: %zu of %zu stamps do not increase; every frame is processed "
                          "(acquisition period 0)\n", repeated, in->frames.size());
     o->period = 0.0;
@@ -309,8 +309,8 @@ int main(int argc, char** argv) {
     if (!splam_mm::tools::parseReplayOptions(argc, argv, &o)) {
       return splam_mm::tools::replayUsage("give exactly one of --bag, --carmen, --mines (and known options)");
     }
-  } catch (const std::exception&) {
-    return splam_mm::tools::replayUsage("bad number in the options");
+  } catch (const std::exception& e) {
+    return splam_mm::tools::replayUsage((std::string("bad number in the options: ") + e.what()).c_str());
   }
   if (!o.noisy_log.empty() && o.carmen.empty()) return splam_mm::tools::replayUsage("--write-noisy-log needs --carmen");
   Input in;
@@ -320,7 +320,7 @@ int main(int argc, char** argv) {
   if (!(s = writeNoisyLog(o, in)).ok()) return fail(s);
   if (in.frames.empty()) return fail(Status(StatusCode::kNotFound, "the input has no laser frame: nothing to replay"));
   EngineConfig cfg;
-  if (!splam_mm::tools::replayEngineConfig(o, &cfg)) return splam_mm::tools::replayUsage("--backend toro|exact");
+  if (!(s = splam_mm::tools::replayEngineConfig(o, &cfg)).ok()) return splam_mm::tools::replayUsage(s.message().c_str());
   if (!(s = cfg.validate()).ok()) return fail(s);  // before the database is touched
   if (!(s = splam_mm::tools::prepareOutputDatabase("splam_replay", o.db, o.overwrite)).ok()) return fail(s);
   std::shared_ptr<SqliteStore> store(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());

@@ -1,5 +1,7 @@
 #include "splam_mm/core/optimization/graph_optimizer.h"
 
+#include <cmath>
+
 #include <algorithm>
 #include <chrono>
 #include <deque>
@@ -52,14 +54,24 @@ OptimizerConfig warmStartToroConfig() {
 
 Status OptimizerConfig::validate() const {
   auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, m); };
-  if (toro_refine_iterations < 0) return bad("optimizer/toro_refine_iterations must be >= 0");
-  if (iterations < 1) return bad("optimizer/iterations must be >= 1");
-  if (toro_iterations < 0) return bad("optimizer/toro_iterations must be >= 0");
+  // Iteration counts are capped: 2e9 refinement passes ran away (> 60 s on 40 nodes) instead of
+  // being refused.
+  constexpr int kMaxIterations = 100000;
+  if (toro_refine_iterations < 0 || toro_refine_iterations > kMaxIterations) {
+    return bad("optimizer/toro_refine_iterations must be in [0, 100000]");
+  }
+  if (iterations < 1 || iterations > kMaxIterations) return bad("optimizer/iterations must be in [1, 100000]");
+  if (toro_iterations < 0 || toro_iterations > kMaxIterations) {
+    return bad("optimizer/toro_iterations must be in [0, 100000]");
+  }
   if (backend == OptimizerBackend::kToro && toro_iterations + toro_refine_iterations < 1) {
     return bad("optimizer/toro_iterations + optimizer/toro_refine_iterations must be >= 1");
   }
   if (toro_first_iteration < 1) return bad("optimizer/toro_first_iteration must be >= 1");
-  if (!(toro_refine_rate > 0.0)) return bad("optimizer/toro_refine_rate must be > 0");
+  if (!(toro_refine_rate > 0.0 && std::isfinite(toro_refine_rate))) {
+    return bad("optimizer/toro_refine_rate must be finite and > 0");
+  }
+  if (!std::isfinite(max_link_chi2)) return bad("optimizer/max_link_chi2 must be finite (0 disables)");
   if (!(epsilon >= 0.0)) return bad("optimizer/epsilon must be >= 0");
   if (!(max_link_chi2 >= 0.0)) return bad("optimizer/max_link_chi2 must be >= 0 (0 disables)");
   if (!(rejection_fraction > 0.0 && rejection_fraction <= 1.0)) {

@@ -80,3 +80,43 @@ TEST(NoisyFrameOdometry, PerScanIgnoresTheMessagesBetweenFrames) {
 }  // namespace
 }  // namespace tools
 }  // namespace splam_mm
+
+namespace splam_mm {
+namespace tools {
+namespace {
+
+TEST(ReplayOptions, GivenValuesAlwaysReachTheConfigWhichRefusesBadOnes) {
+  ReplayOptions o;
+  o.bag = "x.bag";
+  core::EngineConfig unset;
+  ASSERT_TRUE(replayEngineConfig(o, &unset).ok());
+  EXPECT_DOUBLE_EQ(unset.acquisition_period, core::EngineConfig().acquisition_period);  // not given
+  EXPECT_EQ(unset.neighbor_map_nodes, core::EngineConfig().neighbor_map_nodes);
+  EXPECT_TRUE(unset.validate().ok());
+  // Values that the -1 sentinels used to turn silently into defaults.
+  const auto bad = [](ReplayOptions x) {
+    core::EngineConfig c;
+    return !replayEngineConfig(x, &c).ok() || !c.validate().ok();
+  };
+  ReplayOptions a = o; a.close_radius = -1.0; EXPECT_TRUE(bad(a));
+  ReplayOptions b = o; b.period = std::nan(""); EXPECT_TRUE(bad(b));
+  ReplayOptions c = o; c.icp_info_scale = std::nan(""); EXPECT_TRUE(bad(c));
+  ReplayOptions d = o; d.toro_refine_rate = INFINITY; EXPECT_TRUE(bad(d));
+  ReplayOptions e = o; e.toro_refine = 2000000000; EXPECT_TRUE(bad(e));
+  ReplayOptions f = o; f.correlative_mode = -3; EXPECT_TRUE(bad(f));
+  ReplayOptions g = o; g.toro_init = "foo"; EXPECT_TRUE(bad(g));
+  ReplayOptions h = o; h.period = 0.0; h.neighbor_map_nodes = 0;  // valid values, also the zeros
+  core::EngineConfig ch;
+  ASSERT_TRUE(replayEngineConfig(h, &ch).ok());
+  EXPECT_TRUE(ch.validate().ok());
+  EXPECT_DOUBLE_EQ(ch.acquisition_period, 0.0);
+  EXPECT_EQ(ch.neighbor_map_nodes, 0);
+  EXPECT_THROW(parseSeed("-1"), std::invalid_argument);
+  EXPECT_THROW(parseSeed("4294967296"), std::invalid_argument);
+  EXPECT_THROW(parseSeed("3x"), std::invalid_argument);
+  EXPECT_EQ(parseSeed("4294967295"), 4294967295u);
+}
+
+}  // namespace
+}  // namespace tools
+}  // namespace splam_mm
