@@ -216,6 +216,7 @@ install(TARGETS ${SPLAM_PROGRAMS} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTI
 # and demo work on the checkout and are not installed.
 catkin_install_python(PROGRAMS scripts/teleop scripts/patrol_eval scripts/splam_job scripts/report
   scripts/sim_topview scripts/sim_lcd_sequence scripts/make_office_world scripts/rpe_seed_split
+  scripts/make_scan_bag
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/splam_workspace.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
