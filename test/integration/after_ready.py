@@ -7,7 +7,8 @@ waits until each NAME (a resolved topic or service, e.g. /get_map) is published 
 master, then execs the rest of the command line (the node's own command). Used by
 sim_load_order.test to load the Simulator nodelet into its manager after every other nodelet, the
 order in which an onInit that waits for ROS time (the Simulator's /clock) deadlocks the manager's
-loader. After 60 s (wall) it goes on anyway, printing what was missing.
+loader. After 30 s (wall) it goes on anyway, printing what was missing (the test's own, longer
+timeouts then report what did not work).
 """
 import os
 import sys
@@ -30,7 +31,7 @@ def main(argv):
     names = [n if n.startswith("/") else "/" + n for n in argv[1:split]]
     command = argv[split + 1:]
     master = rosgraph.Master("/after_ready")
-    end = time.time() + 60.0
+    end = time.time() + 30.0
     missing = names
     while time.time() < end:
         try:
@@ -41,7 +42,7 @@ def main(argv):
             break
         time.sleep(0.2)
     if missing:
-        sys.stderr.write("after_ready.py: still missing after 60 s: %s; starting anyway\n" % " ".join(missing))
+        sys.stderr.write("after_ready.py: still missing after 30 s: %s; starting anyway\n" % " ".join(missing))
     else:
         sys.stdout.write("after_ready.py: %s up; starting %s\n" % (" ".join(names), command[0]))
     sys.stdout.flush()
