@@ -27,6 +27,7 @@
 #include "cli_usage.h"
 #include "splam_mm/core/memory/memory.h"
 #include "splam_mm/core/memory/sqlite_store.h"
+#include "output_database.h"
 
 using namespace splam_mm::core;
 using Clock = std::chrono::steady_clock;
@@ -140,7 +141,12 @@ void removeDb(const std::string& path) {
 }
 
 std::shared_ptr<SqliteStore> openStore(const std::string& path) {
-  Status s;
+  // Replaces a splam_mm database left by an earlier run; anything else at the path is refused.
+  Status s = splam_mm::tools::prepareOutputDatabase("splam_bench_memory", path, true);
+  if (!s.ok()) {
+    std::fprintf(stderr, "%s\n", s.toString().c_str());
+    return nullptr;
+  }
   std::shared_ptr<SqliteStore> store(SqliteStore::open(path, {}, &s).release());
   if (!store) std::fprintf(stderr, "cannot open %s: %s\n", path.c_str(), s.toString().c_str());
   return store;
@@ -151,7 +157,6 @@ std::shared_ptr<SqliteStore> openStore(const std::string& path) {
 namespace {
 
 int growth(const Options& o, std::mt19937& rng) {
-  removeDb(o.db);
   auto store = openStore(o.db);
   if (!store) return 1;
   MemoryConfig cfg;  // the paper's defaults: S = 20, T = 0.2 s, M = 2
@@ -259,7 +264,6 @@ int growth(const Options& o, std::mt19937& rng) {
 
 int graphRead(const Options& o, std::mt19937& rng) {
   const std::string path = o.db + ".graph";
-  removeDb(path);
   auto store = openStore(path);
   if (!store) return 1;
   const int64_t kNodes = 24002, kLinks = 113368;
@@ -342,6 +346,7 @@ int main(int argc, char** argv) {
   std::printf("== growth to %lld nodes, T = 0.2 s, modelled cost %.2e s per WM node\n",
               static_cast<long long>(o.nodes), o.cost_per_wm_node);
   const int rc = growth(o, rng);
-  if (!o.keep) removeDb(o.db);
+  int version = 0;  // only what this run wrote: a refused file at --db is not a splam_mm database
+  if (!o.keep && SqliteStore::probe(o.db, &version).ok()) removeDb(o.db);
   return rc;
 }
