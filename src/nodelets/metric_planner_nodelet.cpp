@@ -72,7 +72,7 @@ void MetricPlannerNodelet::onInit() {
     feedback_period_ = 0.2;
   }
   core::Status s = bridge::readMetricConfig(params, &config_, &local_config_);
-  if (s.ok() && !params.errors().empty()) s = core::Status(core::StatusCode::kInvalidArgument, params.errors());
+  if (s.ok()) s = params.status();
   if (s.ok()) s = local_.init(local_config_);
   if (s.ok()) {
     controller_ = core::MetricController(config_);

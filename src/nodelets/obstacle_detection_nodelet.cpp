@@ -39,7 +39,7 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
     bridge::readObstacleDetectionNodeletParams(params, &p);
     base_frame_ = p.base_frame;
     core::Status s = bridge::readGroundSegmentationConfig(params, &config_);
-    if (s.ok() && !params.errors().empty()) s = core::Status(core::StatusCode::kInvalidArgument, params.errors());
+    if (s.ok()) s = params.status();
     if (!s.ok()) {
       NODELET_ERROR("splam_mm/ObstacleDetection: %s; the nodelet stays idle", s.message().c_str());
       return;

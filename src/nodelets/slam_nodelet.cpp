@@ -59,7 +59,7 @@ void SlamNodelet::onInit() {
   config_.use_laser = subscribe_scan_;
   core::Status s = bridge::readEngineConfig(params, &config_);
   if (s.ok()) s = bridge::validate(p);
-  if (s.ok() && !params.errors().empty()) s = core::Status(core::StatusCode::kInvalidArgument, params.errors());
+  if (s.ok()) s = params.status();
   if (!s.ok()) {
     NODELET_ERROR("splam_mm/Slam: %s; the nodelet stays idle", s.message().c_str());
     return;

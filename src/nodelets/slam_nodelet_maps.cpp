@@ -31,7 +31,7 @@ core::Status SlamMapOutputs::readParams(const ros::NodeHandle& pnh) {
   bridge::MapOutputParams p;
   const bridge::RosParamSource source(pnh);
   core::Status s = bridge::readMapOutputParams(source, &p);
-  if (s.ok() && !source.errors().empty()) s = core::Status(core::StatusCode::kInvalidArgument, source.errors());
+  if (s.ok()) s = source.status();
   period_ = p.map_3d_period;
   default_path_ = p.octomap_path;
   config_ = p.cloud;

@@ -66,7 +66,7 @@ void TopologicalPlannerNodelet::onInit() {
   use_move_base_ = p.use_move_base;
   update_period_ = p.update_period;
   core::Status s = bridge::readTopologicalConfig(params, &planner_config_, &follower_config_);
-  if (s.ok() && !params.errors().empty()) s = core::Status(core::StatusCode::kInvalidArgument, params.errors());
+  if (s.ok()) s = params.status();
   if (!s.ok()) {
     NODELET_ERROR("splam_mm/TopologicalPlanner: %s; the nodelet stays idle", s.message().c_str());
     return;

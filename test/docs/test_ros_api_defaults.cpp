@@ -154,7 +154,8 @@ TEST(RosParamSource, WrongTypesAreNamedAndRangesRefused) {
   EXPECT_EQ(c.memory.stm_size, core::MemoryConfig().stm_size);  // kept, and reported below
   EXPECT_EQ(c.memory.max_retrieved, 3);
   EXPECT_DOUBLE_EQ(c.proximity.radius, 5.0);
-  const std::string e = src.errors();
+  const std::string e = src.status().message();
+  EXPECT_EQ(src.status().code(), core::StatusCode::kInvalidArgument);
   EXPECT_NE(e.find("~memory/stm_size has the wrong type (expected an int)"), std::string::npos) << e;
   EXPECT_NE(e.find("~memory/time_limit has the wrong type (expected a number)"), std::string::npos) << e;
   EXPECT_EQ(e.find("max_retrieved"), std::string::npos) << e;

@@ -9,6 +9,8 @@
 
 #include <ros/node_handle.h>
 
+#include "splam_mm/core/common/status.h"
+
 namespace splam_mm {
 namespace bridge {
 
@@ -25,7 +27,7 @@ class ParamSource {
 
 /** The parameters of a node handle (a nodelet's private one). A parameter that is set but of
  *  another type (a string for a number, 2.5 for an int, ...) keeps the default and is recorded:
- *  errors() names each one, so that the nodelet refuses to start instead of silently running on
+ *  status() names each one, so that the nodelet refuses to start instead of silently running on
  *  the default (nh.param alone returns the default for a wrong type). */
 class RosParamSource : public ParamSource {
  public:
@@ -37,11 +39,13 @@ class RosParamSource : public ParamSource {
   void read(const std::string& name, std::vector<std::string>* value) const override {
     get(name, value, "a list of strings");
   }
-  /** "~a (wrong type: expected a number); ~b (...)" for each parameter of a wrong type; empty if none. */
-  std::string errors() const {
+  /** Ok, or kInvalidArgument naming each parameter of a wrong type: "~a has the wrong type
+   *  (expected a number); ~b ...". */
+  core::Status status() const {
+    if (errors_.empty()) return core::Status::Ok();
     std::string out;
     for (const std::string& e : errors_) out += (out.empty() ? "" : "; ") + e;
-    return out;
+    return core::Status(core::StatusCode::kInvalidArgument, out);
   }
 
  private:
