@@ -4,8 +4,10 @@
 <launch>
   <arg name="route" default=""
        doc="scripted route of the world file (e.g. corridor), cmd_vel being ignored while it runs; default empty (ros-args lists empty defaults as required): the robot obeys cmd_vel"/>
-  <arg name="clock_mode" default="scaled" doc="simulator clock: real | scaled | lockstep"/>
-  <arg name="speed" default="1.0" doc="simulated seconds per wall second (clock_mode scaled)"/>
+  <arg name="world" default="$(find splam_mm)/config/worlds/office.yaml" doc="simulator world file"/>
+  <arg name="clock_mode" default="scaled"
+       doc="simulator clock: real | scaled | lockstep (as fast as the SLAM keeps up, at most speed x real time: the Slam nodelet acknowledges on sim_ack)"/>
+  <arg name="speed" default="1.0" doc="simulated seconds per wall second (clock_mode scaled; lockstep: the ceiling)"/>
   <arg name="seed" default="1" doc="simulator noise seed"/>
   <arg name="database_path" default="/tmp/splam_sim_patrol.db" doc="LTM database (SQLite), deleted on start"/>
   <arg name="subscribe_rgbd" default="true" doc="true: the Slam nodelet uses the RGB-D camera (loop closure); false: laser only"/>
@@ -15,7 +17,9 @@
   <arg name="camera_height" default="240" doc="simulated camera image height (pixels)"/>
   <arg name="waypoints" default="[]" doc="patrol waypoints (node ids or labels), e.g. &quot;[wp1, wp2]&quot;; not checked at start-up"/>
   <arg name="autostart_patrol" default="false" doc="true: patrol the waypoints arg from the start"/>
+  <arg name="slam_config" default="$(find splam_mm)/config/slam.yaml" doc="the Slam nodelet's parameters"/>
   <include file="$(find splam_mm)/launch/sim_only.launch">
+    <arg name="world" value="$(arg world)"/>
     <arg name="route" value="$(arg route)"/>
     <arg name="clock_mode" value="$(arg clock_mode)"/>
     <arg name="speed" value="$(arg speed)"/>
@@ -23,6 +27,8 @@
   </include>
   <param name="simulator/camera/width" value="$(arg camera_width)"/>
   <param name="simulator/camera/height" value="$(arg camera_height)"/>
+  <!-- lockstep: a SLAM silent for 10 s wall (crashed, or shut down) does not freeze the clock -->
+  <param if="$(eval clock_mode == 'lockstep')" name="simulator/lockstep_timeout" value="10.0"/>
   <include file="$(find splam_mm)/launch/include/splam_mm_nodelets.launch">
     <arg name="manager" value="sim_manager"/>
     <arg name="database_path" value="$(arg database_path)"/>
@@ -31,5 +37,7 @@
     <arg name="obstacle_detection" value="$(arg obstacle_detection)"/>
     <arg name="waypoints" value="$(arg waypoints)"/>
     <arg name="autostart_patrol" value="$(arg autostart_patrol)"/>
+    <arg name="sim_ack" value="$(eval clock_mode == 'lockstep')"/>
+    <arg name="slam_config" value="$(arg slam_config)"/>
   </include>
 </launch>

@@ -21,3 +21,5 @@ float64[] time_values                 # ... and values (s)
 geometry_msgs/Pose2D map_to_odom      # correction, odom frame in the map frame (m, rad)
 int64 map_3d_builds                   # times cloud_map / octomap_occupied were built (lazy: unchanged while
                                       # nobody subscribes to them and no save_octomap is asked)
+int64 frames_dropped                  # frames replaced in the one-slot mailbox before the engine took them
+                                      # (count since start; 0 when the engine keeps up, e.g. in lockstep)

@@ -24,6 +24,7 @@
   <arg name="planning_config" default="$(find splam_mm)/config/planning.yaml" doc="the planners' and the Patrol's parameters"/>
   <arg name="waypoints" default="[]" doc="patrol waypoints (node ids or labels), e.g. &quot;[wp1, wp2]&quot;; not checked at start-up"/>
   <arg name="autostart_patrol" default="false" doc="true: patrol the waypoints arg from the start"/>
+  <arg name="sim_ack" default="false" doc="true: the Slam nodelet publishes sim_ack for the simulator's lockstep clock"/>
 
   <node pkg="nodelet" type="nodelet" name="slam" args="load splam_mm/Slam $(arg manager)" output="screen">
     <rosparam command="load" file="$(arg slam_config)"/>
@@ -33,6 +34,7 @@
     <param name="map_frame" value="$(arg map_frame)"/>
     <param name="odom_frame" value="$(arg odom_frame)"/>
     <param name="base_frame" value="$(arg base_frame)"/>
+    <param name="sim_ack" value="$(arg sim_ack)"/>
     <remap from="scan" to="$(arg scan_topic)"/>
     <remap from="rgb/image" to="$(arg rgb_topic)"/>
     <remap from="depth/image" to="$(arg depth_topic)"/>

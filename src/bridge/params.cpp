@@ -187,6 +187,7 @@ void readSlamNodeletParams(const ParamSource& nh, SlamNodeletParams* p) {
   readParam(nh, "subscribe_rgbd", &p->subscribe_rgbd);
   readParam(nh, "approx_sync", &p->approx_sync);
   readParam(nh, "rgbd_tolerance", &p->rgbd_tolerance);
+  readParam(nh, "sim_ack", &p->sim_ack);
 }
 
 core::Status validate(const SlamNodeletParams& p) {

@@ -8,6 +8,7 @@
 
 #include <nav_msgs/OccupancyGrid.h>
 #include <splam_mm/Info.h>
+#include <std_msgs/Time.h>
 #include <splam_mm/MapGraph.h>
 #include <tf2/exceptions.h>
 
@@ -55,6 +56,7 @@ void SlamNodelet::onInit() {
   subscribe_rgbd_ = p.subscribe_rgbd;
   approx_sync_ = p.approx_sync;
   rgbd_tolerance_ = p.rgbd_tolerance;
+  sim_ack_ = p.sim_ack;
   config_.use_vision = subscribe_rgbd_;  // vision/enabled may still turn it off
   config_.use_laser = subscribe_scan_;
   core::Status s = bridge::readEngineConfig(params, &config_);
@@ -84,6 +86,10 @@ void SlamNodelet::onInit() {
   maps_->start(nh);
   setupPlanning(nh);
   setupGrid(nh);
+  if (sim_ack_) {
+    sim_ack_pub_ = nh.advertise<std_msgs::Time>("sim_ack", 10);
+    sim_ack_timer_ = nh.createWallTimer(ros::WallDuration(0.005), [this](const ros::WallTimerEvent&) { ackIfIdle(); });
+  }
   worker_ = std::thread([this] { work(); });
   tf_timer_ = nh.createTimer(ros::Duration(1.0 / std::max(1.0, tf_rate_)), &SlamNodelet::publishTf, this);
   if (subscribe_scan_) scan_sub_ = nh.subscribe("scan", 5, &SlamNodelet::onScan, this);
@@ -137,6 +143,7 @@ bool SlamNodelet::lookupOdom(const ros::Time& stamp, core::Pose2D* odom) {
 
 void SlamNodelet::onRgbd(const sensor_msgs::Image::ConstPtr& rgb, const sensor_msgs::Image::ConstPtr& depth,
                          const sensor_msgs::CameraInfo::ConstPtr& info) {
+  const AckOnExit ack{this};
   if (paused_ || closed_) return;
   std::unique_ptr<core::Frame> f(new core::Frame());
   f->stamp = rgb->header.stamp.toSec();
@@ -167,6 +174,7 @@ void SlamNodelet::onRgbd(const sensor_msgs::Image::ConstPtr& rgb, const sensor_m
 }
 
 void SlamNodelet::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+  const AckOnExit ack{this};
   if (paused_ || closed_) return;
   const double stamp = msg->header.stamp.toSec();
   if (stamp >= last_accepted_stamp_ && stamp - last_accepted_stamp_ < config_.acquisition_period - 1e-9) return;
@@ -206,10 +214,27 @@ void SlamNodelet::post(std::unique_ptr<core::Frame> f, const ros::Time& stamp) {
   last_accepted_stamp_ = f->stamp;
   {
     std::lock_guard<std::mutex> lock(mailbox_mutex_);
+    if (mailbox_) {
+      ++frames_dropped_;
+      NODELET_WARN_THROTTLE(10.0, "splam_mm/Slam: the engine is behind: a frame was dropped (%llu so far); "
+                                  "in simulation, clock_mode lockstep avoids this",
+                            static_cast<unsigned long long>(frames_dropped_.load()));
+    }
     mailbox_ = std::move(f);  // replaces a frame the worker has not taken yet
     mailbox_stamp_ = stamp;
   }
   mailbox_cv_.notify_one();
+}
+
+void SlamNodelet::ackIfIdle() {
+  if (!sim_ack_) return;
+  {
+    std::lock_guard<std::mutex> lock(mailbox_mutex_);
+    if (mailbox_ || busy_) return;
+  }
+  std_msgs::Time msg;
+  msg.data = ros::Time::now();
+  sim_ack_pub_.publish(msg);
 }
 
 void SlamNodelet::work() {
@@ -225,9 +250,15 @@ void SlamNodelet::work() {
       stamp = mailbox_stamp_;
       grid_wanted = grid_request_;
       grid_request_ = false;
+      busy_ = frame != nullptr;
     }
     if (frame) iterate(std::move(frame), stamp);
     if (grid_wanted) serveGrid();
+    {
+      std::lock_guard<std::mutex> lock(mailbox_mutex_);
+      busy_ = false;
+    }
+    ackIfIdle();
   }
 }
 
@@ -283,6 +314,7 @@ void SlamNodelet::publishOutputs(const core::EngineStatistics& st, const ros::Ti
   info.map_to_odom.y = st.map_to_odom.y;
   info.map_to_odom.theta = st.map_to_odom.theta;
   info.map_3d_builds = maps_->builds();
+  info.frames_dropped = static_cast<int64_t>(frames_dropped_.load());
   info_pub_.publish(info);
   // Lazy: the grid and the graph are assembled only while someone listens (latched for late ones).
   if (gridSubscribed()) serveGrid();

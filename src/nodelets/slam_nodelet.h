@@ -7,6 +7,10 @@
 //  - one worker thread of this nodelet runs Engine::process (ICP, optimization, SQLite I/O) and
 //    publishes the iteration's outputs;
 //  - a timer republishes tf map -> odom at tf_rate from the latest correction;
+//  - with ~sim_ack (the simulator's lockstep clock), `sim_ack` carries the current time whenever the
+//    nodelet is idle: at the end of each input callback, after each iteration, and from a 5 ms wall
+//    timer (for inputs that do not reach a callback, e.g. camera frames of a laser-only SLAM); the
+//    simulator waits for it, so no frame is replaced in the mailbox (frames_dropped in `info`);
 //  - the 3D outputs (cloud_map, octomap_occupied, save_octomap) have their own map thread, woken
 //    after each iteration and building only while subscribed (slam_map_outputs.h);
 //  - service callbacks take the engine lock, so they wait at most for the iteration in progress;
@@ -66,6 +70,11 @@ class SlamNodelet : public nodelet::Nodelet {
               const sensor_msgs::CameraInfo::ConstPtr& info);
   bool lookupOdom(const ros::Time& stamp, core::Pose2D* odom);
   void post(std::unique_ptr<core::Frame> frame, const ros::Time& stamp);
+  void ackIfIdle();  // any thread: sim_ack = now while no frame waits and the engine is not busy
+  struct AckOnExit {  // an input callback acknowledges on every return path
+    SlamNodelet* self;
+    ~AckOnExit() { self->ackIfIdle(); }
+  };
   void subscribeRgbd(ros::NodeHandle& nh);
   void startRgbdWatchdog(ros::NodeHandle& nh);  // slam_nodelet_inputs.cpp
   void checkRgbd(const ros::WallTimerEvent&);
@@ -97,6 +106,7 @@ class SlamNodelet : public nodelet::Nodelet {
   bool delete_database_on_start_ = false;
   bool subscribe_scan_ = false, subscribe_rgbd_ = false, approx_sync_ = false;
   double rgbd_tolerance_ = 0.0;
+  bool sim_ack_ = false;
   core::EngineConfig config_;
 
   std::shared_ptr<core::SqliteStore> store_;
@@ -108,6 +118,10 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<core::Frame> mailbox_;
   ros::Time mailbox_stamp_;
   double last_accepted_stamp_ = -1e300;
+  bool busy_ = false;                       // under mailbox_mutex_: the worker holds a frame
+  std::atomic<uint64_t> frames_dropped_{0};  // replaced in the mailbox before the worker took them
+  ros::Publisher sim_ack_pub_;
+  ros::WallTimer sim_ack_timer_;
   std::atomic<bool> stop_{false}, paused_{false}, closed_{false};
   std::thread worker_;
 

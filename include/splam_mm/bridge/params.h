@@ -37,6 +37,9 @@ struct SlamNodeletParams {
   bool subscribe_rgbd = false;
   bool approx_sync = true;
   double rgbd_tolerance = 0.2;  // s, an RGB-D frame joins a scan this close in time
+  /** Publish `sim_ack` (std_msgs/Time) for the simulator's lockstep clock: the current time each
+   *  time the nodelet is idle (no frame waiting, none in the engine) after an input or an iteration. */
+  bool sim_ack = false;
 };
 void readSlamNodeletParams(const ParamSource& source, SlamNodeletParams* params);
 /** tf_rate finite and > 0 (Hz), tf_tolerance and rgbd_tolerance finite and >= 0 (s), frames and

@@ -1,0 +1,197 @@
+"""scripts/long_term's report: report.md (per-session table, targets met or not) and the plots, from
+the files of OUT (also of an interrupted run: scripts/long_term --plots OUT)."""
+import csv
+import json
+import os
+
+WAL_BOUND = 64 << 20  # SqliteStoreOptions::max_wal_bytes
+
+
+def read_csv(path):
+    if not os.path.exists(path):
+        return []
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def pct(values, q):
+    v = sorted(values)
+    return v[min(len(v) - 1, int(q * len(v)))] if v else float("nan")
+
+
+def slope(xs, ys):
+    n = len(xs)
+    if n < 2:
+        return 0.0
+    mx, my = sum(xs) / n, sum(ys) / n
+    den = sum((x - mx) ** 2 for x in xs)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / den if den > 0 else 0.0
+
+
+def load(out):
+    d = {}
+    for name in ("run", "sessions"):
+        p = os.path.join(out, name + ".json")
+        d[name] = json.load(open(p)) if os.path.exists(p) else ({} if name == "run" else [])
+    for name in ("iterations", "samples", "goals", "collisions"):
+        d[name] = read_csv(os.path.join(out, name + ".csv"))
+    return d
+
+
+def session_table(rows):
+    md = ["| session | simulated / wall (min) | speed | distance (m) | cycles | waypoints reached / attempted | "
+          "collisions static / people | re-localized after (s of driving) | loop closures within / across | "
+          "WM / LTM at the end | global map nodes / links | ATE (m) | note |", "|" + "---|" * 13]
+    for r in rows:
+        reloc = "-" if r["session"] == 1 else ("%.0f" % r["reloc_s"] if r["reloc_s"] is not None else "**no**")
+        md.append("| %d | %.1f / %.1f | x%.2f | %.0f | %d | %d / %d | %d / %d | %s | %d / %d | %d / %d | %d / %d | %.3f | %s |" % (
+            r["session"], r["sim_min"], r["wall_min"], r["speed"], r["distance"], r["cycles"], r["reached"],
+            r["attempted"], r["coll_static"], r["coll_people"], reloc, r["closures_within"], r["closures_across"],
+            r["wm"], r["ltm"], r["nodes"], r["links"], r["ate"], r["note"]))
+    if rows:
+        sim = sum(r["sim_min"] for r in rows)
+        wall = sum(r["wall_min"] for r in rows)
+        md.append("| all | %.1f / %.1f | x%.2f | %.0f | %d | %d / %d | %d / %d | | %d / %d | | | | |" % (
+            sim, wall, sim / max(1e-9, wall), sum(r["distance"] for r in rows), sum(r["cycles"] for r in rows),
+            sum(r["reached"] for r in rows), sum(r["attempted"] for r in rows), sum(r["coll_static"] for r in rows),
+            sum(r["coll_people"] for r in rows), sum(r["closures_within"] for r in rows),
+            sum(r["closures_across"] for r in rows)))
+    return md
+
+
+def targets(d):
+    rows, it, sm, goals = d["sessions"], d["iterations"], d["samples"], d["goals"]
+    T = float(d["run"].get("args", {}).get("time_limit", 0.2))
+    out = []
+
+    def target(name, met, figure):
+        out.append("| %s | %s | %s |" % (name, "met" if met else "**not met**", figure))
+    later = [r for r in rows if r["session"] > 1]
+    relocs = [r["reloc_s"] for r in later]
+    target("every session re-localizes within 30 s of moving", bool(later) and all(x is not None and x <= 30 for x in relocs),
+           ", ".join("s%d %s" % (r["session"], "%.0f s" % r["reloc_s"] if r["reloc_s"] is not None else "never") for r in later) or "no later session")
+    ok, att, cyc = sum(r["reached"] for r in rows), sum(r["attempted"] for r in rows), sum(r["cycles"] for r in rows)
+    target("waypoints reached >= 99.8% over >= 100 cycles", att > 0 and ok >= 0.998 * att and cyc >= 100,
+           "%d / %d (%.2f%%) over %d cycles" % (ok, att, 100.0 * ok / max(1, att), cyc))
+    st = sum(r["coll_static"] for r in rows)
+    target("0 collisions with static obstacles", st == 0, "%d (people: %d)" % (st, sum(r["coll_people"] for r in rows)))
+    times = [float(r["time_total"]) for r in it]
+    target("p99 iteration time <= T, max <= 2T", bool(times) and pct(times, 0.99) <= T and max(times) <= 2 * T,
+           "p99 %.3f s, max %.3f s, T = %.3f s (%d iterations)" % (pct(times, 0.99), max(times or [0]), T, len(times)))
+    last = sorted(set(int(r["session"]) for r in it))[-5:]
+    reached = next((i for i, r in enumerate(it) if int(r["transferred"]) > 0), None)
+    if reached is not None and len(last) >= 2:
+        pts = [(float(r["sim"]), int(r["wm"])) for r in it[reached:] if int(r["session"]) in last]
+        sl = slope([p[0] for p in pts], [p[1] for p in pts]) * 3600.0
+        mean = sum(p[1] for p in pts) / max(1, len(pts))
+        target("WM bounded after T is first reached (no upward trend over the last 5 sessions)",
+               abs(sl) * (pts[-1][0] - pts[0][0]) / 3600.0 < 0.05 * mean,
+               "WM %.0f nodes on average, trend %+.1f nodes/h over sessions %s (first transfer to LTM at sim %.0f s)" % (
+                   mean, sl, ",".join(map(str, last)), float(it[reached]["sim"])))
+    else:
+        target("WM bounded after T is first reached", False, "T never reached (no transfer to LTM)" if reached is None else "fewer than 2 sessions")
+    s1 = [float(r["rss_mib"]) for r in sm if int(r["session"]) == 1 and r["rss_mib"] != "nan"]
+    later_rss = [float(r["rss_mib"]) for r in sm if int(r["session"]) > 1 and r["rss_mib"] != "nan"]
+    if s1 and later_rss:
+        target("RSS after session 1 grows by less than 10%", max(later_rss) < 1.1 * s1[-1],
+               "%.0f MiB at the end of session 1, %.0f MiB at most later" % (s1[-1], max(later_rss)))
+    wal = [int(r["wal_bytes"]) for r in sm]
+    target("WAL <= its bound (64 MiB) at every sample", bool(wal) and max(wal) <= WAL_BOUND,
+           "max %.1f MiB over %d samples" % (max(wal or [0]) / 2.0 ** 20, len(wal)))
+    tpp = [g for g in goals if g["planning_time"]]
+    if tpp:
+        tail = tpp[-10:]
+        ms = sorted(1e3 * float(g["planning_time"]) for g in tail)
+        target("TPP on the final global map <= 50 ms", ms[len(ms) // 2] <= 50.0,
+               "median %.2f ms, max %.2f ms over the last %d goals (global map %s nodes)" % (
+                   ms[len(ms) // 2], ms[-1], len(ms), tail[-1]["global_map_size"]))
+    if rows:
+        target("ATE of the final global map <= 0.5 m", rows[-1]["ate"] <= 0.5,
+               "%.3f m over %d nodes" % (rows[-1]["ate"], rows[-1]["nodes"]))
+    return ["| target | | figure |", "|---|---|---|"] + out
+
+
+def plots(d, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    it, sm, goals = d["iterations"], d["samples"], d["goals"]
+    if not it:
+        return []
+    T = float(d["run"].get("args", {}).get("time_limit", 0.2))
+    t0 = float(it[0]["sim"])
+    h = [(float(r["sim"]) - t0) / 3600.0 for r in it]
+    fig, ax = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    ax[0].plot(h, [int(r["wm"]) for r in it], lw=0.6, label="WM")
+    ax[0].plot(h, [int(r["local_map"]) for r in it], lw=0.6, label="local map")
+    ax[0].set_ylabel("nodes")
+    ax[0].legend()
+    ax[0].set_title("(a) WM and local map size")
+    ax[1].plot(h, [float(r["time_total"]) for r in it], ",", alpha=0.5)
+    ax[1].axhline(T, color="r", lw=1, label="T = %.2f s" % T)
+    ax[1].set_ylabel("iteration time (s)")
+    ax[1].set_xlabel("simulated time (h), all sessions")
+    ax[1].legend()
+    ax[1].set_title("(b) processing time per iteration")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig9.png"), dpi=110)
+    plt.close(fig)
+    files = ["fig9.png"]
+    if sm:
+        hs = [(float(r["sim"]) - t0) / 3600.0 for r in sm]
+        fig, ax = plt.subplots(4, 1, figsize=(10, 9), sharex=True)
+        ax[0].plot(hs, [int(r["ltm"]) for r in sm])
+        ax[0].set_ylabel("LTM nodes")
+        ax[1].plot(hs, [int(r["db_bytes"]) / max(1, int(r["ltm"]) + int(r["wm"])) / 1024.0 for r in sm])
+        ax[1].set_ylabel("database KiB / node")
+        ax[2].plot(hs, [int(r["wal_bytes"]) / 2.0 ** 20 for r in sm])
+        ax[2].axhline(WAL_BOUND / 2.0 ** 20, color="r", lw=1)
+        ax[2].set_ylabel("WAL (MiB)")
+        ax[3].plot(hs, [float(r["rss_mib"]) for r in sm])
+        ax[3].set_ylabel("RSS (MiB)")
+        ax[3].set_xlabel("simulated time (h)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "memory.png"), dpi=110)
+        plt.close(fig)
+        files.append("memory.png")
+    g = [x for x in goals if x["planning_time"]]
+    if g:
+        fig, ax = plt.subplots(figsize=(8, 4))
+        ax.plot([int(x["global_map_size"]) for x in g], [1e3 * float(x["planning_time"]) for x in g], ".", ms=3)
+        ax.set_xlabel("global map nodes")
+        ax.set_ylabel("TPP planning time (ms)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "tpp.png"), dpi=110)
+        plt.close(fig)
+        files.append("tpp.png")
+    return files
+
+
+def finish(out, quiet=False):
+    d = load(out)
+    run = d["run"]
+    md = ["# Long-term experiment (scripts/long_term)", ""]
+    if run:
+        md += ["- arguments: `%s`" % json.dumps(run.get("args", {})), "- world: %s; waypoints %s; charger %s" % (
+            run.get("world"), run.get("waypoints"), run.get("charger")),
+            "- start: %s" % json.dumps(run.get("start")), "- end: %s; wall %.1f min" % (
+                json.dumps(run.get("end")), run.get("wall_min", float("nan"))), ""]
+    md += session_table(d["sessions"]) + [""] + targets(d) + [""]
+    failures = [g for g in d["goals"] if g["state"] != "REACHED"]
+    if failures:
+        md += ["Goals not reached:", ""] + ["- session %s, sim %s s: %s %s (%s)" % (
+            g["session"], g["sim"], g["label"], g["state"], g["reason"]) for g in failures[:50]] + [""]
+    if d["collisions"]:
+        md += ["Collisions:", ""] + ["- session %s, sim %s s, %s at true (%s, %s)" % (
+            c["session"], c["sim"], c["kind"], c["x"], c["y"]) for c in d["collisions"][:100]] + [""]
+    dropped = [int(r["frames_dropped"]) for r in d["iterations"] if r["frames_dropped"] not in ("", "-1")]
+    if dropped:
+        md.append("Frames dropped by the Slam nodelet (mailbox replaced before the engine took it): %d" % max(dropped))
+    try:
+        md += ["", "Plots: " + ", ".join(plots(d, out))]
+    except Exception as ex:  # noqa: BLE001
+        md += ["", "plots failed: %s" % ex]
+    with open(os.path.join(out, "report.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    if not quiet:
+        print("\n".join(md), flush=True)
