@@ -88,8 +88,17 @@ void DiffDrive::step(double dt, double t, const Scene& scene, double* ds, double
   const double before = scene.clearance(pose_.translation(), config_.height);
   const double after = scene.clearance(next.translation(), config_.height);
   if (after < r && after < before) {
-    // Blocked: the robot stops; one collision per contact.
-    if (!in_contact_) ++collisions_;
+    // Blocked: the robot stops; one collision per contact, static if the step is blocked without
+    // the people too.
+    if (!in_contact_) {
+      const double before_static = scene.clearance(pose_.translation(), config_.height, false);
+      const double after_static = scene.clearance(next.translation(), config_.height, false);
+      if (after_static < r && after_static < before_static) {
+        ++static_collisions_;
+      } else {
+        ++person_collisions_;
+      }
+    }
     in_contact_ = true;
     v_ = w_ = 0.0;
     return;

@@ -201,7 +201,7 @@ Status Scene::build(const World& world, TextureLibrary* textures) {
   return Status::Ok();
 }
 
-void Scene::update(double t, const std::vector<bool>& door_open) {
+void Scene::update(double t, const std::vector<bool>& door_open, int session) {
   if (!world_) return;
   dynamic_segments_.clear();
   for (size_t i = 0; i < world_->doors.size(); ++i) {
@@ -212,6 +212,7 @@ void Scene::update(double t, const std::vector<bool>& door_open) {
   people_.clear();
   for (size_t i = 0; i < world_->people.size(); ++i) {
     const Person& p = world_->people[i];
+    if (!p.inSession(session)) continue;
     Cylinder c;
     c.c = World::personPosition(p, t, &c.yaw);
     c.r = p.radius;

@@ -67,7 +67,7 @@ void Simulator::updateScene() {
     if (o.active && scheduled != o.scheduled_at_override) o.active = false;  // the schedule moved on
     door_state_[i] = o.active ? o.open : scheduled;
   }
-  scene_.update(t, door_state_);
+  scene_.update(t, door_state_, session_);
 }
 
 StepEvents Simulator::step() {
@@ -105,6 +105,7 @@ void Simulator::resetOdometry() {
   ++session_;
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   exposure_ = config_.exposure * (1.0 + config_.exposure_variation * u(session_rng_));
+  updateScene();  // the new session's people
 }
 
 Status Simulator::setDoor(const std::string& name, bool open) {

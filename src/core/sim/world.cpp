@@ -1,5 +1,6 @@
 #include "splam_mm/core/sim/world.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace splam_mm {
@@ -17,29 +18,57 @@ bool World::scheduledOpen(const Door& door, double t) {
   return open;
 }
 
+bool Person::inSession(int session) const {
+  return sessions.empty() || std::find(sessions.begin(), sessions.end(), session) != sessions.end();
+}
+
 Eigen::Vector2d World::personPosition(const Person& person, double t, double* yaw) {
-  const size_t n = person.waypoints.size();
+  const std::vector<Eigen::Vector2d>& w = person.waypoints;
+  const size_t n = w.size();
+  if (yaw) *yaw = 0.0;
   if (n == 0) return Eigen::Vector2d::Zero();
-  if (n == 1) {
-    if (yaw) *yaw = 0.0;
-    return person.waypoints[0];
-  }
-  double loop = 0.0;
-  for (size_t i = 0; i < n; ++i) loop += (person.waypoints[(i + 1) % n] - person.waypoints[i]).norm();
-  if (loop <= 0.0) return person.waypoints[0];
-  double s = std::fmod(person.phase + person.speed * std::max(0.0, t), loop);
+  const auto leg = [&](size_t i) { return (w[(i + 1) % n] - w[i]).norm(); };
+  const auto wait = [&](size_t j) { return j < person.waits.size() ? std::max(0.0, person.waits[j]) : 0.0; };
+  double length = 0.0, waits = 0.0;
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d& a = person.waypoints[i];
-    const Eigen::Vector2d& b = person.waypoints[(i + 1) % n];
-    const double len = (b - a).norm();
-    if (s <= len || i + 1 == n) {
-      const Eigen::Vector2d d = len > 0.0 ? Eigen::Vector2d((b - a) / len) : Eigen::Vector2d(1, 0);
-      if (yaw) *yaw = std::atan2(d.y(), d.x());
-      return a + d * std::min(s, len);
-    }
-    s -= len;
+    length += leg(i);
+    waits += wait(i);
   }
-  return person.waypoints[0];
+  if (n == 1 || length <= 0.0 || !(person.speed > 0.0)) return w[0];
+  const double period = length / person.speed + waits;
+  // Loop time at t = 0 (0: leaving waypoint 0): the walk to `phase` plus the waits at the waypoints
+  // passed on the way (at a waypoint: its wait is over).
+  double s = std::fmod(person.phase, length);
+  if (s < 0.0) s += length;
+  double tau = s / person.speed, cum = 0.0;
+  for (size_t j = 1; j < n; ++j) {
+    cum += leg(j - 1);
+    if (cum > s) break;
+    tau += wait(j);
+  }
+  tau = std::fmod(tau + std::max(0.0, t), period);
+  // Heading before the first leg: the last leg of non-zero length (zero-length legs keep the heading).
+  double heading = 0.0;
+  for (size_t k = n; k-- > 0;) {
+    const Eigen::Vector2d d = w[(k + 1) % n] - w[k];
+    if (d.norm() > 0.0) {
+      heading = std::atan2(d.y(), d.x());
+      break;
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d& a = w[i];
+    const Eigen::Vector2d& b = w[(i + 1) % n];
+    const double len = leg(i), walk = len / person.speed;
+    if (len > 0.0) heading = std::atan2(b.y() - a.y(), b.x() - a.x());
+    if (yaw) *yaw = heading;
+    if (tau < walk) return a + (b - a) / len * std::min(tau * person.speed, len);
+    tau -= walk;
+    const double stand = wait((i + 1) % n);
+    if (tau < stand) return b;
+    tau -= stand;
+  }
+  return w[0];  // rounding at the very end of the loop
 }
 
 Eigen::Vector2d World::doorEnd(const Door& door, bool open) {

@@ -183,7 +183,13 @@ Status readPeople(const YamlReader& r, const YAML::Node& list, World* world) {
     if (s.ok()) s = r.number(n, "phase", f, &p.phase, false, 0.0, 1e6);
     if (s.ok()) s = r.color(n, "shirt", f, &p.shirt, false);
     if (s.ok()) s = r.pointList(n, "waypoints", f, &p.waypoints, 2);
+    if (s.ok()) s = r.numberList(n, "waits", f, &p.waits, 0.0, Person::kMaxWait);
+    if (s.ok()) s = r.integerSet(n, "sessions", f, &p.sessions, 0, Person::kMaxSession);
     if (!s.ok()) return s;
+    if (n["waits"] && p.waits.size() != p.waypoints.size())
+      return r.error(n["waits"], f + ".waits",
+                     std::to_string(p.waits.size()) + " values for " + std::to_string(p.waypoints.size()) +
+                         " waypoints (one per waypoint, s)");
     world->people.push_back(p);
   }
   return Status::Ok();

@@ -1,5 +1,6 @@
 // validateWorld: geometry and references of a loaded world.
 #include <cmath>
+#include <string>
 
 #include "splam_mm/core/sim/world_loader.h"
 
@@ -88,6 +89,26 @@ Status checkWalls(const World& w) {
   return Status::Ok();
 }
 
+/** waits and sessions of a person built in code (the loader checks them with their lines too). */
+Status checkPersonTimes(const World& w, const Person& p) {
+  if (!p.waits.empty() && p.waits.size() != p.waypoints.size())
+    return fail(w, p.line, p.name + ".waits", "one value per waypoint (" + std::to_string(p.waits.size()) +
+                                                  " for " + std::to_string(p.waypoints.size()) + ")");
+  for (double t : p.waits) {
+    if (!std::isfinite(t) || t < 0.0 || t > Person::kMaxWait)
+      return fail(w, p.line, p.name + ".waits", "each must be finite and in [0, 3600] s");
+  }
+  for (size_t i = 0; i < p.sessions.size(); ++i) {
+    if (p.sessions[i] < 0 || p.sessions[i] > Person::kMaxSession)
+      return fail(w, p.line, p.name + ".sessions", "each must be in [0, 999]");
+    for (size_t j = 0; j < i; ++j) {
+      if (p.sessions[j] == p.sessions[i])
+        return fail(w, p.line, p.name + ".sessions", "duplicate session " + std::to_string(p.sessions[i]));
+    }
+  }
+  return Status::Ok();
+}
+
 Status checkMovers(const World& w) {
   for (const Door& d : w.doors) {
     if ((d.end - d.hinge).norm() < kMinLength) return fail(w, d.line, "doors." + d.name, "zero-length door (hinge == end)");
@@ -97,6 +118,8 @@ Status checkMovers(const World& w) {
     for (size_t i = 0; i < p.waypoints.size(); ++i)
       loop += (p.waypoints[(i + 1) % p.waypoints.size()] - p.waypoints[i]).norm();
     if (loop < kMinLength) return fail(w, p.line, p.name + ".waypoints", "the loop has zero length");
+    Status s = checkPersonTimes(w, p);
+    if (!s.ok()) return s;
   }
   for (const auto& kv : w.routes) {
     if (kv.second.empty()) return fail(w, 0, "routes." + kv.first, "empty route");

@@ -176,6 +176,47 @@ Status YamlReader::color(const YAML::Node& map, const char* key, const std::stri
   return Status::Ok();
 }
 
+Status YamlReader::numberList(const YAML::Node& map, const char* key, const std::string& field,
+                              std::vector<double>* out, double lo, double hi) const {
+  const YAML::Node n = map[key];
+  const std::string f = join(field, key);
+  if (!n) return Status::Ok();
+  if (!n.IsSequence()) return error(n, f, "must be a list of numbers [v, ...]");
+  const std::string range = " (" + std::to_string(lo) + " .. " + std::to_string(hi) + ")";
+  std::vector<double> values;
+  for (size_t i = 0; i < n.size(); ++i) {
+    double v = 0.0;
+    const std::string fi = f + "[" + std::to_string(i) + "]";
+    if (!scalarDouble(n[i], &v)) return error(n[i], fi, "not a finite number");
+    if (v < lo || v > hi) return error(n[i], fi, "out of range" + range);
+    values.push_back(v);
+  }
+  *out = values;
+  return Status::Ok();
+}
+
+Status YamlReader::integerSet(const YAML::Node& map, const char* key, const std::string& field,
+                              std::vector<int>* out, int lo, int hi) const {
+  const YAML::Node n = map[key];
+  const std::string f = join(field, key);
+  if (!n) return Status::Ok();
+  if (!n.IsSequence()) return error(n, f, "must be a list of integers [i, ...]");
+  std::vector<int> values;
+  for (size_t i = 0; i < n.size(); ++i) {
+    double v = 0.0;
+    const std::string fi = f + "[" + std::to_string(i) + "]";
+    if (!scalarDouble(n[i], &v) || v != std::floor(v)) return error(n[i], fi, "not an integer");
+    if (v < lo || v > hi)
+      return error(n[i], fi, "out of range (" + std::to_string(lo) + " .. " + std::to_string(hi) + ")");
+    for (int u : values) {
+      if (u == static_cast<int>(v)) return error(n[i], fi, "duplicate value " + std::to_string(u));
+    }
+    values.push_back(static_cast<int>(v));
+  }
+  *out = values;
+  return Status::Ok();
+}
+
 Status YamlReader::schedule(const YAML::Node& map, const char* key, const std::string& field,
                             std::vector<std::pair<double, bool>>* out) const {
   const YAML::Node n = map[key];

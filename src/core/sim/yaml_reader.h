@@ -50,6 +50,12 @@ class YamlReader {
   /** [r, g, b] each 0..255. */
   Status color(const YAML::Node& map, const char* key, const std::string& field,
                std::array<int, 3>* out, bool required) const;
+  /** [v, ...] of finite numbers each in [lo, hi]; a missing key leaves *out unchanged. */
+  Status numberList(const YAML::Node& map, const char* key, const std::string& field,
+                    std::vector<double>* out, double lo, double hi) const;
+  /** [i, ...] of integers each in [lo, hi], no duplicates; a missing key leaves *out unchanged. */
+  Status integerSet(const YAML::Node& map, const char* key, const std::string& field,
+                    std::vector<int>* out, int lo, int hi) const;
   /** [[time_s, open_bool], ...] in increasing time. */
   Status schedule(const YAML::Node& map, const char* key, const std::string& field,
                   std::vector<std::pair<double, bool>>* out) const;

@@ -137,6 +137,8 @@ TEST(DiffDrive, CollisionStopsAndIsCountedOnce) {
     sim.step();
   }
   EXPECT_EQ(sim.collisions(), 2);
+  EXPECT_EQ(sim.staticCollisions(), 2);  // both with the wall
+  EXPECT_EQ(sim.personCollisions(), 0);
 }
 
 TEST(DiffDrive, BadCommandsAreRefused) {

@@ -1,5 +1,6 @@
 // The simulated robot: a differential drive following velocity commands with acceleration limits and
-// a circular footprint (collisions stop it and are counted), and its wheel odometry with seeded noise.
+// a circular footprint (collisions stop it and are counted, people apart from static things), and
+// its wheel odometry with seeded noise.
 #pragma once
 
 #include <cstdint>
@@ -55,7 +56,12 @@ class DiffDrive {
   void setPose(const Pose2D& pose);
   double linearVelocity() const { return v_; }
   double angularVelocity() const { return w_; }
-  int collisions() const { return collisions_; }
+  /** Contacts so far (one per contact, however long the robot pushes): all of them, and split by
+   *  what was hit: static (a wall, door or obstacle also blocks the step without people) or a
+   *  person (only people block it). collisions() == staticCollisions() + personCollisions(). */
+  int collisions() const { return static_collisions_ + person_collisions_; }
+  int staticCollisions() const { return static_collisions_; }
+  int personCollisions() const { return person_collisions_; }
   bool inContact() const { return in_contact_; }
   const RobotConfig& config() const { return config_; }
 
@@ -63,7 +69,7 @@ class DiffDrive {
   RobotConfig config_;
   Pose2D pose_;
   double v_ = 0.0, w_ = 0.0, v_cmd_ = 0.0, w_cmd_ = 0.0, cmd_time_ = -1e9;
-  int collisions_ = 0;
+  int static_collisions_ = 0, person_collisions_ = 0;
   bool in_contact_ = false;
 };
 

@@ -39,8 +39,10 @@ class Scene {
  public:
   /** Static part from the world (walls, lintels, obstacles); textures must outlive the scene. */
   Status build(const World& world, TextureLibrary* textures);
-  /** Dynamic part at time t: door panels (door_open[i] for world.doors[i]) and people. */
-  void update(double t, const std::vector<bool>& door_open);
+  /** Dynamic part at time t (s): door panels (door_open[i] for world.doors[i]; missing entries
+   *  follow the schedule) and the people of `session` (Person::inSession; the others are not in
+   *  the scene at all: not drawn, not ranged, no clearance). */
+  void update(double t, const std::vector<bool>& door_open, int session = 0);
 
   /** Every crossing of the ray o + z * d with 0 < z <= max_z, sorted by z_in. */
   void castRay(const Eigen::Vector2d& o, const Eigen::Vector2d& d, double max_z,

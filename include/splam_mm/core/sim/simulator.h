@@ -59,7 +59,8 @@ class Simulator {
   /** Moves the robot (world frame) without touching odometry, like carrying it; refused inside
    *  an obstacle or outside the world's bounds. */
   Status teleport(const Pose2D& pose);
-  /** New session: odometry restarts at the identity at the current pose; the exposure changes. */
+  /** New session: odometry restarts at the identity at the current pose; the exposure changes;
+   *  the scene at once holds the people of the new session (Person::sessions). */
   void resetOdometry();
   /** Opens or closes a door until its schedule next changes its state. */
   Status setDoor(const std::string& name, bool open);
@@ -73,7 +74,11 @@ class Simulator {
   void odometryVelocity(double* linear, double* angular) const;
   double trueLinearVelocity() const { return robot_.linearVelocity(); }
   double trueAngularVelocity() const { return robot_.angularVelocity(); }
+  /** Collisions so far: all, with walls/doors/obstacles, with people (all = static + people). */
   int collisions() const { return robot_.collisions(); }
+  int staticCollisions() const { return robot_.staticCollisions(); }
+  int personCollisions() const { return robot_.personCollisions(); }
+  /** 0 at init, +1 per resetOdometry(). */
   int session() const { return session_; }
   double exposure() const { return exposure_; }
   const World& world() const { return world_; }

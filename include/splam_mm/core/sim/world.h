@@ -77,16 +77,30 @@ struct Obstacle {
   int line = 0;
 };
 
-/** A person: a cylinder walking a closed loop of waypoints at constant speed (people do not avoid
- *  the robot; the robot stops on contact). */
+/** A person: a cylinder walking a closed loop of waypoints at constant speed, standing waits[j] s at
+ *  waypoint j each time it arrives there (people do not avoid the robot; the robot stops on contact).
+ *  One loop, in time: walk leg 0 (waypoint 0 -> 1), stand at waypoint 1, walk leg 1, ..., walk the
+ *  last leg (back to waypoint 0), stand at waypoint 0; period = loop length / speed + sum(waits).
+ *  A person with a single waypoint stands there. */
 struct Person {
+  static constexpr double kMaxWait = 3600.0;  // s, the longest wait at a waypoint
+  static constexpr int kMaxSession = 999;     // the highest session index in `sessions`
   std::string name;
   std::vector<Eigen::Vector2d> waypoints;  // m, the loop closes back to the first
   double speed = 1.0;                      // m/s, 0.5..1.4
   double radius = 0.25, height = 1.7;      // m
-  double phase = 0.0;                      // m along the loop at t = 0
+  /** m walked along the loop from waypoint 0 at t = 0 (taken modulo the loop length); the person is
+   *  then walking on from there: at a waypoint, it has just finished standing there. */
+  double phase = 0.0;
+  /** s standing at each waypoint after arriving at it (empty: all 0; else one per waypoint). */
+  std::vector<double> waits;
+  /** Simulator sessions (0-based, Simulator::session()) in which the person exists; empty: all. */
+  std::vector<int> sessions;
   std::array<int, 3> shirt = {{40, 90, 170}};
   int line = 0;
+
+  /** True if the person is in the scene during `session`. */
+  bool inSession(int session) const;
 };
 
 struct World {
@@ -109,7 +123,9 @@ struct World {
 
   /** Door state at time t from its schedule (overrides are applied by the Simulator). */
   static bool scheduledOpen(const Door& door, double t);
-  /** Position of a person at time t (m, world frame); heading in *yaw if non-null. */
+  /** Position of a person at time t (s; t < 0 counts as 0) (m, world frame); heading in *yaw if
+   *  non-null (rad: the direction of the leg being walked; while standing at a waypoint, of the leg
+   *  just walked to it). Analytic: depends on t only. */
   static Eigen::Vector2d personPosition(const Person& person, double t, double* yaw = nullptr);
   /** Door panel end point given its state. */
   static Eigen::Vector2d doorEnd(const Door& door, bool open);
