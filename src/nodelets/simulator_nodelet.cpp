@@ -8,14 +8,19 @@
 // Publishing happens from the sim thread after the lock is released. Lockstep waits on a condition
 // variable signalled by the ack callback.
 //
-// Clock (~clock_mode): "real" (sim time follows the wall clock), "scaled" (~speed x real time),
-// "lockstep" (as fast as possible, but after each camera frame falling on a ~lockstep_period boundary
-// (0: every frame) the simulator waits until a std_msgs/Time on `sim_ack` carries a stamp >= that
-// frame's stamp: the consumer, e.g. the SLAM engine, publishes the stamp of the last frame it has
-// finished with, processed or skipped; ~lockstep_timeout wall seconds (0: forever) then it goes on).
+// Clock (~clock_mode): "real" (sim time follows the wall clock), "scaled" (~speed x real time; more
+// than 1 s behind, a throttled "cannot keep up" warning and the pace restarts from now), "lockstep"
+// (after each camera frame falling on a ~lockstep_period boundary (0: every frame) the simulator
+// waits until a std_msgs/Time on `sim_ack` carries a stamp >= that frame's stamp: the consumer, e.g.
+// the SLAM engine, publishes the stamp of the last frame it has finished with, processed or skipped;
+// ~lockstep_timeout wall seconds (0: forever) then it goes on; ~speed is a ceiling: sim time runs at
+// most ~speed x wall time (the same per-step deadlines as "scaled", a lag of more than
+// kLockstepSlack is dropped silently: being slower than the ceiling is expected); every 60 s of wall
+// time an INFO line gives the achieved factor and the time spent waiting for acks).
 // With /use_sim_time true the simulator publishes /clock and stamps with sim time (starting at
 // ~start_time s); otherwise stamps are wall time and only "real" is possible.
-// `collisions` (std_msgs/UInt32, latched): the number of collisions so far, published on each new one.
+// `collisions` (std_msgs/UInt32, latched): the number of collisions so far (static and with people),
+// published on each new one; `collisions_people` (std_msgs/UInt32, latched): those with people.
 #include <ros/ros.h>
 
 #include <atomic>
@@ -46,6 +51,11 @@ namespace nodelets {
 
 namespace sim = core::sim;
 using WallClock = std::chrono::steady_clock;
+/** Lockstep: wall time the pace may lag behind ~speed and still be caught up (beyond: dropped). */
+constexpr std::chrono::milliseconds kLockstepSlack(100);
+constexpr double kRateReportPeriod = 60.0;  // s of wall time between the lockstep factor's INFO lines
+
+double seconds(WallClock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 class SimulatorNodelet : public nodelet::Nodelet {
  public:
@@ -63,8 +73,10 @@ class SimulatorNodelet : public nodelet::Nodelet {
     odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
     truth_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth", 10);
     collisions_pub_ = nh.advertise<std_msgs::UInt32>("collisions", 1, true);
+    person_collisions_pub_ = nh.advertise<std_msgs::UInt32>("collisions_people", 1, true);
     std_msgs::UInt32 none;
     collisions_pub_.publish(none);
+    person_collisions_pub_.publish(none);
     scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan", 5);
     rgb_pub_ = nh.advertise<sensor_msgs::Image>("rgb/image", 2);
     depth_pub_ = nh.advertise<sensor_msgs::Image>("depth/image", 2);
@@ -161,7 +173,9 @@ class SimulatorNodelet : public nodelet::Nodelet {
   void loop() {
     wall_origin_ = ros::Time::now();
     const double dt = 1.0 / sim_.config().physics_rate;
+    const auto step_wall = std::chrono::duration_cast<WallClock::duration>(std::chrono::duration<double>(dt / speed_));
     auto next = WallClock::now();
+    RateWindow window{next, 0.0, 0.0};
     double last_lockstep = -1e9;
     sim::RgbdImage image;
     sim::LaserScanData scan;
@@ -190,17 +204,44 @@ class SimulatorNodelet : public nodelet::Nodelet {
       if (e.camera) publishImages(image, t);
       if (lockstep_ && e.camera && t - last_lockstep >= lockstep_period_ - 1e-9) {
         last_lockstep = t;
+        const auto before = WallClock::now();
         waitForAck(stamp(t));
-      } else if (!lockstep_) {
-        next += std::chrono::duration_cast<WallClock::duration>(std::chrono::duration<double>(dt / speed_));
-        const auto now = WallClock::now();
-        if (now - next > std::chrono::seconds(1)) {
-          NODELET_WARN_THROTTLE(10.0, "Simulator: cannot keep up with x%.1f real time", speed_);
-          next = now;
-        }
-        std::this_thread::sleep_until(next);
+        window.ack_waits += seconds(WallClock::now() - before);
       }
+      pace(step_wall, &next);
+      if (lockstep_) reportRate(t, &window);
     }
+  }
+
+  /** Sleeps until the step's wall deadline (*next + step): sim time at most ~speed x wall time. A lag
+   *  is caught up to 1 s ("scaled", then a warning) or kLockstepSlack (lockstep, silently); beyond,
+   *  the deadlines restart from now. */
+  void pace(WallClock::duration step, WallClock::time_point* next) {
+    *next += step;
+    const auto now = WallClock::now();
+    if (lockstep_) {
+      if (now - *next > kLockstepSlack) *next = now;
+    } else if (now - *next > std::chrono::seconds(1)) {
+      NODELET_WARN_THROTTLE(10.0, "Simulator: cannot keep up with x%.1f real time", speed_);
+      *next = now;
+    }
+    std::this_thread::sleep_until(*next);
+  }
+
+  struct RateWindow {
+    WallClock::time_point since;
+    double sim_since = 0.0;  // s of sim time at `since`
+    double ack_waits = 0.0;  // s of wall time waiting for sim_ack since then
+  };
+
+  /** Lockstep: every kRateReportPeriod s of wall time, the achieved sim time / wall time factor. */
+  void reportRate(double t, RateWindow* w) {
+    const auto now = WallClock::now();
+    const double wall = seconds(now - w->since);
+    if (wall < kRateReportPeriod) return;
+    NODELET_INFO("Simulator: sim time x%.2f real time over the last %.0f s (lockstep waits %.1f s)",
+                 (t - w->sim_since) / wall, kRateReportPeriod, w->ack_waits);
+    *w = RateWindow{now, t, 0.0};
   }
 
   void driveRoute() {
@@ -225,12 +266,22 @@ class SimulatorNodelet : public nodelet::Nodelet {
     tf_->sendTransform(tf);
     truth_pub_.publish(bridge::toOdometryMsg(sim_.groundTruth(), sim_.trueLinearVelocity(),
                                              sim_.trueAngularVelocity(), ts, world_frame_, base_frame_));
+    publishCollisions();
+  }
+
+  void publishCollisions() {
+    std_msgs::UInt32 count;
     if (sim_.collisions() != collisions_) {
       collisions_ = sim_.collisions();
-      NODELET_WARN_THROTTLE(2.0, "Simulator: collision (%d so far)", collisions_);
-      std_msgs::UInt32 count;
+      NODELET_WARN_THROTTLE(2.0, "Simulator: collision (%d so far, %d with people)", collisions_,
+                            sim_.personCollisions());
       count.data = static_cast<uint32_t>(collisions_);
       collisions_pub_.publish(count);
+    }
+    if (sim_.personCollisions() != person_collisions_) {
+      person_collisions_ = sim_.personCollisions();
+      count.data = static_cast<uint32_t>(person_collisions_);
+      person_collisions_pub_.publish(count);
     }
   }
 
@@ -313,10 +364,10 @@ class SimulatorNodelet : public nodelet::Nodelet {
   bool sim_time_ = false, lockstep_ = false;
   double speed_ = 1.0, odom_rate_ = 50.0, start_time_ = 1.0, lockstep_period_ = 0.0, lockstep_timeout_ = 0.0;
   ros::Time wall_origin_;
-  int collisions_ = 0;
+  int collisions_ = 0, person_collisions_ = 0;
   std::string odom_frame_, base_frame_, laser_frame_, camera_frame_, camera_link_frame_, world_frame_;
-  ros::Publisher odom_pub_, truth_pub_, collisions_pub_, scan_pub_, rgb_pub_, depth_pub_, info_pub_,
-      clock_pub_;
+  ros::Publisher odom_pub_, truth_pub_, collisions_pub_, person_collisions_pub_, scan_pub_, rgb_pub_,
+      depth_pub_, info_pub_, clock_pub_;
   ros::Subscriber cmd_sub_, ack_sub_;
   ros::ServiceServer teleport_srv_, reset_srv_, door_srv_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
