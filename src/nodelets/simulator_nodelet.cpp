@@ -234,13 +234,14 @@ class SimulatorNodelet : public nodelet::Nodelet {
     double ack_waits = 0.0;  // s of wall time waiting for sim_ack since then
   };
 
-  /** Lockstep: every kRateReportPeriod s of wall time, the achieved sim time / wall time factor. */
+  /** Lockstep: every kRateReportPeriod s of wall time (at the first step after it), the achieved sim
+   *  time / wall time factor over that window and the wall time spent waiting for sim_ack in it. */
   void reportRate(double t, RateWindow* w) {
     const auto now = WallClock::now();
     const double wall = seconds(now - w->since);
     if (wall < kRateReportPeriod) return;
     NODELET_INFO("Simulator: sim time x%.2f real time over the last %.0f s (lockstep waits %.1f s)",
-                 (t - w->sim_since) / wall, kRateReportPeriod, w->ack_waits);
+                 (t - w->sim_since) / wall, wall, w->ack_waits);
     *w = RateWindow{now, t, 0.0};
   }
 
