@@ -2,6 +2,7 @@
 the files of OUT (also of an interrupted run: scripts/long_term --plots OUT)."""
 import csv
 import json
+import math
 import os
 
 WAL_BOUND = 64 << 20  # SqliteStoreOptions::max_wal_bytes
@@ -195,3 +196,55 @@ def finish(out, quiet=False):
         f.write("\n".join(md) + "\n")
     if not quiet:
         print("\n".join(md), flush=True)
+
+
+def person_position(p, t):
+    """World::personPosition (src/core/sim/world.cpp) for the report's "people met": the loop of
+    waypoints at `speed`, standing `waits[i]` at waypoint i on arrival, `phase` m along the loop at
+    t = 0 (waits of the waypoints passed on the way to it included)."""
+    w, speed = p["waypoints"], float(p.get("speed", 1.0))
+    waits = [max(0.0, float(x)) for x in p.get("waits", [])] + [0.0] * len(w)
+    n = len(w)
+    legs = [math.hypot(w[(i + 1) % n][0] - w[i][0], w[(i + 1) % n][1] - w[i][1]) for i in range(n)]
+    length = sum(legs)
+    if n == 1 or length <= 0 or speed <= 0:
+        return w[0]
+    period = length / speed + sum(waits[:n])
+    s = float(p.get("phase", 0.0)) % length
+    tau, cum = s / speed, 0.0
+    for j in range(1, n):
+        cum += legs[j - 1]
+        if cum > s:
+            break
+        tau += waits[j]
+    tau = (tau + max(0.0, t)) % period
+    for i in range(n):
+        a, b, walk = w[i], w[(i + 1) % n], legs[i] / speed
+        if tau < walk:
+            f = tau * speed / legs[i]
+            return (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
+        tau -= walk
+        stand = waits[(i + 1) % n]
+        if tau < stand:
+            return b
+        tau -= stand
+    return w[0]
+
+
+def people_met(world_file, truth, radius=2.0):
+    """Distinct people (of their session) who came within `radius` m of the robot: {session: count}
+    from truth rows (sim, session, x, y). The simulator's session index is scripts/long_term's - 1."""
+    import yaml
+    with open(world_file) as f:
+        people = yaml.safe_load(f).get("people", [])
+    met = {}
+    for p in people:
+        sessions = set(p.get("sessions", [])) or None
+        for sim, sess, x, y in truth:
+            if sessions is not None and sess - 1 not in sessions:
+                continue
+            px, py = person_position(p, sim)
+            if (px - x) ** 2 + (py - y) ** 2 < radius * radius:
+                met[sess] = met.get(sess, 0) + 1
+                break
+    return met
