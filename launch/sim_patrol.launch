@@ -18,6 +18,7 @@
   <arg name="waypoints" default="[]" doc="patrol waypoints (node ids or labels), e.g. &quot;[wp1, wp2]&quot;; not checked at start-up"/>
   <arg name="autostart_patrol" default="false" doc="true: patrol the waypoints arg from the start"/>
   <arg name="slam_config" default="$(find splam_mm)/config/slam.yaml" doc="the Slam nodelet's parameters"/>
+  <arg name="obstacle_period" default="0.0" doc="ObstacleDetection ~period: s between two depth images processed (0: every image)"/>
   <include file="$(find splam_mm)/launch/sim_only.launch">
     <arg name="world" value="$(arg world)"/>
     <arg name="route" value="$(arg route)"/>
@@ -39,5 +40,6 @@
     <arg name="autostart_patrol" value="$(arg autostart_patrol)"/>
     <arg name="sim_ack" value="$(eval clock_mode == 'lockstep')"/>
     <arg name="slam_config" value="$(arg slam_config)"/>
+    <arg name="obstacle_period" value="$(arg obstacle_period)"/>
   </include>
 </launch>

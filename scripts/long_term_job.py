@@ -16,8 +16,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, ".."))
 WORLD = os.path.join(ROOT, "config", "worlds", "office_long_term.yaml")
 SESSION_DOORS = ["S0", "S3", "N0", "N3", "S4", "N4"]  # off the patrol; redrawn for each session
+OBSTACLE_PERIOD = 0.2  # s: ObstacleDetection at 5 Hz (move_base's obstacle layers run at 5-10 Hz), not 15
 ITER_FIELDS = ["wall", "sim", "session", "node_id", "time_total", "stm", "wm", "ltm", "local_map", "transferred",
-               "retrieved", "loop_closure_id", "proximity_links", "frames_dropped"]
+               "retrieved", "loop_closure_id", "highest_hypothesis", "highest_value", "loop_rejection",
+               "proximity_links", "frames_dropped"]
 SAMPLE_FIELDS = ["wall", "sim", "session", "rss_mib", "db_bytes", "wal_bytes", "wm", "ltm"]
 GOAL_FIELDS = ["wall", "sim", "session", "goal_seq", "label", "state", "reason", "true_distance", "planning_time",
                "map_time", "global_map_size"]
@@ -60,6 +62,7 @@ class Recorder:
         self.iters = CsvLog(os.path.join(out, "iterations.csv"), ITER_FIELDS)
         self.goals = CsvLog(os.path.join(out, "goals.csv"), GOAL_FIELDS)
         self.colls = CsvLog(os.path.join(out, "collisions.csv"), ["wall", "sim", "session", "kind", "x", "y"])
+        self.truth_log = CsvLog(os.path.join(out, "truth.csv"), ["sim", "session", "x", "y", "yaw"])
         self.wps = {}
         S = rospy.Subscriber
         S("ground_truth", m["Odometry"], self.on_truth, queue_size=500)
@@ -87,6 +90,8 @@ class Recorder:
             if self.n_truth % 10 == 1:
                 self.truth_t.append(t)
                 self.truth_xy.append((p.x, p.y))
+                self.truth_log.row(sim="%.2f" % t, session=self.session, x="%.3f" % p.x, y="%.3f" % p.y,
+                                   yaw="%.3f" % self.yaw)
 
     def truth_at(self, t):
         with self.lock:
@@ -113,7 +118,9 @@ class Recorder:
             self.iters.row(wall="%.2f" % self.wall(), sim="%.2f" % t, session=s, node_id=m.node_id,
                            time_total="%.4f" % m.time_total, stm=m.stm_size, wm=m.wm_size, ltm=m.ltm_size,
                            local_map=m.local_map_size, transferred=m.transferred, retrieved=m.retrieved,
-                           loop_closure_id=m.loop_closure_id, proximity_links=m.proximity_links,
+                           loop_closure_id=m.loop_closure_id, highest_hypothesis=m.highest_hypothesis,
+                           highest_value="%.4f" % m.highest_value, loop_rejection=m.loop_rejection,
+                           proximity_links=m.proximity_links,
                            frames_dropped=getattr(m, "frames_dropped", -1))
 
     def on_status(self, s):
@@ -208,9 +215,19 @@ class Job:
         self.new_session = P("new_session", m["NewSession"])
         self.get_map = P("get_map", m["GetMap"])
         self.cmd = rospy.Publisher("cmd_vel", m["Twist"], queue_size=1)
+        self.front = float("inf")  # m, nearest laser return within 25 deg of straight ahead
+        rospy.Subscriber("scan", m["LaserScan"], self.on_scan, queue_size=2)
         self.rows = []
         self.last_progress = 0.0
         self.on_session = lambda: None
+
+    def on_scan(self, msg):
+        best = float("inf")
+        for i, r in enumerate(msg.ranges):
+            a = msg.angle_min + i * msg.angle_increment
+            if abs(a) < 0.44 and msg.range_min < r < msg.range_max:
+                best = min(best, r)
+        self.front = best
 
     def sim(self):
         with self.rec.lock:
@@ -290,12 +307,14 @@ class Job:
         return "map %d; doors: %s" % (res.map_id, ", ".join(doors))
 
     def relocalize(self, k):
-        """Drives along the main corridor (east to x 12, then west to x 3, again) steering on the
-        ground truth, as an operator would, until a loop closure ties a node of session k to an
-        earlier session; returns simulated seconds of driving, or None after --reloc-timeout."""
+        """Drives along the patrol's main corridor (east to x 29, then west to x 3.5, again) steering
+        on the ground truth, as an operator would, until a loop closure ties a node of session k to
+        an earlier session; returns simulated seconds of driving, or None after --reloc-timeout.
+        (Back and forth over a few metres would not do: the new session's own nodes of the way out
+        then explain the images of the way back better than the earlier sessions' nodes.)"""
         r, rospy = self.rec, self.rospy
         t0 = self.sim()
-        leg, found = 0, False
+        leg, found, lane = 0, False, 18.0
         while self.sim() - t0 < self.a.reloc_timeout and not rospy.is_shutdown():
             with r.lock:
                 found = any(r.node_session.get(n) == k and r.node_session.get(c, k) < k for n, c in r.closures)
@@ -305,16 +324,18 @@ class Job:
             if p is None:
                 time.sleep(0.05)
                 continue
-            if leg == 0 and p[0] >= 12.0:
+            if leg == 0 and p[0] >= 29.0:
                 leg = 1
             elif leg == 1 and p[0] <= 3.5:
                 leg = 0
+            if self.front < 1.2:  # someone in the way: take the other lane (the corridor is 2.5 m wide)
+                lane = 18.75 if lane < 18.4 else 18.0
             heading = 0.0 if leg == 0 else math.pi
             err = math.atan2(math.sin(yaw - heading), math.cos(yaw - heading))
-            side = -(p[1] - 18.0) if leg == 0 else (p[1] - 18.0)
+            side = -(p[1] - lane) if leg == 0 else (p[1] - lane)
             t = self.m["Twist"]()
             t.angular.z = max(-0.5, min(0.5, 1.0 * side - 1.5 * err))
-            t.linear.x = 0.3 if abs(err) < 0.5 else 0.0
+            t.linear.x = 0.3 if abs(err) < 0.5 and self.front > 0.6 else 0.0
             self.cmd.publish(t)
             rospy.sleep(0.1)  # simulated time
         for _ in range(5):
@@ -415,8 +436,9 @@ class Job:
                 patrol = self.patrol_until(k, t0_sim + a.session_min * 60.0, t0_sim, t0_wall)
             self.progress(k, t0_sim, t0_wall, force=True)
             self.session_row(k, t0_sim, t0_wall, dist0, coll0, patrol, reloc, note)
-            for log in (r.iters, r.goals, r.colls):
-                log.f.flush()
+            with r.lock:
+                for log in (r.iters, r.goals, r.colls, r.truth_log):
+                    log.f.flush()
             self.on_session()  # report.md and the plots so far
 
 
@@ -493,7 +515,8 @@ def start_ros(a, out, db, slam_yaml):
     wait_for(lambda: _has_param(master, "/run_id"), 60, "roscore")
     launch = subprocess.Popen(
         ["roslaunch", "splam_mm", "sim_patrol.launch", "world:=" + WORLD, "route:=patrol", "clock_mode:=lockstep",
-         "speed:=%g" % a.speed, "seed:=%d" % a.seed, "database_path:=" + db, "slam_config:=" + slam_yaml],
+         "speed:=%g" % a.speed, "seed:=%d" % a.seed, "database_path:=" + db, "slam_config:=" + slam_yaml,
+         "obstacle_period:=%g" % OBSTACLE_PERIOD],
         stdout=log, stderr=log, env=env, start_new_session=True)
     wait_for(lambda: _has_param(master, "/use_sim_time"), 60, "the launch's /use_sim_time")
     return [launch, core]
@@ -509,6 +532,7 @@ def _has_param(master, name):
 
 def messages():
     from geometry_msgs.msg import Pose2D, Twist
+    from sensor_msgs.msg import LaserScan
     from nav_msgs.msg import Odometry
     from std_msgs.msg import UInt32
     from splam_mm.msg import Info, PatrolStatus, PlannerStatus, Waypoint
@@ -517,7 +541,7 @@ def messages():
     return dict(Odometry=Odometry, UInt32=UInt32, Info=Info, PatrolStatus=PatrolStatus, PlannerStatus=PlannerStatus,
                 Waypoint=Waypoint, LabelWaypoint=LabelWaypoint, SetWaypoints=SetWaypoints, GetMap=GetMap,
                 NewSession=NewSession, SimTeleport=SimTeleport, SimSetDoor=SimSetDoor, CancelGoal=CancelGoal,
-                Pose2D=Pose2D, Twist=Twist, SetPaused=SetPaused)
+                Pose2D=Pose2D, Twist=Twist, SetPaused=SetPaused, LaserScan=LaserScan)
 
 
 def run(a, out, lt):
@@ -566,6 +590,7 @@ def run(a, out, lt):
             rec.iters.close()
             rec.goals.close()
             rec.colls.close()
+            rec.truth_log.close()
         except Exception:  # noqa: BLE001
             pass
         lt.finish(out)

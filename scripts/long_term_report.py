@@ -34,28 +34,28 @@ def load(out):
     for name in ("run", "sessions"):
         p = os.path.join(out, name + ".json")
         d[name] = json.load(open(p)) if os.path.exists(p) else ({} if name == "run" else [])
-    for name in ("iterations", "samples", "goals", "collisions"):
+    for name in ("iterations", "samples", "goals", "collisions", "truth"):
         d[name] = read_csv(os.path.join(out, name + ".csv"))
     return d
 
 
 def session_table(rows):
     md = ["| session | simulated / wall (min) | speed | distance (m) | cycles | waypoints reached / attempted | "
-          "collisions static / people | re-localized after (s of driving) | loop closures within / across | "
-          "WM / LTM at the end | global map nodes / links | ATE (m) | note |", "|" + "---|" * 13]
+          "collisions static / people | people met (within 2 m) | re-localized after (s of driving) | loop closures within / across | "
+          "WM / LTM at the end | global map nodes / links | ATE (m) | note |", "|" + "---|" * 14]
     for r in rows:
         reloc = "-" if r["session"] == 1 else ("%.0f" % r["reloc_s"] if r["reloc_s"] is not None else "**no**")
-        md.append("| %d | %.1f / %.1f | x%.2f | %.0f | %d | %d / %d | %d / %d | %s | %d / %d | %d / %d | %d / %d | %.3f | %s |" % (
+        md.append("| %d | %.1f / %.1f | x%.2f | %.0f | %d | %d / %d | %d / %d | %s | %s | %d / %d | %d / %d | %d / %d | %.3f | %s |" % (
             r["session"], r["sim_min"], r["wall_min"], r["speed"], r["distance"], r["cycles"], r["reached"],
-            r["attempted"], r["coll_static"], r["coll_people"], reloc, r["closures_within"], r["closures_across"],
+            r["attempted"], r["coll_static"], r["coll_people"], r.get("people_met", "-"), reloc, r["closures_within"], r["closures_across"],
             r["wm"], r["ltm"], r["nodes"], r["links"], r["ate"], r["note"]))
     if rows:
         sim = sum(r["sim_min"] for r in rows)
         wall = sum(r["wall_min"] for r in rows)
-        md.append("| all | %.1f / %.1f | x%.2f | %.0f | %d | %d / %d | %d / %d | | %d / %d | | | | |" % (
+        md.append("| all | %.1f / %.1f | x%.2f | %.0f | %d | %d / %d | %d / %d | %s | | %d / %d | | | | |" % (
             sim, wall, sim / max(1e-9, wall), sum(r["distance"] for r in rows), sum(r["cycles"] for r in rows),
             sum(r["reached"] for r in rows), sum(r["attempted"] for r in rows), sum(r["coll_static"] for r in rows),
-            sum(r["coll_people"] for r in rows), sum(r["closures_within"] for r in rows),
+            sum(r["coll_people"] for r in rows), sum(r.get("people_met", 0) for r in rows), sum(r["closures_within"] for r in rows),
             sum(r["closures_across"] for r in rows)))
     return md
 
@@ -177,6 +177,11 @@ def finish(out, quiet=False):
             run.get("world"), run.get("waypoints"), run.get("charger")),
             "- start: %s" % json.dumps(run.get("start")), "- end: %s; wall %.1f min" % (
                 json.dumps(run.get("end")), run.get("wall_min", float("nan"))), ""]
+    if d["truth"] and run.get("world"):
+        truth = [(float(r["sim"]), int(r["session"]), float(r["x"]), float(r["y"])) for r in d["truth"][::5]]
+        met = people_met(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", run["world"]), truth)
+        for r in d["sessions"]:
+            r["people_met"] = met.get(r["session"], 0)
     md += session_table(d["sessions"]) + [""] + targets(d) + [""]
     failures = [g for g in d["goals"] if g["state"] != "REACHED"]
     if failures:

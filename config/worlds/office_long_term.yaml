@@ -203,71 +203,71 @@ obstacles:
   - {name: lobby_pallet_2, center: [38, 37.8], height: 0.25, texture: pallet, size: [1, 1], yaw: 40}
   - {name: lobby_pallet_3, center: [52, 37.8], height: 0.25, texture: pallet, size: [1, 1], yaw: 60}
 people:
-  - {name: s0_walker0, speed: 0.64, phase: 4.39, shirt: [154, 24, 153], waypoints: [[17.81, 19.05], [47.79, 19.05]], waits: [14.76, 9.81], sessions: [0]}
-  - {name: s0_walker1, speed: 1.19, phase: 17.42, shirt: [191, 78, 193], waypoints: [[23.16, 17.45], [44.72, 17.45]], waits: [12.02, 7.68], sessions: [0]}
+  - {name: s0_walker0, speed: 0.64, phase: 4.39, shirt: [154, 24, 153], waypoints: [[17.81, 19.15], [47.79, 19.15]], waits: [14.76, 9.81], sessions: [0]}
+  - {name: s0_walker1, speed: 1.19, phase: 17.42, shirt: [191, 78, 193], waypoints: [[23.16, 17.35], [44.72, 17.35]], waits: [12.02, 7.68], sessions: [0]}
   - {name: s0_doorway, speed: 0.74, phase: 3.05, shirt: [106, 215, 22], waypoints: [[28.5, 19.6], [28.5, 24]], waits: [295.22, 161.74], sessions: [0]}
   - {name: s0_blocker, speed: 0.74, phase: 1.93, shirt: [205, 223, 137], waypoints: [[23.74, 18.1], [21, 19.6], [21, 24]], waits: [128.31, 0, 369.31], sessions: [0]}
   - {name: s0_ns_walker, speed: 0.83, phase: 3.26, shirt: [156, 188, 147], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [56.44, 58.25], sessions: [0]}
   - {name: s0_hall, speed: 0.73, phase: 20.32, shirt: [218, 126, 98], waypoints: [[34, 2.61], [58, 3.87]], waits: [25.13, 23.39], sessions: [0]}
-  - {name: s1_walker0, speed: 0.86, phase: 16.03, shirt: [231, 76, 60], waypoints: [[9.75, 19.05], [33.5, 19.05]], waits: [27.46, 13.47], sessions: [1]}
-  - {name: s1_walker1, speed: 1.08, phase: 8.05, shirt: [216, 74, 24], waypoints: [[6.13, 17.45], [49.61, 17.45]], waits: [10.24, 39.1], sessions: [1]}
+  - {name: s1_walker0, speed: 0.86, phase: 16.03, shirt: [231, 76, 60], waypoints: [[9.75, 19.15], [33.5, 19.15]], waits: [27.46, 13.47], sessions: [1]}
+  - {name: s1_walker1, speed: 1.08, phase: 8.05, shirt: [216, 74, 24], waypoints: [[6.13, 17.35], [49.61, 17.35]], waits: [10.24, 39.1], sessions: [1]}
   - {name: s1_doorway, speed: 0.78, phase: 2.78, shirt: [67, 166, 102], waypoints: [[13.5, 19.6], [13.5, 24]], waits: [183.1, 126.76], sessions: [1]}
   - {name: s1_blocker, speed: 0.86, phase: 0.75, shirt: [173, 171, 58], waypoints: [[20.76, 18.1], [6, 19.6], [6, 24]], waits: [75.04, 0, 302.75], sessions: [1]}
   - {name: s1_ns_walker, speed: 0.98, phase: 16.46, shirt: [174, 107, 82], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [13.21, 38.62], sessions: [1]}
   - {name: s1_hall, speed: 0.58, phase: 39.33, shirt: [138, 200, 221], waypoints: [[34, 2.66], [58, 1.79]], waits: [10.4, 12.11], sessions: [1]}
   - {name: s1_room, speed: 0.74, phase: 1.69, shirt: [90, 27, 65], waypoints: [[9, 14.5], [11.5, 15.8]], waits: [176.35, 23.23], sessions: [1]}
-  - {name: s2_walker0, speed: 0.65, phase: 8.31, shirt: [133, 197, 78], waypoints: [[13.99, 19.05], [45.34, 19.05]], waits: [12.07, 20.45], sessions: [2]}
-  - {name: s2_walker1, speed: 1.03, phase: 7.91, shirt: [30, 186, 56], waypoints: [[5.39, 17.45], [54.62, 17.45]], waits: [18.45, 11.43], sessions: [2]}
+  - {name: s2_walker0, speed: 0.65, phase: 8.31, shirt: [133, 197, 78], waypoints: [[13.99, 19.15], [45.34, 19.15]], waits: [12.07, 20.45], sessions: [2]}
+  - {name: s2_walker1, speed: 1.03, phase: 7.91, shirt: [30, 186, 56], waypoints: [[5.39, 17.35], [54.62, 17.35]], waits: [18.45, 11.43], sessions: [2]}
   - {name: s2_doorway, speed: 0.77, phase: 3.4, shirt: [91, 180, 95], waypoints: [[6, 19.6], [6, 24]], waits: [254.39, 136.33], sessions: [2]}
   - {name: s2_blocker, speed: 0.85, phase: 1.64, shirt: [82, 222, 148], waypoints: [[22.7, 18.1], [21, 19.6], [21, 24]], waits: [102.73, 0, 748.16], sessions: [2]}
   - {name: s2_ns_walker, speed: 0.7, phase: 3.14, shirt: [176, 137, 209], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [57.04, 47.68], sessions: [2]}
   - {name: s2_hall, speed: 0.7, phase: 16.31, shirt: [189, 163, 75], waypoints: [[34, 2.6], [58, 2.58]], waits: [0.55, 4.85], sessions: [2]}
   - {name: s2_room, speed: 0.62, phase: 4.54, shirt: [131, 206, 211], waypoints: [[9, 14.5], [11.5, 15.8]], waits: [139.83, 49.03], sessions: [2]}
-  - {name: s3_walker0, speed: 1.18, phase: 18.44, shirt: [118, 93, 23], waypoints: [[3.57, 19.05], [34.97, 19.05]], waits: [34, 8.56], sessions: [3]}
-  - {name: s3_walker1, speed: 1.09, phase: 0.01, shirt: [72, 160, 155], waypoints: [[12.84, 17.45], [37.81, 17.45]], waits: [32.77, 9.26], sessions: [3]}
+  - {name: s3_walker0, speed: 1.18, phase: 18.44, shirt: [118, 93, 23], waypoints: [[3.57, 19.15], [34.97, 19.15]], waits: [34, 8.56], sessions: [3]}
+  - {name: s3_walker1, speed: 1.09, phase: 0.01, shirt: [72, 160, 155], waypoints: [[12.84, 17.35], [37.81, 17.35]], waits: [32.77, 9.26], sessions: [3]}
   - {name: s3_doorway, speed: 0.78, phase: 2.46, shirt: [194, 166, 43], waypoints: [[21, 19.6], [21, 24]], waits: [273.18, 131.32], sessions: [3]}
   - {name: s3_blocker, speed: 0.74, phase: 0.65, shirt: [21, 92, 131], waypoints: [[17.92, 18.1], [21, 19.6], [21, 24]], waits: [87.82, 0, 769.18], sessions: [3]}
   - {name: s3_ns_walker, speed: 0.81, phase: 21.18, shirt: [193, 44, 57], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [11.61, 36.78], sessions: [3]}
   - {name: s3_hall, speed: 0.94, phase: 22.71, shirt: [201, 66, 62], waypoints: [[34, 2.45], [58, 2.92]], waits: [19.5, 15.69], sessions: [3]}
-  - {name: s4_walker0, speed: 0.91, phase: 25.26, shirt: [75, 144, 97], waypoints: [[10.35, 19.05], [52.42, 19.05]], waits: [13.43, 13.06], sessions: [4]}
-  - {name: s4_walker1, speed: 0.97, phase: 22.02, shirt: [130, 122, 191], waypoints: [[11.31, 17.45], [57.23, 17.45]], waits: [9.16, 15.91], sessions: [4]}
+  - {name: s4_walker0, speed: 0.91, phase: 25.26, shirt: [75, 144, 97], waypoints: [[10.35, 19.15], [52.42, 19.15]], waits: [13.43, 13.06], sessions: [4]}
+  - {name: s4_walker1, speed: 0.97, phase: 22.02, shirt: [130, 122, 191], waypoints: [[11.31, 17.35], [57.23, 17.35]], waits: [9.16, 15.91], sessions: [4]}
   - {name: s4_doorway, speed: 0.91, phase: 3.33, shirt: [143, 27, 113], waypoints: [[28.5, 19.6], [28.5, 24]], waits: [162.19, 127.87], sessions: [4]}
   - {name: s4_ns_walker, speed: 0.9, phase: 12.07, shirt: [207, 84, 232], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [22.99, 13.67], sessions: [4]}
   - {name: s4_hall, speed: 0.6, phase: 23.47, shirt: [80, 214, 104], waypoints: [[34, 1.54], [58, 3.92]], waits: [26.44, 19.7], sessions: [4]}
   - {name: s4_room, speed: 0.8, phase: 4.26, shirt: [58, 232, 94], waypoints: [[9, 14.5], [11.5, 15.8]], waits: [144.23, 11.18], sessions: [4]}
-  - {name: s5_walker0, speed: 0.84, phase: 30.62, shirt: [22, 227, 173], waypoints: [[17.95, 19.05], [55.17, 19.05]], waits: [6.14, 20.5], sessions: [5]}
-  - {name: s5_walker1, speed: 1.2, phase: 31.06, shirt: [154, 62, 185], waypoints: [[19.37, 17.45], [46.01, 17.45]], waits: [35, 23.17], sessions: [5]}
+  - {name: s5_walker0, speed: 0.84, phase: 30.62, shirt: [22, 227, 173], waypoints: [[17.95, 19.15], [55.17, 19.15]], waits: [6.14, 20.5], sessions: [5]}
+  - {name: s5_walker1, speed: 1.2, phase: 31.06, shirt: [154, 62, 185], waypoints: [[19.37, 17.35], [46.01, 17.35]], waits: [35, 23.17], sessions: [5]}
   - {name: s5_doorway, speed: 0.93, phase: 3.32, shirt: [165, 206, 72], waypoints: [[28.5, 19.6], [28.5, 24]], waits: [235.83, 103.77], sessions: [5]}
   - {name: s5_blocker, speed: 0.76, phase: 1.75, shirt: [27, 191, 56], waypoints: [[17.65, 18.1], [28.5, 19.6], [28.5, 24]], waits: [124.92, 0, 881.81], sessions: [5]}
   - {name: s5_ns_walker, speed: 0.69, phase: 18.67, shirt: [191, 43, 230], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [48.75, 34.57], sessions: [5]}
   - {name: s5_hall, speed: 0.83, phase: 18.91, shirt: [59, 38, 119], waypoints: [[34, 2.43], [58, 3]], waits: [5.34, 19.26], sessions: [5]}
-  - {name: s6_walker0, speed: 0.93, phase: 28.41, shirt: [166, 47, 47], waypoints: [[5.69, 19.05], [46.33, 19.05]], waits: [21.92, 25.55], sessions: [6]}
-  - {name: s6_walker1, speed: 0.7, phase: 20.75, shirt: [74, 112, 67], waypoints: [[17.92, 17.45], [55.36, 17.45]], waits: [16.45, 28.03], sessions: [6]}
+  - {name: s6_walker0, speed: 0.93, phase: 28.41, shirt: [166, 47, 47], waypoints: [[5.69, 19.15], [46.33, 19.15]], waits: [21.92, 25.55], sessions: [6]}
+  - {name: s6_walker1, speed: 0.7, phase: 20.75, shirt: [74, 112, 67], waypoints: [[17.92, 17.35], [55.36, 17.35]], waits: [16.45, 28.03], sessions: [6]}
   - {name: s6_doorway, speed: 0.71, phase: 2.96, shirt: [131, 63, 131], waypoints: [[6, 19.6], [6, 24]], waits: [135.54, 167.77], sessions: [6]}
   - {name: s6_ns_walker, speed: 0.66, phase: 22.44, shirt: [161, 93, 137], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [13.41, 11.52], sessions: [6]}
   - {name: s6_hall, speed: 0.92, phase: 3.08, shirt: [36, 23, 222], waypoints: [[34, 1.89], [58, 4.48]], waits: [0.13, 23.2], sessions: [6]}
-  - {name: s7_walker0, speed: 1.01, phase: 9.51, shirt: [142, 222, 31], waypoints: [[5.03, 19.05], [41.77, 19.05]], waits: [37.63, 28.77], sessions: [7]}
-  - {name: s7_walker1, speed: 0.9, phase: 28.81, shirt: [61, 205, 224], waypoints: [[6.87, 17.45], [57.98, 17.45]], waits: [17.29, 10.68], sessions: [7]}
+  - {name: s7_walker0, speed: 1.01, phase: 9.51, shirt: [142, 222, 31], waypoints: [[5.03, 19.15], [41.77, 19.15]], waits: [37.63, 28.77], sessions: [7]}
+  - {name: s7_walker1, speed: 0.9, phase: 28.81, shirt: [61, 205, 224], waypoints: [[6.87, 17.35], [57.98, 17.35]], waits: [17.29, 10.68], sessions: [7]}
   - {name: s7_doorway, speed: 0.68, phase: 1.48, shirt: [52, 53, 151], waypoints: [[13.5, 19.6], [13.5, 24]], waits: [260.72, 172.04], sessions: [7]}
   - {name: s7_blocker, speed: 0.97, phase: 0.72, shirt: [202, 133, 138], waypoints: [[24.48, 18.1], [28.5, 19.6], [28.5, 24]], waits: [90.4, 0, 569.11], sessions: [7]}
   - {name: s7_ns_walker, speed: 0.84, phase: 14.36, shirt: [177, 229, 115], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [57.24, 36.92], sessions: [7]}
   - {name: s7_hall, speed: 0.54, phase: 43.29, shirt: [82, 223, 28], waypoints: [[34, 2.08], [58, 2.81]], waits: [19.86, 15.68], sessions: [7]}
-  - {name: s8_walker0, speed: 0.64, phase: 11.16, shirt: [168, 65, 155], waypoints: [[22.34, 19.05], [55.85, 19.05]], waits: [29.39, 37.32], sessions: [8]}
-  - {name: s8_walker1, speed: 0.63, phase: 30.59, shirt: [31, 181, 63], waypoints: [[14.87, 17.45], [47.8, 17.45]], waits: [39.2, 34.35], sessions: [8]}
+  - {name: s8_walker0, speed: 0.64, phase: 11.16, shirt: [168, 65, 155], waypoints: [[22.34, 19.15], [55.85, 19.15]], waits: [29.39, 37.32], sessions: [8]}
+  - {name: s8_walker1, speed: 0.63, phase: 30.59, shirt: [31, 181, 63], waypoints: [[14.87, 17.35], [47.8, 17.35]], waits: [39.2, 34.35], sessions: [8]}
   - {name: s8_doorway, speed: 0.7, phase: 3.25, shirt: [111, 23, 23], waypoints: [[13.5, 19.6], [13.5, 24]], waits: [206.74, 122.63], sessions: [8]}
   - {name: s8_blocker, speed: 0.66, phase: 1.11, shirt: [44, 217, 102], waypoints: [[17.19, 18.1], [28.5, 19.6], [28.5, 24]], waits: [113.07, 0, 507.64], sessions: [8]}
   - {name: s8_ns_walker, speed: 0.92, phase: 16.89, shirt: [211, 109, 62], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [26, 30.06], sessions: [8]}
   - {name: s8_hall, speed: 0.88, phase: 46.25, shirt: [182, 210, 67], waypoints: [[34, 2.62], [58, 2.74]], waits: [22.27, 12.88], sessions: [8]}
   - {name: s8_room, speed: 0.67, phase: 0.83, shirt: [111, 93, 75], waypoints: [[9, 14.5], [11.5, 15.8]], waits: [84.93, 23.86], sessions: [8]}
-  - {name: s9_walker0, speed: 0.73, phase: 7.33, shirt: [46, 87, 228], waypoints: [[5.22, 19.05], [50.78, 19.05]], waits: [23.51, 13.72], sessions: [9]}
-  - {name: s9_walker1, speed: 1.18, phase: 27.45, shirt: [106, 204, 168], waypoints: [[22.02, 17.45], [43.67, 17.45]], waits: [18.66, 16.43], sessions: [9]}
+  - {name: s9_walker0, speed: 0.73, phase: 7.33, shirt: [46, 87, 228], waypoints: [[5.22, 19.15], [50.78, 19.15]], waits: [23.51, 13.72], sessions: [9]}
+  - {name: s9_walker1, speed: 1.18, phase: 27.45, shirt: [106, 204, 168], waypoints: [[22.02, 17.35], [43.67, 17.35]], waits: [18.66, 16.43], sessions: [9]}
   - {name: s9_doorway, speed: 0.95, phase: 0.1, shirt: [39, 38, 54], waypoints: [[21, 19.6], [21, 24]], waits: [107.65, 154.01], sessions: [9]}
   - {name: s9_blocker, speed: 0.81, phase: 1.31, shirt: [135, 20, 35], waypoints: [[27.32, 18.1], [13.5, 19.6], [13.5, 24]], waits: [104.91, 0, 792.84], sessions: [9]}
   - {name: s9_ns_walker, speed: 0.84, phase: 18.42, shirt: [107, 193, 206], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [51.82, 24.94], sessions: [9]}
   - {name: s9_hall, speed: 0.56, phase: 6.95, shirt: [70, 165, 175], waypoints: [[34, 2.8], [58, 4.48]], waits: [22.75, 10.58], sessions: [9]}
   - {name: s9_room, speed: 0.59, phase: 1.17, shirt: [161, 99, 174], waypoints: [[9, 14.5], [11.5, 15.8]], waits: [107.94, 41.22], sessions: [9]}
-  - {name: s10_walker0, speed: 1.06, phase: 19.1, shirt: [200, 58, 115], waypoints: [[25.49, 19.05], [47.94, 19.05]], waits: [38.34, 11.95], sessions: [10]}
-  - {name: s10_walker1, speed: 0.91, phase: 7.58, shirt: [94, 150, 171], waypoints: [[17.8, 17.45], [37.39, 17.45]], waits: [5.39, 8.02], sessions: [10]}
+  - {name: s10_walker0, speed: 1.06, phase: 19.1, shirt: [200, 58, 115], waypoints: [[25.49, 19.15], [47.94, 19.15]], waits: [38.34, 11.95], sessions: [10]}
+  - {name: s10_walker1, speed: 0.91, phase: 7.58, shirt: [94, 150, 171], waypoints: [[17.8, 17.35], [37.39, 17.35]], waits: [5.39, 8.02], sessions: [10]}
   - {name: s10_doorway, speed: 0.84, phase: 1.81, shirt: [82, 40, 154], waypoints: [[6, 19.6], [6, 24]], waits: [161.66, 183.21], sessions: [10]}
   - {name: s10_blocker, speed: 0.76, phase: 2.85, shirt: [223, 55, 86], waypoints: [[23.03, 18.1], [13.5, 19.6], [13.5, 24]], waits: [85.7, 0, 430.12], sessions: [10]}
   - {name: s10_ns_walker, speed: 0.94, phase: 9.79, shirt: [213, 54, 199], waypoints: [[30.4, 4.5], [30.4, 16.5]], waits: [58.04, 20.84], sessions: [10]}

@@ -4,9 +4,10 @@
 // local costmap. In: `depth/image` (16UC1 mm or 32FC1 m), `rgb/camera_info` (the depth's intrinsics,
 // registered), tf base_frame -> camera optical frame.
 // Threading: the depth callback only leaves the image in a one-slot mailbox (a newer one replaces
-// it); a worker thread of this nodelet runs the segmentation (normals on the organized depth grid) and publishes.
+// it; with ~period, images closer than that to the last one kept are skipped); a worker thread of this nodelet runs the segmentation (normals on the organized depth grid) and publishes.
 #include <ros/ros.h>
 
+#include <cmath>
 #include <mutex>
 
 #include <nodelet/nodelet.h>
@@ -38,7 +39,11 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
     bridge::ObstacleDetectionNodeletParams p;
     bridge::readObstacleDetectionNodeletParams(params, &p);
     base_frame_ = p.base_frame;
+    period_ = p.period;
     core::Status s = bridge::readGroundSegmentationConfig(params, &config_);
+    if (s.ok() && !(std::isfinite(period_) && period_ >= 0.0)) {
+      s = core::Status(core::StatusCode::kInvalidArgument, "parameter ~period must be a finite number >= 0 (s)");
+    }
     if (s.ok()) s = params.status();
     if (!s.ok()) {
       NODELET_ERROR("splam_mm/ObstacleDetection: %s; the nodelet stays idle", s.message().c_str());
@@ -56,6 +61,9 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
     depth_sub_ = nh.subscribe<sensor_msgs::Image>("depth/image", 1, [this](const sensor_msgs::Image::ConstPtr& m) {
       {
         std::lock_guard<std::mutex> lock(mutex_);
+        const double t = m->header.stamp.toSec();
+        if (t >= last_stamp_ && t - last_stamp_ < period_ - 1e-9) return;  // ~period
+        last_stamp_ = t;
         depth_ = m;
       }
       worker_.notify();
@@ -122,6 +130,8 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
   }
 
   std::string base_frame_;  // bridge::ObstacleDetectionNodeletParams
+  double period_ = 0.0;     // s, ~period
+  double last_stamp_ = -1e300;  // under mutex_: the last image kept
   core::GroundSegmentationConfig config_;
   std::mutex mutex_;
   sensor_msgs::Image::ConstPtr depth_;

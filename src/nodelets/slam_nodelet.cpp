@@ -4,6 +4,7 @@
 
 #include <boost/bind/bind.hpp>
 
+#include <chrono>
 #include <cstdio>
 
 #include <nav_msgs/OccupancyGrid.h>
@@ -36,6 +37,7 @@ SlamNodelet::~SlamNodelet() {
   mailbox_cv_.notify_all();
   grid_cv_.notify_all();
   if (worker_.joinable()) worker_.join();
+  if (sim_ack_thread_.joinable()) sim_ack_thread_.join();
   maps_.reset();
 }
 
@@ -88,7 +90,12 @@ void SlamNodelet::onInit() {
   setupGrid(nh);
   if (sim_ack_) {
     sim_ack_pub_ = nh.advertise<std_msgs::Time>("sim_ack", 10);
-    sim_ack_timer_ = nh.createWallTimer(ros::WallDuration(0.005), [this](const ros::WallTimerEvent&) { ackIfIdle(); });
+    sim_ack_thread_ = std::thread([this] {
+      while (!stop_) {
+        ackIfIdle();
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    });
   }
   worker_ = std::thread([this] { work(); });
   tf_timer_ = nh.createTimer(ros::Duration(1.0 / std::max(1.0, tf_rate_)), &SlamNodelet::publishTf, this);
@@ -234,6 +241,11 @@ void SlamNodelet::ackIfIdle() {
   }
   std_msgs::Time msg;
   msg.data = ros::Time::now();
+  {
+    std::lock_guard<std::mutex> lock(ack_mutex_);
+    if (msg.data == last_ack_) return;  // nothing new since the last acknowledgement
+    last_ack_ = msg.data;
+  }
   sim_ack_pub_.publish(msg);
 }
 

@@ -8,9 +8,11 @@
 //    publishes the iteration's outputs;
 //  - a timer republishes tf map -> odom at tf_rate from the latest correction;
 //  - with ~sim_ack (the simulator's lockstep clock), `sim_ack` carries the current time whenever the
-//    nodelet is idle: at the end of each input callback, after each iteration, and from a 5 ms wall
-//    timer (for inputs that do not reach a callback, e.g. camera frames of a laser-only SLAM); the
-//    simulator waits for it, so no frame is replaced in the mailbox (frames_dropped in `info`);
+//    nodelet is idle: at the end of each input callback, after each iteration, and every 2 ms from a
+//    thread of its own (for inputs that do not reach a callback, e.g. camera frames of a laser-only
+//    SLAM; not a timer: other nodelets' callbacks waiting on simulated time can hold every thread of
+//    the manager's pool, and the clock must not wait on them); the simulator waits for it, so no
+//    frame is replaced in the mailbox (frames_dropped in `info`);
 //  - the 3D outputs (cloud_map, octomap_occupied, save_octomap) have their own map thread, woken
 //    after each iteration and building only while subscribed (slam_map_outputs.h);
 //  - service callbacks take the engine lock, so they wait at most for the iteration in progress;
@@ -121,7 +123,9 @@ class SlamNodelet : public nodelet::Nodelet {
   bool busy_ = false;                       // under mailbox_mutex_: the worker holds a frame
   std::atomic<uint64_t> frames_dropped_{0};  // replaced in the mailbox before the worker took them
   ros::Publisher sim_ack_pub_;
-  ros::WallTimer sim_ack_timer_;
+  std::thread sim_ack_thread_;
+  std::mutex ack_mutex_;
+  ros::Time last_ack_;  // under ack_mutex_
   std::atomic<bool> stop_{false}, paused_{false}, closed_{false};
   std::thread worker_;
 
