@@ -257,7 +257,9 @@ class Job:
         wait_for(lambda: r.node_stamp, 300, "the first node")
         for name in sorted(self.wps):
             wx, wy = self.wps[name]
-            wait_for(lambda: r.pose and math.hypot(r.pose[0] - wx, r.pose[1] - wy) < 0.4, 3600, "near " + name)
+            # wp1 is where the robot starts: its first node (the route may have left it already)
+            near = 1.5 if name == "wp1" else 0.4
+            wait_for(lambda: r.pose and math.hypot(r.pose[0] - wx, r.pose[1] - wy) < near, 3600, "near " + name)
             res = self.label(name)
             if res.status != 0:
                 raise RuntimeError("label %s: %s" % (name, res.message))
@@ -557,6 +559,9 @@ def run(a, out, lt):
     print("[long_term] %d sessions of %g simulated min, T = %g s, graph reduction %s, clock lockstep <= x%g; "
           "writing %s" % (a.sessions, a.session_min, a.time_limit, "on" if a.graph_reduction else "off", a.speed, out),
           flush=True)
+    def on_term(signum, frame):
+        raise SystemExit("signal %d" % signum)  # the finally below stops the ROS processes
+    signal.signal(signal.SIGTERM, on_term)
     procs = start_ros(a, out, db, slam_yaml)
     stop = threading.Event()
     rc = 1
@@ -572,7 +577,7 @@ def run(a, out, lt):
         job.on_session = lambda: lt.finish(out, quiet=True)
         job.run_sessions()
         rc = 0
-    except Exception as ex:  # noqa: BLE001
+    except (Exception, SystemExit, KeyboardInterrupt) as ex:  # noqa: BLE001
         print("[long_term] stopped: %s" % ex, flush=True)
     finally:
         stop.set()
