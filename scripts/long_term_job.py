@@ -218,6 +218,7 @@ class Job:
         self.front = float("inf")  # m, nearest laser return within 25 deg of straight ahead
         rospy.Subscriber("scan", m["LaserScan"], self.on_scan, queue_size=2)
         self.rows = []
+        self.labeled = {}  # waypoint -> its node and the node's true position (run.json)
         self.last_progress = 0.0
         self.on_session = lambda: None
 
@@ -263,7 +264,11 @@ class Job:
             res = self.label(name)
             if res.status != 0:
                 raise RuntimeError("label %s: %s" % (name, res.message))
-            print("[long_term] labeled %s: node %d at true (%.2f, %.2f)" % ((name, res.node_id) + r.pose), flush=True)
+            wait_for(lambda: res.node_id in r.node_stamp, 30, "node %d" % res.node_id)
+            # From now on the waypoint is where its node truly is (REACHED distances are to it).
+            self.wps[name] = r.truth_at(r.node_stamp[res.node_id])
+            self.labeled[name] = dict(node=res.node_id, x=self.wps[name][0], y=self.wps[name][1])
+            print("[long_term] labeled %s: node %d at true (%.2f, %.2f)" % ((name, res.node_id) + self.wps[name]), flush=True)
         # The route ends back at WP1, stopped.
         wait_for(lambda: r.pose and math.hypot(r.pose[0] - self.wps["wp1"][0], r.pose[1] - self.wps["wp1"][1]) < 0.6,
                  3600, "the end of the route")
@@ -419,6 +424,8 @@ class Job:
             reloc, note = None, ""
             if k == 1:
                 self.map_and_label()
+                with open(os.path.join(self.out, "labeled.json"), "w") as f:
+                    json.dump(self.labeled, f, indent=1)
                 with r.lock:
                     t0_sim = r.node_stamp[min(r.node_stamp)]
                 note = "mapped the loop, wp1..wp4 labeled"
@@ -575,6 +582,7 @@ def run(a, out, lt):
         rospy.wait_for_service("label_waypoint", timeout=180)
         job = Job(a, out, rospy, m, rec, charger, wps)
         job.on_session = lambda: lt.finish(out, quiet=True)
+        meta["labeled"] = job.labeled  # filled as session 1 labels them
         job.run_sessions()
         rc = 0
     except (Exception, SystemExit, KeyboardInterrupt) as ex:  # noqa: BLE001

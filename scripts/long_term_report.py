@@ -112,6 +112,31 @@ def targets(d):
     return ["| target | | figure |", "|---|---|---|"] + out
 
 
+def reached_distances(out, d):
+    """Ground-truth distance from the robot to the waypoint's node (labeled.json: where the node
+    truly is) at each REACHED, against D = planner/goal_radius (0.5 m)."""
+    p = os.path.join(out, "labeled.json")
+    if not os.path.exists(p) or not d["truth"]:
+        return []
+    import bisect
+    labeled = json.load(open(p))
+    ts = [float(r["sim"]) for r in d["truth"]]
+    dist = []
+    for g in d["goals"]:
+        if g["state"] != "REACHED" or g["label"] not in labeled:
+            continue
+        i = min(bisect.bisect_left(ts, float(g["sim"])), len(ts) - 1)
+        x, y = float(d["truth"][i]["x"]), float(d["truth"][i]["y"])
+        w = labeled[g["label"]]
+        dist.append(((x - w["x"]) ** 2 + (y - w["y"]) ** 2) ** 0.5)
+    if not dist:
+        return []
+    v = sorted(dist)
+    return ["True distance to the waypoint's node at REACHED: median %.2f m, p95 %.2f m, max %.2f m; "
+            "%d of %d beyond D = 0.5 m" % (v[len(v) // 2], v[int(0.95 * (len(v) - 1))], v[-1],
+                                             sum(x > 0.5 for x in v), len(v))]
+
+
 def plots(d, out):
     import matplotlib
     matplotlib.use("Agg")
@@ -183,6 +208,7 @@ def finish(out, quiet=False):
         for r in d["sessions"]:
             r["people_met"] = met.get(r["session"], 0)
     md += session_table(d["sessions"]) + [""] + targets(d) + [""]
+    md += reached_distances(out, d) + [""]
     failures = [g for g in d["goals"] if g["state"] != "REACHED"]
     if failures:
         md += ["Goals not reached:", ""] + ["- session %s, sim %s s: %s %s (%s)" % (
