@@ -151,10 +151,8 @@ class Recorder:
         with self.lock:
             self.patrol = m
 
-    def _collision(self, kind):
-        with self.lock:
-            x, y = self.pose or (float("nan"), float("nan"))
-            sess, sim = self.session, self.sim
+    def _collision(self, kind, sim, pose, sess):
+        x, y = pose or (float("nan"), float("nan"))
         self.colls.row(wall="%.2f" % self.wall(), sim="%.2f" % sim, session=sess, kind=kind, x="%.2f" % x, y="%.2f" % y)
         self.colls.f.flush()
 
@@ -162,19 +160,20 @@ class Recorder:
         with self.lock:
             new = m.data - self.coll_total
             self.coll_total = m.data
+            where = (self.sim, self.pose, self.session)  # now, not when classified
         for _ in range(max(0, new)):
-            threading.Timer(0.5, self._classify).start()  # collisions_people may come just after
+            threading.Timer(0.5, self._classify, args=where).start()  # collisions_people may come just after
 
     def on_people(self, m):
         with self.lock:
             self.coll_people = m.data
 
-    def _classify(self):
+    def _classify(self, sim, pose, sess):
         with self.lock:
             kind = "person" if self.coll_people > self.people_seen else "static"
             if kind == "person":
                 self.people_seen += 1
-        self._collision(kind)
+        self._collision(kind, sim, pose, sess)
 
     def counts(self):
         with self.lock:

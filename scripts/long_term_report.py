@@ -6,6 +6,7 @@ import math
 import os
 
 WAL_BOUND = 64 << 20  # SqliteStoreOptions::max_wal_bytes
+SIM_START = 1.0  # s: the Simulator's ~start_time (ROS time of its t = 0)
 
 
 def read_csv(path):
@@ -274,7 +275,7 @@ def people_met(world_file, truth, radius=2.0):
         for sim, sess, x, y in truth:
             if sessions is not None and sess - 1 not in sessions:
                 continue
-            px, py = person_position(p, sim)
+            px, py = person_position(p, sim - SIM_START)
             if (px - x) ** 2 + (py - y) ** 2 < radius * radius:
                 met[sess] = met.get(sess, 0) + 1
                 break
