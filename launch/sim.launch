@@ -7,8 +7,8 @@
 <launch>
   <arg name="route" default=""
        doc="scripted route of the world file (e.g. mapping, corridor), cmd_vel being ignored while it runs; default empty (ros-args lists empty defaults as required): the robot obeys cmd_vel"/>
-  <arg name="clock_mode" default="scaled" doc="simulator clock: real | scaled | lockstep"/>
-  <arg name="speed" default="2.0" doc="simulated seconds per wall second (clock_mode scaled)"/>
+  <arg name="clock_mode" default="scaled" doc="simulator clock: real | scaled | lockstep (as fast as the SLAM keeps up, at most speed x real time)"/>
+  <arg name="speed" default="2.0" doc="simulated seconds per wall second (clock_mode scaled; lockstep: the ceiling)"/>
   <arg name="seed" default="1" doc="simulator noise seed"/>
   <arg name="database_path" default="/tmp/splam_sim.db" doc="LTM database (SQLite), deleted on start"/>
   <arg name="subscribe_rgbd" default="true" doc="true: the Slam nodelet uses the RGB-D camera (loop closure); false: laser only"/>
@@ -21,6 +21,9 @@
     <arg name="speed" value="$(arg speed)"/>
     <arg name="seed" value="$(arg seed)"/>
   </include>
+  <!-- lockstep: the Slam nodelet acknowledges each frame (sim_ack); a SLAM silent for 10 s wall does not freeze the clock -->
+  <param name="slam/sim_ack" value="$(eval clock_mode == 'lockstep')"/>
+  <param if="$(eval clock_mode == 'lockstep')" name="simulator/lockstep_timeout" value="10.0"/>
   <include if="$(arg planners)" file="$(find splam_mm)/launch/include/splam_mm_nodelets.launch">
     <arg name="manager" value="sim_manager"/>
     <arg name="database_path" value="$(arg database_path)"/>
