@@ -22,7 +22,7 @@
     <arg name="seed" value="$(arg seed)"/>
   </include>
   <!-- lockstep: the Slam nodelet acknowledges each frame (sim_ack); a SLAM silent for 10 s wall does not freeze the clock -->
-  <param name="slam/sim_ack" value="$(eval clock_mode == 'lockstep')"/>
+  <param unless="$(arg planners)" name="slam/sim_ack" value="$(eval clock_mode == 'lockstep')"/>
   <param if="$(eval clock_mode == 'lockstep')" name="simulator/lockstep_timeout" value="10.0"/>
   <include if="$(arg planners)" file="$(find splam_mm)/launch/include/splam_mm_nodelets.launch">
     <arg name="manager" value="sim_manager"/>
@@ -31,6 +31,7 @@
     <arg name="subscribe_rgbd" value="$(arg subscribe_rgbd)"/>
     <arg name="obstacle_detection" value="$(arg obstacle_detection)"/>
     <arg name="patrol" value="false"/>
+    <arg name="sim_ack" value="$(eval clock_mode == 'lockstep')"/>
   </include>
   <include unless="$(arg planners)" file="$(find splam_mm)/launch/slam.launch">
     <arg name="manager" value="sim_manager"/>
