@@ -206,6 +206,11 @@ int main(int argc, char** argv) {
   if (!st.ok()) return fail("", st);
   PoseGraph2D out{r.poses, graph.links};
   const Costs c{chi2(out), sesyncCost(out), chi2NodeFrame(out)};
+  if (!std::isfinite(c.chi2) || !std::isfinite(c.sesync) || !std::isfinite(c.node_frame)) {
+    std::fprintf(stderr, "splam_optimize: the optimized graph has a non-finite cost (chi2 %g, sesync %g)\n",
+                 c.chi2, c.sesync);
+    return 1;
+  }
   std::printf("backend %s objective %s root %lld: %d iterations, %.1f ms, %zu of %zu poses optimized, %zu links rejected\n",
               backendName(a.config.backend), objectiveName(a.config.objective), static_cast<long long>(root),
               r.iterations, r.time_ms, r.optimized.size(), graph.poses.size(), r.rejected.size());

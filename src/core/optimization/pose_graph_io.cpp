@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <deque>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -30,25 +32,71 @@ Status lineError(const std::string& path, int line, const std::string& what) {
   return Status(StatusCode::kCorrupt, path + ":" + std::to_string(line) + ": " + what);
 }
 
-bool readNumbers(std::istringstream* in, int n, std::vector<double>* v) {
+// Plausibility bounds of a record's values (see pose_graph_io.h): beyond them a graph is corrupt or
+// hostile, and its chi2 or Gauss-Newton steps would overflow doubles.
+constexpr double kMaxTranslation = 1e6;   // m, poses and measurements
+constexpr double kMaxAngle = 1e3;         // rad (files may carry unnormalized angles)
+constexpr double kMaxInformation = 1e15;  // per entry of the 3x3 information (sigma >= ~3e-8 m)
+
+/** Reads n numbers; on failure *why says which token and why. */
+bool readNumbers(std::istringstream* in, int n, std::vector<double>* v, std::string* why) {
   v->clear();
   std::string tok;
   for (int i = 0; i < n; ++i) {
-    if (!(*in >> tok)) return false;
+    if (!(*in >> tok)) {
+      *why = "expected " + std::to_string(n) + " values, found " + std::to_string(i);
+      return false;
+    }
     char* end = nullptr;
     const double d = std::strtod(tok.c_str(), &end);
-    if (end == tok.c_str() || *end != '\0' || !std::isfinite(d)) return false;
+    if (end == tok.c_str() || *end != '\0') {
+      *why = "value '" + tok + "' is not a number";
+      return false;
+    }
+    if (!std::isfinite(d)) {
+      *why = "value '" + tok + "' is not finite";
+      return false;
+    }
     v->push_back(d);
   }
   return true;
 }
 
-bool readId(std::istringstream* in, NodeId* id) {
+/** Checks x y theta against the bounds; `what` names them in the message. */
+bool plausiblePose(const std::vector<double>& v, const std::string& what, std::string* why) {
+  if (std::abs(v[0]) > kMaxTranslation || std::abs(v[1]) > kMaxTranslation) {
+    *why = what + " translation beyond " + std::to_string(static_cast<long long>(kMaxTranslation)) + " m";
+    return false;
+  }
+  if (std::abs(v[2]) > kMaxAngle) {
+    *why = what + " angle beyond " + std::to_string(static_cast<long long>(kMaxAngle)) + " rad";
+    return false;
+  }
+  return true;
+}
+
+/** A vertex id: a decimal integer in [0, INT64_MAX]; on failure *why says what is wrong. */
+bool readId(std::istringstream* in, NodeId* id, std::string* why) {
   std::string tok;
-  if (!(*in >> tok)) return false;
+  if (!(*in >> tok)) {
+    *why = "missing vertex id";
+    return false;
+  }
   char* end = nullptr;
+  errno = 0;
   const long long v = std::strtoll(tok.c_str(), &end, 10);
-  if (end == tok.c_str() || *end != '\0' || v < 0) return false;
+  if (end == tok.c_str() || *end != '\0') {
+    *why = "vertex id '" + tok + "' is not an integer";
+    return false;
+  }
+  if (errno == ERANGE || v > std::numeric_limits<NodeId>::max()) {
+    *why = "vertex id '" + tok + "' does not fit in a 64-bit signed integer";
+    return false;
+  }
+  if (v < 0) {
+    *why = "vertex id '" + tok + "' is negative";
+    return false;
+  }
   *id = static_cast<NodeId>(v);
   return true;
 }
@@ -96,10 +144,13 @@ struct Parser {
     std::string tag;
     if (!(in >> tag) || tag[0] == '#') return Status::Ok();
     std::vector<double> v;
-    NodeId a = 0, b = 0;
+    NodeId a = 0;
+    std::string why;
     if (format == GraphFormat::kPoseList) {
       std::istringstream again(text);
-      if (!readId(&again, &a) || !readNumbers(&again, 3, &v)) return lineError(path, n, "expected: id x y theta");
+      if (!readId(&again, &a, &why) || !readNumbers(&again, 3, &v, &why) || !plausiblePose(v, "pose", &why)) {
+        return lineError(path, n, "expected: id x y theta: " + why);
+      }
       return vertex(a, v, n);
     }
     const bool vertex_tag = (format == GraphFormat::kG2o && tag == "VERTEX_SE2") ||
@@ -108,23 +159,38 @@ struct Parser {
                           (format != GraphFormat::kG2o && tag == "EDGE2") ||
                           (format == GraphFormat::kIsam && tag == "ODOMETRY");
     if (vertex_tag) {
-      if (!readId(&in, &a) || !readNumbers(&in, 3, &v)) return lineError(path, n, tag + ": expected id x y theta");
+      if (!readId(&in, &a, &why) || !readNumbers(&in, 3, &v, &why) || !plausiblePose(v, "pose", &why)) {
+        return lineError(path, n, tag + ": expected id x y theta: " + why);
+      }
       return vertex(a, v, n);
     }
-    if (edge_tag) {
-      if (!readId(&in, &a) || !readId(&in, &b)) return lineError(path, n, tag + ": expected two vertex ids");
-      if (a == b) return lineError(path, n, tag + ": edge from a vertex to itself");
-      if (!readNumbers(&in, 9, &v)) return lineError(path, n, tag + ": expected 3 measurement and 6 information values");
-      Link l(a, b, (a + 1 == b || b + 1 == a) ? LinkType::kNeighbor : LinkType::kLoopClosure, Pose2D(v[0], v[1], v[2]),
-             information(format, std::vector<double>(v.begin() + 3, v.end())));
-      std::string why;
-      if (!isValidConstraint(l, &why)) return lineError(path, n, tag + ": " + why);
-      graph->links.push_back(l);
-      edge_lines.push_back(n);
-      return Status::Ok();
-    }
+    if (edge_tag) return edge(&in, tag, n);
     if (tag == "FIX") return Status::Ok();
     return lineError(path, n, "unsupported record '" + tag + "' for format " + graphFormatName(format));
+  }
+
+  Status edge(std::istringstream* in, const std::string& tag, int n) {
+    NodeId a = 0, b = 0;
+    std::vector<double> v;
+    std::string why;
+    if (!readId(in, &a, &why) || !readId(in, &b, &why)) {
+      return lineError(path, n, tag + ": expected two vertex ids: " + why);
+    }
+    if (a == b) return lineError(path, n, tag + ": edge from a vertex to itself");
+    if (!readNumbers(in, 9, &v, &why)) {
+      return lineError(path, n, tag + ": expected 3 measurement and 6 information values: " + why);
+    }
+    if (!plausiblePose(v, "measurement", &why)) return lineError(path, n, tag + ": " + why);
+    const Eigen::Matrix3d info = information(format, std::vector<double>(v.begin() + 3, v.end()));
+    if (!info.allFinite() || info.cwiseAbs().maxCoeff() > kMaxInformation) {
+      return lineError(path, n, tag + ": information entry beyond 1e15 (or not finite)");
+    }
+    const bool consecutive = (a < b ? b - a : a - b) == 1;  // ids are >= 0: no overflow
+    Link l(a, b, consecutive ? LinkType::kNeighbor : LinkType::kLoopClosure, Pose2D(v[0], v[1], v[2]), info);
+    if (!isValidConstraint(l, &why)) return lineError(path, n, tag + ": " + why);
+    graph->links.push_back(l);
+    edge_lines.push_back(n);
+    return Status::Ok();
   }
 
   Status vertex(NodeId id, const std::vector<double>& v, int n) {

@@ -99,3 +99,92 @@ TEST(PoseGraphIo, WriteThenReadRoundTrips) {
   EXPECT_TRUE(h.links[0].information.isApprox(info));
   std::remove(p.c_str());
 }
+
+// Issue 17 item 5: an id that does not fit NodeId (int64) used to be clamped to INT64_MAX by
+// strtoll; negative and non-integer ids were refused without saying why.
+TEST(PoseGraphIo, IdsThatDoNotFitAreRefusedNamingTheLine) {
+  PoseGraph2D g;
+  struct Case {
+    const char* text;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"VERTEX_SE2 0 0 0 0\nVERTEX_SE2 9223372036854775808 1 0 0\n", ":2: VERTEX_SE2: expected id x y theta: "
+                                                                     "vertex id '9223372036854775808' does not fit"},
+      {"VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 99999999999999999999 1 0 0 1 0 0 1 0 1\n",
+       ":3: EDGE_SE2: expected two vertex ids: vertex id '99999999999999999999' does not fit"},
+      {"VERTEX_SE2 -3 0 0 0\n", ":1: VERTEX_SE2: expected id x y theta: vertex id '-3' is negative"},
+      {"VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 1.5 1 0 0 1 0 0 1 0 1\n", ":2: EDGE_SE2: expected two vertex ids: vertex id '1.5' is not an integer"},
+      {"EDGE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE2 -1 0 1 0 0 1 0 0 1 0 1\n", ":2: EDGE2: expected two vertex ids: vertex id '-1' is negative"},
+  };
+  for (const Case& c : cases) {
+    const Status st = readPoseGraph(writeTemp("id.txt", c.text), GraphFormat::kAuto, &g);
+    EXPECT_EQ(st.code(), StatusCode::kCorrupt) << c.text;
+    EXPECT_NE(st.message().find(c.expected), std::string::npos) << st.message();
+  }
+  // The largest id that fits is kept exactly; consecutive ids at the top are neighbors (no overflow).
+  const std::string p = writeTemp("idmax.g2o",
+      "VERTEX_SE2 9223372036854775806 0 0 0\nVERTEX_SE2 9223372036854775807 1 0 0\n"
+      "EDGE_SE2 9223372036854775807 9223372036854775806 -1 0 0 1 0 0 1 0 1\n");
+  ASSERT_TRUE(readPoseGraph(p, GraphFormat::kAuto, &g).ok());
+  ASSERT_EQ(g.links.size(), 1u);
+  EXPECT_EQ(g.links[0].from, INT64_MAX);
+  EXPECT_EQ(g.links[0].to, INT64_MAX - 1);
+  EXPECT_EQ(g.links[0].type, LinkType::kNeighbor);
+  EXPECT_EQ(g.poses.count(INT64_MAX), 1u);
+}
+
+// Issue 17 item 5: a 1e300 measurement used to load and end as "final chi2 inf" with exit 0.
+// Bounds (pose_graph_io.h): |x|, |y| <= 1e6 m, |theta| <= 1e3 rad, |information entry| <= 1e15.
+TEST(PoseGraphIo, AbsurdValuesAreRefusedNamingTheLine) {
+  PoseGraph2D g;
+  const std::string v = "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\n";
+  struct Case {
+    std::string text;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {v + "EDGE_SE2 0 1 1e300 0 0 1 0 0 1 0 1\n", ":3: EDGE_SE2: measurement translation beyond 1000000 m"},
+      {v + "EDGE_SE2 0 1 1 -1000001 0 1 0 0 1 0 1\n", ":3: EDGE_SE2: measurement translation beyond"},
+      {v + "EDGE_SE2 0 1 1 0 1e4 1 0 0 1 0 1\n", ":3: EDGE_SE2: measurement angle beyond 1000 rad"},
+      {v + "EDGE_SE2 0 1 1 0 0 1e300 0 0 1 0 1\n", ":3: EDGE_SE2: information entry beyond 1e15"},
+      {v + "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 2e15\n", ":3: EDGE_SE2: information entry beyond 1e15"},
+      {v + "EDGE_SE2 0 1 1 0 0 inf 0 0 1 0 1\n", ":3: EDGE_SE2: expected 3 measurement and 6 information values: value 'inf' is not finite"},
+      {v + "EDGE_SE2 0 1 1 0 0 1 0 0 nan 0 1\n", ":3: EDGE_SE2: expected 3 measurement and 6 information values: value 'nan' is not finite"},
+      {v + "EDGE_SE2 0 1 1 0 0 1 0 0 -1 0 1\n", ":3: EDGE_SE2: link information is not positive definite"},
+      {"VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 2e6 0 0\n", ":2: VERTEX_SE2: expected id x y theta: pose translation beyond"},
+      {"VERTEX_SE2 0 0 0 -1e300\n", ":1: VERTEX_SE2: expected id x y theta: pose angle beyond"},
+      // iSAM square-root information 1e8 squares to 1e16.
+      {"EDGE2 0 1 1 0 0 1e8 0 0 1 0 1\n", ":1: EDGE2: information entry beyond 1e15"},
+      {"0 0 0 0\n1 1e7 0 0\n", ":2: expected: id x y theta: pose translation beyond"},
+  };
+  for (const Case& c : cases) {
+    const Status st = readPoseGraph(writeTemp("abs.txt", c.text), GraphFormat::kAuto, &g);
+    EXPECT_EQ(st.code(), StatusCode::kCorrupt) << c.text;
+    EXPECT_NE(st.message().find(c.expected), std::string::npos) << st.message();
+  }
+  // On the bounds: accepted.
+  ASSERT_TRUE(readPoseGraph(writeTemp("edge.g2o", "VERTEX_SE2 0 -1e6 1e6 -1e3\nVERTEX_SE2 1 1 0 1e3\n"
+                                                   "EDGE_SE2 0 1 1e6 -1e6 1e3 1e15 0 0 1e15 0 1e15\n"),
+                            GraphFormat::kAuto, &g).ok());
+  EXPECT_EQ(g.links[0].information(2, 2), 1e15);
+}
+
+// The real benchmarks load as before: vertex and edge counts as counted with grep in
+// ../shared/data/pose_graphs (manhattan_sesync has no vertices: poses chained from the edges).
+TEST(PoseGraphIo, RealBenchmarksLoad) {
+  const struct {
+    const char* file;
+    size_t poses, edges;
+  } files[] = {{"city10000.g2o", 10000, 20687},          {"intel_g2o_943.g2o", 943, 1837},
+               {"intel_sesync_1728.g2o", 1728, 2512},    {"manhattanOlson3500.g2o", 3500, 5598},
+               {"manhattan_sesync_3500.g2o", 3500, 5453}, {"w10000_toro.graph", 10000, 64311},
+               {"ring/originalDataset/ring.g2o", 434, 459}, {"ringCity/originalDataset/ringCity.g2o", 2361, 3261}};
+  for (const auto& f : files) {
+    PoseGraph2D g;
+    const Status st = readPoseGraph(std::string(SPLAM_DATA_DIR) + "/pose_graphs/" + f.file, GraphFormat::kAuto, &g);
+    ASSERT_TRUE(st.ok()) << st.message();
+    EXPECT_EQ(g.poses.size(), f.poses) << f.file;
+    EXPECT_EQ(g.links.size(), f.edges) << f.file;
+  }
+}

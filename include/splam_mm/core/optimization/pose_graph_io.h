@@ -5,6 +5,12 @@
 // If a file declares no vertex at all, the poses are chained from its edges (odometry first,
 // breadth-first from the smallest id, which sits at the origin); if it declares vertices, an edge
 // to an undeclared one is an error. Errors name the file and the line.
+// Refused as corrupt (naming the line): a vertex id that is not a decimal integer in [0, INT64_MAX]
+// (never clamped); a value that is not a finite number; a pose or measurement translation beyond
+// 1e6 m or angle beyond 1e3 rad; an information entry beyond 1e15 in magnitude (sigma below about
+// 3e-8 m) or an information matrix that is not symmetric positive definite. The bounds keep chi2 and
+// the optimizer's steps within doubles; the real benchmarks stay far below them (translations
+// < 200 m, information <= 3.3e8).
 #pragma once
 
 #include <string>
