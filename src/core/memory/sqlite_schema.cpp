@@ -134,7 +134,7 @@ Status migrate(sqlite3* db, const std::string& path) {
   if (!(s = readApplicationId(db, &app_id)).ok()) return s;
   if (any_table && app_id != kApplicationId) {
     return Status(StatusCode::kCorrupt,
-                  "'" + path + "' is an SQLite database of another application, not splam_mm");
+                  "'" + path + "' is not a splam_mm database (an SQLite database of another application)");
   }
   for (int v = version; v < kSchemaVersion; ++v) {
     if (!(s = applyMigration(db, v)).ok()) return s;
@@ -150,9 +150,12 @@ Status probe(sqlite3* db, const std::string& path, int* version) {
   if (!(s = hasTables(db, &any_table)).ok() || !(s = readApplicationId(db, &app_id)).ok()) {
     return Status(StatusCode::kCorrupt, "'" + path + "' is not a database: " + s.message());
   }
-  if (!any_table) return Status(StatusCode::kCorrupt, "'" + path + "' is an empty file or database, not splam_mm's");
+  if (!any_table) {
+    return Status(StatusCode::kCorrupt, "'" + path + "' is not a splam_mm database (an SQLite database without tables)");
+  }
   if (app_id != kApplicationId) {
-    return Status(StatusCode::kCorrupt, "'" + path + "' is an SQLite database of another application, not splam_mm");
+    return Status(StatusCode::kCorrupt,
+                  "'" + path + "' is not a splam_mm database (an SQLite database of another application)");
   }
   return Status::Ok();
 }

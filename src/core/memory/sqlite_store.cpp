@@ -37,6 +37,37 @@ Status configure(sqlite3* db, const SqliteStoreOptions& options) {
   return s;
 }
 
+bool pathExists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+/** An SQLite URI for a file path ('%', '?' and '#' escaped). */
+std::string fileUri(const std::string& path, const char* query) {
+  std::string uri = path.empty() || path[0] != '/' ? "file:" : "file://";
+  for (char c : path) {
+    if (c == '%') uri += "%25";
+    else if (c == '?') uri += "%3f";
+    else if (c == '#') uri += "%23";
+    else uri += c;
+  }
+  return uri + "?" + query;
+}
+
+}  // namespace
+
+int SqliteStore::openReadOnly(const std::string& path, sqlite3** db, bool* immutable) {
+  // Without -wal, -shm and -journal beside it the database was closed cleanly and no connection is
+  // attached (a WAL connection keeps both files while it is open): read it immutable, which takes
+  // no lock and creates nothing (works in a read-only folder or mount, leaves no empty -wal/-shm).
+  // Otherwise read through the existing WAL files, read-only.
+  *immutable = !pathExists(path + "-wal") && !pathExists(path + "-shm") && !pathExists(path + "-journal");
+  const std::string uri = fileUri(path, *immutable ? "immutable=1" : "mode=ro");
+  return sqlite3_open_v2(uri.c_str(), db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX, nullptr);
+}
+
+namespace {
+
 std::string encodeStatistics(const std::map<std::string, double>& values) {
   std::ostringstream out;
   out.precision(17);
@@ -48,11 +79,11 @@ std::string encodeStatistics(const std::map<std::string, double>& values) {
 
 std::unique_ptr<SqliteStore> SqliteStore::open(const std::string& path,
                                                const SqliteStoreOptions& options, Status* status) {
-  int flags = SQLITE_OPEN_NOMUTEX;
-  flags |= options.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
-  if (!options.read_only && options.create_if_missing) flags |= SQLITE_OPEN_CREATE;
+  int flags = SQLITE_OPEN_NOMUTEX | SQLITE_OPEN_READWRITE;
+  if (options.create_if_missing) flags |= SQLITE_OPEN_CREATE;
   sqlite3* db = nullptr;
-  int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
+  bool immutable = false;
+  int rc = options.read_only ? openReadOnly(path, &db, &immutable) : sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
   auto fail = [&](const Status& s) {
     *status = s;
     sqlite3_close_v2(db);
@@ -70,6 +101,8 @@ std::unique_ptr<SqliteStore> SqliteStore::open(const std::string& path,
                     : s);
   }
   if (options.read_only && version != sqlite::kSchemaVersion) {
+    int probed = 0;  // another application's database or one without tables: say so
+    if (!(s = sqlite::probe(db, path, &probed)).ok()) return fail(s);
     return fail(Status(StatusCode::kVersion, "'" + path + "' has schema version " +
                                                  std::to_string(version) + "; read-only opening "
                                                  "needs version " +
@@ -78,6 +111,7 @@ std::unique_ptr<SqliteStore> SqliteStore::open(const std::string& path,
   if (!options.read_only && !(s = sqlite::migrate(db, path)).ok()) return fail(s);
   if (!(s = configure(db, options)).ok()) return fail(s);
   std::unique_ptr<SqliteStore> store(new SqliteStore(db, path));
+  store->immutable_ = immutable;
   if (!store->stmts_->valid()) {
     *status = Status(StatusCode::kCorrupt, "'" + path + "' lacks the tables of schema version " +
                                                std::to_string(sqlite::kSchemaVersion));
@@ -101,9 +135,10 @@ Status SqliteStore::probe(const std::string& path, int* version) {
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) return Status(StatusCode::kNotFound, "no file '" + path + "'");
   if (!S_ISREG(st.st_mode)) return Status(StatusCode::kCorrupt, "'" + path + "' is not a regular file");
-  if (st.st_size == 0) return Status(StatusCode::kCorrupt, "'" + path + "' is an empty file, not splam_mm's");
+  if (st.st_size == 0) return Status(StatusCode::kCorrupt, "'" + path + "' is not a splam_mm database (an empty file)");
   sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK) {
+  bool immutable = false;
+  if (openReadOnly(path, &db, &immutable) != SQLITE_OK) {
     sqlite3_close_v2(db);
     return Status(StatusCode::kCorrupt, "'" + path + "' cannot be read as a database");
   }

@@ -13,7 +13,13 @@ namespace splam_mm {
 namespace core {
 
 struct SqliteStoreOptions {
-  bool read_only = false;          // open an existing database for inspection only
+  /** Open an existing database for inspection only. Nothing is created or changed: a database
+   *  with no -wal, -shm or -journal file beside it (closed cleanly, no connection attached) is
+   *  opened immutable (SQLite URI immutable=1: no lock, no -shm; readable in a read-only folder,
+   *  from a read-only file or mount), else read-only through its existing WAL files. A writer that
+   *  attaches to an immutable-opened database while it is read may make the reader see an
+   *  inconsistent state (an error or stale figures in the reader; the file is never changed). */
+  bool read_only = false;
   bool create_if_missing = true;
   int64_t max_size_bytes = 0;      // 0: unlimited; else writes past it fail with "disk full"
   int busy_timeout_ms = 2000;
@@ -68,6 +74,8 @@ class SqliteStore : public LongTermStore {
   Status loadWorkingMemoryIds(std::vector<NodeId>* ids) override;
 
   const std::string& path() const { return path_; }
+  /** True when opened read-only with SQLite's immutable=1 (see SqliteStoreOptions::read_only). */
+  bool immutable() const { return immutable_; }
   int schemaVersion() const;
   /** Runs PRAGMA integrity_check; ok when the database is sound. */
   Status checkIntegrity();
@@ -78,6 +86,8 @@ class SqliteStore : public LongTermStore {
 
  private:
   SqliteStore(sqlite3* db, std::string path);
+  /** The read-only open of SqliteStoreOptions::read_only (an sqlite3_open_v2 result code). */
+  static int openReadOnly(const std::string& path, sqlite3** db, bool* immutable);
   Status insertNode(const Node& node);
   Status loadNodeRow(NodeId id, bool with_data, Node* node, bool* found);
 
@@ -91,6 +101,7 @@ class SqliteStore : public LongTermStore {
   int checkpoint_every_ = 16;
   int64_t max_wal_bytes_ = 0;
   int forced_checkpoints_ = 0;
+  bool immutable_ = false;
   void boundWal();
 };
 
