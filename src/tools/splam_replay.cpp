@@ -30,6 +30,7 @@
 #include <sensor_msgs/LaserScan.h>
 
 #include "cli_usage.h"
+#include "splam_mm/core/common/input_file.h"
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/laser/carmen_log.h"
 #include "splam_mm/core/laser/icp_odometry.h"
@@ -101,6 +102,8 @@ Status loadMines(const Options& o, Input* in) {
 }
 
 Status loadBag(const Options& o, Input* in) {
+  const Status checked = checkInputFile(o.bag, "bag");
+  if (!checked.ok()) return checked;
   try {
     rosbag::Bag bag(o.bag, rosbag::bagmode::Read);
     rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{o.scan_topic}));

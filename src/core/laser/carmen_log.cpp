@@ -7,6 +7,8 @@
 #include <memory>
 #include <sstream>
 
+#include "splam_mm/core/common/input_file.h"
+
 namespace splam_mm {
 namespace core {
 namespace {
@@ -142,6 +144,8 @@ Status parseCarmenOdom(const std::string& text, int line, Pose2D* pose) {
 Status readCarmenLog(const std::string& path, std::vector<CarmenScan>* scans,
                      const CarmenReadOptions& options) {
   scans->clear();
+  const Status checked = checkInputFile(path, "CARMEN log");
+  if (!checked.ok()) return checked;
   gzFile file = gzopen(path.c_str(), "rb");  // also reads uncompressed files
   if (!file) return Status(StatusCode::kNotFound, "cannot open CARMEN log " + path);
   std::string line;

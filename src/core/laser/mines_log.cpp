@@ -4,10 +4,14 @@
 #include <fstream>
 #include <sstream>
 
+#include "splam_mm/core/common/input_file.h"
+
 namespace splam_mm {
 namespace core {
 
 Status readMinesLog(const std::string& path, const MinesKinematics& k, std::vector<MinesRecord>* out) {
+  const Status file = checkInputFile(path, "Mines log");
+  if (!file.ok()) return file;
   std::ifstream in(path);
   if (!in) return Status(StatusCode::kNotFound, "cannot open '" + path + "'");
   std::string line;

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <vector>
 
+#include "splam_mm/core/common/input_file.h"
+
 namespace splam_mm {
 namespace core {
 
@@ -238,6 +240,8 @@ void chainMissingPoses(PoseGraph2D* graph) {
 }
 
 Status readPoseGraph(const std::string& path, GraphFormat format, PoseGraph2D* graph, GraphReadInfo* info) {
+  const Status checked = checkInputFile(path, "pose graph");
+  if (!checked.ok()) return checked;
   std::ifstream in(path);
   if (!in) return Status(StatusCode::kNotFound, "cannot open pose graph " + path);
   if (format == GraphFormat::kAuto) format = detect(path);

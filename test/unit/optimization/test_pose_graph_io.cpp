@@ -188,3 +188,11 @@ TEST(PoseGraphIo, RealBenchmarksLoad) {
     EXPECT_EQ(g.links.size(), f.edges) << f.file;
   }
 }
+
+TEST(PoseGraphIo, ADirectoryIsAnErrorNamingThePath) {
+  PoseGraph2D g;
+  const std::string dir = ::testing::TempDir();  // a directory that exists
+  const Status st = readPoseGraph(dir, GraphFormat::kAuto, &g);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(st.message(), "pose graph '" + dir + "' is a directory, not a file");
+}
