@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "sim/yaml_reader.h"
+#include "splam_mm/core/common/input_file.h"
 
 namespace splam_mm {
 namespace core {
@@ -271,6 +272,8 @@ Status parseWorld(const std::string& yaml_text, const std::string& source, World
 }
 
 Status loadWorldFile(const std::string& path, World* world) {
+  const Status checked = checkInputFile(path, "world file");
+  if (checked.code() == StatusCode::kInvalidArgument) return checked;  // a missing file: below
   std::ifstream in(path);
   if (!in) return Status(StatusCode::kNotFound, path + ": cannot open world file");
   std::stringstream ss;

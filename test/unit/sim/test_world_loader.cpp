@@ -121,6 +121,48 @@ TEST(WorldLoader, OutOfRangeValues) {
               "bad.yaml:15", "doors[0].schedule[1]", "increasing");
 }
 
+// Issue 17 item 5: a value of the wrong type for a numeric (or boolean) field is refused naming
+// file:line:field, never read as 0 or a default.
+TEST(WorldLoader, WrongTypesForNumericFieldsAreRefused) {
+  expectError(worldYaml("walls:\n  - {from: [0, 0], to: [4, 0], height: abc}\n"), "bad.yaml:14",
+              "walls[0].height", "not a finite number");
+  expectError(worldYaml("people:\n  - {speed: fast, waypoints: [[0, 0], [1, 0]]}\n"), "bad.yaml:14",
+              "people[0].speed", "not a finite number");
+  expectError(worldYaml("obstacles:\n  - {center: [1, 1], height: [0.2, 0.3]}\n"), "bad.yaml:14",
+              "obstacles[0].height", "not a finite number");
+  expectError(worldYaml("walls:\n  - {from: [0, zero], to: [4, 0]}\n"), "bad.yaml:14", "walls[0].from",
+              "finite numbers");
+  expectError(worldYaml("people:\n  - {speed: 1.0, waypoints: [[0, 0], [1, 0]], waits: [1, x]}\n"),
+              "bad.yaml:14", "people[0].waits[1]", "not a finite number");
+  expectError(worldYaml("doors:\n  - {name: d, hinge: [0, 0], end: [1, 0], texture: wood,\n"
+                        "     schedule: [[ten, true]]}\n"),
+              "bad.yaml:15", "doors[0].schedule[0]", "not an event");
+  expectError(worldYaml("doors:\n  - {name: d, hinge: [0, 0], end: [1, 0], texture: wood,\n"
+                        "     schedule: [[10, maybe]]}\n"),
+              "bad.yaml:15", "doors[0].schedule[0]", "not an event");
+  std::string t = worldYaml("");
+  t.replace(t.find("ceiling_height: 2.6"), 19, "ceiling_height: tall");
+  expectError(t, "bad.yaml:3", "world.ceiling_height", "not a finite number");
+  t = worldYaml("");
+  t.replace(t.find("seed: 7"), 7, "seed: 7.5");
+  expectError(t, "bad.yaml:11", "seed", "not an integer");
+  t = worldYaml("");
+  t.replace(t.find("seed: 7"), 7, "seed: seven");
+  expectError(t, "bad.yaml:11", "seed", "not a finite number");
+  t = worldYaml("");
+  t.replace(t.find("[100, 100, 100]"), 15, "[grey, 100, 100]");
+  expectError(t, "bad.yaml:9", "textures.floor", "0..255");
+}
+
+// A directory given as the world file read as an empty text ("not a YAML map").
+TEST(WorldLoader, ADirectoryIsAnErrorNamingThePath) {
+  World w;
+  const std::string dir = ::testing::TempDir();
+  const Status s = loadWorldFile(dir, &w);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.message(), "world file '" + dir + "' is a directory, not a file");
+}
+
 TEST(WorldLoader, SyntaxErrorAndMissingFile) {
   const Status s = parse(worldYaml("walls:\n  - {from: [0, 0], to: [4, 0]\n"));
   ASSERT_FALSE(s.ok());
