@@ -8,6 +8,9 @@
 // All in the run's map frame: the global map is the one the live Slam nodelet serves on get_map
 // when reopened on this database (Engine::globalMap from the stored map poses), so the grid agrees
 // with waypoints and poses recorded during the run.
+// The database is opened read-only and never changed: a cleanly closed one is read immutable (from a
+// read-only folder, file or mount too; no -wal/-shm left behind), one with a writer attached through
+// its WAL (SqliteStoreOptions::read_only). A file that is not splam_mm's is refused as such.
 #include <cstdio>
 #include <map>
 #include <string>

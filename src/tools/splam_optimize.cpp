@@ -9,6 +9,9 @@
 // defaults to the newest (largest) id, as in the SLAM engine. Prints iterations, time, final g2o
 // chi2, SE-Sync's isotropic cost and, with --gt (any of the formats above or "id x y theta" lines),
 // the absolute trajectory error after SE(2) alignment. With --json the last line is one JSON object.
+// Bad input (an id outside [0, INT64_MAX], a non-number, |translation| > 1e6 m, |angle| > 1e3 rad, an
+// information entry beyond 1e15 or not positive definite: pose_graph_io.h) is refused naming the
+// line; an optimized graph with a non-finite cost is refused too.
 // Exit status: 0 on success, 1 on bad input (message on stderr), 2 on bad usage.
 #include <cmath>
 #include <cstdio>
