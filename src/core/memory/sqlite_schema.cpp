@@ -151,7 +151,8 @@ Status probe(sqlite3* db, const std::string& path, int* version) {
     return Status(StatusCode::kCorrupt, "'" + path + "' is not a database: " + s.message());
   }
   if (!any_table) {
-    return Status(StatusCode::kCorrupt, "'" + path + "' is not a splam_mm database (an SQLite database without tables)");
+    return Status(StatusCode::kCorrupt,
+                  "'" + path + "' is not a splam_mm database (an SQLite database without tables)");
   }
   if (app_id != kApplicationId) {
     return Status(StatusCode::kCorrupt,

@@ -43,9 +43,12 @@ TEST(InputFiles, CarmenLogOnADirectoryIsAnErrorNamingThePath) {
 
 TEST(InputFiles, MissingFileIsNotFoundAndARegularFileOrAPipeIsAccepted) {
   EXPECT_EQ(checkInputFile("/nonexistent_splam/x.log", "log").code(), StatusCode::kNotFound);
-  EXPECT_EQ(checkInputFile("/nonexistent_splam/x.log", "log").message(), "log '/nonexistent_splam/x.log' does not exist");
-  EXPECT_TRUE(checkInputFile(std::string(SPLAM_DATA_DIR) + "/urg04lx_mines/exp1.dat", "Mines log").ok());
+  EXPECT_EQ(checkInputFile("/nonexistent_splam/x.log", "log").message(),
+            "log '/nonexistent_splam/x.log' does not exist");
+  EXPECT_TRUE(
+      checkInputFile(std::string(SPLAM_DATA_DIR) + "/urg04lx_mines/exp1.dat", "Mines log").ok());
   EXPECT_TRUE(checkInputFile("/dev/null", "log").ok());
   std::vector<MinesRecord> records;
-  EXPECT_EQ(readMinesLog("/nonexistent_splam/x.dat", MinesKinematics(), &records).code(), StatusCode::kNotFound);
+  EXPECT_EQ(readMinesLog("/nonexistent_splam/x.dat", MinesKinematics(), &records).code(),
+            StatusCode::kNotFound);
 }

@@ -37,7 +37,8 @@ class TempFolder {
   }
   ~TempFolder() {
     ::chmod(dir_.c_str(), 0755);
-    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::remove((db() + suffix).c_str());
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"})
+      std::remove((db() + suffix).c_str());
     ::rmdir(dir_.c_str());
   }
   const std::string& dir() const { return dir_; }
@@ -58,12 +59,14 @@ void writeSmallDatabase(const std::string& path) {
   a.map_id = b.map_id = 1;
   WriteBatch batch;
   batch.new_nodes = {&a, &b};
-  batch.added_links = {Link(1, 2, LinkType::kNeighbor, Pose2D(1, 0, 0), Eigen::Matrix3d::Identity())};
+  batch.added_links = {
+      Link(1, 2, LinkType::kNeighbor, Pose2D(1, 0, 0), Eigen::Matrix3d::Identity())};
   batch.new_maps = {{1, 0.0}};
   ASSERT_TRUE(store->commit(batch).ok());
 }
 
-/** What splam_export reads first: 0 when the read-only store opens immutable and holds the graph. */
+/** What splam_export reads first: 0 when the read-only store opens immutable and holds the graph.
+ */
 int readBack(const std::string& path) {
   SqliteStoreOptions ro;
   ro.read_only = true;
@@ -169,7 +172,8 @@ TEST(SqliteStoreReadOnly, SchemaZeroFileIsNotASplamDatabaseAndIsLeftUntouched) {
     const char* sql;
     const char* why;
     bool writable_refused;
-  } cases[] = {{"CREATE TABLE customers(id INTEGER PRIMARY KEY, name TEXT); INSERT INTO customers VALUES (1, 'a');",
+  } cases[] = {{"CREATE TABLE customers(id INTEGER PRIMARY KEY, name TEXT); INSERT INTO customers "
+                "VALUES (1, 'a');",
                 "(an SQLite database of another application)", true},
                {"CREATE TABLE t(a); DROP TABLE t;", "(an SQLite database without tables)", false}};
   for (const auto& c : cases) {
@@ -186,7 +190,8 @@ TEST(SqliteStoreReadOnly, SchemaZeroFileIsNotASplamDatabaseAndIsLeftUntouched) {
       Status s;
       EXPECT_FALSE(SqliteStore::open(tmp.db(), o, &s));
       EXPECT_EQ(s.code(), StatusCode::kCorrupt) << s.toString();
-      EXPECT_NE(s.message().find("' is not a splam_mm database " + std::string(c.why)), std::string::npos)
+      EXPECT_NE(s.message().find("' is not a splam_mm database " + std::string(c.why)),
+                std::string::npos)
           << s.message();
     }
     int version = -1;
