@@ -200,9 +200,9 @@ def wait_for(cond, timeout, what):
 class Job:
     """The session loop on a running sim_patrol.launch."""
 
-    def __init__(self, a, out, rospy, m, rec, charger, wps):
+    def __init__(self, a, out, rospy, m, rec, charger, wps, route):
         self.a, self.out, self.rospy, self.m, self.rec = a, out, rospy, m, rec
-        self.charger, self.wps = charger, wps
+        self.charger, self.wps, self.route = charger, wps, route
         self.rng = random.Random(a.seed)
         P = rospy.ServiceProxy
         self.label = P("label_waypoint", m["LabelWaypoint"])
@@ -312,16 +312,19 @@ class Job:
             raise RuntimeError("set_paused failed")
         return "map %d; doors: %s" % (res.map_id, ", ".join(doors))
 
-    def relocalize(self, k):
-        """Drives along the patrol's main corridor (east to x 29, then west to x 3.5, again) steering
-        on the ground truth, as an operator would, until a loop closure ties a node of session k to
-        an earlier session; returns simulated seconds of driving, or None after --reloc-timeout.
-        (Back and forth over a few metres would not do: the new session's own nodes of the way out
-        then explain the images of the way back better than the earlier sessions' nodes.)"""
+    def relocalize(self, k, until_sim):
+        """Drives the patrol's loop (the world's route `patrol`, from the charger: main corridor,
+        room S1, the N-S corridor, the hall and back) steering on the ground truth, as an operator
+        would, until a loop closure ties a node of session k to an earlier session; returns the
+        simulated seconds of driving, or None at until_sim (the session's end). Someone in the way:
+        in the main corridor it takes the other lane, elsewhere it waits. (Back and forth over a
+        few metres would not do: the new session's own nodes of the way out then explain the images
+        of the way back better than the earlier sessions' nodes.)"""
         r, rospy = self.rec, self.rospy
         t0 = self.sim()
-        leg, found, lane = 0, False, 18.0
-        while self.sim() - t0 < self.a.reloc_timeout and not rospy.is_shutdown():
+        route = [(p[0], p[1]) for p in self.route]
+        i, found, lane = 1, False, 18.0
+        while self.sim() < until_sim and not rospy.is_shutdown():
             with r.lock:
                 found = any(r.node_session.get(n) == k and r.node_session.get(c, k) < k for n, c in r.closures)
                 p, yaw = r.pose, r.yaw
@@ -330,18 +333,20 @@ class Job:
             if p is None:
                 time.sleep(0.05)
                 continue
-            if leg == 0 and p[0] >= 29.0:
-                leg = 1
-            elif leg == 1 and p[0] <= 3.5:
-                leg = 0
-            if self.front < 1.2:  # someone in the way: take the other lane (the corridor is 2.5 m wide)
+            tx, ty = route[i]
+            corridor_leg = abs(ty - 18.0) < 0.3 and abs(route[i - 1][1] - 18.0) < 0.3
+            if corridor_leg and self.front < 1.2:  # someone in the way: the other lane (2.5 m wide)
                 lane = 18.75 if lane < 18.4 else 18.0
-            heading = 0.0 if leg == 0 else math.pi
-            err = math.atan2(math.sin(yaw - heading), math.cos(yaw - heading))
-            side = -(p[1] - lane) if leg == 0 else (p[1] - lane)
+            if corridor_leg:
+                ty = lane
+            if math.hypot(tx - p[0], ty - p[1]) < 0.3:
+                i = (i + 1) % len(route)
+                lane = 18.0
+                continue
+            err = math.atan2(math.sin(yaw - math.atan2(ty - p[1], tx - p[0])), math.cos(yaw - math.atan2(ty - p[1], tx - p[0])))
             t = self.m["Twist"]()
-            t.angular.z = max(-0.5, min(0.5, 1.0 * side - 1.5 * err))
-            t.linear.x = 0.3 if abs(err) < 0.5 and self.front > 0.6 else 0.0
+            t.angular.z = max(-0.6, min(0.6, -2.0 * err))
+            t.linear.x = 0.3 if abs(err) < 0.6 and self.front > 0.6 else 0.0
             self.cmd.publish(t)
             rospy.sleep(0.1)  # simulated time
         for _ in range(5):
@@ -431,9 +436,11 @@ class Job:
             else:
                 note = self.carry_to_charger(k)
                 t0_sim = self.sim()
-                reloc = self.relocalize(k)
+                with r.lock:
+                    r.patrol = None  # the progress line counts this session's patrol only
+                reloc = self.relocalize(k, t0_sim + a.session_min * 60.0)
                 if reloc is None:
-                    note += "; NOT re-localized after %.0f s of driving" % a.reloc_timeout
+                    note += "; NOT re-localized (drove the loop the whole session)"
             with r.lock:
                 dist0, coll0 = r.distance, (r.coll_total, r.coll_people)
             if k == 1:
@@ -499,7 +506,7 @@ def world_routes(path):
     with open(path) as f:
         routes = yaml.safe_load(f)["routes"]
     wps = {"wp%d" % (i + 1): (p[0], p[1]) for i, p in enumerate(routes["waypoints"])}
-    return wps, routes["charger"][0]
+    return wps, routes["charger"][0], routes["patrol"]
 
 
 def machine():
@@ -557,7 +564,7 @@ def run(a, out, lt):
     db = os.path.join(out, "long_term.db")
     slam_yaml = os.path.join(out, "slam.yaml")
     write_slam_config(a, slam_yaml)
-    wps, charger = world_routes(WORLD)
+    wps, charger, route = world_routes(WORLD)
     meta = dict(args=vars(a), world=os.path.relpath(WORLD, ROOT), waypoints=wps, charger=charger,
                 session_doors=SESSION_DOORS, start=machine())
     with open(os.path.join(out, "run.json"), "w") as f:
@@ -579,7 +586,7 @@ def run(a, out, lt):
         rec.wps = wps
         threading.Thread(target=sampler, args=(rec, out, db, stop), daemon=True).start()
         rospy.wait_for_service("label_waypoint", timeout=180)
-        job = Job(a, out, rospy, m, rec, charger, wps)
+        job = Job(a, out, rospy, m, rec, charger, wps, route)
         job.on_session = lambda: lt.finish(out, quiet=True)
         meta["labeled"] = job.labeled  # filled as session 1 labels them
         job.run_sessions()
