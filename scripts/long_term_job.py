@@ -612,5 +612,5 @@ def run(a, out, lt):
             rec.truth_log.close()
         except Exception:  # noqa: BLE001
             pass
-        lt.finish(out)
+        lt.finish(out, final=True)
     return rc

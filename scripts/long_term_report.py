@@ -108,8 +108,11 @@ def targets(d):
                "median %.2f ms, max %.2f ms over the last %d goals (global map %s nodes)" % (
                    ms[len(ms) // 2], ms[-1], len(ms), tail[-1]["global_map_size"]))
     if rows:
-        target("ATE of the final global map <= 0.5 m", rows[-1]["ate"] <= 0.5,
-               "%.3f m over %d nodes" % (rows[-1]["ate"], rows[-1]["nodes"]))
+        last = rows[-1]
+        target("ATE of the final global map <= 0.5 m (every session joined in it)",
+               last["ate"] <= 0.5 and last["maps"] == len(rows),
+               "%.3f m over %d nodes, %d of %d sessions joined (get_map: optimized when <= "
+               "global_map/optimize_max_nodes, else as assembled)" % (last["ate"], last["nodes"], last["maps"], len(rows)))
     return ["| target | | figure |", "|---|---|---|"] + out
 
 
@@ -136,6 +139,66 @@ def reached_distances(out, d):
     return ["True distance to the waypoint's node at REACHED: median %.2f m, p95 %.2f m, max %.2f m; "
             "%d of %d beyond D = 0.5 m" % (v[len(v) // 2], v[int(0.95 * (len(v) - 1))], v[-1],
                                              sum(x > 0.5 for x in v), len(v))]
+
+
+def horn_ate(pairs):
+    """RMS (m) of 2D points [(estimate, truth)] after the rigid alignment (Horn) of the estimates."""
+    import math
+    n = float(len(pairs))
+    mx, my = sum(p[0][0] for p in pairs) / n, sum(p[0][1] for p in pairs) / n
+    gx, gy = sum(p[1][0] for p in pairs) / n, sum(p[1][1] for p in pairs) / n
+    sxx = sum((p[0][0] - mx) * (p[1][0] - gx) + (p[0][1] - my) * (p[1][1] - gy) for p in pairs)
+    sxy = sum((p[0][0] - mx) * (p[1][1] - gy) - (p[0][1] - my) * (p[1][0] - gx) for p in pairs)
+    th = math.atan2(sxy, sxx)
+    c, s = math.cos(th), math.sin(th)
+    e2 = sum((gx + c * (x - mx) - s * (y - my) - tx) ** 2 + (gy + s * (x - mx) + c * (y - my) - ty) ** 2
+             for (x, y), (tx, ty) in pairs)
+    return math.sqrt(e2 / n)
+
+
+def offline_ate(out, d):
+    """The final database's map (splam_export --g2o: the newest node's map, every joined session)
+    as stored, and after a full exact optimization (splam_optimize), against the ground truth at
+    the node stamps: report lines."""
+    import bisect
+    import subprocess
+    import tempfile
+    tools = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".ws", "devel", "lib", "splam_mm")
+    db = os.path.join(out, "long_term.db")
+    if not os.path.exists(db) or not d["truth"]:
+        return []
+    stamp = {int(r["node_id"]): float(r["sim"]) for r in d["iterations"]}
+    ts = [float(r["sim"]) for r in d["truth"]]
+
+    def truth(t):
+        i = min(bisect.bisect_left(ts, t), len(ts) - 1)
+        return float(d["truth"][i]["x"]), float(d["truth"][i]["y"])
+
+    def vertices(path):
+        v = {}
+        for line in open(path):
+            f = line.split()
+            if f and f[0] == "VERTEX_SE2" and int(f[1]) in stamp:
+                v[int(f[1])] = (float(f[2]), float(f[3]))
+        return v
+    lines = []
+    with tempfile.TemporaryDirectory() as tmp:
+        g2o, opt = os.path.join(tmp, "map.g2o"), os.path.join(tmp, "opt.g2o")
+        try:
+            subprocess.run([os.path.join(tools, "splam_export"), db, "--g2o", g2o], check=True, capture_output=True, timeout=600)
+            t0 = __import__("time").time()
+            subprocess.run([os.path.join(tools, "splam_optimize"), g2o, "--backend", "exact", "--output", opt],
+                           check=True, capture_output=True, timeout=1800)
+            secs = __import__("time").time() - t0
+        except Exception as ex:  # noqa: BLE001
+            return ["offline ATE: %s" % ex]
+        for name, path in (("as stored (the local maps' optimizations)", g2o),
+                           ("after a full exact optimization (splam_optimize, %.1f s)" % secs, opt)):
+            v = vertices(path)
+            if len(v) >= 3:
+                lines.append("ATE of the final map %s: %.3f m over %d nodes" % (
+                    name, horn_ate([(p, truth(stamp[i])) for i, p in v.items()]), len(v)))
+    return lines
 
 
 def plots(d, out):
@@ -194,7 +257,7 @@ def plots(d, out):
     return files
 
 
-def finish(out, quiet=False):
+def finish(out, quiet=False, final=False):
     d = load(out)
     run = d["run"]
     md = ["# Long-term experiment (scripts/long_term)", ""]
@@ -210,6 +273,8 @@ def finish(out, quiet=False):
             r["people_met"] = met.get(r["session"], 0)
     md += session_table(d["sessions"]) + [""] + targets(d) + [""]
     md += reached_distances(out, d) + [""]
+    if final:
+        md += offline_ate(out, d) + [""]
     failures = [g for g in d["goals"] if g["state"] != "REACHED"]
     if failures:
         md += ["Goals not reached:", ""] + ["- session %s, sim %s s: %s %s (%s)" % (
