@@ -257,9 +257,8 @@ class Job:
         wait_for(lambda: r.node_stamp, 300, "the first node")
         for name in sorted(self.wps):
             wx, wy = self.wps[name]
-            # wp1 is where the robot starts: its first node (the route may have left it already)
-            near = 1.5 if name == "wp1" else 0.4
-            wait_for(lambda: r.pose and math.hypot(r.pose[0] - wx, r.pose[1] - wy) < near, 3600, "near " + name)
+            if name != "wp1":  # wp1 is where the robot starts: labeled at once (its first node)
+                wait_for(lambda: r.pose and math.hypot(r.pose[0] - wx, r.pose[1] - wy) < 0.4, 3600, "near " + name)
             res = self.label(name)
             if res.status != 0:
                 raise RuntimeError("label %s: %s" % (name, res.message))
@@ -519,7 +518,9 @@ def machine():
                 host=socket.gethostname(), date=time.strftime("%Y-%m-%d %H:%M:%S %Z"))
 
 
-def start_ros(a, out, db, slam_yaml):
+def start_core(out):
+    """roscore on a free port, /use_sim_time set (before this process's rospy node: its
+    subscriptions must be connected before the robot moves)."""
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_LOG_DIR=out)
     os.environ.update(env)
@@ -528,13 +529,16 @@ def start_ros(a, out, db, slam_yaml):
     import rosgraph
     master = rosgraph.Master("/long_term", master_uri=env["ROS_MASTER_URI"])
     wait_for(lambda: _has_param(master, "/run_id"), 60, "roscore")
-    launch = subprocess.Popen(
+    master.setParam("/use_sim_time", True)
+    return core, log, env
+
+
+def start_launch(a, db, slam_yaml, log, env):
+    return subprocess.Popen(
         ["roslaunch", "splam_mm", "sim_patrol.launch", "world:=" + WORLD, "route:=patrol", "clock_mode:=lockstep",
          "speed:=%g" % a.speed, "seed:=%d" % a.seed, "database_path:=" + db, "slam_config:=" + slam_yaml,
          "obstacle_period:=%g" % OBSTACLE_PERIOD],
         stdout=log, stderr=log, env=env, start_new_session=True)
-    wait_for(lambda: _has_param(master, "/use_sim_time"), 60, "the launch's /use_sim_time")
-    return [launch, core]
 
 
 def _has_param(master, name):
@@ -575,7 +579,8 @@ def run(a, out, lt):
     def on_term(signum, frame):
         raise SystemExit("signal %d" % signum)  # the finally below stops the ROS processes
     signal.signal(signal.SIGTERM, on_term)
-    procs = start_ros(a, out, db, slam_yaml)
+    core, log, env = start_core(out)
+    procs = [core]
     stop = threading.Event()
     rc = 1
     try:
@@ -584,6 +589,7 @@ def run(a, out, lt):
         m = messages()
         rec = Recorder(rospy, m, out, wall0)
         rec.wps = wps
+        procs.insert(0, start_launch(a, db, slam_yaml, log, env))
         threading.Thread(target=sampler, args=(rec, out, db, stop), daemon=True).start()
         rospy.wait_for_service("label_waypoint", timeout=180)
         job = Job(a, out, rospy, m, rec, charger, wps, route)
