@@ -329,6 +329,7 @@ class Job:
                 p, yaw = r.pose, r.yaw
             if found:
                 break
+            self.progress(k, t0, self.session_wall0)
             if p is None:
                 time.sleep(0.05)
                 continue
@@ -423,7 +424,7 @@ class Job:
     def run_sessions(self):
         a, r = self.a, self.rec
         for k in range(1, a.sessions + 1):
-            t0_wall = time.time()
+            t0_wall = self.session_wall0 = time.time()
             reloc, note = None, ""
             if k == 1:
                 self.map_and_label()
