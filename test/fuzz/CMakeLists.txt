@@ -1,0 +1,48 @@
+# libFuzzer targets of the input readers of the ROS-free core (issue 17). Not part of the catkin
+# build: scripts/fuzz configures this project with clang++ into .ws_fuzz/build and builds it there.
+# Each target links only the core sources its reader needs, all compiled with the fuzzer and
+# sanitizer instrumentation.
+cmake_minimum_required(VERSION 3.16)
+project(splam_mm_fuzz CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "test/fuzz needs clang++ (libFuzzer); configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
+get_filename_component(ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EIGEN REQUIRED eigen3)
+pkg_check_modules(YAMLCPP REQUIRED yaml-cpp)
+pkg_check_modules(SQLITE REQUIRED sqlite3)
+pkg_check_modules(ZLIB REQUIRED zlib)
+
+# Every UBSan report aborts (a finding with an artifact), not just a message.
+set(SAN_FLAGS -fno-omit-frame-pointer -fno-sanitize-recover=all)
+set(FUZZ_FLAGS -O1 -g ${SAN_FLAGS} -fsanitize=fuzzer,address,undefined)
+set(CORE "${ROOT}/src/core")
+
+# Sources shared by every target, compiled once with the instrumentation (fuzzer-no-link: the
+# coverage hooks without libFuzzer's main).
+add_library(fuzz_base STATIC
+  ${CORE}/common/status.cpp ${CORE}/common/input_file.cpp ${CORE}/geometry/pose2d.cpp)
+target_compile_options(fuzz_base PUBLIC -O1 -g ${SAN_FLAGS}
+  -fsanitize=fuzzer-no-link,address,undefined)
+target_include_directories(fuzz_base PUBLIC ${ROOT}/include ${CORE} ${EIGEN_INCLUDE_DIRS})
+
+# fuzz_target(NAME SOURCES... [LIBS libs...]): test/fuzz/fuzz_NAME.cpp plus the core SOURCES.
+function(fuzz_target name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(fuzz_${name} fuzz_${name}.cpp ${F_SOURCES})
+  target_compile_options(fuzz_${name} PRIVATE ${FUZZ_FLAGS})
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_${name} PRIVATE fuzz_base ${F_LIBS})
+endfunction()
+
+fuzz_target(carmen_log SOURCES ${CORE}/laser/carmen_log.cpp LIBS ${ZLIB_LIBRARIES})
+fuzz_target(mines_log SOURCES ${CORE}/laser/mines_log.cpp)
+fuzz_target(pose_graph SOURCES ${CORE}/optimization/pose_graph_io.cpp
+  ${CORE}/optimization/pose_graph.cpp ${CORE}/memory/link.cpp)
+fuzz_target(world SOURCES ${CORE}/sim/world_loader.cpp ${CORE}/sim/yaml_reader.cpp
+  ${CORE}/sim/world_validate.cpp ${CORE}/sim/world.cpp LIBS ${YAMLCPP_LIBRARIES})
