@@ -46,3 +46,20 @@ fuzz_target(pose_graph SOURCES ${CORE}/optimization/pose_graph_io.cpp
   ${CORE}/optimization/pose_graph.cpp ${CORE}/memory/link.cpp)
 fuzz_target(world SOURCES ${CORE}/sim/world_loader.cpp ${CORE}/sim/yaml_reader.cpp
   ${CORE}/sim/world_validate.cpp ${CORE}/sim/world.cpp LIBS ${YAMLCPP_LIBRARIES})
+
+# The database open path: the store's sources (SQLite itself is the system library, not
+# instrumented) and a seed writer (not a fuzzer) that scripts/fuzz runs to make the seed database.
+find_package(Threads REQUIRED)
+pkg_check_modules(LZ4 REQUIRED liblz4)
+set(STORE_SOURCES ${CORE}/memory/sqlite_store.cpp ${CORE}/memory/sqlite_store_reads.cpp
+  ${CORE}/memory/sqlite_schema.cpp ${CORE}/memory/sqlite_util.cpp ${CORE}/memory/sqlite_checkpointer.cpp
+  ${CORE}/memory/blob_codec.cpp ${CORE}/memory/long_term_store.cpp ${CORE}/memory/link.cpp
+  ${CORE}/memory/graph.cpp ${CORE}/geometry/rigid3.cpp)
+add_library(fuzz_store STATIC ${STORE_SOURCES})
+target_link_libraries(fuzz_store PUBLIC fuzz_base ${SQLITE_LIBRARIES} ${LZ4_LIBRARIES} ${ZLIB_LIBRARIES}
+  Threads::Threads)
+fuzz_target(sqlite_store LIBS fuzz_store)
+add_executable(fuzz_sqlite_seed fuzz_sqlite_seed.cpp)
+target_include_directories(fuzz_sqlite_seed PRIVATE ${ROOT}/test/unit)
+target_link_options(fuzz_sqlite_seed PRIVATE -fsanitize=address,undefined)
+target_link_libraries(fuzz_sqlite_seed PRIVATE fuzz_store)
