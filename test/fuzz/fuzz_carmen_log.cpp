@@ -1,5 +1,5 @@
-// libFuzzer target: the CARMEN log reader (readCarmenLog, plain or gzip bytes) and the conversion of
-// every scan it accepts to points (toLaserScan). An error Status is a pass; a crash, a sanitizer
+// libFuzzer target: the CARMEN log reader (readCarmenLog, plain or gzip bytes) and the conversion
+// of every scan it accepts to points (toLaserScan). An error Status is a pass; a crash, a sanitizer
 // report, a hang or an allocation beyond -rss_limit_mb is a finding. Built and run by scripts/fuzz.
 #include <cmath>
 #include <cstdint>

@@ -1,5 +1,5 @@
-// libFuzzer target: the Mines URG-04LX log reader (readMinesLog, default kinematics). An error Status
-// is a pass; a crash, a sanitizer report, a hang or an allocation beyond -rss_limit_mb is a
+// libFuzzer target: the Mines URG-04LX log reader (readMinesLog, default kinematics). An error
+// Status is a pass; a crash, a sanitizer report, a hang or an allocation beyond -rss_limit_mb is a
 // finding, and so is a non-finite scan point (the header promises valid readings only). Built and
 // run by scripts/fuzz.
 #include <cmath>

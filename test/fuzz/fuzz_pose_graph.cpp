@@ -29,8 +29,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace splam_mm::core;
   static const splam_mm_fuzz::TempInput input("graph", ".g2o");
   if (!input.write(data, size)) return 0;
-  for (GraphFormat f : {GraphFormat::kAuto, GraphFormat::kG2o, GraphFormat::kToro, GraphFormat::kIsam,
-                        GraphFormat::kPoseList}) {
+  for (GraphFormat f : {GraphFormat::kAuto, GraphFormat::kG2o, GraphFormat::kToro,
+                        GraphFormat::kIsam, GraphFormat::kPoseList}) {
     PoseGraph2D graph;
     GraphReadInfo info;
     const Status st = readPoseGraph(input.path(), f, &graph, &info);

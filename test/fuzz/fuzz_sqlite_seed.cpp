@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <string>
 
-#include "splam_mm/core/memory/sqlite_store.h"
 #include "memory/test_helpers.h"  // test/unit: makeNode
+#include "splam_mm/core/memory/sqlite_store.h"
 
 int main(int argc, char** argv) {
   using namespace splam_mm::core;
@@ -56,7 +56,8 @@ int main(int argc, char** argv) {
     batch.wm_left.push_back(1);
     batch.map_poses.push_back({1, Pose2D(0.0, 0.0, 0.0)});
     st = store->commit(batch);
-    if (st.ok()) st = store->saveParameters({{"memory/stm_size", "10"}, {"memory/time_limit", "0.2"}});
+    if (st.ok())
+      st = store->saveParameters({{"memory/stm_size", "10"}, {"memory/time_limit", "0.2"}});
     if (!st.ok()) {
       std::fprintf(stderr, "fuzz_sqlite_seed: %s\n", st.message().c_str());
       return 1;
@@ -64,7 +65,8 @@ int main(int argc, char** argv) {
   }
   sqlite3* db = nullptr;
   const char* shrink = "PRAGMA journal_mode=DELETE; PRAGMA page_size=512; VACUUM;";
-  if (sqlite3_open(path.c_str(), &db) != SQLITE_OK || sqlite3_exec(db, shrink, nullptr, nullptr, nullptr) != SQLITE_OK) {
+  if (sqlite3_open(path.c_str(), &db) != SQLITE_OK ||
+      sqlite3_exec(db, shrink, nullptr, nullptr, nullptr) != SQLITE_OK) {
     std::fprintf(stderr, "fuzz_sqlite_seed: %s\n", sqlite3_errmsg(db));
     sqlite3_close(db);
     return 1;

@@ -77,8 +77,8 @@ void commitOne(SqliteStore* store) {
   it.values["fuzz"] = 1.0;
   batch.statistics.push_back(it);
   if (summary.nodes > 0 && summary.last_node_id != kNoNode) {
-    batch.added_links.emplace_back(summary.last_node_id, n.id, LinkType::kNeighbor, Pose2D(1.0, 0.0, 0.0),
-                                   Eigen::Matrix3d::Identity());
+    batch.added_links.emplace_back(summary.last_node_id, n.id, LinkType::kNeighbor,
+                                   Pose2D(1.0, 0.0, 0.0), Eigen::Matrix3d::Identity());
   }
   (void)store->commit(batch);
 }
