@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <sstream>
 
 #include "blob_codec.h"
@@ -52,6 +53,19 @@ std::string fileUri(const std::string& path, const char* query) {
     else uri += c;
   }
   return uri + "?" + query;
+}
+
+/** PRAGMA quick_check (every page's b-tree structure, linear in the file size: about 0.5 s for
+ *  300 MB): a database with damaged pages is refused before anything reads or writes into it, also
+ *  when the damage is in a table the open itself does not touch (sensor data, statistics). */
+Status quickCheck(sqlite3* db, const std::string& path) {
+  sqlite::Statement st(db, "PRAGMA quick_check(1)");
+  const int rc = st.valid() ? st.step() : st.prepareError();
+  std::string result = rc == SQLITE_ROW ? st.columnText(0) : sqlite3_errstr(rc);
+  if (rc == SQLITE_ROW && result == "ok") return Status::Ok();
+  std::replace(result.begin(), result.end(), '\n', ' ');
+  return Status(StatusCode::kCorrupt, "'" + path + "' is damaged (PRAGMA quick_check: " + result +
+                                          "); left untouched");
 }
 
 }  // namespace
@@ -108,6 +122,7 @@ std::unique_ptr<SqliteStore> SqliteStore::open(const std::string& path,
                                                  "needs version " +
                                                  std::to_string(sqlite::kSchemaVersion)));
   }
+  if (!(s = quickCheck(db, path)).ok()) return fail(s);
   if (!options.read_only && !(s = sqlite::migrate(db, path)).ok()) return fail(s);
   if (!(s = configure(db, options)).ok()) return fail(s);
   std::unique_ptr<SqliteStore> store(new SqliteStore(db, path));

@@ -208,6 +208,44 @@ TEST(SqliteStoreReadOnly, SchemaZeroFileIsNotASplamDatabaseAndIsLeftUntouched) {
   }
 }
 
+/** Overwrites the b-tree page header of `table`'s root page (its type byte becomes invalid). */
+void damageRootPage(const std::string& path, const char* table) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  const std::string sql = std::string("SELECT rootpage, (SELECT page_size FROM pragma_page_size) FROM sqlite_master "
+                                      "WHERE name = '") + table + "'";
+  ASSERT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  const long page = sqlite3_column_int64(st, 0), size = sqlite3_column_int64(st, 1);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  ASSERT_GT(page, 1);
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp((page - 1) * size);
+  f.write("\x00\xff\xff\xff\xff\xff\xff\xff", 8);
+}
+
+// Issue 17: a file whose statistics (or sensor data) pages were damaged passed every check of the
+// open, which reads neither table; splam_replay --db then continued it, splam_export read it (exit 0).
+TEST(SqliteStoreReadOnly, DamagedPagesAreRefusedByEveryOpenAndLeftUntouched) {
+  TempFolder tmp;
+  writeSmallDatabase(tmp.db());
+  damageRootPage(tmp.db(), "statistics");
+  const std::string before = contents(tmp.db());
+  for (bool read_only : {true, false}) {
+    SqliteStoreOptions o;
+    o.read_only = read_only;
+    Status s;
+    EXPECT_FALSE(SqliteStore::open(tmp.db(), o, &s)) << "read_only " << read_only;
+    EXPECT_EQ(s.code(), StatusCode::kCorrupt) << s.toString();
+    EXPECT_NE(s.message().find("' is damaged (PRAGMA quick_check: "), std::string::npos) << s.message();
+  }
+  EXPECT_EQ(contents(tmp.db()), before);
+  EXPECT_FALSE(exists(tmp.db() + "-wal"));
+  EXPECT_FALSE(exists(tmp.db() + "-shm"));
+}
+
 }  // namespace
 }  // namespace core
 }  // namespace splam_mm
