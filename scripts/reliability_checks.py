@@ -200,7 +200,7 @@ def kills_replay(env, check, n, counts):
         limit = env.rng.choice(["0.2", "0.05", "0.02"])  # small T: memory transfers at most iterations
         frames = env.rng.choice([150, 300, 440])
         killed, delay, rc = kill_at_random(env, ["splam_replay", "--carmen", env.carmen, "--max-frames", str(frames),
-                                                 "--time-limit", limit, "--db", db], "kill_replay", 0.05, 7.0)
+                                                 "--time-limit", limit, "--db", db], "kill_replay", 0.05, 4.5)
         what = "splam_replay T=%s killed at %.2f s" % (limit, delay)
         if not killed:
             counts["finished"] += 1
@@ -286,7 +286,7 @@ def disk_full_run(env, check, mnt, size):
     db = os.path.join(mnt, "full.db")
     rc, out = env.replay(db, 440, "disk_full_" + size)
     what = "tmpfs %s" % size
-    full_lines = [line for line in out.splitlines() if "full" in line]
+    full_lines = [line for line in out.splitlines()[1:] if "disk is full" in line or "disk full" in line]
     if rc == 0 or not full_lines:
         check.result(False, "%s: rc %d, no 'full' message (%s)" % (what, rc, last_lines(out)))
         return

@@ -85,10 +85,17 @@ class NodeRun:
         self.node = env.start(["slam_node", "_database_path:=" + db, "_base_frame:=laser"], tag, e)
         self.player = None
         self.started = time.time()
+        import rosgraph
+        self.master = rosgraph.Master("/reliability", master_uri=e["ROS_MASTER_URI"])
 
     def ready(self):
-        with open(self.node.log, errors="replace") as f:
-            return "splam_mm/Slam: database" in f.read()
+        """Both nodes subscribe to /scan (the Slam nodelet's last step of onInit; its log is buffered)."""
+        try:
+            _, subs, _ = self.master.getSystemState()[:3]
+        except Exception:  # noqa: BLE001  (the master is busy: not ready yet)
+            return False
+        nodes = next((n for topic, n in subs if topic == "/scan"), [])
+        return "/splam_slam" in nodes and "/icp_odometry" in nodes
 
     def play(self, path):
         self.player = self.env.start(["rosbag", "play", "--clock", "-d", "1", "-r", str(RATE), path],
@@ -112,7 +119,7 @@ def clean_run(env, db, bag_path, tag):
     r = NodeRun(env, db, tag)
     end = time.time() + 30
     while not r.ready() and r.node.poll() is None and time.time() < end:
-        time.sleep(0.1)
+        time.sleep(0.2)
     alive = False
     if r.ready() and r.node.poll() is None:
         r.play(bag_path)
@@ -145,11 +152,16 @@ def kills_slam_node(env, check, n, counts, check_after_kill, db_state):
     attempts = 0
     while counts["slam_node"] < n and attempts < 3 * n + 5:
         attempts += 1
-        delay = env.rng.uniform(0.2, 6.0)
+        starting = env.rng.random() < 0.15  # during the start (the database's open), else while playing
+        delay = env.rng.uniform(0.1, 1.5) if starting else env.rng.uniform(0.5, 1.0 + 20.0 / RATE + 1.0)
         r = NodeRun(env, db, "kill_slam_node")
-        while time.time() - r.started < delay and r.node.poll() is None:
-            if r.player is None and r.ready():
+        t0 = r.started
+        while time.time() - t0 < delay and r.node.poll() is None and time.time() - r.started < 40:
+            if not starting and r.player is None and r.ready():
                 r.play(scans)
+                t0 = time.time()  # the delay counts from the bag's start (its first scan after 1 s)
+            elif not starting and r.player is None:
+                t0 = time.time()
             time.sleep(0.02)
         killed = r.node.poll() is None
         if killed:
@@ -160,8 +172,8 @@ def kills_slam_node(env, check, n, counts, check_after_kill, db_state):
             check.result(False, "slam_node ended rc %d before its kill (log %s)" % (r.node.returncode, r.node.log))
             return None
         counts["slam_node"] += 1
-        phase = "playing" if r.player is not None else "starting"
-        got = check_after_kill(env, check, db, nodes, "slam_node killed at %.2f s (%s)" % (delay, phase), reopen)
+        phase = "%.2f s after the bag's start" % delay if r.player is not None else "%.2f s after its start" % delay
+        got = check_after_kill(env, check, db, nodes, "slam_node killed %s" % phase, reopen)
         nodes = got if got is not None else nodes
     return "slam_node: the bag of scripts/make_scan_bag (20 scans) at -r %d with the IcpOdometry nodelet; " \
            "each database reopened by slam_node playing the bag to its end" % RATE
