@@ -178,10 +178,11 @@ def check_after_kill(env, check, db, before, what, reopen):
 
 def reopen_with_replay(env, tag):
     def reopen(db):
+        existed = os.path.exists(db)  # a kill before the open created it leaves nothing to continue
         rc, out = env.replay(db, 5, tag)
         if rc != 0:
             return False, "splam_replay rc %d: %s" % (rc, last_lines(out))
-        if "continuing the splam_mm database" not in out and os.path.getsize(db) > 0:
+        if existed and "continuing the splam_mm database" not in out:
             return False, "splam_replay did not say it continues the database"
         return True, ""
     return reopen
@@ -322,7 +323,7 @@ def disk_full_run(env, check, mnt, size):
 
 def short_error(line):
     i = line.find("database or disk is full")
-    return line[i:i + 40] if i >= 0 else line.strip()[:80]
+    return line[i:i + 24] if i >= 0 else line.strip()[:80]
 
 
 def run(a, root):
