@@ -426,6 +426,8 @@ class Job:
         for k in range(1, a.sessions + 1):
             t0_wall = self.session_wall0 = time.time()
             reloc, note = None, ""
+            with r.lock:  # the session's distance and collisions: from here (the drive included)
+                dist0, coll0 = r.distance, (r.coll_total, r.coll_people)
             if k == 1:
                 self.map_and_label()
                 with open(os.path.join(self.out, "labeled.json"), "w") as f:
@@ -441,11 +443,6 @@ class Job:
                 reloc = self.relocalize(k, t0_sim + a.session_min * 60.0)
                 if reloc is None:
                     note += "; NOT re-localized (drove the loop the whole session)"
-            with r.lock:
-                dist0, coll0 = r.distance, (r.coll_total, r.coll_people)
-            if k == 1:
-                dist0 = 0.0
-                coll0 = (0, 0)
             patrol = None
             if k == 1 or reloc is not None:
                 patrol = self.patrol_until(k, t0_sim + a.session_min * 60.0, t0_sim, t0_wall)
