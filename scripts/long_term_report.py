@@ -266,6 +266,17 @@ def finish(out, quiet=False, final=False):
             run.get("world"), run.get("waypoints"), run.get("charger")),
             "- start: %s" % json.dumps(run.get("start")), "- end: %s; wall %.1f min" % (
                 json.dumps(run.get("end")), run.get("wall_min", float("nan"))), ""]
+    if d["truth"]:  # distances from the ground truth samples (5 Hz; a jump over 1 m is a teleport)
+        dist, last = {}, None
+        for r in d["truth"]:
+            x, y, k = float(r["x"]), float(r["y"]), int(r["session"])
+            if last is not None:
+                step = ((x - last[0]) ** 2 + (y - last[1]) ** 2) ** 0.5
+                if step < 1.0:
+                    dist[k] = dist.get(k, 0.0) + step
+            last = (x, y)
+        for r in d["sessions"]:
+            r["distance"] = dist.get(r["session"], 0.0)
     if d["truth"] and run.get("world"):
         truth = [(float(r["sim"]), int(r["session"]), float(r["x"]), float(r["y"])) for r in d["truth"][::5]]
         met = people_met(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", run["world"]), truth)
