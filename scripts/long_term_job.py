@@ -325,7 +325,7 @@ class Job:
         i, found, lane = 1, False, 18.0
         while self.sim() < until_sim and not rospy.is_shutdown():
             with r.lock:
-                found = any(r.node_session.get(n) == k and r.node_session.get(c, k) < k for n, c in r.closures)
+                found = self.joined_to_first(k)
                 p, yaw = r.pose, r.yaw
             if found:
                 break
@@ -354,13 +354,28 @@ class Job:
             time.sleep(0.05)
         return (self.sim() - t0) if found else None
 
+    def joined_to_first(self, k):
+        """True when a loop closure chain ties session k to session 1's map (where the waypoints
+        are labeled): a closure to a session already joined (rec.lock held)."""
+        joined = {1}
+        changed = True
+        while changed:
+            changed = False
+            for n, c in self.rec.closures:
+                a, b = self.rec.node_session.get(n), self.rec.node_session.get(c)
+                if a and b and (a in joined) != (b in joined):
+                    joined |= {a, b}
+                    changed = True
+        return k in joined
+
     def patrol_until(self, k, end_sim, t0_sim, t0_wall):
         """Patrols wp1..wp4 (a new list: the Patrol's counters restart) until simulated end_sim."""
         with self.rec.lock:
             self.rec.patrol = None
         res = self.setw([self.m["Waypoint"](0, n) for n in sorted(self.wps)], True, False)
-        if res.status != 0:
-            raise RuntimeError("set_waypoints: " + res.message)
+        if res.status != 0:  # e.g. the waypoints' map is not joined after all: no patrol this session
+            print("[long_term] session %d: set_waypoints refused: %s" % (k, res.message), flush=True)
+            return None
         while self.sim() < end_sim and not self.rospy.is_shutdown():
             self.progress(k, t0_sim, t0_wall)
             time.sleep(0.5)
@@ -404,6 +419,7 @@ class Job:
             across = sum(1 for n, c in r.closures if r.node_session.get(n) == k and r.node_session.get(c, k) < k)
             dist = r.distance - dist0
             info = r.last_info
+            joined = self.joined_to_first(k)
         del first
         g = self.ate()
         row = dict(session=k, sim_min=(sim - t0_sim) / 60.0, wall_min=(wall - t0_wall) / 60.0,
@@ -411,7 +427,7 @@ class Job:
                    cycles=patrol.cycles if patrol else 0, reached=patrol.successes if patrol else 0,
                    attempted=(patrol.successes + patrol.failures) if patrol else 0,
                    coll_static=(tot - ppl) - (coll0[0] - coll0[1]), coll_people=ppl - coll0[1],
-                   reloc_s=reloc, closures_within=within, closures_across=across,
+                   reloc_s=reloc, closures_within=within, closures_across=across, joined=joined,
                    wm=info.wm_size if info else 0, ltm=info.ltm_size if info else 0,
                    nodes=g[0] if g else 0, links=g[1] if g else 0, ate=g[2] if g else float("nan"),
                    maps=g[3] if g else 0, note=note)
