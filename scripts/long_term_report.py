@@ -277,6 +277,10 @@ def finish(out, quiet=False, final=False):
             last = (x, y)
         for r in d["sessions"]:
             r["distance"] = dist.get(r["session"], 0.0)
+    for r in d["sessions"]:  # collisions from collisions.csv (each with its time, place and kind)
+        mine = [c for c in d["collisions"] if int(c["session"]) == r["session"]]
+        r["coll_static"] = sum(c["kind"] == "static" for c in mine)
+        r["coll_people"] = sum(c["kind"] == "person" for c in mine)
     if d["truth"] and run.get("world"):
         truth = [(float(r["sim"]), int(r["session"]), float(r["x"]), float(r["y"])) for r in d["truth"][::5]]
         met = people_met(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", run["world"]), truth)
