@@ -68,6 +68,7 @@ obstacles:
   normal_step: 4                 # px: the depth image's normals are least-squares planes of the pixels
                                  # within this many pixels (organized grid, (2 step + 1)^2 window)
   max_depth_jump: 0.05           # a neighbour whose depth differs by more than this fraction is across an edge
+  period: 0.0                    # s (ROS time): ObstacleDetection skips depth images closer than this to the last one (0: every image)
   normal_radius: 0.08            # m, PCA neighbourhood of segmentGround (unorganized points only)
   min_neighbors: 5               # fewer neighbours (radius or window): no reliable normal
   decimation: 4                  # one depth pixel per 4 x 4 block

@@ -14,6 +14,7 @@ subscribe_scan: true             # scan (sensor_msgs/LaserScan)
 subscribe_rgbd: false            # rgb/image, depth/image, rgb/camera_info (message_filters sync)
 approx_sync: true                # approximate time synchronisation of the RGB-D topics
 rgbd_tolerance: 0.2              # s, an RGB-D frame joins a scan this close in time
+sim_ack: false                   # publish sim_ack for the simulator's lockstep clock (the sim launch files set it)
 
 acquisition_period: 1.0          # A (s): frames closer than this to the last processed one are dropped
 odometry:

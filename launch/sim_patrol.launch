@@ -18,7 +18,7 @@
   <arg name="waypoints" default="[]" doc="patrol waypoints (node ids or labels), e.g. &quot;[wp1, wp2]&quot;; not checked at start-up"/>
   <arg name="autostart_patrol" default="false" doc="true: patrol the waypoints arg from the start"/>
   <arg name="slam_config" default="$(find splam_mm)/config/slam.yaml" doc="the Slam nodelet's parameters"/>
-  <arg name="obstacle_period" default="0.0" doc="ObstacleDetection ~period: s between two depth images processed (0: every image)"/>
+  <arg name="obstacle_period" default="0.0" doc="ObstacleDetection ~obstacles/period: s between two depth images processed (0: every image)"/>
   <include file="$(find splam_mm)/launch/sim_only.launch">
     <arg name="world" value="$(arg world)"/>
     <arg name="route" value="$(arg route)"/>

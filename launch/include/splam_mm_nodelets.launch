@@ -25,7 +25,7 @@
   <arg name="waypoints" default="[]" doc="patrol waypoints (node ids or labels), e.g. &quot;[wp1, wp2]&quot;; not checked at start-up"/>
   <arg name="autostart_patrol" default="false" doc="true: patrol the waypoints arg from the start"/>
   <arg name="sim_ack" default="false" doc="true: the Slam nodelet publishes sim_ack for the simulator's lockstep clock"/>
-  <arg name="obstacle_period" default="0.0" doc="ObstacleDetection ~period: s between two depth images processed (0: every image)"/>
+  <arg name="obstacle_period" default="0.0" doc="ObstacleDetection ~obstacles/period: s between two depth images processed (0: every image)"/>
 
   <node pkg="nodelet" type="nodelet" name="slam" args="load splam_mm/Slam $(arg manager)" output="screen">
     <rosparam command="load" file="$(arg slam_config)"/>
@@ -64,7 +64,7 @@
         args="load splam_mm/ObstacleDetection $(arg manager)" output="screen">
     <rosparam command="load" file="$(arg planning_config)"/>
     <param name="base_frame" value="$(arg base_frame)"/>
-    <param name="period" value="$(arg obstacle_period)"/>
+    <param name="obstacles/period" value="$(arg obstacle_period)"/>
     <remap from="depth/image" to="$(arg depth_topic)"/>
     <remap from="rgb/camera_info" to="$(arg camera_info_topic)"/>
   </node>

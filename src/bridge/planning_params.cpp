@@ -101,7 +101,7 @@ void readMetricNodeletParams(const ParamSource& nh, MetricPlannerNodeletParams* 
 
 void readObstacleDetectionNodeletParams(const ParamSource& nh, ObstacleDetectionNodeletParams* p) {
   readParam(nh, "base_frame", &p->base_frame);
-  readParam(nh, "period", &p->period);
+  readParam(nh, "obstacles/period", &p->period);
 }
 
 void readPatrolNodeletParams(const ParamSource& nh, PatrolNodeletParams* p) {

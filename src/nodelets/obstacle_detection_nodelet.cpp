@@ -4,7 +4,7 @@
 // local costmap. In: `depth/image` (16UC1 mm or 32FC1 m), `rgb/camera_info` (the depth's intrinsics,
 // registered), tf base_frame -> camera optical frame.
 // Threading: the depth callback only leaves the image in a one-slot mailbox (a newer one replaces
-// it; with ~period, images closer than that to the last one kept are skipped); a worker thread of this nodelet runs the segmentation (normals on the organized depth grid) and publishes.
+// it; with ~obstacles/period, images closer than that to the last one kept are skipped); a worker thread of this nodelet runs the segmentation (normals on the organized depth grid) and publishes.
 #include <ros/ros.h>
 
 #include <cmath>
@@ -42,7 +42,7 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
     period_ = p.period;
     core::Status s = bridge::readGroundSegmentationConfig(params, &config_);
     if (s.ok() && !(std::isfinite(period_) && period_ >= 0.0)) {
-      s = core::Status(core::StatusCode::kInvalidArgument, "parameter ~period must be a finite number >= 0 (s)");
+      s = core::Status(core::StatusCode::kInvalidArgument, "parameter ~obstacles/period must be a finite number >= 0 (s)");
     }
     if (s.ok()) s = params.status();
     if (!s.ok()) {
@@ -62,7 +62,7 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         const double t = m->header.stamp.toSec();
-        if (t >= last_stamp_ && t - last_stamp_ < period_ - 1e-9) return;  // ~period
+        if (t >= last_stamp_ && t - last_stamp_ < period_ - 1e-9) return;  // ~obstacles/period
         last_stamp_ = t;
         depth_ = m;
       }
@@ -130,7 +130,7 @@ class ObstacleDetectionNodelet : public nodelet::Nodelet {
   }
 
   std::string base_frame_;  // bridge::ObstacleDetectionNodeletParams
-  double period_ = 0.0;     // s, ~period
+  double period_ = 0.0;     // s, ~obstacles/period
   double last_stamp_ = -1e300;  // under mutex_: the last image kept
   core::GroundSegmentationConfig config_;
   std::mutex mutex_;

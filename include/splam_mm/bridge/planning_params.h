@@ -44,7 +44,7 @@ void readMetricNodeletParams(const ParamSource& source, MetricPlannerNodeletPara
 
 struct ObstacleDetectionNodeletParams {
   std::string base_frame = "base_link";
-  double period = 0.0;  // s (ROS time): a depth image closer than this to the last processed one is skipped (0: every image)
+  double period = 0.0;  // s (ROS time), ~obstacles/period: a depth image closer than this to the last processed one is skipped (0: every image)
 };
 void readObstacleDetectionNodeletParams(const ParamSource& source, ObstacleDetectionNodeletParams* params);
 
