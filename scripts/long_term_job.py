@@ -12,6 +12,9 @@ import subprocess
 import threading
 import time
 
+from splam_workspace import free_port  # (scripts/splam_workspace.py)
+from long_term_report import horn_ate  # (scripts/long_term_report.py)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, ".."))
 WORLD = os.path.join(ROOT, "config", "worlds", "office_long_term.yaml")
@@ -53,7 +56,6 @@ class Recorder:
         self.pose, self.yaw, self.sim = None, 0.0, 0.0
         self.n_truth, self.distance, self.last_xy = 0, 0.0, None
         self.node_stamp, self.node_session = {}, {}
-        self.first_node = {}  # session -> first node id
         self.closures = []  # (node, match)
         self.last_info = None
         self.patrol = None
@@ -111,7 +113,6 @@ class Recorder:
             s = self.session
             self.node_stamp[m.node_id] = t
             self.node_session[m.node_id] = s
-            self.first_node.setdefault(s, m.node_id)
             if m.loop_closure_id > 0:
                 self.closures.append((m.node_id, m.loop_closure_id))
             self.last_info = m
@@ -178,14 +179,6 @@ class Recorder:
     def counts(self):
         with self.lock:
             return self.coll_total, self.coll_people
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def wait_for(cond, timeout, what):
@@ -395,32 +388,19 @@ class Job:
         pairs = [((n.pose.x, n.pose.y), self.rec.truth_at(stamps.get(n.id, n.stamp))) for n in res.graph.nodes]
         if len(pairs) < 3:
             return None
-        n = float(len(pairs))
-        mx, my = sum(p[0][0] for p in pairs) / n, sum(p[0][1] for p in pairs) / n
-        gx, gy = sum(p[1][0] for p in pairs) / n, sum(p[1][1] for p in pairs) / n
-        sxx = sum((p[0][0] - mx) * (p[1][0] - gx) + (p[0][1] - my) * (p[1][1] - gy) for p in pairs)
-        sxy = sum((p[0][0] - mx) * (p[1][1] - gy) - (p[0][1] - my) * (p[1][0] - gx) for p in pairs)
-        th = math.atan2(sxy, sxx)
-        c, s = math.cos(th), math.sin(th)
-        err2 = 0.0
-        for (x, y), (tx, ty) in pairs:
-            ax, ay = gx + c * (x - mx) - s * (y - my), gy + s * (x - mx) + c * (y - my)
-            err2 += (ax - tx) ** 2 + (ay - ty) ** 2
         maps = set(nd.map_id for nd in res.graph.nodes)
-        return len(res.graph.nodes), len(res.graph.links), math.sqrt(err2 / n), len(maps)
+        return len(res.graph.nodes), len(res.graph.links), horn_ate(pairs), len(maps)
 
     def session_row(self, k, t0_sim, t0_wall, dist0, coll0, patrol, reloc, note):
         r = self.rec
         sim, wall = self.sim(), time.time()
         tot, ppl = r.counts()
         with r.lock:
-            first = r.first_node.get(k, 1 << 62)
             within = sum(1 for n, c in r.closures if r.node_session.get(n) == k and r.node_session.get(c, 0) == k)
             across = sum(1 for n, c in r.closures if r.node_session.get(n) == k and r.node_session.get(c, k) < k)
             dist = r.distance - dist0
             info = r.last_info
             joined = self.joined_to_first(k)
-        del first
         g = self.ate()
         row = dict(session=k, sim_min=(sim - t0_sim) / 60.0, wall_min=(wall - t0_wall) / 60.0,
                    speed=(sim - t0_sim) / max(1e-3, wall - t0_wall), distance=dist,

@@ -3,20 +3,13 @@
 `rosbag play --clock`; the SIGKILL runs and the hostile-scan runs."""
 import os
 import signal
-import socket
 import sqlite3
 import subprocess
 import time
 
+from splam_workspace import free_port  # (scripts/splam_workspace.py)
+
 RATE = 8  # bag play rate: 20 scans at 1 Hz in 2.5 s
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def roscore(env):

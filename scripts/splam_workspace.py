@@ -4,6 +4,7 @@ devel/setup.bash) unless that environment is already set up (the workspace or an
 sourced), and stops with a clear message when the workspace is not built."""
 import importlib.util
 import os
+import socket
 import sys
 
 _GUARD = "SPLAM_WORKSPACE_SOURCED"
@@ -30,3 +31,12 @@ def ensure():
     os.environ[_GUARD] = "1"
     sys.stdout.flush()
     os.execv("/bin/bash", ["bash", "-c", 'source "$0" && exec /usr/bin/python3 "$@"', setup, script] + sys.argv[1:])
+
+
+def free_port():
+    """A TCP port free on 127.0.0.1 now (for a script's own roscore)."""
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
