@@ -91,6 +91,8 @@ features:
   sift_edge_threshold: 10.0      # SIFT's edge-response filter
 vocabulary:
   float_index: kmeans            # kmeans (deterministic for a seed) | kdtrees (FLANN randomized, faster rebuilds)
+  binary_index: linear           # ORB/GFTT_ORB/AKAZE words: linear (exact) | hierarchical (FLANN clustering tree,
+                                 # deterministic; 13 vs 83 ms per 640x480 ORB image at WM 450) | lsh
   nndr_ratio: 0.8                # nearest-neighbour distance ratio: above it a descriptor becomes a new word
   background_rebuild: true       # rebuild the word index on its own thread when it has doubled
   rebuild_swap_after: 10         # the rebuilt index takes over when done, at least this many nodes later

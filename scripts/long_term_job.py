@@ -489,8 +489,11 @@ def write_slam_config(a, path):
         c = yaml.safe_load(f)
     c["memory"]["time_limit"] = a.time_limit
     c["memory"]["graph_reduction"] = bool(a.graph_reduction)
+    c["features"]["detector"] = a.detector
+    c["vocabulary"]["binary_index"] = "hierarchical"  # used by the binary detectors only
     with open(path, "w") as f:
-        f.write("# config/slam.yaml with scripts/long_term's memory/time_limit and memory/graph_reduction\n")
+        f.write("# config/slam.yaml with scripts/long_term's memory/time_limit, memory/graph_reduction, "
+                "features/detector and vocabulary/binary_index\n")
         yaml.safe_dump(c, f, default_flow_style=False)
 
 
@@ -531,7 +534,8 @@ def start_launch(a, db, slam_yaml, log, env):
     return subprocess.Popen(
         ["roslaunch", "splam_mm", "sim_patrol.launch", "world:=" + WORLD, "route:=patrol", "clock_mode:=lockstep",
          "speed:=%g" % a.speed, "seed:=%d" % a.seed, "database_path:=" + db, "slam_config:=" + slam_yaml,
-         "obstacle_period:=%g" % OBSTACLE_PERIOD],
+         "obstacle_period:=%g" % OBSTACLE_PERIOD,
+         "camera_width:=%d" % a.camera_width, "camera_height:=%d" % a.camera_height],
         stdout=log, stderr=log, env=env, start_new_session=True)
 
 

@@ -126,6 +126,9 @@ core::Status readVisionAndOptimizer(const ParamSource& nh, core::EngineConfig* c
   std::string index = core::floatIndexTypeName(c->loop_closure.vocabulary.float_index);
   readParam(nh, "vocabulary/float_index", &index);
   if (!(s = core::parseFloatIndexType(index, &c->loop_closure.vocabulary.float_index)).ok()) return s;
+  std::string binary = core::binaryIndexTypeName(c->loop_closure.vocabulary.binary_index);
+  readParam(nh, "vocabulary/binary_index", &binary);
+  if (!(s = core::parseBinaryIndexType(binary, &c->loop_closure.vocabulary.binary_index)).ok()) return s;
   readParam(nh, "vocabulary/nndr_ratio", &c->loop_closure.vocabulary.nndr_ratio);
   readParam(nh, "vocabulary/background_rebuild", &c->loop_closure.vocabulary.background_rebuild);
   readParam(nh, "vocabulary/rebuild_swap_after", &c->loop_closure.vocabulary.rebuild_swap_after);

@@ -5,7 +5,8 @@
 // against ground truth.
 //
 //   splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] [--width W --height H]
-//                  [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H]
+//                  [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--detector SIFT|ORB|GFTT_ORB|AKAZE]
+//                  [--max-features N] [--binary-index linear|lsh|hierarchical] [--threshold H]
 //                  [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only]
 //                  [--neighbor-map-nodes K] [--db OUT.db [--overwrite]] [--json]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
@@ -43,6 +44,9 @@ struct Options {
   uint32_t seed = 1;
   double time_limit = 0.2, revisit_radius = 1.0;
   double sift_contrast = FeatureConfig().sift_contrast_threshold;
+  DetectorType detector = FeatureConfig().detector;
+  int max_features = FeatureConfig().max_features;
+  BinaryIndexType binary_index = VocabularyConfig().binary_index;
   double threshold = LoopClosureConfig().threshold;
   int min_inliers = RegistrationConfig().min_inliers;
   int neighbor_map_nodes = EngineConfig().neighbor_map_nodes;
@@ -74,6 +78,9 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--pitch") o->pitch = std::stod(v);
     else if (a == "--feature-width") o->feature_width = std::stoi(v);
     else if (a == "--sift-contrast") o->sift_contrast = std::stod(v);
+    else if (a == "--max-features") o->max_features = std::stoi(v);
+    else if (a == "--binary-index") { if (!parseBinaryIndexType(v, &o->binary_index).ok()) return false; }
+    else if (a == "--detector") { if (!parseDetectorType(v, &o->detector).ok()) return false; }
     else if (a == "--threshold") o->threshold = std::stod(v);
     else if (a == "--min-inliers") o->min_inliers = std::stoi(v);
     else if (a == "--neighbor-map-nodes") o->neighbor_map_nodes = std::stoi(v);
@@ -151,7 +158,8 @@ void writeOutputs(const std::string& dir, const std::map<NodeId, Truth>& truth,
 
 const char kUsage[] =
     "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
-    "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--threshold H] [--min-inliers I] "
+    "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--detector SIFT|ORB|GFTT_ORB|AKAZE] "
+    "[--max-features N] [--binary-index linear|lsh|hierarchical] [--threshold H] [--min-inliers I] "
     "[--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--neighbor-map-nodes K] [--world FILE] "
     "[--db OUT.db [--overwrite]] [--out DIR] "
     "[--json]\n";
@@ -171,6 +179,9 @@ EngineConfig engineConfig(const Options& o) {
   cfg.use_vision = !o.laser_only;
   cfg.features.max_width = o.feature_width;
   cfg.features.sift_contrast_threshold = o.sift_contrast;
+  cfg.features.detector = o.detector;
+  cfg.features.max_features = o.max_features;
+  cfg.loop_closure.vocabulary.binary_index = o.binary_index;
   cfg.loop_closure.threshold = o.threshold;
   cfg.registration.min_inliers = o.min_inliers;
   cfg.neighbor_map_nodes = o.neighbor_map_nodes;
@@ -217,6 +228,7 @@ void recordCosts(const Engine& engine, const EngineStatistics& st, RunStats* run
   run->times.push_back(st.time_ms.at("total"));
   if (st.time_ms.count("features")) run->feature_times.push_back(st.time_ms.at("features"));
   if (st.time_ms.count("loop_closure")) run->lc_times.push_back(st.time_ms.at("loop_closure"));
+  for (const auto& kv : st.time_ms) run->stage_times[kv.first].push_back(kv.second);
   if (const Node* n = engine.memory().node(st.node_id)) {
     run->words_per_node.push_back(n->words.size());
     int with_point = 0;
@@ -333,6 +345,11 @@ void printSummary(const Options& o, const RunStats& run, const Score& sc, int co
   std::printf("loop closure (likelihood, Bayes filter, registration, ICP) median %.1f ms, p99 %.1f ms; words per "
               "node median %.0f, with a 3D point %.0f\n", quantile(run.lc_times, 0.5), quantile(run.lc_times, 0.99),
               quantile(run.words_per_node, 0.5), quantile(run.points_per_node, 0.5));
+  std::printf("stage times median / p99 (ms):");
+  for (const auto& kv : run.stage_times) {
+    std::printf(" %s %.1f / %.1f", kv.first.c_str(), quantile(kv.second, 0.5), quantile(kv.second, 0.99));
+  }
+  std::printf("\n");
 }
 
 /** Refused proposals, where true revisits were lost, and both estimations on the same proposals. */

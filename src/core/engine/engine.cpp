@@ -275,11 +275,15 @@ EngineStatistics Engine::process(const Frame& f) {
   prepareNode(f, &node, &st);
   const NodeId id = memory_->nextNodeId();
   if (vision_) {
+    const auto tq = Clock::now();
     std::vector<WordDescriptor> new_words;
     vision_->detector.addNode(id, &node.words, &new_words);
     memory_->queueWords(std::move(new_words));
+    st.time_ms["quantization"] = msSince(tq);
   }
+  const auto ta = Clock::now();
   const AddNodeResult added = memory_->addNode(std::move(node), neighborInformation());
+  st.time_ms["add_node"] = msSince(ta);
   if (!added.added) {
     if (vision_) vision_->detector.removeNode(id);
     st.dropped_reason = added.reason;

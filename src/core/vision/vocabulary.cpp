@@ -49,6 +49,27 @@ Status parseFloatIndexType(const std::string& name, FloatIndexType* type) {
   return Status::Ok();
 }
 
+const char* binaryIndexTypeName(BinaryIndexType type) {
+  return type == BinaryIndexType::kLsh            ? "lsh"
+         : type == BinaryIndexType::kHierarchical ? "hierarchical"
+                                                  : "linear";
+}
+
+Status parseBinaryIndexType(const std::string& name, BinaryIndexType* type) {
+  std::string n;
+  for (char c : name) n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (n == "linear")
+    *type = BinaryIndexType::kLinear;
+  else if (n == "lsh")
+    *type = BinaryIndexType::kLsh;
+  else if (n == "hierarchical")
+    *type = BinaryIndexType::kHierarchical;
+  else
+    return Status(StatusCode::kInvalidArgument,
+                  "vocabulary/binary_index: unknown index '" + name + "' (linear, lsh, hierarchical)");
+  return Status::Ok();
+}
+
 using vision_internal::kNoWord;
 using vision_internal::kNotIndexed;
 

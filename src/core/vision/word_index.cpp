@@ -119,6 +119,13 @@ std::unique_ptr<WordIndex> makeWordIndex(const VocabularyConfig& config, int dim
         flann::KDTreeIndexParams(config.kd_trees), dim, config.search_checks, config.seed, true,
         config.kd_trees));
   }
+  if (config.binary_index == BinaryIndexType::kHierarchical) {
+    // Random centers drawn with std::rand, seeded before each build (deterministic for a seed).
+    return std::unique_ptr<WordIndex>(new FlannWordIndex<flann::Hamming<uint8_t>>(
+        flann::HierarchicalClusteringIndexParams(config.kmeans_branching, flann::FLANN_CENTERS_RANDOM,
+                                                 config.kd_trees, 100),
+        dim, config.search_checks, config.seed, false, config.kd_trees));
+  }
   if (config.binary_index == BinaryIndexType::kLsh) {
     return std::unique_ptr<WordIndex>(new FlannWordIndex<flann::Hamming<uint8_t>>(
         flann::LshIndexParams(12, 20, 2), dim, config.search_checks, config.seed, false, 0));

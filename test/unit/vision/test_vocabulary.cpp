@@ -219,7 +219,8 @@ TEST(Vocabulary, BadDescriptorsAreSkippedNotFatal) {
 }
 
 TEST(Vocabulary, BinaryDescriptorsUseHamming) {
-  for (BinaryIndexType type : {BinaryIndexType::kLinear, BinaryIndexType::kLsh}) {
+  for (BinaryIndexType type :
+       {BinaryIndexType::kLinear, BinaryIndexType::kLsh, BinaryIndexType::kHierarchical}) {
     std::mt19937 rng(9);
     VocabularyConfig config;
     config.kind = DescriptorKind::kBinary;
@@ -234,7 +235,7 @@ TEST(Vocabulary, BinaryDescriptorsUseHamming) {
     auto words = wordsFrom(second);
     QuantizeStats stats;
     ASSERT_TRUE(voc.addNewNode(2, &words, nullptr, &stats).ok());
-    // LSH is approximate: most, not necessarily all, re-observations are found.
+    // LSH and the clustering tree are approximate: most, not necessarily all, re-observations are found.
     int same = 0;
     for (int i = 0; i < 10; ++i) same += words[i].word_id == first[i].word_id;
     if (type == BinaryIndexType::kLinear)
@@ -243,6 +244,48 @@ TEST(Vocabulary, BinaryDescriptorsUseHamming) {
       EXPECT_GE(same, 7);
     EXPECT_GT(words[10].word_id, first.back().word_id);
   }
+}
+
+TEST(Vocabulary, BinaryIndexNamesRoundTripAndUnknownNamesAreRefused) {
+  for (BinaryIndexType type :
+       {BinaryIndexType::kLinear, BinaryIndexType::kLsh, BinaryIndexType::kHierarchical}) {
+    BinaryIndexType parsed = BinaryIndexType::kLinear;
+    ASSERT_TRUE(parseBinaryIndexType(binaryIndexTypeName(type), &parsed).ok());
+    EXPECT_EQ(parsed, type);
+  }
+  BinaryIndexType parsed = BinaryIndexType::kLsh;
+  EXPECT_TRUE(parseBinaryIndexType("Hierarchical", &parsed).ok());
+  EXPECT_EQ(parsed, BinaryIndexType::kHierarchical);
+  EXPECT_FALSE(parseBinaryIndexType("kmeans", &parsed).ok());
+  EXPECT_FALSE(parseBinaryIndexType("", &parsed).ok());
+}
+
+TEST(Vocabulary, HierarchicalBinaryIndexIsDeterministicForASeedAndFindsExactRepeats) {
+  // Many nodes so that the index is rebuilt (and re-clustered) several times; two vocabularies
+  // fed the same words give the same word ids, and an exact repeat of an indexed descriptor is
+  // always found (distance 0 is below any NNDR threshold).
+  std::vector<std::vector<std::vector<uint8_t>>> nodes;
+  std::mt19937 rng(21);
+  for (int n = 0; n < 40; ++n) nodes.push_back(randomSet(&rng, 50, 32));
+  std::vector<std::vector<WordId>> ids[2];
+  for (int run = 0; run < 2; ++run) {
+    VocabularyConfig config;
+    config.kind = DescriptorKind::kBinary;
+    config.binary_index = BinaryIndexType::kHierarchical;
+    config.rebuild_wait = true;
+    Vocabulary voc(config);
+    for (size_t n = 0; n < nodes.size(); ++n) {
+      auto words = wordsFrom(nodes[n]);
+      ASSERT_TRUE(voc.addNewNode(static_cast<NodeId>(n + 1), &words).ok());
+      std::vector<WordId> w;
+      for (const auto& v : words) w.push_back(v.word_id);
+      ids[run].push_back(w);
+    }
+    auto repeat = wordsFrom(nodes[3]);
+    ASSERT_TRUE(voc.addNewNode(100, &repeat).ok());
+    for (size_t i = 0; i < repeat.size(); ++i) EXPECT_EQ(repeat[i].word_id, ids[run][3][i]) << i;
+  }
+  EXPECT_EQ(ids[0], ids[1]);
 }
 
 TEST(Vocabulary, BackgroundRebuildTakesOverAtTheGivenCallAndKeepsEveryWord) {

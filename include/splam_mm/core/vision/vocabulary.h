@@ -47,12 +47,15 @@ namespace core {
 
 using WordDescriptor = std::pair<WordId, std::vector<uint8_t>>;
 
-enum class BinaryIndexType { kLinear = 0, kLsh };
+enum class BinaryIndexType { kLinear = 0, kLsh, kHierarchical };
 /** Float-descriptor index: hierarchical k-means tree (deterministic for a seed, the default) or
  *  FLANN's randomized KD-trees (not deterministic, see above). */
 enum class FloatIndexType { kKMeans = 0, kKdTrees };
 
 const char* floatIndexTypeName(FloatIndexType type);
+const char* binaryIndexTypeName(BinaryIndexType type);
+/** "linear", "lsh" or "hierarchical" (case-insensitive). */
+Status parseBinaryIndexType(const std::string& name, BinaryIndexType* type);
 /** "kmeans" or "kdtrees" (case-insensitive). */
 Status parseFloatIndexType(const std::string& name, FloatIndexType* type);
 
@@ -61,7 +64,8 @@ struct VocabularyConfig {
   double nndr_ratio = 0.8;
   /** Descriptor family; must match the FeatureExtractor's. */
   DescriptorKind kind = DescriptorKind::kFloat;
-  /** Binary descriptors: exact brute-force Hamming (default) or FLANN LSH (approximate). */
+  /** `vocabulary/binary_index`: binary descriptors: exact brute-force Hamming (default), FLANN LSH or FLANN's hierarchical
+   *  clustering tree (approximate, search_checks leaves; deterministic for a seed). */
   BinaryIndexType binary_index = BinaryIndexType::kLinear;
   /** `vocabulary/float_index`: kmeans (default, deterministic) or kdtrees. */
   FloatIndexType float_index = FloatIndexType::kKMeans;
