@@ -14,6 +14,7 @@
 #include "splam_mm/core/laser/occupancy_grid.h"
 #include "splam_mm/core/laser/proximity_detection.h"
 #include "splam_mm/core/memory/memory.h"
+#include "splam_mm/core/optimization/global_map.h"
 #include "splam_mm/core/optimization/graph_optimizer.h"
 #include "splam_mm/core/vision/features.h"
 #include "splam_mm/core/vision/image.h"
@@ -144,8 +145,13 @@ class Engine {
   Pose2D mapToOdom() const { return map_to_odom_; }
   /** Optimized map-frame poses of the RAM nodes. */
   const std::map<NodeId, Pose2D>& poses() const { return poses_; }
-  /** Optimizes the global map (WM + LTM) and returns it with map-frame poses. */
+  /** The global map (WM + LTM) with map-frame poses: optimized (optimizeGlobalMap) up to
+   *  global_map/optimize_max_nodes nodes, as assembled above. */
   Status globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const;
+  /** The global map's graph, the local map's current poses and the assembled guess, without any
+   *  optimization: what a caller takes under its lock to optimize elsewhere (optimizeGlobalMap,
+   *  combineGlobalMap; ~10 ms at 24,002 nodes, splam_bench_planning). */
+  Status globalMapSnapshot(GlobalMapSnapshot* snapshot) const;
   /** The occupancy grid of the local map (or of the global map, slower). */
   Status occupancyGrid(bool global, OccupancyGrid* grid) const;
 

@@ -4,6 +4,7 @@
 
 #include "engine_vision.h"
 #include "splam_mm/core/optimization/global_guess.h"
+#include "splam_mm/core/optimization/global_map.h"
 
 namespace splam_mm {
 namespace core {
@@ -92,35 +93,33 @@ void Engine::optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* s
   st->time_ms["optimization"] = msSince(t);
 }
 
-Status Engine::globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const {
-  Status s = memory_->globalMap(graph);
-  if (!s.ok() || graph->nodes.empty()) return s;
-  graph->links.erase(std::remove_if(graph->links.begin(), graph->links.end(),
-                                    [](const Link& l) { return l.type == LinkType::kTemporary; }),
-                     graph->links.end());
-  std::map<NodeId, Pose2D> current;  // the local map's nodes: optimized in today's map frame
-  for (const auto& kv : memory_->localMap().nodes) {
+Status Engine::globalMapSnapshot(GlobalMapSnapshot* snapshot) const {
+  *snapshot = GlobalMapSnapshot();
+  Status s = memory_->globalMap(&snapshot->graph);
+  if (!s.ok() || snapshot->graph.nodes.empty()) return s;
+  std::vector<Link>& links = snapshot->graph.links;
+  links.erase(std::remove_if(links.begin(), links.end(),
+                             [](const Link& l) { return l.type == LinkType::kTemporary; }),
+              links.end());
+  for (const auto& kv : memory_->localMap().nodes) {  // optimized in today's map frame
     auto p = poses_.find(kv.first);
-    if (p != poses_.end()) current.emplace(kv.first, p->second);
+    if (p != poses_.end()) snapshot->current.emplace(kv.first, p->second);
   }
-  *poses = assembleGlobalPoses(*graph, current);
-  const GlobalMapConfig& gm = config_.global_map;
-  if (graph->nodes.size() > static_cast<size_t>(gm.optimize_max_nodes)) return Status::Ok();
-  PoseGraph2D g = PoseGraph2D::fromSnapshot(*graph);
-  for (auto& kv : g.poses) {
-    auto p = poses->find(kv.first);
-    if (p != poses->end()) kv.second = p->second;
-  }
-  OptimizerConfig cfg = config_.optimizer;
-  cfg.backend = gm.backend;
-  cfg.toro_init = TreeInitialization::kGiven;  // the assembled guess
-  cfg.max_link_chi2 = 0.0;                     // the local map already applied the check
-  OptimizationResult r;
-  const NodeId root = graph->nodes.rbegin()->first;
-  s = GraphOptimizer(cfg).optimize(g, root, &r);
-  if (!s.ok()) return s;
-  *poses = r.poses;
+  snapshot->assembled = assembleGlobalPoses(snapshot->graph, snapshot->current);
   return Status::Ok();
+}
+
+Status Engine::globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const {
+  GlobalMapSnapshot snap;
+  Status s = globalMapSnapshot(&snap);
+  poses->clear();
+  const GlobalMapConfig& gm = config_.global_map;
+  if (s.ok() && snap.graph.nodes.size() <= static_cast<size_t>(gm.optimize_max_nodes)) {
+    s = optimizeGlobalMap(snap, config_.optimizer, gm.backend, poses);
+  }
+  if (poses->empty()) *poses = std::move(snap.assembled);  // above the size, or the optimization failed
+  *graph = std::move(snap.graph);
+  return s;
 }
 
 Status Engine::occupancyGrid(bool global, OccupancyGrid* grid) const {

@@ -1,0 +1,63 @@
+// The global map's optimization, in parts a background thread can run (issue 16). Optimizing a
+// patrol's global graph takes seconds (24,002 nodes: ~9 s, splam_bench_planning), far over an
+// iteration's T, so a caller takes a snapshot under its lock (Engine::globalMapSnapshot, ~10 ms at
+// 24k nodes), releases the lock, optimizes the snapshot with optimizeGlobalMap (no Engine state),
+// and later serves combineGlobalMap(cached result, newer snapshot).
+#pragma once
+
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "splam_mm/core/common/status.h"
+#include "splam_mm/core/geometry/pose2d.h"
+#include "splam_mm/core/memory/graph.h"
+#include "splam_mm/core/optimization/graph_optimizer.h"
+
+namespace splam_mm {
+namespace core {
+
+/** The global map (WM + LTM) at one instant, all poses in the map frame of that instant. */
+struct GlobalMapSnapshot {
+  GraphSnapshot graph;                 // every node and link, temporary links removed
+  std::map<NodeId, Pose2D> current;    // the local map's optimized poses
+  std::map<NodeId, Pose2D> assembled;  // assembleGlobalPoses(graph, current): the served guess
+};
+
+/** Optimizes the snapshot's graph from its assembled poses with `optimizer` (its backend replaced
+ *  by `backend`; toro_init kGiven; no loop-closure check: the local map applied it), the newest
+ *  node held fixed. Pure: touches nothing but its output. An empty graph gives no poses. */
+Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfig& optimizer,
+                         OptimizerBackend backend, std::map<NodeId, Pose2D>* poses);
+
+/** The rigid transform T minimizing, over the pairs (a_i, b_i),
+ *    sum |R(T) a_i.xy + T.xy - b_i.xy|^2 + heading_weight * sum 2 (1 - cos(T.theta + a_i.theta - b_i.theta))
+ *  (closed form: the 2D Procrustes angle with the heading terms added; heading_weight in m^2 per
+ *  rad^2, so one pair fixes T). False (T untouched) with no pair. */
+bool fitRigid2D(const std::vector<std::pair<Pose2D, Pose2D>>& pairs, double heading_weight, Pose2D* t);
+
+struct CombineStats {
+  size_t from_cache = 0;         // nodes placed by the cached optimization, re-anchored
+  size_t from_snapshot = 0;      // nodes newer than the cache (or not in it): assembled poses
+  size_t anchors = 0;            // node pairs the anchoring transform was fitted on
+  bool on_local_map = false;     // fitted on the local map's nodes (else on the newest assembled ones)
+  Pose2D anchor;                 // cache frame -> snapshot frame
+};
+
+/** The global map served from an optimization of an older snapshot (`cached`: node -> optimized
+ *  pose, in that snapshot's map frame) and a newer snapshot. The cache's frame is mapped into the
+ *  snapshot's by the least-squares rigid transform (fitRigid2D, heading weight 1 m^2) from the
+ *  cached poses of the snapshot's local-map nodes to their current poses: the local map is the
+ *  frame the robot localizes in, and a fit over all of its nodes averages the corrections the local
+ *  optimizer made since (anchoring at one node would carry that node's heading change, times the
+ *  map's extent, to its far side). With no local-map node in the cache, the fit is on the assembled
+ *  poses of the newest cached nodes, as many as the local map has (those nearest to the local map
+ *  in time, placed from it through the fewest stored relative poses). Nodes of the snapshot in the cache take their re-anchored cached
+ *  poses; the others (newer than the cache) keep their assembled poses, which are in the snapshot's
+ *  frame already; cached nodes no longer in the graph are dropped. An empty cache, or one sharing
+ *  no node with the snapshot, gives the assembled poses. */
+std::map<NodeId, Pose2D> combineGlobalMap(const std::map<NodeId, Pose2D>& cached, const GlobalMapSnapshot& snapshot,
+                                          CombineStats* stats = nullptr);
+
+}  // namespace core
+}  // namespace splam_mm

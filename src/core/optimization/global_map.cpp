@@ -1,0 +1,108 @@
+#include "splam_mm/core/optimization/global_map.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace splam_mm {
+namespace core {
+namespace {
+
+constexpr double kHeadingWeight = 1.0;  // m^2: a 1 rad heading difference weighs as 1 m
+
+// (cached, reference) pose pairs of the nodes in both maps.
+std::vector<std::pair<Pose2D, Pose2D>> commonPairs(const std::map<NodeId, Pose2D>& cached,
+                                                   const std::map<NodeId, Pose2D>& reference) {
+  std::vector<std::pair<Pose2D, Pose2D>> pairs;
+  for (const auto& kv : reference) {
+    auto c = cached.find(kv.first);
+    if (c != cached.end()) pairs.emplace_back(c->second, kv.second);
+  }
+  return pairs;
+}
+
+// The pairs of the newest `count` nodes in both: the LTM nodes nearest to the local map in time,
+// whose assembled poses are the fewest stored relative poses away from it.
+std::vector<std::pair<Pose2D, Pose2D>> newestCommonPairs(const std::map<NodeId, Pose2D>& cached,
+                                                         const std::map<NodeId, Pose2D>& assembled, size_t count) {
+  std::vector<std::pair<Pose2D, Pose2D>> pairs;
+  for (auto it = assembled.rbegin(); it != assembled.rend() && pairs.size() < count; ++it) {
+    auto c = cached.find(it->first);
+    if (c != cached.end()) pairs.emplace_back(c->second, it->second);
+  }
+  return pairs;
+}
+
+}  // namespace
+
+Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfig& optimizer,
+                         OptimizerBackend backend, std::map<NodeId, Pose2D>* poses) {
+  poses->clear();
+  if (snapshot.graph.nodes.empty()) return Status::Ok();
+  PoseGraph2D g = PoseGraph2D::fromSnapshot(snapshot.graph);
+  for (auto& kv : g.poses) {
+    auto p = snapshot.assembled.find(kv.first);
+    if (p != snapshot.assembled.end()) kv.second = p->second;
+  }
+  OptimizerConfig cfg = optimizer;
+  cfg.backend = backend;
+  cfg.toro_init = TreeInitialization::kGiven;  // the assembled guess
+  cfg.max_link_chi2 = 0.0;                     // the local map already applied the check
+  OptimizationResult r;
+  const NodeId root = snapshot.graph.nodes.rbegin()->first;
+  Status s = GraphOptimizer(cfg).optimize(g, root, &r);
+  if (!s.ok()) return s;
+  *poses = std::move(r.poses);
+  return Status::Ok();
+}
+
+bool fitRigid2D(const std::vector<std::pair<Pose2D, Pose2D>>& pairs, double heading_weight, Pose2D* t) {
+  if (pairs.empty()) return false;
+  const double n = static_cast<double>(pairs.size());
+  double ax = 0, ay = 0, bx = 0, by = 0;
+  for (const auto& p : pairs) {
+    ax += p.first.x, ay += p.first.y, bx += p.second.x, by += p.second.y;
+  }
+  ax /= n, ay /= n, bx /= n, by /= n;
+  double dot = 0, cross = 0;  // of the centred positions, plus the heading terms
+  for (const auto& p : pairs) {
+    const double px = p.first.x - ax, py = p.first.y - ay, qx = p.second.x - bx, qy = p.second.y - by;
+    const double d = p.second.theta - p.first.theta;
+    dot += px * qx + py * qy + heading_weight * std::cos(d);
+    cross += px * qy - py * qx + heading_weight * std::sin(d);
+  }
+  const double theta = std::atan2(cross, dot);
+  const double c = std::cos(theta), s = std::sin(theta);
+  *t = Pose2D(bx - (c * ax - s * ay), by - (s * ax + c * ay), theta);
+  return true;
+}
+
+std::map<NodeId, Pose2D> combineGlobalMap(const std::map<NodeId, Pose2D>& cached, const GlobalMapSnapshot& snapshot,
+                                          CombineStats* stats) {
+  CombineStats local;
+  CombineStats& st = stats ? *stats : local;
+  st = CombineStats();
+  std::vector<std::pair<Pose2D, Pose2D>> pairs = commonPairs(cached, snapshot.current);
+  st.on_local_map = !pairs.empty();
+  if (pairs.empty()) pairs = newestCommonPairs(cached, snapshot.assembled, std::max<size_t>(1, snapshot.current.size()));
+  st.anchors = pairs.size();
+  if (!fitRigid2D(pairs, kHeadingWeight, &st.anchor)) {
+    st.from_snapshot = snapshot.assembled.size();
+    return snapshot.assembled;
+  }
+  std::map<NodeId, Pose2D> out;
+  auto hint = out.end();
+  for (const auto& kv : snapshot.assembled) {
+    auto c = cached.find(kv.first);
+    if (c != cached.end()) {
+      hint = out.emplace_hint(hint, kv.first, st.anchor * c->second);
+      ++st.from_cache;
+    } else {
+      hint = out.emplace_hint(hint, kv.first, kv.second);
+      ++st.from_snapshot;
+    }
+  }
+  return out;
+}
+
+}  // namespace core
+}  // namespace splam_mm
