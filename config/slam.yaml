@@ -122,6 +122,11 @@ global_map:
   optimize_max_nodes: 2000       # 0: never; larger maps are served as assembled (24,002 nodes: 10 ms CPU
                                  # to assemble vs 9 s for an exact optimization, splam_bench_planning)
   backend: exact                 # toro | exact, for that re-optimization
+  # Above optimize_max_nodes, a thread of the Slam nodelet optimizes a snapshot of the global map
+  # outside the engine lock; get_map serves that result, re-anchored on the current local map, with
+  # the nodes added since at their assembled poses. Both 0: no background optimization.
+  background_new_nodes: 100      # re-optimize once the map has this many new nodes (0: not on growth)
+  background_period: 60.0        # s (wall clock): or this long after the last one, given a new node (0: not on time)
 grid:
   resolution: 0.05               # m per cell
 # 3D outputs, built lazily on their own thread only while cloud_map / octomap_occupied have a

@@ -155,6 +155,8 @@ core::Status readVisionAndOptimizer(const ParamSource& nh, core::EngineConfig* c
   readParam(nh, "optimizer/max_rejection_rounds", &c->optimizer.max_rejection_rounds);
   readParam(nh, "global_map/optimize_max_nodes", &c->global_map.optimize_max_nodes);
   if (!(s = readBackend(nh, "global_map/backend", &c->global_map.backend)).ok()) return s;
+  readParam(nh, "global_map/background_new_nodes", &c->global_map.background_new_nodes);
+  readParam(nh, "global_map/background_period", &c->global_map.background_period);
   return core::Status::Ok();
 }
 

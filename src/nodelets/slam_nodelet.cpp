@@ -33,6 +33,7 @@ std::map<core::NodeId, bridge::MemoryPlace> placesOf(const core::Memory& m) {
 }  // namespace
 
 SlamNodelet::~SlamNodelet() {
+  stopGlobalOptimizer();
   stop_ = true;
   mailbox_cv_.notify_all();
   grid_cv_.notify_all();
@@ -98,6 +99,7 @@ void SlamNodelet::onInit() {
     });
   }
   worker_ = std::thread([this] { work(); });
+  startGlobalOptimizer();
   tf_timer_ = nh.createTimer(ros::Duration(1.0 / std::max(1.0, tf_rate_)), &SlamNodelet::publishTf, this);
   if (subscribe_scan_) scan_sub_ = nh.subscribe("scan", 5, &SlamNodelet::onScan, this);
   if (subscribe_rgbd_) subscribeRgbd(nh);
@@ -276,11 +278,13 @@ void SlamNodelet::work() {
 
 void SlamNodelet::iterate(std::unique_ptr<core::Frame> frame, const ros::Time& stamp) {
   core::EngineStatistics st;
+  size_t global_nodes = 0;
   {
     std::lock_guard<std::mutex> lock(engine_mutex_);
     if (!engine_) return;
     applyPlannedPath();
     st = engine_->process(*frame);
+    global_nodes = engine_->memory().totalNodes();
   }
   for (const std::string& w : st.warnings) NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: %s", w.c_str());
   if (!st.store_status.ok()) {
@@ -294,6 +298,7 @@ void SlamNodelet::iterate(std::unique_ptr<core::Frame> frame, const ros::Time& s
   }
   map_stamp_ = stamp;
   ++map_version_;
+  noteIteration(global_nodes);
   publishOutputs(st, stamp);
   maps_->onIteration();
 }
@@ -361,7 +366,7 @@ void SlamNodelet::publishTf(const ros::TimerEvent&) {
 }
 
 bool SlamNodelet::getMap(GetMap::Request& req, GetMap::Response& res) {
-  std::lock_guard<std::mutex> lock(engine_mutex_);
+  std::unique_lock<std::mutex> lock(engine_mutex_);
   if (!engine_) {
     res.status = 1;
     res.message = "the SLAM engine is not running";
@@ -369,19 +374,23 @@ bool SlamNodelet::getMap(GetMap::Request& req, GetMap::Response& res) {
   }
   const core::Memory& m = engine_->memory();
   const std::map<core::NodeId, bridge::MemoryPlace> place = placesOf(m);
+  const core::NodeId newest = m.previousInSession();
   core::GraphSnapshot graph;
   std::map<core::NodeId, core::Pose2D> poses;
   core::Status s;
+  std::string note;
   if (req.global_map) {
-    s = engine_->globalMap(&graph, &poses);
+    s = serveGlobalMap(req.optimized, &lock, &graph, &poses, &note);  // releases the lock
   } else {
     graph = m.localMap();
     poses = engine_->poses();
+    lock.unlock();
   }
   if (!req.optimized) poses.clear();
   res.status = s.ok() ? 0 : static_cast<int32_t>(s.code());
-  res.message = s.ok() ? std::to_string(graph.nodes.size()) + " nodes" : s.message();
-  res.graph = bridge::toMsg(graph, poses, place, m.previousInSession(), map_frame_);
+  res.message = s.ok() ? std::to_string(graph.nodes.size()) + " nodes" + (note.empty() ? "" : "; " + note)
+                       : s.message();
+  res.graph = bridge::toMsg(graph, poses, place, newest, map_frame_);
   res.graph.header.stamp = ros::Time::now();
   return true;
 }

@@ -16,6 +16,11 @@
 //  - the 3D outputs (cloud_map, octomap_occupied, save_octomap) have their own map thread, woken
 //    after each iteration and building only while subscribed (slam_map_outputs.h);
 //  - service callbacks take the engine lock, so they wait at most for the iteration in progress;
+//  - the global map above global_map/optimize_max_nodes (slam_nodelet_global.cpp): a thread of its
+//    own, at a lower CPU priority, woken after each iteration, takes a snapshot of the global map
+//    under the engine lock (~10 ms at 24k nodes), releases it, optimizes the snapshot (seconds) and
+//    stores the result; `get_map` takes a snapshot under the lock and combines it with that result
+//    outside the lock. Shutdown joins the thread, waiting for an optimization in progress;
 //  - planning hooks (slam_nodelet_planning.cpp): `upcoming_nodes` callbacks only store the list,
 //    which the worker hands to the engine (Heuristic 2) before its next iteration;
 //  - the 2D grid (slam_nodelet_grid.cpp): the worker assembles it after an iteration while `map`,
@@ -25,7 +30,9 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -100,6 +107,22 @@ class SlamNodelet : public nodelet::Nodelet {
   void requestGrid();                     // any thread: cheap
   void serveGrid();                       // worker thread: assemble if stale, publish if new
   bool staticMap(nav_msgs::GetMap::Request& req, nav_msgs::GetMap::Response& res);
+  // The background global-map optimization (slam_nodelet_global.cpp).
+  struct GlobalCache {  // one optimization's result
+    std::map<core::NodeId, core::Pose2D> poses;  // map frame of its snapshot
+    size_t nodes = 0;
+    std::chrono::steady_clock::time_point done;
+    double snapshot_ms = 0.0, optimize_s = 0.0;  // wall: under the engine lock, then outside it
+  };
+  void startGlobalOptimizer();
+  void stopGlobalOptimizer();
+  void noteIteration(size_t global_nodes);  // worker thread, after an iteration that made a node
+  void optimizeGlobalLoop();                // the thread's body
+  bool globalOptimizationDue(std::chrono::steady_clock::time_point now) const;  // global_mutex_ held
+  void runGlobalOptimization();
+  /** get_map's global map: called with the engine lock held, releases it. */
+  core::Status serveGlobalMap(bool optimized, std::unique_lock<std::mutex>* engine_lock, core::GraphSnapshot* graph,
+                              std::map<core::NodeId, core::Pose2D>* poses, std::string* note);
 
   // bridge::SlamNodeletParams (defaults and meaning there), copied in onInit.
   std::string map_frame_, odom_frame_, base_frame_;
@@ -167,6 +190,17 @@ class SlamNodelet : public nodelet::Nodelet {
   uint64_t grid_version_ = 0, published_version_ = 0;  // map_version_ of grid_ and of the last publication
   uint64_t grid_tickets_ = 0, grid_served_ = 0;        // static_map requests asked and answered
   std::string grid_error_;                   // why the last assembly failed ("" when it did not)
+  // The background global-map optimization (slam_nodelet_global.cpp).
+  std::thread global_thread_;
+  std::mutex global_mutex_;                  // everything below
+  std::condition_variable global_cv_;
+  bool global_stop_ = false;
+  size_t global_nodes_ = 0;                  // the global map's size after the last iteration
+  uint64_t nodes_added_ = 0;                 // iterations that made a node
+  uint64_t optimized_at_ = 0;                // nodes_added_ when the last snapshot was taken
+  bool optimized_once_ = false;
+  std::chrono::steady_clock::time_point optimized_time_;  // when the last snapshot was taken
+  std::shared_ptr<const GlobalCache> global_cache_;       // the latest result, null before the first
   std::unique_ptr<SlamMapOutputs> maps_;  // after engine_ and engine_mutex_: destroyed first
 };
 

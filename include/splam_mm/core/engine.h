@@ -34,6 +34,15 @@ struct GlobalMapConfig {
   /** `global_map/backend`: toro | exact, for that optimization (exact: 5 ms CPU at 1,002 nodes and
    *  0.2 s at 6,002 against toro's 0.19 s and 4.4 s, CPU, splam_bench_planning). */
   OptimizerBackend backend = OptimizerBackend::kExact;
+  /** Above optimize_max_nodes the Slam nodelet optimizes the global map on a thread of its own
+   *  (snapshot under the engine lock, optimizeGlobalMap outside it) and serves the latest result
+   *  combined with the current map (combineGlobalMap). `global_map/background_new_nodes`: it
+   *  re-optimizes once the map has this many new nodes since the last optimization (0: not on
+   *  growth). `global_map/background_period` (s, wall clock): or once this long has passed since
+   *  the last one and the map has any new node (0: not on time). Both 0: no background
+   *  optimization (above optimize_max_nodes the map is served as assembled). */
+  int background_new_nodes = 100;
+  double background_period = 60.0;
   Status validate() const;
 };
 

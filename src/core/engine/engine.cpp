@@ -12,6 +12,12 @@ Status GlobalMapConfig::validate() const {
   if (optimize_max_nodes < 0) {
     return Status(StatusCode::kInvalidArgument, "parameter global_map/optimize_max_nodes must be >= 0");
   }
+  if (background_new_nodes < 0) {
+    return Status(StatusCode::kInvalidArgument, "parameter global_map/background_new_nodes must be >= 0");
+  }
+  if (!(std::isfinite(background_period) && background_period >= 0.0)) {
+    return Status(StatusCode::kInvalidArgument, "parameter global_map/background_period must be finite and >= 0 s");
+  }
   return Status::Ok();
 }
 

@@ -1,0 +1,164 @@
+// splam_mm/Slam: the global map above global_map/optimize_max_nodes, optimized on a thread of its
+// own (issue 16). An exact optimization of a 24,002-node map takes ~9 s (splam_bench_planning), far
+// over an iteration's T: the thread holds the engine lock only for the snapshot
+// (Engine::globalMapSnapshot), optimizes outside it (core::optimizeGlobalMap) and keeps the latest
+// result; get_map serves it combined with a current snapshot (core::combineGlobalMap).
+#include "slam_nodelet.h"
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+namespace splam_mm {
+namespace nodelets {
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+// The optimizer thread's nice value: it uses the CPU the SLAM iterations leave (2 cores shared
+// with the simulator and the planners in the long-term experiment).
+constexpr int kOptimizerNice = 10;
+
+double secondsSince(SteadyClock::time_point t) {
+  return std::chrono::duration<double>(SteadyClock::now() - t).count();
+}
+
+std::chrono::steady_clock::duration seconds(double s) {
+  return std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(s));
+}
+
+}  // namespace
+
+void SlamNodelet::startGlobalOptimizer() {
+  const core::GlobalMapConfig& gm = config_.global_map;
+  if (gm.background_new_nodes == 0 && gm.background_period == 0.0) {
+    NODELET_INFO("splam_mm/Slam: no background global-map optimization (global_map/background_new_nodes and "
+                 "background_period are 0): above %d nodes get_map serves the assembled map",
+                 gm.optimize_max_nodes);
+    return;
+  }
+  global_thread_ = std::thread([this] { optimizeGlobalLoop(); });
+}
+
+void SlamNodelet::stopGlobalOptimizer() {
+  {
+    std::lock_guard<std::mutex> lock(global_mutex_);
+    global_stop_ = true;
+  }
+  global_cv_.notify_all();
+  if (global_thread_.joinable()) global_thread_.join();  // after the optimization in progress, if any
+}
+
+void SlamNodelet::noteIteration(size_t global_nodes) {
+  {
+    std::lock_guard<std::mutex> lock(global_mutex_);
+    ++nodes_added_;
+    global_nodes_ = global_nodes;
+  }
+  global_cv_.notify_one();
+}
+
+bool SlamNodelet::globalOptimizationDue(SteadyClock::time_point now) const {
+  const core::GlobalMapConfig& gm = config_.global_map;
+  if (global_nodes_ <= static_cast<size_t>(gm.optimize_max_nodes)) return false;
+  if (!optimized_once_) return true;
+  const uint64_t added = nodes_added_ - optimized_at_;
+  if (gm.background_new_nodes > 0 && added >= static_cast<uint64_t>(gm.background_new_nodes)) return true;
+  return gm.background_period > 0.0 && added > 0 && now - optimized_time_ >= seconds(gm.background_period);
+}
+
+void SlamNodelet::optimizeGlobalLoop() {
+  errno = 0;
+  if (setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kOptimizerNice) != 0) {
+    NODELET_WARN("splam_mm/Slam: the global-map optimizer thread keeps the normal priority: %s", std::strerror(errno));
+  }
+  const double period = config_.global_map.background_period;
+  std::unique_lock<std::mutex> lock(global_mutex_);
+  while (!global_stop_) {
+    const SteadyClock::time_point now = SteadyClock::now();
+    if (!globalOptimizationDue(now)) {
+      const SteadyClock::time_point next = optimized_time_ + seconds(period);
+      if (period > 0.0 && optimized_once_ && now < next) {
+        global_cv_.wait_until(lock, next);
+      } else {
+        global_cv_.wait(lock);  // the next iteration (or the stop) wakes it
+      }
+      continue;
+    }
+    optimized_at_ = nodes_added_;
+    optimized_time_ = now;
+    optimized_once_ = true;
+    lock.unlock();
+    runGlobalOptimization();
+    lock.lock();
+  }
+}
+
+void SlamNodelet::runGlobalOptimization() {
+  core::GlobalMapSnapshot snap;
+  const SteadyClock::time_point t0 = SteadyClock::now();
+  core::Status s;
+  {
+    std::lock_guard<std::mutex> lock(engine_mutex_);
+    if (!engine_) return;
+    s = engine_->globalMapSnapshot(&snap);
+  }
+  std::shared_ptr<GlobalCache> cache = std::make_shared<GlobalCache>();
+  cache->snapshot_ms = 1e3 * secondsSince(t0);
+  const SteadyClock::time_point t1 = SteadyClock::now();
+  if (s.ok()) s = core::optimizeGlobalMap(snap, config_.optimizer, config_.global_map.backend, &cache->poses);
+  if (!s.ok()) {
+    NODELET_WARN_THROTTLE(30.0, "splam_mm/Slam: background global-map optimization failed: %s (the previous "
+                                "result, if any, is kept)", s.message().c_str());
+    return;
+  }
+  cache->optimize_s = secondsSince(t1);
+  cache->nodes = snap.graph.nodes.size();
+  cache->done = SteadyClock::now();
+  NODELET_INFO_THROTTLE(30.0, "splam_mm/Slam: global map of %zu nodes optimized in the background: snapshot "
+                              "%.1f ms under the engine lock, optimization %.2f s outside it",
+                        cache->nodes, cache->snapshot_ms, cache->optimize_s);
+  std::lock_guard<std::mutex> lock(global_mutex_);
+  global_cache_ = std::move(cache);
+}
+
+core::Status SlamNodelet::serveGlobalMap(bool optimized, std::unique_lock<std::mutex>* engine_lock,
+                                         core::GraphSnapshot* graph, std::map<core::NodeId, core::Pose2D>* poses,
+                                         std::string* note) {
+  core::GlobalMapSnapshot snap;
+  core::Status s = engine_->globalMapSnapshot(&snap);
+  const core::GlobalMapConfig& gm = config_.global_map;
+  const bool small = snap.graph.nodes.size() <= static_cast<size_t>(gm.optimize_max_nodes);
+  if (s.ok() && optimized && small) {  // in the call, as Engine::globalMap: fast at this size
+    s = core::optimizeGlobalMap(snap, config_.optimizer, gm.backend, poses);
+  }
+  engine_lock->unlock();
+  if (s.ok() && optimized && !small) {
+    std::shared_ptr<const GlobalCache> cache;
+    {
+      std::lock_guard<std::mutex> lock(global_mutex_);
+      cache = global_cache_;
+    }
+    if (cache) {
+      core::CombineStats st;
+      *poses = core::combineGlobalMap(cache->poses, snap, &st);
+      char text[200];
+      std::snprintf(text, sizeof(text), "background optimization of %zu nodes, %.1f s old; %zu newer nodes as assembled",
+                    cache->nodes, secondsSince(cache->done), st.from_snapshot);
+      *note = text;
+    } else {
+      const bool off = gm.background_new_nodes == 0 && gm.background_period == 0.0;
+      *note = off ? "as assembled (background optimization off)" : "as assembled (no background optimization yet)";
+    }
+  }
+  if (poses->empty()) *poses = std::move(snap.assembled);  // not optimized, no cache, or a failure
+  *graph = std::move(snap.graph);
+  return s;
+}
+
+}  // namespace nodelets
+}  // namespace splam_mm
