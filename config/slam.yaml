@@ -126,7 +126,9 @@ global_map:
   # outside the engine lock; get_map serves that result, re-anchored on the current local map, with
   # the nodes added since at their assembled poses. Both 0: no background optimization.
   background_new_nodes: 100      # re-optimize once the map has this many new nodes (0: not on growth)
-  background_period: 60.0        # s (wall clock): or this long after the last one, given a new node (0: not on time)
+  background_period: 60.0        # s (wall clock): or this long after the last one (0: not on time); both checked
+                                 # at the end of an iteration. 24,002 nodes: snapshot 61 ms under the lock,
+                                 # exact optimization 10 s CPU outside it (splam_bench_planning --background)
 grid:
   resolution: 0.05               # m per cell
 # 3D outputs, built lazily on their own thread only while cloud_map / octomap_occupied have a

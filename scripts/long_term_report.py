@@ -112,7 +112,7 @@ def targets(d):
         target("ATE of the final global map <= 0.5 m (every session joined in it)",
                last["ate"] <= 0.5 and last["maps"] == len(rows),
                "%.3f m over %d nodes, %d of %d sessions joined (get_map: optimized when <= "
-               "global_map/optimize_max_nodes, else as assembled)" % (last["ate"], last["nodes"], last["maps"], len(rows)))
+               "global_map/optimize_max_nodes, else the background optimization re-anchored)" % (last["ate"], last["nodes"], last["maps"], len(rows)))
     return ["| target | | figure |", "|---|---|---|"] + out
 
 

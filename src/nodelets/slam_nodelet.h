@@ -17,8 +17,8 @@
 //    after each iteration and building only while subscribed (slam_map_outputs.h);
 //  - service callbacks take the engine lock, so they wait at most for the iteration in progress;
 //  - the global map above global_map/optimize_max_nodes (slam_nodelet_global.cpp): a thread of its
-//    own, at a lower CPU priority, woken after each iteration, takes a snapshot of the global map
-//    under the engine lock (~10 ms at 24k nodes), releases it, optimizes the snapshot (seconds) and
+//    own, at a lower CPU priority, woken at the end of each iteration (the worker's idle time), takes
+//    a snapshot of the global map under the engine lock (~60 ms at 24k nodes), releases it, optimizes the snapshot (seconds) and
 //    stores the result; `get_map` takes a snapshot under the lock and combines it with that result
 //    outside the lock. Shutdown joins the thread, waiting for an optimization in progress;
 //  - planning hooks (slam_nodelet_planning.cpp): `upcoming_nodes` callbacks only store the list,
@@ -195,6 +195,7 @@ class SlamNodelet : public nodelet::Nodelet {
   std::mutex global_mutex_;                  // everything below
   std::condition_variable global_cv_;
   bool global_stop_ = false;
+  bool global_wake_ = false;                 // an iteration ended since the thread last looked
   size_t global_nodes_ = 0;                  // the global map's size after the last iteration
   uint64_t nodes_added_ = 0;                 // iterations that made a node
   uint64_t optimized_at_ = 0;                // nodes_added_ when the last snapshot was taken

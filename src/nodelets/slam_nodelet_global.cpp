@@ -58,6 +58,7 @@ void SlamNodelet::noteIteration(size_t global_nodes) {
     std::lock_guard<std::mutex> lock(global_mutex_);
     ++nodes_added_;
     global_nodes_ = global_nodes;
+    global_wake_ = true;
   }
   global_cv_.notify_one();
 }
@@ -71,24 +72,21 @@ bool SlamNodelet::globalOptimizationDue(SteadyClock::time_point now) const {
   return gm.background_period > 0.0 && added > 0 && now - optimized_time_ >= seconds(gm.background_period);
 }
 
+// Woken by each iteration's end only: the snapshot then falls in the worker's idle time before
+// the next frame (61 ms at 24,002 nodes, 45 of them SqliteStore::loadGraph; splam_bench_planning
+// --background), and background_period is checked at the first iteration after it elapsed.
 void SlamNodelet::optimizeGlobalLoop() {
   errno = 0;
   if (setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kOptimizerNice) != 0) {
     NODELET_WARN("splam_mm/Slam: the global-map optimizer thread keeps the normal priority: %s", std::strerror(errno));
   }
-  const double period = config_.global_map.background_period;
   std::unique_lock<std::mutex> lock(global_mutex_);
-  while (!global_stop_) {
+  while (true) {
+    global_cv_.wait(lock, [this] { return global_stop_ || global_wake_; });
+    if (global_stop_) return;
+    global_wake_ = false;
     const SteadyClock::time_point now = SteadyClock::now();
-    if (!globalOptimizationDue(now)) {
-      const SteadyClock::time_point next = optimized_time_ + seconds(period);
-      if (period > 0.0 && optimized_once_ && now < next) {
-        global_cv_.wait_until(lock, next);
-      } else {
-        global_cv_.wait(lock);  // the next iteration (or the stop) wakes it
-      }
-      continue;
-    }
+    if (!globalOptimizationDue(now)) continue;
     optimized_at_ = nodes_added_;
     optimized_time_ = now;
     optimized_once_ = true;

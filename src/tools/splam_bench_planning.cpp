@@ -11,6 +11,14 @@
 //    plans) on the same maps: assembling it from stored map poses, and a full optimization.
 // 3) A* (planGridPath) on a 400 x 400 costmap (0.05 m, seeded random boxes, inflated), corner to
 //    corner; buildCostmap time; DWA command time on that costmap.
+// 4) --background (only this): the Slam nodelet's background global-map optimization (issue 16) on
+//    the same maps, with link measurements noisy (1 cm, 0.002 rad) and the LTM nodes' stored map
+//    poses drifting (a heading random walk of 0.0005 rad per node: what a local map leaves behind
+//    without the LTM loop closures), stored in a SqliteStore; the newest 300 nodes are the local map
+//    at their true poses. Times the snapshot (what the thread and get_map hold the engine lock for:
+//    SqliteStore::loadGraph + assembleGlobalPoses, as Engine::globalMapSnapshot without Memory's
+//    merge of its RAM nodes), the exact optimization of a snapshot 100 nodes older (the thread's,
+//    outside the lock) and the combination get_map serves; ATE of the assembled and served maps.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -22,7 +30,12 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "cli_usage.h"
+#include "splam_mm/core/geometry/trajectory.h"
+#include "splam_mm/core/memory/sqlite_store.h"
+#include "splam_mm/core/optimization/global_map.h"
 #include "splam_mm/core/optimization/global_guess.h"
 #include "splam_mm/core/optimization/graph_optimizer.h"
 #include "splam_mm/core/planning/dwa.h"
@@ -169,6 +182,101 @@ void benchGlobalMap(bool quick) {
   }
 }
 
+// The synthetic map of buildMap with noisy links and drifting stored map poses, written to `store`.
+Status storeDriftingMap(int n, LongTermStore* store, GraphSnapshot* graph, std::map<NodeId, Pose2D>* truth) {
+  buildMap(n, graph, truth);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> pos(0.0, 0.01), rot(0.0, 0.002), walk(0.0, 0.0005);
+  for (Link& l : graph->links) l.transform = l.transform * Pose2D(pos(rng), pos(rng), rot(rng));
+  std::vector<Node> nodes(graph->nodes.size());
+  WriteBatch batch;
+  Pose2D drifted = truth->begin()->second;
+  size_t k = 0;
+  for (const auto& kv : graph->nodes) {
+    if (kv.first > 1) drifted = drifted * truth->at(kv.first - 1).inverse() * truth->at(kv.first) * Pose2D(0, 0, walk(rng));
+    Node& node = nodes[k++];
+    node.id = kv.first;
+    node.map_id = kv.second.map_id + 1;
+    node.pose = kv.second.pose;
+    node.stamp = static_cast<double>(kv.first);
+    if (batch.new_maps.empty() || batch.new_maps.back().first != node.map_id) batch.new_maps.emplace_back(node.map_id, node.stamp);
+    batch.new_nodes.push_back(&node);
+    if (kv.first <= n - 300) batch.map_poses.emplace_back(kv.first, drifted);
+  }
+  batch.added_links = graph->links;
+  return store->commit(batch);
+}
+
+// Engine::globalMapSnapshot's work on a graph loaded from the store: the local map is the nodes
+// in (newest - 300, newest] at their true poses.
+GlobalMapSnapshot snapshotOf(GraphSnapshot graph, NodeId newest, const std::map<NodeId, Pose2D>& truth) {
+  GlobalMapSnapshot snap;
+  for (auto it = graph.nodes.upper_bound(newest); it != graph.nodes.end();) it = graph.nodes.erase(it);
+  graph.links.erase(std::remove_if(graph.links.begin(), graph.links.end(),
+                                   [newest](const Link& l) { return l.from > newest || l.to > newest; }),
+                    graph.links.end());
+  for (auto& kv : graph.nodes) {
+    if (kv.first > newest - 300) snap.current[kv.first] = truth.at(kv.first);
+  }
+  snap.assembled = assembleGlobalPoses(graph, snap.current);
+  snap.graph = std::move(graph);
+  return snap;
+}
+
+double ateOf(const std::map<NodeId, Pose2D>& poses, const std::map<NodeId, Pose2D>& truth) {
+  std::vector<Pose2D> est, ref;
+  for (const auto& kv : poses) est.push_back(kv.second), ref.push_back(truth.at(kv.first));
+  return absoluteTrajectoryError(est, ref);
+}
+
+void benchBackground(bool quick) {
+  std::printf("Background global-map optimization (issue 16; drifting stored map poses, noisy links): nodes | "
+              "snapshot wall ms median max (3 runs; loadGraph's median) | exact optimization of the "
+              "snapshot 100 nodes older: wall s, CPU s | combine ms | ATE m: assembled, served\n");
+  std::vector<int> sizes = {2002, 10002, 24002};
+  if (quick) sizes = {2002};
+  for (int n : sizes) {
+    const std::string db = "/tmp/splam_bench_background_" + std::to_string(::getpid()) + ".db";
+    for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+    Status s;
+    std::unique_ptr<SqliteStore> store = SqliteStore::open(db, SqliteStoreOptions(), &s);
+    GraphSnapshot built;
+    std::map<NodeId, Pose2D> truth;
+    if (store) s = storeDriftingMap(n, store.get(), &built, &truth);
+    if (!s.ok()) {
+      std::printf("  %6d | failed: %s\n", n, s.toString().c_str());
+      continue;
+    }
+    std::vector<double> snap_ms, load_ms;
+    GlobalMapSnapshot now;
+    for (int r = 0; r < 3; ++r) {
+      const auto t0 = Clock::now();
+      GraphSnapshot loaded;
+      s = store->loadGraph(&loaded);
+      load_ms.push_back(msSince(t0));
+      now = snapshotOf(std::move(loaded), n, truth);
+      snap_ms.push_back(msSince(t0));
+    }
+    std::sort(snap_ms.begin(), snap_ms.end());
+    std::sort(load_ms.begin(), load_ms.end());
+    const GlobalMapSnapshot older = snapshotOf(now.graph, n - 100, truth);
+    std::map<NodeId, Pose2D> cache;
+    const double c0 = threadCpuMs();
+    const auto t0 = Clock::now();
+    s = optimizeGlobalMap(older, warmStartToroConfig(), OptimizerBackend::kExact, &cache);
+    const double opt_s = msSince(t0) / 1e3, opt_cpu = (threadCpuMs() - c0) / 1e3;
+    const auto t1 = Clock::now();
+    const std::map<NodeId, Pose2D> served = combineGlobalMap(cache, now);
+    const double combine_ms = msSince(t1);
+    std::printf("  %6d | %7.1f %7.1f (loadGraph %6.1f) | %6.2f %6.2f%s | %6.1f | %6.3f %6.3f\n", n, snap_ms[1],
+                snap_ms[2], load_ms[1], opt_s, opt_cpu,
+                s.ok() ? "" : (" (" + s.message() + ")").c_str(), combine_ms, ateOf(now.assembled, truth),
+                ateOf(served, truth));
+    store.reset();
+    for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+  }
+}
+
 void benchGrid() {
   OccupancyGrid g;
   g.resolution = 0.05;
@@ -212,16 +320,22 @@ void benchGrid() {
 }  // namespace
 
 const char kUsage[] =
-    "usage: splam_bench_planning [--quick]\n"
+    "usage: splam_bench_planning [--quick] [--background]\n"
     "  TPP planning and global map time against global graph size (synthetic, seeded), A* and DWA on a\n"
-    "  400 x 400 costmap; --quick stops at smaller maps\n";
+    "  400 x 400 costmap; --quick stops at smaller maps; --background: only the background global-map\n"
+    "  optimization (snapshot, optimization, combination, ATE) at 2k, 10k and 24k nodes\n";
 
 int main(int argc, char** argv) {
   if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
-  bool quick = false;
+  bool quick = false, background = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
+    else if (std::strcmp(argv[i], "--background") == 0) background = true;
     else return splam_mm::tools::usageError("splam_bench_planning", std::string("unknown option ") + argv[i], kUsage);
+  }
+  if (background) {
+    benchBackground(quick);
+    return 0;
   }
   benchTpp(quick);
   benchGlobalMap(quick);

@@ -36,10 +36,10 @@ struct GlobalMapConfig {
   OptimizerBackend backend = OptimizerBackend::kExact;
   /** Above optimize_max_nodes the Slam nodelet optimizes the global map on a thread of its own
    *  (snapshot under the engine lock, optimizeGlobalMap outside it) and serves the latest result
-   *  combined with the current map (combineGlobalMap). `global_map/background_new_nodes`: it
-   *  re-optimizes once the map has this many new nodes since the last optimization (0: not on
-   *  growth). `global_map/background_period` (s, wall clock): or once this long has passed since
-   *  the last one and the map has any new node (0: not on time). Both 0: no background
+   *  combined with the current map (combineGlobalMap). It looks at the end of each iteration.
+   *  `global_map/background_new_nodes`: it re-optimizes once the map has this many new nodes since
+   *  the last optimization (0: not on growth). `global_map/background_period` (s, wall clock): or
+   *  once this long has passed since the last one (0: not on time). Both 0: no background
    *  optimization (above optimize_max_nodes the map is served as assembled). */
   int background_new_nodes = 100;
   double background_period = 60.0;
@@ -159,7 +159,8 @@ class Engine {
   Status globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const;
   /** The global map's graph, the local map's current poses and the assembled guess, without any
    *  optimization: what a caller takes under its lock to optimize elsewhere (optimizeGlobalMap,
-   *  combineGlobalMap; ~10 ms at 24,002 nodes, splam_bench_planning). */
+   *  combineGlobalMap). At 24,002 nodes: 61 ms wall, 45 of them the store's loadGraph
+   *  (splam_bench_planning --background, at load 6 on 2 cores). */
   Status globalMapSnapshot(GlobalMapSnapshot* snapshot) const;
   /** The occupancy grid of the local map (or of the global map, slower). */
   Status occupancyGrid(bool global, OccupancyGrid* grid) const;
