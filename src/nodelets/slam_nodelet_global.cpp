@@ -41,6 +41,12 @@ void SlamNodelet::startGlobalOptimizer() {
                  gm.optimize_max_nodes);
     return;
   }
+  {  // a database reopened above the size is optimized once at the start, before any iteration
+    std::lock_guard<std::mutex> engine_lock(engine_mutex_);
+    std::lock_guard<std::mutex> lock(global_mutex_);
+    global_nodes_ = engine_ ? engine_->memory().totalNodes() : 0;
+    global_wake_ = true;
+  }
   global_thread_ = std::thread([this] { optimizeGlobalLoop(); });
 }
 
@@ -72,7 +78,7 @@ bool SlamNodelet::globalOptimizationDue(SteadyClock::time_point now) const {
   return gm.background_period > 0.0 && added > 0 && now - optimized_time_ >= seconds(gm.background_period);
 }
 
-// Woken by each iteration's end only: the snapshot then falls in the worker's idle time before
+// Woken at the start and by each iteration's end only: the snapshot then falls in the worker's idle time before
 // the next frame (61 ms at 24,002 nodes, 45 of them SqliteStore::loadGraph; splam_bench_planning
 // --background), and background_period is checked at the first iteration after it elapsed.
 void SlamNodelet::optimizeGlobalLoop() {

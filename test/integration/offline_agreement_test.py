@@ -139,6 +139,47 @@ class OfflineAgreement(unittest.TestCase):
         self.assertEqual(r.status, 0, r.message)
         served = {n.id: (n.pose.x, n.pose.y, n.pose.theta) for n in r.graph.nodes}
         self.assertSamePoses(served, live, "get_map of the reopened database vs the live global map", EXACT)
+        self.node.terminate()
+        self.node.wait(timeout=20)
+        self.background_optimization(live)
+
+    def background_optimization(self, live):
+        """Above global_map/optimize_max_nodes (set to 100 here) the Slam node optimizes the global map
+        on its own thread (at the start for a reopened database) and get_map serves that result
+        re-anchored on the local map: the live global map (the same optimization of the same graph)
+        moved by one rigid transform."""
+        reopened = os.path.join(self.dir, "background.db")
+        shutil.copy(self.db, reopened)
+        self.node = subprocess.Popen(["rosrun", "splam_mm", "slam_node", "__name:=slam_background",
+                                      "_database_path:=" + reopened, "_subscribe_rgbd:=false",
+                                      "_global_map/optimize_max_nodes:=100"])
+        rospy.wait_for_service("get_map", timeout=60)
+        get_map = rospy.ServiceProxy("get_map", GetMap)
+        deadline = time.time() + 60
+        r = get_map(global_map=True, optimized=True)
+        while "background optimization of" not in r.message and time.time() < deadline:
+            time.sleep(0.5)
+            r = get_map(global_map=True, optimized=True)
+        self.assertEqual(r.status, 0, r.message)
+        self.assertIn("background optimization of %d nodes" % len(live), r.message)
+        self.assertIn("; 0 newer nodes as assembled", r.message)
+        served = {n.id: (n.pose.x, n.pose.y, n.pose.theta) for n in r.graph.nodes}
+        self.assertEqual(sorted(served), sorted(live))
+        # The rigid transform (least squares on positions) from the live map onto the served one.
+        ids = sorted(live)
+        ax = sum(live[k][0] for k in ids) / len(ids)
+        ay = sum(live[k][1] for k in ids) / len(ids)
+        bx = sum(served[k][0] for k in ids) / len(ids)
+        by = sum(served[k][1] for k in ids) / len(ids)
+        dot = sum((live[k][0] - ax) * (served[k][0] - bx) + (live[k][1] - ay) * (served[k][1] - by) for k in ids)
+        cross = sum((live[k][0] - ax) * (served[k][1] - by) - (live[k][1] - ay) * (served[k][0] - bx) for k in ids)
+        th = math.atan2(cross, dot)
+        c, s = math.cos(th), math.sin(th)
+        moved = {k: (bx + c * (live[k][0] - ax) - s * (live[k][1] - ay), by + s * (live[k][0] - ax) + c * (live[k][1] - ay),
+                     angle(live[k][2] + th)) for k in ids}
+        print("background: live map moved by %.4f rad onto the served one" % th)
+        self.assertSamePoses(served, moved, "get_map above optimize_max_nodes vs the live global map moved rigidly",
+                             (1e-3, 1e-4))
 
 
 if __name__ == "__main__":
