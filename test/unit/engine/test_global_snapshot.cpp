@@ -71,6 +71,25 @@ TEST(EngineGlobalSnapshot, GlobalMapIsTheSnapshotOptimizedBelowTheSizeAndAssembl
   }
 }
 
+TEST(EngineGlobalSnapshot, BackgroundParametersAreValidated) {
+  EngineConfig c = odometryOnly(2000);
+  EXPECT_TRUE(c.validate().ok());
+  c.global_map.background_new_nodes = 0;
+  c.global_map.background_period = 0.0;  // both 0: no background optimization, a valid choice
+  EXPECT_TRUE(c.validate().ok());
+  c.global_map.background_new_nodes = -1;
+  Status s = c.validate();
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("global_map/background_new_nodes"), std::string::npos) << s.message();
+  for (double bad : {-1.0, std::nan(""), HUGE_VAL}) {
+    c = odometryOnly(2000);
+    c.global_map.background_period = bad;
+    s = c.validate();
+    EXPECT_FALSE(s.ok()) << bad;
+    EXPECT_NE(s.message().find("global_map/background_period"), std::string::npos) << s.message();
+  }
+}
+
 }  // namespace
 }  // namespace core
 }  // namespace splam_mm
