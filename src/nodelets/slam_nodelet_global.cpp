@@ -151,8 +151,9 @@ core::Status SlamNodelet::serveGlobalMap(bool optimized, std::unique_lock<std::m
       core::CombineStats st;
       *poses = core::combineGlobalMap(cache->poses, snap, &st);
       char text[200];
-      std::snprintf(text, sizeof(text), "background optimization of %zu nodes, %.1f s old; %zu newer nodes as assembled",
-                    cache->nodes, secondsSince(cache->done), st.from_snapshot);
+      std::snprintf(text, sizeof(text),
+                    "background optimization of %zu nodes, %.1f s old; %zu newer nodes as assembled", cache->nodes,
+                    secondsSince(cache->done), st.from_snapshot);
       *note = text;
     } else {
       const bool off = gm.background_new_nodes == 0 && gm.background_period == 0.0;

@@ -193,13 +193,17 @@ Status storeDriftingMap(int n, LongTermStore* store, GraphSnapshot* graph, std::
   Pose2D drifted = truth->begin()->second;
   size_t k = 0;
   for (const auto& kv : graph->nodes) {
-    if (kv.first > 1) drifted = drifted * truth->at(kv.first - 1).inverse() * truth->at(kv.first) * Pose2D(0, 0, walk(rng));
+    if (kv.first > 1) {
+      drifted = drifted * truth->at(kv.first - 1).inverse() * truth->at(kv.first) * Pose2D(0, 0, walk(rng));
+    }
     Node& node = nodes[k++];
     node.id = kv.first;
     node.map_id = kv.second.map_id + 1;
     node.pose = kv.second.pose;
     node.stamp = static_cast<double>(kv.first);
-    if (batch.new_maps.empty() || batch.new_maps.back().first != node.map_id) batch.new_maps.emplace_back(node.map_id, node.stamp);
+    if (batch.new_maps.empty() || batch.new_maps.back().first != node.map_id) {
+      batch.new_maps.emplace_back(node.map_id, node.stamp);
+    }
     batch.new_nodes.push_back(&node);
     if (kv.first <= n - 300) batch.map_poses.emplace_back(kv.first, drifted);
   }

@@ -83,7 +83,9 @@ std::map<NodeId, Pose2D> combineGlobalMap(const std::map<NodeId, Pose2D>& cached
   st = CombineStats();
   std::vector<std::pair<Pose2D, Pose2D>> pairs = commonPairs(cached, snapshot.current);
   st.on_local_map = !pairs.empty();
-  if (pairs.empty()) pairs = newestCommonPairs(cached, snapshot.assembled, std::max<size_t>(1, snapshot.current.size()));
+  if (pairs.empty()) {
+    pairs = newestCommonPairs(cached, snapshot.assembled, std::max<size_t>(1, snapshot.current.size()));
+  }
   st.anchors = pairs.size();
   if (!fitRigid2D(pairs, kHeadingWeight, &st.anchor)) {
     st.from_snapshot = snapshot.assembled.size();

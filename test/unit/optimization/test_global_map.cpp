@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <random>
 
+#include "splam_mm/core/geometry/trajectory.h"
 #include "splam_mm/core/optimization/global_guess.h"
 #include "splam_mm/core/optimization/global_map.h"
 
@@ -42,7 +43,9 @@ GraphSnapshot squareLoop(NodeId last) {
   const Pose2D drift(0.05, 0.0, 0.03);
   for (NodeId i = 1; i <= last; ++i) {
     g.nodes[i] = node(i);
-    if (i > 1) g.links.emplace_back(i - 1, i, LinkType::kNeighbor, squareTruth(i - 1).inverse() * squareTruth(i) * drift);
+    if (i > 1) {
+      g.links.emplace_back(i - 1, i, LinkType::kNeighbor, squareTruth(i - 1).inverse() * squareTruth(i) * drift);
+    }
   }
   if (last >= 16) g.links.emplace_back(16, 1, LinkType::kLoopClosure, squareTruth(16).inverse() * squareTruth(1));
   return g;
@@ -177,8 +180,8 @@ TEST(GlobalMap, EmptyCacheServesTheAssembledMap) {
 }
 
 // The local map has moved on past every cached node (a new session linked to node 16 only): the
-// anchor is fitted on the assembled pose of the newest cached node (one: the local map's size). LTM nodes 1..16 stored the cached poses as their map
-// poses, so the assembled map is the cache moved rigidly, and the served one equals it.
+// anchor is fitted on the assembled pose of the newest cached node (one: the local map's size).
+// LTM nodes 1..16 stored the cached poses as their map poses, so the assembled map is the cache moved rigidly, and the served one equals it.
 TEST(GlobalMap, NoLocalMapNodeInTheCacheFitsOnTheAssembledPoses) {
   const GlobalMapSnapshot old_snap = squareSnapshot();
   std::map<NodeId, Pose2D> cache;
@@ -198,25 +201,11 @@ TEST(GlobalMap, NoLocalMapNodeInTheCacheFitsOnTheAssembledPoses) {
 }
 
 // --- The served map above optimize_max_nodes: cached optimization + newer snapshot, against the
-// assembled map, on a drifting multi-lap graph (ATE after the best rigid alignment, computed here
-// with its own closed-form 2D alignment on positions).
+// assembled map, on a drifting multi-lap graph (ATE after the best rigid alignment).
 double ate(const std::map<NodeId, Pose2D>& est, const std::map<NodeId, Pose2D>& truth) {
-  double ax = 0, ay = 0, bx = 0, by = 0, sxx = 0, sxy = 0;
-  for (const auto& kv : truth) ax += est.at(kv.first).x, ay += est.at(kv.first).y, bx += kv.second.x, by += kv.second.y;
-  const double n = truth.size();
-  ax /= n, ay /= n, bx /= n, by /= n;
-  for (const auto& kv : truth) {
-    const double px = est.at(kv.first).x - ax, py = est.at(kv.first).y - ay, qx = kv.second.x - bx, qy = kv.second.y - by;
-    sxx += px * qx + py * qy;
-    sxy += px * qy - py * qx;
-  }
-  const double c = std::cos(std::atan2(sxy, sxx)), s = std::sin(std::atan2(sxy, sxx));
-  double sum = 0;
-  for (const auto& kv : truth) {
-    const double px = est.at(kv.first).x - ax, py = est.at(kv.first).y - ay;
-    sum += std::pow(c * px - s * py - (kv.second.x - bx), 2) + std::pow(s * px + c * py - (kv.second.y - by), 2);
-  }
-  return std::sqrt(sum / n);
+  std::vector<Pose2D> e, t;
+  for (const auto& kv : truth) e.push_back(est.at(kv.first)), t.push_back(kv.second);
+  return absoluteTrajectoryError(e, t);
 }
 
 // Laps of a 10 m x 5 m rectangle, a node every 0.5 m (60 a lap). Neighbor links and a loop closure
@@ -274,7 +263,8 @@ TEST(GlobalMap, ServedMapAboveTheThresholdBeatsTheAssembledOne) {
     const auto served = combineGlobalMap(cache, snap, &st);
     EXPECT_EQ(st.on_local_map, local_map == 60);
     const double assembled_ate = ate(snap.assembled, now.truth), served_ate = ate(served, now.truth);
-    std::printf("local map %d: ATE assembled %.3f m, served %.3f m\n", static_cast<int>(local_map), assembled_ate, served_ate);
+    std::printf("local map %d: ATE assembled %.3f m, served %.3f m\n", static_cast<int>(local_map), assembled_ate,
+                served_ate);
     EXPECT_GT(assembled_ate, 1.0);  // the drift the issue is about
     EXPECT_LT(served_ate, 0.1) << "local map " << local_map;
   }

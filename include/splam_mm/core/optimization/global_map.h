@@ -1,8 +1,8 @@
 // The global map's optimization, in parts a background thread can run (issue 16). Optimizing a
 // patrol's global graph takes seconds (24,002 nodes: ~9 s, splam_bench_planning), far over an
 // iteration's T, so a caller takes a snapshot under its lock (Engine::globalMapSnapshot: 61 ms at
-// 24,002 nodes, 45 of them the store's loadGraph), releases the lock, optimizes the snapshot with optimizeGlobalMap (no Engine state),
-// and later serves combineGlobalMap(cached result, newer snapshot).
+// 24,002 nodes, 45 of them the store's loadGraph), releases the lock, optimizes the snapshot with
+// optimizeGlobalMap (no Engine state), and later serves combineGlobalMap(cached result, newer snapshot).
 #pragma once
 
 #include <map>
@@ -52,10 +52,10 @@ struct CombineStats {
  *  optimizer made since (anchoring at one node would carry that node's heading change, times the
  *  map's extent, to its far side). With no local-map node in the cache, the fit is on the assembled
  *  poses of the newest cached nodes, as many as the local map has (those nearest to the local map
- *  in time, placed from it through the fewest stored relative poses). Nodes of the snapshot in the cache take their re-anchored cached
- *  poses; the others (newer than the cache) keep their assembled poses, which are in the snapshot's
- *  frame already; cached nodes no longer in the graph are dropped. An empty cache, or one sharing
- *  no node with the snapshot, gives the assembled poses. */
+ *  in time, placed from it through the fewest stored relative poses). Nodes of the snapshot in the
+ *  cache take their re-anchored cached poses; the others (newer than the cache) keep their assembled
+ *  poses, which are in the snapshot's frame already; cached nodes no longer in the graph are
+ *  dropped. An empty cache, or one sharing no node with the snapshot, gives the assembled poses. */
 std::map<NodeId, Pose2D> combineGlobalMap(const std::map<NodeId, Pose2D>& cached, const GlobalMapSnapshot& snapshot,
                                           CombineStats* stats = nullptr);
 
