@@ -117,10 +117,11 @@ optimizer:
   max_rejection_rounds: 50       # maximum re-optimizations after rejections
 # The global map (get_map with global_map: true, the planner's input, the global grid): LTM nodes start at the pose
 # the local map's optimizer gave them when they left WM (stored in the database, schema 3), placed
-# along a tree grown from the local map; then re-optimized if not larger than optimize_max_nodes.
+# along a tree grown from the local map; then re-optimized in the call if not larger than optimize_max_nodes.
 global_map:
-  optimize_max_nodes: 2000       # 0: never; larger maps are served as assembled (24,002 nodes: 10 ms CPU
-                                 # to assemble vs 9 s for an exact optimization, splam_bench_planning)
+  optimize_max_nodes: 2000       # 0: never in the call; larger maps: the background optimization below, or as
+                                 # assembled (24,002 nodes: 10 ms CPU to assemble vs 9 s for an exact
+                                 # optimization, splam_bench_planning)
   backend: exact                 # toro | exact, for that re-optimization
   # Above optimize_max_nodes, a thread of the Slam nodelet optimizes a snapshot of the global map
   # outside the engine lock; get_map serves that result, re-anchored on the current local map, with

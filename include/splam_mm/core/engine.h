@@ -28,8 +28,9 @@ namespace core {
  *  assembled from the local map's current poses and the poses stored with the LTM nodes
  *  (assembleGlobalPoses); a full optimization of the global graph runs only up to a size. */
 struct GlobalMapConfig {
-  /** `global_map/optimize_max_nodes`: global maps of at most this many nodes are re-optimized
-   *  (0: never; larger ones are served as assembled). */
+  /** `global_map/optimize_max_nodes`: global maps of at most this many nodes are re-optimized in
+   *  the call (0: never); Engine::globalMap serves larger ones as assembled, the Slam nodelet's
+   *  get_map from its background optimization (below). */
   int optimize_max_nodes = 2000;
   /** `global_map/backend`: toro | exact, for that optimization (exact: 5 ms CPU at 1,002 nodes and
    *  0.2 s at 6,002 against toro's 0.19 s and 4.4 s, CPU, splam_bench_planning). */
