@@ -9,6 +9,7 @@ part 2 with cloud_map and octomap_occupied subscribed, part 3 while paused; then
 import gzip
 import math
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -129,6 +130,20 @@ class SlamNodelet(unittest.TestCase):
             cmd += ["-u", "%.2f" % duration]
         done = subprocess.run(cmd + [self.bag], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=60)
         self.assertEqual(done.returncode, 0, "rosbag play failed: %s" % done.stdout.decode(errors="replace"))
+
+    def check_background_global_map(self, glob):
+        """Above global_map/optimize_max_nodes (20 in slam_nodelet.test, re-optimized every 10 new nodes)
+        the global map is the background thread's latest optimization, newer nodes as assembled."""
+        m = re.search(r"background optimization of (\d+) nodes, ([\d.]+) s old; (\d+) newer nodes as assembled",
+                      glob.message)
+        self.assertTrue(m, glob.message)
+        optimized, newer = int(m.group(1)), int(m.group(3))
+        print("get_map global: %s" % glob.message)
+        self.assertGreater(optimized, 30, "not re-optimized as the map grew: " + glob.message)
+        # Every node is from the optimization or newer than it (equality: no node was removed since).
+        self.assertGreaterEqual(optimized + newer, len(glob.graph.nodes), glob.message)
+        self.assertLess(newer, len(glob.graph.nodes), glob.message)
+        self.assertTrue(all(math.isfinite(n.pose.x) and math.isfinite(n.pose.theta) for n in glob.graph.nodes))
 
     def wait(self, cond, timeout):
         end = time.time() + timeout
@@ -280,6 +295,7 @@ class SlamNodelet(unittest.TestCase):
         glob = rospy.ServiceProxy("get_map", GetMap)(global_map=True, optimized=True)
         self.assertEqual(glob.status, 0, glob.message)
         self.assertEqual(len(glob.graph.nodes), len(local.graph.nodes))  # nothing in LTM yet
+        self.check_background_global_map(glob)
 
         first = rospy.ServiceProxy("label_current_node", LabelNode)("charger")
         self.assertEqual(first.status, 0, first.message)
