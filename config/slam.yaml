@@ -128,7 +128,7 @@ global_map:
   # the nodes added since at their assembled poses. Both 0: no background optimization.
   background_new_nodes: 100      # re-optimize once the map has this many new nodes (0: not on growth)
   background_period: 60.0        # s (wall clock): or this long after the last one (0: not on time); both checked
-                                 # at the end of an iteration. 24,002 nodes: snapshot 61 ms under the lock,
+                                 # at the end of an iteration. 24,002 nodes: snapshot 61-124 ms under the lock,
                                  # exact optimization 10 s CPU outside it (splam_bench_planning --background)
 grid:
   resolution: 0.05               # m per cell

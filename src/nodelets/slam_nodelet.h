@@ -18,7 +18,7 @@
 //  - service callbacks take the engine lock, so they wait at most for the iteration in progress;
 //  - the global map above global_map/optimize_max_nodes (slam_nodelet_global.cpp): a thread of its
 //    own, at a lower CPU priority, woken at the start and at the end of each iteration (the worker's
-//    idle time), takes a snapshot of the global map under the engine lock (~60 ms at 24k nodes),
+//    idle time), takes a snapshot of the global map under the engine lock (61-124 ms at 24k nodes),
 //    releases it, optimizes the snapshot (seconds) and stores the result; `get_map` takes a snapshot
 //    under the lock and combines it with that result outside the lock. Shutdown joins the thread,
 //    waiting for an optimization in progress;

@@ -79,7 +79,7 @@ bool SlamNodelet::globalOptimizationDue(SteadyClock::time_point now) const {
 }
 
 // Woken at the start and by each iteration's end only: the snapshot then falls in the worker's idle time before
-// the next frame (61 ms at 24,002 nodes, 45 of them SqliteStore::loadGraph; splam_bench_planning
+// the next frame (61-124 ms at 24,002 nodes, mostly SqliteStore::loadGraph; splam_bench_planning
 // --background), and background_period is checked at the first iteration after it elapsed.
 void SlamNodelet::optimizeGlobalLoop() {
   errno = 0;

@@ -160,8 +160,8 @@ class Engine {
   Status globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const;
   /** The global map's graph, the local map's current poses and the assembled guess, without any
    *  optimization: what a caller takes under its lock to optimize elsewhere (optimizeGlobalMap,
-   *  combineGlobalMap). At 24,002 nodes: 61 ms wall, 45 of them the store's loadGraph
-   *  (splam_bench_planning --background, at load 6 on 2 cores). */
+   *  combineGlobalMap). At 24,002 nodes: 61-124 ms wall, 70-75% of it the store's
+   *  loadGraph (splam_bench_planning --background, at load 6-7 on 2 cores). */
   Status globalMapSnapshot(GlobalMapSnapshot* snapshot) const;
   /** The occupancy grid of the local map (or of the global map, slower). */
   Status occupancyGrid(bool global, OccupancyGrid* grid) const;

@@ -1,7 +1,7 @@
 // The global map's optimization, in parts a background thread can run (issue 16). Optimizing a
 // patrol's global graph takes seconds (24,002 nodes: ~9 s, splam_bench_planning), far over an
-// iteration's T, so a caller takes a snapshot under its lock (Engine::globalMapSnapshot: 61 ms at
-// 24,002 nodes, 45 of them the store's loadGraph), releases the lock, optimizes the snapshot with
+// iteration's T, so a caller takes a snapshot under its lock (Engine::globalMapSnapshot: 61-124 ms
+// wall at 24,002 nodes, mostly the store's loadGraph), releases the lock, optimizes the snapshot with
 // optimizeGlobalMap (no Engine state), and later serves combineGlobalMap(cached result, newer snapshot).
 #pragma once
 
