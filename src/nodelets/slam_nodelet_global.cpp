@@ -78,8 +78,8 @@ bool SlamNodelet::globalOptimizationDue(SteadyClock::time_point now) const {
   return gm.background_period > 0.0 && added > 0 && now - optimized_time_ >= seconds(gm.background_period);
 }
 
-// Woken at the start and by each iteration's end only: the snapshot then falls in the worker's idle time before
-// the next frame (61-124 ms at 24,002 nodes, mostly SqliteStore::loadGraph; splam_bench_planning
+// Woken at the start and by each iteration's end only: the snapshot then falls in the worker's
+// idle time before the next frame (61-124 ms at 24,002 nodes, mostly SqliteStore::loadGraph; splam_bench_planning
 // --background), and background_period is checked at the first iteration after it elapsed.
 void SlamNodelet::optimizeGlobalLoop() {
   errno = 0;
@@ -124,7 +124,7 @@ void SlamNodelet::runGlobalOptimization() {
   cache->nodes = snap.graph.nodes.size();
   cache->done = SteadyClock::now();
   NODELET_INFO_THROTTLE(30.0, "splam_mm/Slam: global map of %zu nodes optimized in the background: snapshot "
-                              "%.1f ms under the engine lock, optimization %.2f s outside it",
+                              "%.1f ms (engine lock: wait and hold), optimization %.2f s outside it",
                         cache->nodes, cache->snapshot_ms, cache->optimize_s);
   std::lock_guard<std::mutex> lock(global_mutex_);
   global_cache_ = std::move(cache);
