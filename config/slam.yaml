@@ -119,11 +119,19 @@ optimizer:
   max_rejection_rounds: 50       # maximum re-optimizations after rejections
 # The global map (get_map with global_map: true, the planner's input, the global grid): LTM nodes start at the pose
 # the local map's optimizer gave them when they left WM (stored in the database, schema 3), placed
-# along a tree grown from the local map; then re-optimized if not larger than optimize_max_nodes.
+# along a tree grown from the local map; then re-optimized in the call if not larger than optimize_max_nodes.
 global_map:
-  optimize_max_nodes: 2000       # 0: never; larger maps are served as assembled (24,002 nodes: 10 ms CPU
-                                 # to assemble vs 9 s for an exact optimization, splam_bench_planning)
+  optimize_max_nodes: 2000       # 0: never in the call; larger maps: the background optimization below, or as
+                                 # assembled (24,002 nodes: 10 ms CPU to assemble vs 9 s for an exact
+                                 # optimization, splam_bench_planning)
   backend: exact                 # toro | exact, for that re-optimization
+  # Above optimize_max_nodes, a thread of the Slam nodelet optimizes a snapshot of the global map
+  # outside the engine lock; get_map serves that result, re-anchored on the current local map, with
+  # the nodes added since at their assembled poses. Both 0: no background optimization.
+  background_new_nodes: 100      # re-optimize once the map has this many new nodes (0: not on growth)
+  background_period: 60.0        # s (wall clock): or this long after the last one (0: not on time); both checked
+                                 # at the end of an iteration. 24,002 nodes: snapshot 61-124 ms under the lock,
+                                 # exact optimization 10 s CPU outside it (splam_bench_planning --background)
 grid:
   resolution: 0.05               # m per cell
 # 3D outputs, built lazily on their own thread only while cloud_map / octomap_occupied have a

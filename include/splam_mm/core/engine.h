@@ -14,6 +14,7 @@
 #include "splam_mm/core/laser/occupancy_grid.h"
 #include "splam_mm/core/laser/proximity_detection.h"
 #include "splam_mm/core/memory/memory.h"
+#include "splam_mm/core/optimization/global_map.h"
 #include "splam_mm/core/optimization/graph_optimizer.h"
 #include "splam_mm/core/vision/features.h"
 #include "splam_mm/core/vision/image.h"
@@ -27,12 +28,22 @@ namespace core {
  *  assembled from the local map's current poses and the poses stored with the LTM nodes
  *  (assembleGlobalPoses); a full optimization of the global graph runs only up to a size. */
 struct GlobalMapConfig {
-  /** `global_map/optimize_max_nodes`: global maps of at most this many nodes are re-optimized
-   *  (0: never; larger ones are served as assembled). */
+  /** `global_map/optimize_max_nodes`: global maps of at most this many nodes are re-optimized in
+   *  the call (0: never); Engine::globalMap serves larger ones as assembled, the Slam nodelet's
+   *  get_map from its background optimization (below). */
   int optimize_max_nodes = 2000;
   /** `global_map/backend`: toro | exact, for that optimization (exact: 5 ms CPU at 1,002 nodes and
    *  0.2 s at 6,002 against toro's 0.19 s and 4.4 s, CPU, splam_bench_planning). */
   OptimizerBackend backend = OptimizerBackend::kExact;
+  /** Above optimize_max_nodes the Slam nodelet optimizes the global map on a thread of its own
+   *  (snapshot under the engine lock, optimizeGlobalMap outside it) and serves the latest result
+   *  combined with the current map (combineGlobalMap). It looks at the end of each iteration.
+   *  `global_map/background_new_nodes`: it re-optimizes once the map has this many new nodes since
+   *  the last optimization (0: not on growth). `global_map/background_period` (s, wall clock): or
+   *  once this long has passed since the last one (0: not on time). Both 0: no background
+   *  optimization (above optimize_max_nodes the map is served as assembled). */
+  int background_new_nodes = 100;
+  double background_period = 60.0;
   Status validate() const;
 };
 
@@ -144,8 +155,14 @@ class Engine {
   Pose2D mapToOdom() const { return map_to_odom_; }
   /** Optimized map-frame poses of the RAM nodes. */
   const std::map<NodeId, Pose2D>& poses() const { return poses_; }
-  /** Optimizes the global map (WM + LTM) and returns it with map-frame poses. */
+  /** The global map (WM + LTM) with map-frame poses: optimized (optimizeGlobalMap) up to
+   *  global_map/optimize_max_nodes nodes, as assembled above. */
   Status globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const;
+  /** The global map's graph, the local map's current poses and the assembled guess, without any
+   *  optimization: what a caller takes under its lock to optimize elsewhere (optimizeGlobalMap,
+   *  combineGlobalMap). At 24,002 nodes: 61-124 ms wall, 70-75% of it the store's
+   *  loadGraph (splam_bench_planning --background, at load 6-7 on 2 cores). */
+  Status globalMapSnapshot(GlobalMapSnapshot* snapshot) const;
   /** The occupancy grid of the local map (or of the global map, slower). */
   Status occupancyGrid(bool global, OccupancyGrid* grid) const;
 
