@@ -15,6 +15,7 @@
        doc="the depth camera's obstacles below the laser plane in the MetricPlanner's local costmap"/>
   <arg name="camera_width" default="320" doc="simulated camera image width (pixels)"/>
   <arg name="camera_height" default="240" doc="simulated camera image height (pixels)"/>
+  <arg name="camera_rate" default="15.0" doc="simulated RGB-D frames per simulated second (the Slam nodelet takes one per acquisition_period)"/>
   <arg name="waypoints" default="[]" doc="patrol waypoints (node ids or labels), e.g. &quot;[wp1, wp2]&quot;; not checked at start-up"/>
   <arg name="autostart_patrol" default="false" doc="true: patrol the waypoints arg from the start"/>
   <arg name="slam_config" default="$(find splam_mm)/config/slam.yaml" doc="the Slam nodelet's parameters"/>
@@ -28,6 +29,7 @@
   </include>
   <param name="simulator/camera/width" value="$(arg camera_width)"/>
   <param name="simulator/camera/height" value="$(arg camera_height)"/>
+  <param name="simulator/camera/rate" value="$(arg camera_rate)"/>
   <!-- lockstep: a SLAM silent for 10 s wall (crashed, or shut down) does not freeze the clock -->
   <param if="$(eval clock_mode == 'lockstep')" name="simulator/lockstep_timeout" value="10.0"/>
   <include file="$(find splam_mm)/launch/include/splam_mm_nodelets.launch">

@@ -535,7 +535,8 @@ def start_launch(a, db, slam_yaml, log, env):
         ["roslaunch", "splam_mm", "sim_patrol.launch", "world:=" + WORLD, "route:=patrol", "clock_mode:=lockstep",
          "speed:=%g" % a.speed, "seed:=%d" % a.seed, "database_path:=" + db, "slam_config:=" + slam_yaml,
          "obstacle_period:=%g" % OBSTACLE_PERIOD,
-         "camera_width:=%d" % a.camera_width, "camera_height:=%d" % a.camera_height],
+         "camera_width:=%d" % a.camera_width, "camera_height:=%d" % a.camera_height,
+         "camera_rate:=%g" % a.camera_rate],
         stdout=log, stderr=log, env=env, start_new_session=True)
 
 
