@@ -256,6 +256,10 @@ class Job:
             if res.status != 0:
                 raise RuntimeError("label %s: %s" % (name, res.message))
             wait_for(lambda: res.node_id in r.node_stamp, 30, "node %d" % res.node_id)
+            # The ground truth must cover the node's stamp (under load its subscription can connect
+            # seconds after the first node: a waypoint must never be placed at a default).
+            wait_for(lambda: r.truth_t and r.truth_t[-1] >= r.node_stamp[res.node_id], 60,
+                     "the ground truth at node %d" % res.node_id)
             # From now on the waypoint is where its node truly is (REACHED distances are to it).
             self.wps[name] = r.truth_at(r.node_stamp[res.node_id])
             self.labeled[name] = dict(node=res.node_id, x=self.wps[name][0], y=self.wps[name][1])
