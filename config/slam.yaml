@@ -36,6 +36,8 @@ memory:
   path_immunization_ratio: 0.25  # O
   similarity_threshold: 0.3      # Y
   graph_reduction: false
+  transfer_rule: proportional    # WM nodes an iteration over T moves to LTM: proportional (a share of WM
+                                 # proportional to the overshoot) | reference (RTAB-Map: those that entered WM + 1)
   min_translation: 0.0           # m
   min_rotation: 0.0              # rad
 icp:

@@ -493,11 +493,12 @@ def write_slam_config(a, path):
         c = yaml.safe_load(f)
     c["memory"]["time_limit"] = a.time_limit
     c["memory"]["graph_reduction"] = bool(a.graph_reduction)
+    c["memory"]["transfer_rule"] = a.transfer_rule
     c["features"]["detector"] = a.detector
     c["vocabulary"]["binary_index"] = "hierarchical"  # used by the binary detectors only
     with open(path, "w") as f:
         f.write("# config/slam.yaml with scripts/long_term's memory/time_limit, memory/graph_reduction, "
-                "features/detector and vocabulary/binary_index\n")
+                "memory/transfer_rule, features/detector and vocabulary/binary_index\n")
         yaml.safe_dump(c, f, default_flow_style=False)
 
 

@@ -44,15 +44,18 @@ void readParam(const ParamSource& source, const std::string& name, float* value)
 
 namespace {
 
-void readMemory(const ParamSource& nh, core::MemoryConfig* m) {
+core::Status readMemory(const ParamSource& nh, core::MemoryConfig* m) {
   readParam(nh, "memory/stm_size", &m->stm_size);
   readParam(nh, "memory/time_limit", &m->time_limit);
   readParam(nh, "memory/max_retrieved", &m->max_retrieved);
   readParam(nh, "memory/path_immunization_ratio", &m->path_immunization_ratio);
   readParam(nh, "memory/similarity_threshold", &m->similarity_threshold);
   readParam(nh, "memory/graph_reduction", &m->graph_reduction);
+  std::string rule = core::transferRuleName(m->transfer_rule);
+  readParam(nh, "memory/transfer_rule", &rule);
   readParam(nh, "memory/min_translation", &m->min_translation);
   readParam(nh, "memory/min_rotation", &m->min_rotation);
+  return core::parseTransferRule(rule, &m->transfer_rule);
 }
 
 void readLaser(const ParamSource& nh, core::EngineConfig* c) {
@@ -173,9 +176,10 @@ core::Status readEngineConfig(const ParamSource& nh, core::EngineConfig* c) {
   readParam(nh, "odometry/angular_sigma_per_rad", &c->odometry_angular_sigma_per_rad);
   readParam(nh, "odometry/angular_sigma_per_m", &c->odometry_angular_sigma_per_m);
   readParam(nh, "odometry/fuse_with_icp", &c->fuse_odometry_with_icp);
-  readMemory(nh, &c->memory);
+  core::Status s = readMemory(nh, &c->memory);
+  if (!s.ok()) return s;
   readLaser(nh, c);
-  core::Status s = readVisionAndOptimizer(nh, c);
+  s = readVisionAndOptimizer(nh, c);
   if (!s.ok()) return s;
   return c->validate();
 }

@@ -102,6 +102,7 @@ void Memory::moveOldestStmToWm(AddNodeResult* result) {
   const NodeId id = stm_.front();
   stm_.pop_front();
   wm_.insert(id);
+  ++moved_to_wm_this_iteration_;
   if (result) result->moved_to_wm.push_back(id);
   if (config_.graph_reduction && reduceNode(id) && result) result->reduced.push_back(id);
 }

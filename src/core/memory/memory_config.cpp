@@ -14,6 +14,22 @@ bool finiteNonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 
 }  // namespace
 
+const char* transferRuleName(TransferRule rule) {
+  return rule == TransferRule::kReference ? "reference" : "proportional";
+}
+
+Status parseTransferRule(const std::string& name, TransferRule* rule) {
+  if (name == "proportional") {
+    *rule = TransferRule::kProportional;
+  } else if (name == "reference") {
+    *rule = TransferRule::kReference;
+  } else {
+    return Status(StatusCode::kInvalidArgument,
+                  "memory/transfer_rule: unknown rule '" + name + "' (proportional, reference)");
+  }
+  return Status::Ok();
+}
+
 Status MemoryConfig::validate() const {
   if (stm_size < 1) return invalid("memory/stm_size", ">= 1");
   if (!finiteNonNegative(time_limit)) return invalid("memory/time_limit", "a finite number >= 0 (s)");
@@ -29,6 +45,9 @@ Status MemoryConfig::validate() const {
   }
   if (!finiteNonNegative(min_translation)) return invalid("memory/min_translation", ">= 0 (m)");
   if (!finiteNonNegative(min_rotation)) return invalid("memory/min_rotation", ">= 0 (rad)");
+  if (transfer_rule != TransferRule::kProportional && transfer_rule != TransferRule::kReference) {
+    return invalid("memory/transfer_rule", "proportional or reference");
+  }
   return Status::Ok();
 }
 

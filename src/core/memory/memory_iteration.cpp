@@ -75,8 +75,11 @@ IterationResult Memory::endIteration(double iteration_time, const IterationStati
   std::vector<NodeId> transfer;
   if (store_) {
     r.requested_transfers =
-        transferCount(wm_.size(), iteration_time, config_.time_limit, retrieved_this_iteration_.size(),
-                      fixed_time);
+        config_.transfer_rule == TransferRule::kReference
+            ? referenceTransferCount(wm_.size(), iteration_time, config_.time_limit,
+                                     retrieved_this_iteration_.size() + moved_to_wm_this_iteration_)
+            : transferCount(wm_.size(), iteration_time, config_.time_limit, retrieved_this_iteration_.size(),
+                            fixed_time);
     if (r.requested_transfers > 0) {
       std::vector<TransferCandidate> candidates;
       candidates.reserve(wm_.size());
@@ -86,6 +89,7 @@ IterationResult Memory::endIteration(double iteration_time, const IterationStati
     r.store_status = store_->commit(pendingBatch(transfer));
   }
   retrieved_this_iteration_.clear();
+  moved_to_wm_this_iteration_ = 0;
   if (!r.store_status.ok()) return r;  // nothing transferred; the changes stay pending
   clearPending();
   for (NodeId id : transfer) {

@@ -18,6 +18,11 @@ size_t transferCount(size_t wm_size, double iteration_time, double time_limit, s
   return std::min(wm_size, std::max<size_t>(1, proportional + retrieved));
 }
 
+size_t referenceTransferCount(size_t wm_size, double iteration_time, double time_limit, size_t entered) {
+  if (time_limit <= 0.0 || !(iteration_time > time_limit) || wm_size == 0) return 0;
+  return std::min(wm_size, entered + 1);
+}
+
 std::vector<NodeId> selectNodesToTransfer(std::vector<TransferCandidate> candidates,
                                           const std::set<NodeId>& protected_ids, size_t count) {
   std::sort(candidates.begin(), candidates.end(),

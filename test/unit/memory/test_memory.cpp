@@ -109,6 +109,28 @@ TEST(Memory, TransfersLowestWeightOldestFirstNeverNodesLinkedToStm) {
   EXPECT_EQ(m.node(4)->links.count(3), 1u);
 }
 
+TEST(Memory, ReferenceRuleTransfersWhatEnteredWmPlusOneHoweverLargeTheOvershoot) {
+  TempDb tmp("transfer_reference");
+  MemoryConfig c = smallConfig(2);
+  c.transfer_rule = TransferRule::kReference;
+  Memory m(c, openStore(tmp.path()));
+  ASSERT_TRUE(m.init(0.0).ok());
+  addLine(&m, 8);  // WM 1..6, STM 7, 8
+  m.setWeight(1, 3);
+  m.setWeight(4, 1);
+  ASSERT_TRUE(m.addNode(makeNode(9, 0, 0)).added);  // node 7 enters WM
+  // Ten times T: one node entered WM, so two go (weight 0, oldest first: 2 and 3; the proportional
+  // rule would take 90% of WM).
+  const IterationResult r = m.endIteration(2.0);
+  ASSERT_TRUE(r.store_status.ok()) << r.store_status.toString();
+  EXPECT_EQ(r.requested_transfers, 2u);
+  EXPECT_EQ(r.transferred, (std::vector<NodeId>{2, 3}));
+  EXPECT_EQ(m.wm(), (std::set<NodeId>{1, 4, 5, 6, 7}));
+  // The next iteration over T with nothing new in WM: one node (5).
+  const IterationResult r2 = m.endIteration(2.0);
+  EXPECT_EQ(r2.transferred, (std::vector<NodeId>{5}));
+}
+
 TEST(Memory, ImmunizedPathNodesAreNotTransferredAndLtmOnesAreRetrieved) {
   TempDb tmp("immunize");
   MemoryConfig c = smallConfig(2);

@@ -4,6 +4,7 @@
 #include <map>
 
 #include "splam_mm/core/memory/link.h"
+#include "splam_mm/core/memory/memory_config.h"
 #include "splam_mm/core/memory/policies.h"
 
 namespace splam_mm {
@@ -27,6 +28,30 @@ TEST(TransferCount, OnlyTheWmDependentTimeShrinksWithWm) {
   // The fixed part alone exceeds T: transfers only balance what enters WM (retrieved + 1).
   EXPECT_EQ(transferCount(100, 0.41, 0.2, 2, 0.25), 3u);
   EXPECT_EQ(transferCount(100, 0.41, 0.2, 0, 0.41), 1u);
+}
+
+TEST(ReferenceTransferCount, WhatEnteredWmPlusOneOnlyOverTheLimit) {
+  // RTAB-Map's Memory::forget(): what entered WM (the node from STM and 2 retrieved) plus one.
+  EXPECT_EQ(referenceTransferCount(100, 0.25, 0.2, 3), 4u);
+  EXPECT_EQ(referenceTransferCount(100, 5.0, 0.2, 1), 2u);  // however large the overshoot
+  EXPECT_EQ(referenceTransferCount(100, 0.2, 0.2, 3), 0u);  // at the limit: nothing
+  EXPECT_EQ(referenceTransferCount(100, 5.0, 0.0, 3), 0u);  // T = 0 disables memory management
+  EXPECT_EQ(referenceTransferCount(2, 1.0, 0.2, 3), 2u);    // never more than WM holds
+  EXPECT_EQ(referenceTransferCount(0, 1.0, 0.2, 0), 0u);
+}
+
+TEST(TransferRule, NamesRoundTripAndUnknownOnesAreRefused) {
+  for (TransferRule r : {TransferRule::kProportional, TransferRule::kReference}) {
+    TransferRule parsed = TransferRule::kProportional;
+    ASSERT_TRUE(parseTransferRule(transferRuleName(r), &parsed).ok());
+    EXPECT_EQ(parsed, r);
+  }
+  TransferRule parsed = TransferRule::kReference;
+  EXPECT_FALSE(parseTransferRule("rtabmap", &parsed).ok());
+  EXPECT_EQ(parsed, TransferRule::kReference);  // untouched
+  MemoryConfig c;
+  c.transfer_rule = static_cast<TransferRule>(7);
+  EXPECT_FALSE(c.validate().ok());
 }
 
 TEST(SelectNodesToTransfer, LowestWeightThenOldestSkippingProtected) {

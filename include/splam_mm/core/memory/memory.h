@@ -172,6 +172,7 @@ class Memory {
   std::set<NodeId> immunized_;
   std::vector<NodeId> requested_;  // path nodes in LTM to retrieve
   std::set<NodeId> retrieved_this_iteration_;
+  size_t moved_to_wm_this_iteration_ = 0;  // STM -> WM since the last endIteration()
 
   // Pending changes for the next commit.
   std::set<NodeId> pending_new_, pending_updated_, pending_wm_entered_;

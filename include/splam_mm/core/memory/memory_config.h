@@ -8,6 +8,19 @@
 namespace splam_mm {
 namespace core {
 
+/** How many WM nodes an iteration over T transfers (`memory/transfer_rule`). */
+enum class TransferRule {
+  /** transferCount(): a share of WM proportional to the overshoot of the WM-dependent time. */
+  kProportional = 0,
+  /** RTAB-Map's Memory::forget(): the nodes that entered WM in the iteration plus one, so WM
+   *  shrinks by one node per iteration over T; a one-off overshoot (another process taking the
+   *  CPU) costs a few nodes, not a share of the map. */
+  kReference,
+};
+const char* transferRuleName(TransferRule rule);
+/** "proportional" or "reference". */
+Status parseTransferRule(const std::string& name, TransferRule* rule);
+
 struct MemoryConfig {
   /** S (`memory/stm_size`): nodes kept in STM. */
   int stm_size = 20;
@@ -23,6 +36,8 @@ struct MemoryConfig {
   double proximity_radius = 4.0;
   /** `memory/graph_reduction`: merge nodes with loop links when they leave STM (DESIGN.md §5). */
   bool graph_reduction = false;
+  /** `memory/transfer_rule`: see TransferRule. */
+  TransferRule transfer_rule = TransferRule::kProportional;
   /** `memory/min_translation` (m) / `memory/min_rotation` (rad): odometry changes at or below both
    *  count as "not moving" and the new node is discarded. */
   double min_translation = 0.0;

@@ -26,6 +26,10 @@ struct TransferCandidate {
  *  0 when under the limit or when the limit is disabled (0). */
 size_t transferCount(size_t wm_size, double iteration_time, double time_limit, size_t retrieved,
                      double fixed_time = 0.0);
+/** TransferRule::kReference (RTAB-Map's Memory::forget()): after an iteration over `time_limit`
+ *  (s), the `entered` nodes that entered WM in it (from STM, retrieved) plus one, at most WM; 0
+ *  when under the limit or when the limit is disabled (0). */
+size_t referenceTransferCount(size_t wm_size, double iteration_time, double time_limit, size_t entered);
 
 /** Heuristic 1: lowest weight first, oldest (smallest id) first among equal weights, skipping the
  *  protected ids; at most `count`. */
