@@ -63,3 +63,39 @@ add_executable(fuzz_sqlite_seed fuzz_sqlite_seed.cpp)
 target_include_directories(fuzz_sqlite_seed PRIVATE ${ROOT}/test/unit)
 target_link_options(fuzz_sqlite_seed PRIVATE -fsanitize=address,undefined)
 target_link_libraries(fuzz_sqlite_seed PRIVATE fuzz_store)
+
+# The ROS input path of the Slam nodelet: ROS-deserialized LaserScan / Image / CameraInfo, the
+# bridge's conversions and engine iterations. Instrumented: the bridge conversions and the core
+# sources an iteration runs (laser, vision, memory, optimization, engine); OpenCV, FLANN and the
+# ROS serialization libraries are the system ones (not instrumented).
+pkg_check_modules(ROSSER REQUIRED roscpp_serialization rostime cpp_common)
+find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
+find_library(FLANN_CPP_LIBRARY flann_cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
+set(ENGINE_SOURCES ${ROOT}/src/bridge/msg_conversions.cpp
+  ${CORE}/engine/engine.cpp ${CORE}/engine/engine_graph.cpp ${CORE}/engine/engine_vision.cpp
+  ${CORE}/geometry/rigid3.cpp ${CORE}/geometry/trajectory.cpp
+  ${CORE}/laser/correlative_matcher.cpp ${CORE}/laser/icp2d.cpp ${CORE}/laser/occupancy_grid.cpp
+  ${CORE}/laser/point_index.cpp ${CORE}/laser/proximity_detection.cpp ${CORE}/laser/scan_filter.cpp
+  ${CORE}/memory/graph.cpp ${CORE}/memory/link.cpp ${CORE}/memory/long_term_store.cpp
+  ${CORE}/memory/memory.cpp ${CORE}/memory/memory_config.cpp ${CORE}/memory/memory_graph.cpp
+  ${CORE}/memory/memory_iteration.cpp ${CORE}/memory/policies.cpp
+  ${CORE}/optimization/exact_backend.cpp ${CORE}/optimization/global_guess.cpp
+  ${CORE}/optimization/graph_optimizer.cpp ${CORE}/optimization/pose_graph.cpp
+  ${CORE}/optimization/toro_backend.cpp
+  ${CORE}/vision/bayes_filter.cpp ${CORE}/vision/features.cpp ${CORE}/vision/image.cpp
+  ${CORE}/vision/likelihood.cpp ${CORE}/vision/loop_closure.cpp ${CORE}/vision/registration.cpp
+  ${CORE}/vision/registration_pnp.cpp ${CORE}/vision/vocabulary.cpp
+  ${CORE}/vision/vocabulary_index.cpp ${CORE}/vision/word_index.cpp)
+add_library(fuzz_engine STATIC ${ENGINE_SOURCES})
+target_compile_options(fuzz_engine PRIVATE -O1 -g ${SAN_FLAGS} -fsanitize=fuzzer-no-link,address,undefined)
+target_include_directories(fuzz_engine SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} ${ROSSER_INCLUDE_DIRS})
+target_include_directories(fuzz_engine PRIVATE ${FLANN_INCLUDE_DIR})
+target_link_libraries(fuzz_engine PUBLIC fuzz_base ${OpenCV_LIBS} ${FLANN_CPP_LIBRARY} ${LZ4_LIBRARIES}
+  ${ROSSER_LIBRARIES} Threads::Threads)
+fuzz_target(ros_frame LIBS fuzz_engine)
+# Its seed writer (not a fuzzer, not instrumented): the shared rosbag's scans (read by a few
+# lines of its own: rosbag's headers need ament's CMake on Debian) and RGB-D frames.
+add_executable(fuzz_ros_frame_seed fuzz_ros_frame_seed.cpp)
+target_include_directories(fuzz_ros_frame_seed SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${ROSSER_INCLUDE_DIRS})
+target_link_libraries(fuzz_ros_frame_seed PRIVATE ${ROSSER_LIBRARIES} opencv_core opencv_imgproc opencv_imgcodecs)
