@@ -65,9 +65,19 @@ core::Pose2D fromTransform(const geometry_msgs::Transform& t) {
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 
 namespace splam_mm {
 namespace bridge {
+namespace {
+
+/** Width and height fit the core images' int sizes. */
+bool sizeFits(const sensor_msgs::Image& msg) {
+  constexpr uint32_t kMax = static_cast<uint32_t>(std::numeric_limits<int>::max());
+  return msg.width <= kMax && msg.height <= kMax;
+}
+
+}  // namespace
 
 core::Status fromMsg(const sensor_msgs::Image& msg, core::ImageU8* image) {
   const std::string& e = msg.encoding;
@@ -75,7 +85,13 @@ core::Status fromMsg(const sensor_msgs::Image& msg, core::ImageU8* image) {
   if (in_ch == 0) {
     return core::Status(core::StatusCode::kInvalidArgument, "unsupported image encoding '" + e + "'");
   }
-  if (msg.step < msg.width * in_ch || msg.data.size() < static_cast<size_t>(msg.step) * msg.height) {
+  if (!sizeFits(msg)) {
+    return core::Status(core::StatusCode::kInvalidArgument, "image larger than 2^31 - 1 a side");
+  }
+  // 64-bit products: in 32 bits a width of 0x55555556 rgb8 made step 2 look like a full row (the
+  // conversion then allocated 4 GB and read past the data).
+  if (msg.step < static_cast<uint64_t>(msg.width) * in_ch ||
+      msg.data.size() < static_cast<uint64_t>(msg.step) * msg.height) {
     return core::Status(core::StatusCode::kInvalidArgument, "image data shorter than its size");
   }
   image->width = static_cast<int>(msg.width);
@@ -106,7 +122,12 @@ core::Status depthFromMsg(const sensor_msgs::Image& msg, core::DepthImage* depth
     return core::Status(core::StatusCode::kInvalidArgument, "unsupported depth encoding '" + msg.encoding + "'");
   }
   const size_t bytes = mm ? 2 : 4;
-  if (msg.step < msg.width * bytes || msg.data.size() < static_cast<size_t>(msg.step) * msg.height) {
+  if (!sizeFits(msg)) {
+    return core::Status(core::StatusCode::kInvalidArgument,
+                        "depth image larger than 2^31 - 1 a side");
+  }
+  if (msg.step < static_cast<uint64_t>(msg.width) * bytes ||
+      msg.data.size() < static_cast<uint64_t>(msg.step) * msg.height) {
     return core::Status(core::StatusCode::kInvalidArgument, "depth data shorter than its size");
   }
   depth->width = static_cast<int>(msg.width);

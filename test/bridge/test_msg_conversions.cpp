@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <ros/serialization.h>
 
 #include <cmath>
 #include <cstring>
@@ -145,6 +146,47 @@ TEST(MsgConversions, DepthInMillimetresOrMetres) {
   info.height = 480;
   ASSERT_TRUE(fromMsg(info, core::Rigid3(), &cam).ok());
   EXPECT_DOUBLE_EQ(cam.cy, 239.5);
+}
+
+// fuzz_ros_frame's finding: a 46-byte sensor_msgs/Image (1 row of 0x55555556 rgb8 pixels, step
+// 2, 2 bytes of data), as serialized on the wire. Its row size 3 x 0x55555556 wrapped to 2 in 32
+// bits, the size check passed and the conversion allocated 4 GB, then read past the 2 bytes.
+TEST(MsgConversions, ImageSizesWhoseRowBytesWrapIn32BitsAreRefused) {
+  std::vector<uint8_t> wire = {
+      0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,  // header: seq, stamp
+      3, 0, 0, 0, 'c', 'a', 'm',           // frame_id
+      1, 0, 0, 0, 0x56, 0x55, 0x55, 0x55,  // height 1, width 0x55555556
+      4, 0, 0, 0, 'r', 'g', 'b', '8',      // encoding
+      0, 2, 0, 0, 0,                       // is_bigendian, step 2
+      2, 0, 0, 0, 1, 2};                   // data
+  sensor_msgs::Image msg;
+  ros::serialization::IStream stream(wire.data(), static_cast<uint32_t>(wire.size()));
+  ros::serialization::deserialize(stream, msg);
+  ASSERT_EQ(msg.width, 0x55555556u);
+  ASSERT_EQ(msg.data.size(), 2u);
+  core::ImageU8 img;
+  EXPECT_EQ(fromMsg(msg, &img).code(), core::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(img.data.empty());
+  msg.encoding = "rgba8";  // 4 x 0x40000000 wraps to 0
+  msg.width = 0x40000000;
+  msg.step = 1;
+  EXPECT_EQ(fromMsg(msg, &img).code(), core::StatusCode::kInvalidArgument);
+  msg.encoding = "mono8";  // wider than an int, no row: refused, not a negative width
+  msg.width = 0x80000000u;
+  msg.step = 0x80000000u;
+  msg.height = 0;
+  EXPECT_EQ(fromMsg(msg, &img).code(), core::StatusCode::kInvalidArgument);
+  msg.encoding = "32FC1";
+  core::DepthImage depth;
+  EXPECT_EQ(depthFromMsg(msg, &depth).code(), core::StatusCode::kInvalidArgument);
+  // The same sizes that do fit still convert: 2 x 1 rgba8 with a padded row.
+  msg.encoding = "rgba8";
+  msg.width = 2;
+  msg.height = 1;
+  msg.step = 12;
+  msg.data = {1, 2, 3, 4, 5, 6, 7, 8, 0, 0, 0, 0};
+  ASSERT_TRUE(fromMsg(msg, &img).ok());
+  EXPECT_EQ(img.data, (std::vector<uint8_t>{3, 2, 1, 7, 6, 5}));
 }
 
 }  // namespace

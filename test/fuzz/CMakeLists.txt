@@ -88,12 +88,22 @@ set(ENGINE_SOURCES ${ROOT}/src/bridge/msg_conversions.cpp
   ${CORE}/vision/registration_pnp.cpp ${CORE}/vision/vocabulary.cpp
   ${CORE}/vision/vocabulary_index.cpp ${CORE}/vision/word_index.cpp)
 add_library(fuzz_engine STATIC ${ENGINE_SOURCES})
-target_compile_options(fuzz_engine PRIVATE -O1 -g ${SAN_FLAGS} -fsanitize=fuzzer-no-link,address,undefined)
+# FLANN's and Eigen's templates without the coverage hooks (coverage_ignorelist.txt says why).
+set(IGNORELIST ${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt)
+# ccache does not hash the list: its digest in the command line makes a changed list recompile.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${IGNORELIST})
+file(MD5 ${IGNORELIST} IGNORELIST_MD5)
+set(IGNORE_SYSTEM_COVERAGE -fsanitize-coverage-ignorelist=${IGNORELIST}
+  -DSPLAM_FUZZ_IGNORELIST_MD5=${IGNORELIST_MD5})
+set_source_files_properties(${ENGINE_SOURCES} fuzz_ros_frame.cpp PROPERTIES OBJECT_DEPENDS ${IGNORELIST})
+target_compile_options(fuzz_engine PRIVATE -O1 -g ${SAN_FLAGS} -fsanitize=fuzzer-no-link,address,undefined
+  ${IGNORE_SYSTEM_COVERAGE})
 target_include_directories(fuzz_engine SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} ${ROSSER_INCLUDE_DIRS})
 target_include_directories(fuzz_engine PRIVATE ${FLANN_INCLUDE_DIR})
 target_link_libraries(fuzz_engine PUBLIC fuzz_base ${OpenCV_LIBS} ${FLANN_CPP_LIBRARY} ${LZ4_LIBRARIES}
   ${ROSSER_LIBRARIES} Threads::Threads)
 fuzz_target(ros_frame LIBS fuzz_engine)
+target_compile_options(fuzz_ros_frame PRIVATE ${IGNORE_SYSTEM_COVERAGE})
 # Its seed writer (not a fuzzer, not instrumented): the shared rosbag's scans (read by a few
 # lines of its own: rosbag's headers need ament's CMake on Debian) and RGB-D frames.
 add_executable(fuzz_ros_frame_seed fuzz_ros_frame_seed.cpp)

@@ -60,9 +60,9 @@ core::EngineConfig config(uint8_t mode) {
   c.features.max_features = 100;
   // Throughput (ICP dominates under the sanitizers): fewer points, iterations and map nodes than
   // the defaults; the same code runs (a longer scan is decimated, as a UTM-30LX's is by default).
-  c.scan_max_points = 180;
-  c.neighbor_map_nodes = 3;
-  c.icp.max_iterations = 20;
+  c.scan_max_points = 120;
+  c.neighbor_map_nodes = 2;
+  c.icp.max_iterations = 15;
   return c;
 }
 
@@ -91,16 +91,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   sensor_msgs::Image rgb, depth;
   sensor_msgs::CameraInfo info;
   using splam_mm_fuzz::WireShape;
-  const bool have_scan = deserialize(bytes[0], lengths[0], WireShape(bytes[0], lengths[0]).laserScan(), &scan);
-  const bool have_rgb = deserialize(bytes[1], lengths[1], WireShape(bytes[1], lengths[1]).image(), &rgb);
-  const bool have_depth = deserialize(bytes[2], lengths[2], WireShape(bytes[2], lengths[2]).image(), &depth);
-  const bool have_info = deserialize(bytes[3], lengths[3], WireShape(bytes[3], lengths[3]).cameraInfo(), &info);
+  const bool have_scan =
+      deserialize(bytes[0], lengths[0], WireShape(bytes[0], lengths[0]).laserScan(), &scan);
+  const bool have_rgb =
+      deserialize(bytes[1], lengths[1], WireShape(bytes[1], lengths[1]).image(), &rgb);
+  const bool have_depth =
+      deserialize(bytes[2], lengths[2], WireShape(bytes[2], lengths[2]).image(), &depth);
+  const bool have_info =
+      deserialize(bytes[3], lengths[3], WireShape(bytes[3], lengths[3]).cameraInfo(), &info);
 
   // SlamNodelet::onRgbd: the images, then the camera (depth dropped without usable intrinsics).
   core::Frame frame;
   if (have_rgb && bridge::fromMsg(rgb, &frame.rgb).ok()) {
-    if (!have_depth || !bridge::depthFromMsg(depth, &frame.depth).ok()) frame.depth = core::DepthImage();
-    if (!have_info || !bridge::fromMsg(info, opticalInBase(), &frame.camera).ok()) frame.depth = core::DepthImage();
+    if (!have_depth || !bridge::depthFromMsg(depth, &frame.depth).ok())
+      frame.depth = core::DepthImage();
+    if (!have_info || !bridge::fromMsg(info, opticalInBase(), &frame.camera).ok())
+      frame.depth = core::DepthImage();
   } else {
     frame.rgb = core::ImageU8();
   }
@@ -110,7 +116,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     frame.scan = bridge::fromMsg(scan, core::Pose2D(0.2, 0.0, scan.header.seq * 1e-3), &invalid);
   }
   if (frame.scan.empty() && frame.rgb.empty()) return 0;  // the nodelet skips such a frame
-  static const bool verbose = std::getenv("SPLAM_FUZZ_VERBOSE") != nullptr;  // per-frame lines on stderr
+  static const bool verbose =
+      std::getenv("SPLAM_FUZZ_VERBOSE") != nullptr;  // per-frame lines on stderr
 
   core::Engine engine(config(mode), nullptr);
   if (!engine.init(0.0).ok()) __builtin_trap();  // the config above is valid
@@ -120,12 +127,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const core::EngineStatistics st = engine.process(frame);
     if (verbose) {
       const core::Node* n = engine.memory().node(st.node_id);
-      std::fprintf(stderr, "fuzz_ros_frame: frame %d: %s, node %lld, %zu scan points, %zu words, rgb %dx%d, depth %dx%d, "
-                   "camera %s\n", i, st.processed ? "processed" : st.dropped_reason.c_str(),
+      std::fprintf(stderr,
+                   "fuzz_ros_frame: frame %d: %s, node %lld, %zu scan points, %zu words, rgb "
+                   "%dx%d, depth %dx%d, "
+                   "camera %s\n",
+                   i, st.processed ? "processed" : st.dropped_reason.c_str(),
                    static_cast<long long>(st.node_id), n ? n->data.scan.points.size() : size_t(0),
-                   n ? n->words.size() : size_t(0), frame.rgb.width, frame.rgb.height, frame.depth.width,
-                   frame.depth.height, frame.camera.isValid() ? "valid" : "none");
-      for (const auto& kv : st.time_ms) std::fprintf(stderr, "  %s %.1f ms\n", kv.first.c_str(), kv.second);
+                   n ? n->words.size() : size_t(0), frame.rgb.width, frame.rgb.height,
+                   frame.depth.width, frame.depth.height,
+                   frame.camera.isValid() ? "valid" : "none");
+      for (const auto& kv : st.time_ms)
+        std::fprintf(stderr, "  %s %.1f ms\n", kv.first.c_str(), kv.second);
     }
   }
   return 0;

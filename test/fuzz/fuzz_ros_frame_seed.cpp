@@ -49,7 +49,8 @@ sensor_msgs::LaserScan corridor() {
   for (int i = 0; i <= 360; ++i) {
     const double a = s.angle_min + i * s.angle_increment;
     const double side = std::abs(std::sin(a));
-    s.ranges.push_back(side < 1.0 / 30 ? 30.f : static_cast<float>(1.0 / side));  // 30: no return ahead
+    s.ranges.push_back(side < 1.0 / 30 ? 30.f
+                                       : static_cast<float>(1.0 / side));  // 30: no return ahead
   }
   return s;
 }
@@ -72,8 +73,8 @@ std::map<std::string, std::string> bagFields(const uint8_t* p, uint32_t n) {
 
 /** Walks the records of a bag (format 2.0, uncompressed chunks): connections on `topic` into
  *  *conns, the data of their message records into *out (at most n). */
-void bagRecords(const uint8_t* p, size_t size, const std::string& topic, size_t n, std::set<std::string>* conns,
-                std::vector<Bytes>* out) {
+void bagRecords(const uint8_t* p, size_t size, const std::string& topic, size_t n,
+                std::set<std::string>* conns, std::vector<Bytes>* out) {
   for (size_t i = 0; i + 8 <= size && out->size() < n;) {
     uint32_t header_len = 0, data_len = 0;
     std::memcpy(&header_len, p + i, 4);
@@ -83,7 +84,8 @@ void bagRecords(const uint8_t* p, size_t size, const std::string& topic, size_t 
     if (data_len > size - data) return;
     std::map<std::string, std::string> h = bagFields(p + i + 4, header_len);
     const std::string op = h["op"];
-    if (op == "\x05" && h["compression"] == "none") bagRecords(p + data, data_len, topic, n, conns, out);
+    if (op == "\x05" && h["compression"] == "none")
+      bagRecords(p + data, data_len, topic, n, conns, out);
     if (op == "\x07" && h["topic"] == topic) conns->insert(h["conn"]);
     if (op == "\x02" && conns->count(h["conn"])) out->emplace_back(p + data, p + data + data_len);
     i = data + data_len;
@@ -96,7 +98,8 @@ std::vector<Bytes> bagMessages(const std::string& path, const std::string& topic
   const Bytes bag((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   const std::string magic = "#ROSBAG V2.0\n";
   std::vector<Bytes> out;
-  if (bag.size() < magic.size() || std::memcmp(bag.data(), magic.data(), magic.size()) != 0) return out;
+  if (bag.size() < magic.size() || std::memcmp(bag.data(), magic.data(), magic.size()) != 0)
+    return out;
   std::set<std::string> conns;
   bagRecords(bag.data() + magic.size(), bag.size() - magic.size(), topic, n, &conns, &out);
   return out;
@@ -119,9 +122,10 @@ struct RgbdSeed {
 };
 
 /** One RGB-D frame at 64x48: depth_scale depth units per metre in the PNG; f, cx, cy at 640x480. */
-bool rgbdSeed(const std::string& rgb_path, const std::string& depth_path, double depth_scale, double f,
-              double cx, double cy, int variant, RgbdSeed* out) {
-  cv::Mat bgr = cv::imread(rgb_path, cv::IMREAD_COLOR), d = cv::imread(depth_path, cv::IMREAD_ANYDEPTH);
+bool rgbdSeed(const std::string& rgb_path, const std::string& depth_path, double depth_scale,
+              double f, double cx, double cy, int variant, RgbdSeed* out) {
+  cv::Mat bgr = cv::imread(rgb_path, cv::IMREAD_COLOR),
+          d = cv::imread(depth_path, cv::IMREAD_ANYDEPTH);
   if (bgr.empty() || d.empty() || d.type() != CV_16UC1) return false;
   const double k = static_cast<double>(kWidth) / bgr.cols;
   cv::resize(bgr, bgr, cv::Size(kWidth, kHeight), 0, 0, cv::INTER_AREA);
@@ -179,25 +183,30 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string data = argv[1], out = std::string(argv[2]) + "/";
-  const std::vector<Bytes> scans = bagMessages(data + "/rosbag/laser_scan_matcher_demo.bag", "/scan", 2);
-  const std::string tum = data + "/rgbd_frames/tum_fr1xyz/", rtab = data + "/rgbd_frames/rtabmap_gtest_rgbd/";
+  const std::vector<Bytes> scans =
+      bagMessages(data + "/rosbag/laser_scan_matcher_demo.bag", "/scan", 2);
+  const std::string tum = data + "/rgbd_frames/tum_fr1xyz/",
+                    rtab = data + "/rgbd_frames/rtabmap_gtest_rgbd/";
   RgbdSeed tum_rgb, tum_bgr, rtab_mono;
   if (scans.size() < 2 ||
-      !rgbdSeed(tum + "rgb/1305031102.211214.png", tum + "depth/1305031102.226738.png", 5000, 517.3, 318.6,
-                255.3, 0, &tum_rgb) ||
-      !rgbdSeed(tum + "rgb/1305031102.211214.png", tum + "depth/1305031102.226738.png", 5000, 517.3, 318.6,
-                255.3, 1, &tum_bgr) ||
-      !rgbdSeed(rtab + "rgb/17.jpg", rtab + "depth/17.png", 1000, 525, 319.5, 239.5, 2, &rtab_mono)) {
-    std::fprintf(stderr, "fuzz_ros_frame_seed: cannot read the bag's scans or the RGB-D frames under %s\n",
+      !rgbdSeed(tum + "rgb/1305031102.211214.png", tum + "depth/1305031102.226738.png", 5000, 517.3,
+                318.6, 255.3, 0, &tum_rgb) ||
+      !rgbdSeed(tum + "rgb/1305031102.211214.png", tum + "depth/1305031102.226738.png", 5000, 517.3,
+                318.6, 255.3, 1, &tum_bgr) ||
+      !rgbdSeed(rtab + "rgb/17.jpg", rtab + "depth/17.png", 1000, 525, 319.5, 239.5, 2,
+                &rtab_mono)) {
+    std::fprintf(stderr,
+                 "fuzz_ros_frame_seed: cannot read the bag's scans or the RGB-D frames under %s\n",
                  data.c_str());
     return 1;
   }
   const Bytes hall = serialize(corridor());
   // Modes: bit 0 ORB (else SIFT), bits 1-2 frames - 1.
-  const bool ok = writeSeed(out + "seed_bag_scan", 0x02, scans[0], nullptr) &&  // SIFT, 2 frames
-                  writeSeed(out + "seed_bag_scan_tum_rgb8", 0x06, scans[1], &tum_rgb) &&  // SIFT, 4 frames
-                  writeSeed(out + "seed_corridor_tum_bgr8", 0x03, hall, &tum_bgr) &&  // ORB, 2 frames
-                  writeSeed(out + "seed_corridor_rtabmap_mono8", 0x00, hall, &rtab_mono);  // SIFT, 1 frame
+  const bool ok =
+      writeSeed(out + "seed_bag_scan", 0x02, scans[0], nullptr) &&             // SIFT, 2 frames
+      writeSeed(out + "seed_bag_scan_tum_rgb8", 0x06, scans[1], &tum_rgb) &&   // SIFT, 4 frames
+      writeSeed(out + "seed_corridor_tum_bgr8", 0x03, hall, &tum_bgr) &&       // ORB, 2 frames
+      writeSeed(out + "seed_corridor_rtabmap_mono8", 0x00, hall, &rtab_mono);  // SIFT, 1 frame
   if (!ok) std::fprintf(stderr, "fuzz_ros_frame_seed: cannot write under %s\n", out.c_str());
   return ok ? 0 : 1;
 }

@@ -1,7 +1,7 @@
 // The input layout of the fuzz_ros_frame target, shared with its seed writer fuzz_ros_frame_seed:
-//   byte 0      mode: bit 0 ORB (else SIFT) features; bits 1-2: frames - 1 (1 to 4 engine iterations)
-//   bytes 1-3   int8 odometry step per frame: dx (cm), dy (cm), dtheta (1/100 rad)
-//   then up to four sections, each a little-endian uint32 byte count and that many bytes of one
+//   byte 0      mode: bit 0 ORB (else SIFT) features; bits 1-2: frames - 1 (1 to 4 engine
+//   iterations) bytes 1-3   int8 odometry step per frame: dx (cm), dy (cm), dtheta (1/100 rad) then
+//   up to four sections, each a little-endian uint32 byte count and that many bytes of one
 //   ROS-serialized message (the bytes of a topic or a bag record): sensor_msgs/LaserScan, RGB
 //   sensor_msgs/Image, depth sensor_msgs/Image, sensor_msgs/CameraInfo. A missing or empty section
 //   is an absent message; a count past the end of the input takes the bytes that are left.
@@ -27,9 +27,7 @@ class WireShape {
   WireShape(const uint8_t* data, size_t size) : p_(data), left_(size) {}
   bool laserScan() { return header() && skip(7 * 4) && array(4) && array(4); }
   bool image() { return header() && skip(8) && array(1) && skip(5) && array(1); }
-  bool cameraInfo() {
-    return header() && skip(8) && array(1) && array(8) && skip(30 * 8 + 8 + 17);
-  }
+  bool cameraInfo() { return header() && skip(8) && array(1) && array(8) && skip(30 * 8 + 8 + 17); }
 
  private:
   bool skip(uint64_t n) {

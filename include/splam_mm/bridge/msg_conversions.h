@@ -39,9 +39,11 @@ core::Pose2D fromTransform(const geometry_msgs::Transform& t);
 namespace splam_mm {
 namespace bridge {
 
-/** rgb8, bgr8, rgba8, bgra8, mono8 -> ImageU8 (BGR or grey). Other encodings: kInvalidArgument. */
+/** rgb8, bgr8, rgba8, bgra8, mono8 -> ImageU8 (BGR or grey). kInvalidArgument for other
+ *  encodings, a width or height over 2^31 - 1, a step shorter than a row or data shorter than
+ *  step x height (sizes compared in 64 bits). */
 core::Status fromMsg(const sensor_msgs::Image& msg, core::ImageU8* image);
-/** 16UC1 / mono16 (mm) or 32FC1 (m) -> DepthImage (m; 0 where unknown). */
+/** 16UC1 / mono16 (mm) or 32FC1 (m) -> DepthImage (m; 0 where unknown). The same size checks. */
 core::Status depthFromMsg(const sensor_msgs::Image& msg, core::DepthImage* depth);
 /** Intrinsics from K; `camera_in_base` is the optical frame's pose in the base frame. */
 core::Status fromMsg(const sensor_msgs::CameraInfo& info, const core::Rigid3& camera_in_base,
