@@ -90,11 +90,13 @@ set(ENGINE_SOURCES ${ROOT}/src/bridge/msg_conversions.cpp
 add_library(fuzz_engine STATIC ${ENGINE_SOURCES})
 # FLANN's and Eigen's templates without the coverage hooks (coverage_ignorelist.txt says why).
 set(IGNORELIST ${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt)
-# ccache does not hash the list: its digest in the command line makes a changed list recompile.
+# ccache hashes the list's path, not its contents: a copy named after its digest makes a changed
+# list a changed command line (a -D would not do: ccache leaves those out of its hash).
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${IGNORELIST})
 file(MD5 ${IGNORELIST} IGNORELIST_MD5)
-set(IGNORE_SYSTEM_COVERAGE -fsanitize-coverage-ignorelist=${IGNORELIST}
-  -DSPLAM_FUZZ_IGNORELIST_MD5=${IGNORELIST_MD5})
+set(IGNORELIST_COPY ${CMAKE_CURRENT_BINARY_DIR}/coverage_ignorelist_${IGNORELIST_MD5}.txt)
+configure_file(${IGNORELIST} ${IGNORELIST_COPY} COPYONLY)
+set(IGNORE_SYSTEM_COVERAGE -fsanitize-coverage-ignorelist=${IGNORELIST_COPY})
 set_source_files_properties(${ENGINE_SOURCES} fuzz_ros_frame.cpp PROPERTIES OBJECT_DEPENDS ${IGNORELIST})
 target_compile_options(fuzz_engine PRIVATE -O1 -g ${SAN_FLAGS} -fsanitize=fuzzer-no-link,address,undefined
   ${IGNORE_SYSTEM_COVERAGE})
