@@ -6,7 +6,8 @@
 // long-term store, STM of 2 nodes, vision on) for 1 to 4 iterations, the odometry advancing by the
 // input's step each time. A refused message, an error Status or a dropped frame is a pass; a crash,
 // an uncaught exception, a sanitizer report, a hang or an allocation beyond -rss_limit_mb is a
-// finding. Built and run by scripts/fuzz (seeds: fuzz_ros_frame_seed).
+// finding. Built and run by scripts/fuzz (seeds: fuzz_ros_frame_seed). SPLAM_FUZZ_VERBOSE=1 prints
+// what each frame became (to check that the seeds reach the engine).
 #include <ros/serialization.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
@@ -72,6 +73,66 @@ core::Rigid3 opticalInBase() {
   return core::Rigid3(Eigen::Quaterniond(r), Eigen::Vector3d(0.1, 0.0, 0.5));
 }
 
+/** The messages of one input that deserialize (false: absent or refused). */
+struct Messages {
+  sensor_msgs::LaserScan scan;
+  sensor_msgs::Image rgb, depth;
+  sensor_msgs::CameraInfo info;
+  bool have_scan = false, have_rgb = false, have_depth = false, have_info = false;
+};
+
+void decode(const uint8_t* data, size_t size, Messages* m) {
+  const uint8_t* bytes[4] = {nullptr, nullptr, nullptr, nullptr};
+  size_t n[4] = {0, 0, 0, 0};
+  for (int i = 0; i < 4 && nextSection(&data, &size, &bytes[i], &n[i]); ++i) {
+  }
+  using splam_mm_fuzz::WireShape;
+  m->have_scan = deserialize(bytes[0], n[0], WireShape(bytes[0], n[0]).laserScan(), &m->scan);
+  m->have_rgb = deserialize(bytes[1], n[1], WireShape(bytes[1], n[1]).image(), &m->rgb);
+  m->have_depth = deserialize(bytes[2], n[2], WireShape(bytes[2], n[2]).image(), &m->depth);
+  m->have_info = deserialize(bytes[3], n[3], WireShape(bytes[3], n[3]).cameraInfo(), &m->info);
+}
+
+/** The frame the Slam nodelet would post: SlamNodelet::onRgbd (the images, then the camera; depth
+ *  dropped without usable intrinsics), then onScan (the laser 0.2 m ahead of the base, turned by
+ *  the scan's seq: any angle). */
+core::Frame toFrame(const Messages& m) {
+  core::Frame frame;
+  if (m.have_rgb && bridge::fromMsg(m.rgb, &frame.rgb).ok()) {
+    if (!m.have_depth || !bridge::depthFromMsg(m.depth, &frame.depth).ok()) {
+      frame.depth = core::DepthImage();
+    }
+    if (!m.have_info || !bridge::fromMsg(m.info, opticalInBase(), &frame.camera).ok()) {
+      frame.depth = core::DepthImage();
+    }
+  } else {
+    frame.rgb = core::ImageU8();
+  }
+  if (m.have_scan) {
+    size_t invalid = 0;
+    frame.scan =
+        bridge::fromMsg(m.scan, core::Pose2D(0.2, 0.0, m.scan.header.seq * 1e-3), &invalid);
+  }
+  return frame;
+}
+
+/** SPLAM_FUZZ_VERBOSE set: one line per frame and the module times on stderr (to check seeds). */
+void report(int i, const core::Frame& f, const core::Engine& engine,
+            const core::EngineStatistics& st) {
+  static const bool verbose = std::getenv("SPLAM_FUZZ_VERBOSE") != nullptr;
+  if (!verbose) return;
+  const core::Node* n = engine.memory().node(st.node_id);
+  std::fprintf(stderr,
+               "fuzz_ros_frame: frame %d: %s, node %lld, %zu scan points, %zu words, rgb %dx%d, "
+               "depth %dx%d, camera %s\n",
+               i, st.processed ? "processed" : st.dropped_reason.c_str(),
+               static_cast<long long>(st.node_id), n ? n->data.scan.points.size() : size_t(0),
+               n ? n->words.size() : size_t(0), f.rgb.width, f.rgb.height, f.depth.width,
+               f.depth.height, f.camera.isValid() ? "valid" : "none");
+  for (const auto& kv : st.time_ms)
+    std::fprintf(stderr, "  %s %.1f ms\n", kv.first.c_str(), kv.second);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -80,65 +141,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int frames = 1 + ((mode >> 1) & 3);
   int8_t step[3];
   std::memcpy(step, data + 1, 3);
-  data += splam_mm_fuzz::kRosFrameHeaderBytes;
-  size -= splam_mm_fuzz::kRosFrameHeaderBytes;
-
-  const uint8_t* bytes[4] = {nullptr, nullptr, nullptr, nullptr};
-  size_t lengths[4] = {0, 0, 0, 0};
-  for (int i = 0; i < 4 && nextSection(&data, &size, &bytes[i], &lengths[i]); ++i) {
-  }
-  sensor_msgs::LaserScan scan;
-  sensor_msgs::Image rgb, depth;
-  sensor_msgs::CameraInfo info;
-  using splam_mm_fuzz::WireShape;
-  const bool have_scan =
-      deserialize(bytes[0], lengths[0], WireShape(bytes[0], lengths[0]).laserScan(), &scan);
-  const bool have_rgb =
-      deserialize(bytes[1], lengths[1], WireShape(bytes[1], lengths[1]).image(), &rgb);
-  const bool have_depth =
-      deserialize(bytes[2], lengths[2], WireShape(bytes[2], lengths[2]).image(), &depth);
-  const bool have_info =
-      deserialize(bytes[3], lengths[3], WireShape(bytes[3], lengths[3]).cameraInfo(), &info);
-
-  // SlamNodelet::onRgbd: the images, then the camera (depth dropped without usable intrinsics).
-  core::Frame frame;
-  if (have_rgb && bridge::fromMsg(rgb, &frame.rgb).ok()) {
-    if (!have_depth || !bridge::depthFromMsg(depth, &frame.depth).ok())
-      frame.depth = core::DepthImage();
-    if (!have_info || !bridge::fromMsg(info, opticalInBase(), &frame.camera).ok())
-      frame.depth = core::DepthImage();
-  } else {
-    frame.rgb = core::ImageU8();
-  }
-  // SlamNodelet::onScan: the laser 0.2 m ahead of the base, turned by the scan's seq (any angle).
-  if (have_scan) {
-    size_t invalid = 0;
-    frame.scan = bridge::fromMsg(scan, core::Pose2D(0.2, 0.0, scan.header.seq * 1e-3), &invalid);
-  }
+  Messages m;
+  decode(data + splam_mm_fuzz::kRosFrameHeaderBytes, size - splam_mm_fuzz::kRosFrameHeaderBytes,
+         &m);
+  core::Frame frame = toFrame(m);
   if (frame.scan.empty() && frame.rgb.empty()) return 0;  // the nodelet skips such a frame
-  static const bool verbose =
-      std::getenv("SPLAM_FUZZ_VERBOSE") != nullptr;  // per-frame lines on stderr
 
   core::Engine engine(config(mode), nullptr);
   if (!engine.init(0.0).ok()) __builtin_trap();  // the config above is valid
   for (int i = 0; i < frames; ++i) {
     frame.stamp = i;
     frame.odom = core::Pose2D(i * step[0] * 0.01, i * step[1] * 0.01, i * step[2] * 0.01);
-    const core::EngineStatistics st = engine.process(frame);
-    if (verbose) {
-      const core::Node* n = engine.memory().node(st.node_id);
-      std::fprintf(stderr,
-                   "fuzz_ros_frame: frame %d: %s, node %lld, %zu scan points, %zu words, rgb "
-                   "%dx%d, depth %dx%d, "
-                   "camera %s\n",
-                   i, st.processed ? "processed" : st.dropped_reason.c_str(),
-                   static_cast<long long>(st.node_id), n ? n->data.scan.points.size() : size_t(0),
-                   n ? n->words.size() : size_t(0), frame.rgb.width, frame.rgb.height,
-                   frame.depth.width, frame.depth.height,
-                   frame.camera.isValid() ? "valid" : "none");
-      for (const auto& kv : st.time_ms)
-        std::fprintf(stderr, "  %s %.1f ms\n", kv.first.c_str(), kv.second);
-    }
+    report(i, frame, engine, engine.process(frame));
   }
   return 0;
 }

@@ -1,8 +1,8 @@
 // Seed writer of the fuzz_ros_frame target (not a fuzzer): inputs in the layout of
 // ros_frame_input.h, from the real data at run time: LaserScan records of the shared rosbag as
 // they are stored in it (their serialized bytes), the TUM fr1/xyz and rtabmap RGB-D frames
-// shrunk to 64x48 (rgb8 / bgr8 / mono8 and 16UC1 / 32FC1 depth) with their intrinsics scaled
-// to that size, and a synthetic corridor scan (361 beams over 180 deg). Run by scripts/fuzz.
+// shrunk to 64x48 or 96x72 (rgb8 / bgr8 / mono8 and 16UC1 / 32FC1 depth) with their intrinsics
+// scaled to that size, and a synthetic corridor scan (361 beams over 180 deg). Run by scripts/fuzz.
 // usage: fuzz_ros_frame_seed DATA_DIR OUT_DIR
 #include <ros/serialization.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -26,7 +26,6 @@
 
 namespace {
 
-constexpr int kWidth = 64, kHeight = 48;
 using Bytes = std::vector<uint8_t>;
 
 template <typename M>
@@ -121,15 +120,17 @@ struct RgbdSeed {
   Bytes rgb, depth, info;
 };
 
-/** One RGB-D frame at 64x48: depth_scale depth units per metre in the PNG; f, cx, cy at 640x480. */
+/** One RGB-D frame at 64x48 (variant 1: 96x72, ORB's 31-pixel border needs more than 48 rows):
+ *  depth_scale depth units per metre in the PNG; f, cx, cy at 640x480. */
 bool rgbdSeed(const std::string& rgb_path, const std::string& depth_path, double depth_scale,
               double f, double cx, double cy, int variant, RgbdSeed* out) {
   cv::Mat bgr = cv::imread(rgb_path, cv::IMREAD_COLOR),
           d = cv::imread(depth_path, cv::IMREAD_ANYDEPTH);
   if (bgr.empty() || d.empty() || d.type() != CV_16UC1) return false;
-  const double k = static_cast<double>(kWidth) / bgr.cols;
-  cv::resize(bgr, bgr, cv::Size(kWidth, kHeight), 0, 0, cv::INTER_AREA);
-  cv::resize(d, d, cv::Size(kWidth, kHeight), 0, 0, cv::INTER_NEAREST);
+  const int width = variant == 1 ? 96 : 64, height = width * 3 / 4;
+  const double k = static_cast<double>(width) / bgr.cols;
+  cv::resize(bgr, bgr, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+  cv::resize(d, d, cv::Size(width, height), 0, 0, cv::INTER_NEAREST);
   cv::Mat mm, metres;
   d.convertTo(mm, CV_16UC1, 1000.0 / depth_scale);
   d.convertTo(metres, CV_32FC1, 1.0 / depth_scale);
@@ -149,8 +150,8 @@ bool rgbdSeed(const std::string& rgb_path, const std::string& depth_path, double
   }
   sensor_msgs::CameraInfo info;
   info.header.frame_id = "camera_rgb_optical_frame";
-  info.width = kWidth;
-  info.height = kHeight;
+  info.width = static_cast<uint32_t>(width);
+  info.height = static_cast<uint32_t>(height);
   info.distortion_model = "plumb_bob";
   info.D.assign(5, 0.0);
   info.K = {f * k, 0, cx * k, 0, f * k, cy * k, 0, 0, 1};
