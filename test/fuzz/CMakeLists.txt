@@ -80,7 +80,7 @@ set(ENGINE_SOURCES ${ROOT}/src/bridge/msg_conversions.cpp
   ${CORE}/memory/graph.cpp ${CORE}/memory/link.cpp ${CORE}/memory/long_term_store.cpp
   ${CORE}/memory/memory.cpp ${CORE}/memory/memory_config.cpp ${CORE}/memory/memory_graph.cpp
   ${CORE}/memory/memory_iteration.cpp ${CORE}/memory/policies.cpp
-  ${CORE}/optimization/exact_backend.cpp ${CORE}/optimization/global_guess.cpp
+  ${CORE}/optimization/exact_backend.cpp ${CORE}/optimization/global_guess.cpp ${CORE}/optimization/global_map.cpp
   ${CORE}/optimization/graph_optimizer.cpp ${CORE}/optimization/pose_graph.cpp
   ${CORE}/optimization/toro_backend.cpp
   ${CORE}/vision/bayes_filter.cpp ${CORE}/vision/features.cpp ${CORE}/vision/image.cpp
