@@ -95,7 +95,18 @@ class SimulatorTopics(unittest.TestCase):
         r = reset()
         self.assertEqual(r.status, 0)
         self.assertGreaterEqual(r.session, 1)
-        time.sleep(1.0)
+        # The next ground truth and odometry after the teleport and the reset (a busy machine may
+        # take seconds to deliver them).
+        def after_reset():
+            with self.lock:
+                if "ground_truth" not in self.msgs or "odom" not in self.msgs:
+                    return False
+                truth = self.msgs["ground_truth"][-1].pose.pose.position
+                odom = self.msgs["odom"][-1].pose.pose.position
+            return abs(truth.x - 10.0) <= 0.3 and abs(odom.x) <= 0.3
+        end = time.time() + 30.0
+        while time.time() < end and not after_reset():
+            time.sleep(0.1)
         truth = self.last("ground_truth").pose.pose.position
         self.assertAlmostEqual(truth.x, 10.0, delta=0.3)
         self.assertAlmostEqual(self.last("odom").pose.pose.position.x, 0.0, delta=0.3)

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <map>
 #include <random>
 #include <set>
+#include <thread>
 
 #include "splam_mm/core/vision/vocabulary.h"
 #include "vision_test_util.h"
@@ -347,7 +349,8 @@ TEST(Vocabulary, BackgroundAndSynchronousRebuildsQuantizeAlikeWithAnExactIndex) 
   std::mt19937 rng(11);
   std::map<WordId, std::vector<uint8_t>> seen;  // every word ever created, with its descriptor
   std::map<NodeId, std::vector<VisualWord>> in_ram, transferred;
-  for (NodeId node = 1; node <= 120; ++node) {
+  // One node: the same words in both vocabularies, a transfer every 3rd, a retrieval every 7th.
+  const auto step = [&](NodeId node) {
     std::vector<std::vector<uint8_t>> d;
     for (int i = 0; i < 8; ++i) d.push_back(randomDescriptor(&rng, 32));
     for (int i = 0; i < 6 && !seen.empty(); ++i) {
@@ -380,6 +383,18 @@ TEST(Vocabulary, BackgroundAndSynchronousRebuildsQuantizeAlikeWithAnExactIndex) 
       transferred.erase(back);
     }
     ASSERT_EQ(sync.wordCount(), background.wordCount()) << node;
+  };
+  for (NodeId node = 1; node <= 120; ++node) {
+    step(node);
+    if (::testing::Test::HasFailure()) return;
+  }
+  // Swaps happen when a background build is done: on a busy machine keep adding nodes (slowly)
+  // until several have taken over, so the comparison above covered them.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  for (NodeId node = 121; background.buildCount() < 3 && std::chrono::steady_clock::now() < give_up; ++node) {
+    step(node);
+    if (::testing::Test::HasFailure()) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_GE(background.buildCount(), 3);  // several background rebuilds took over
 }
