@@ -32,13 +32,20 @@ Status VocabularyConfig::validate() const {
   return Status::Ok();
 }
 
+namespace {
+std::string lowercase(const std::string& name) {
+  std::string n;
+  for (char c : name) n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return n;
+}
+}  // namespace
+
 const char* floatIndexTypeName(FloatIndexType type) {
   return type == FloatIndexType::kKdTrees ? "kdtrees" : "kmeans";
 }
 
 Status parseFloatIndexType(const std::string& name, FloatIndexType* type) {
-  std::string n;
-  for (char c : name) n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string n = lowercase(name);
   if (n == "kmeans")
     *type = FloatIndexType::kKMeans;
   else if (n == "kdtrees" || n == "kdtree")
@@ -56,8 +63,7 @@ const char* binaryIndexTypeName(BinaryIndexType type) {
 }
 
 Status parseBinaryIndexType(const std::string& name, BinaryIndexType* type) {
-  std::string n;
-  for (char c : name) n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string n = lowercase(name);
   if (n == "linear")
     *type = BinaryIndexType::kLinear;
   else if (n == "lsh")
