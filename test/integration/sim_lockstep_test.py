@@ -48,15 +48,16 @@ class SimLockstep(unittest.TestCase):
         self.assertGreaterEqual(len(infos), 2, "no SLAM iterations")
         span = infos[-1][0] - infos[0][0]
         self.assertGreaterEqual(span, WINDOW, "only %.1f s simulated in 150 s wall" % span)
-        # The ceiling, over windows of >= 2 s wall (the clock messages arrive in bursts).
+        # The ceiling, over windows of >= 5 s wall (the clock messages arrive in bursts, and a late
+        # delivery at a window's start shortens its wall time: over 2 s a 0.1 s delay read as x4.23).
         k, fastest = 0, 0.0
         for j in range(len(clock)):
-            while k + 1 < j and clock[j][0] - clock[k + 1][0] >= 2.0:
+            while k + 1 < j and clock[j][0] - clock[k + 1][0] >= 5.0:
                 k += 1
-            if clock[j][0] - clock[k][0] >= 2.0:
+            if clock[j][0] - clock[k][0] >= 5.0:
                 fastest = max(fastest, (clock[j][1] - clock[k][1]) / (clock[j][0] - clock[k][0]))
-        self.assertGreater(fastest, 0.0, "no 2 s window of /clock")
-        self.assertLessEqual(fastest, SPEED * 1.05, "sim clock at x%.2f over 2 s wall (ceiling x%g)" % (fastest, SPEED))
+        self.assertGreater(fastest, 0.0, "no 5 s window of /clock")
+        self.assertLessEqual(fastest, SPEED * 1.05, "sim clock at x%.2f over 5 s wall (ceiling x%g)" % (fastest, SPEED))
         self.assertEqual(max(d for _, d in infos), 0, "frames dropped in lockstep")
         stamps = [t for t, _ in infos]
         self.assertGreaterEqual(len(stamps), span / 1.25, "%d iterations over %.1f s simulated" % (len(stamps), span))
