@@ -9,7 +9,11 @@
        doc="simulator clock: real | scaled | lockstep (as fast as the SLAM keeps up, at most speed x real time: the Slam nodelet acknowledges on sim_ack)"/>
   <arg name="speed" default="1.0" doc="simulated seconds per wall second (clock_mode scaled; lockstep: the ceiling)"/>
   <arg name="seed" default="1" doc="simulator noise seed"/>
-  <arg name="database_path" default="/tmp/splam_sim_patrol.db" doc="LTM database (SQLite), deleted on start"/>
+  <arg name="database_path" default="/tmp/splam_sim_patrol.db" doc="LTM database (SQLite)"/>
+  <arg name="delete_database_on_start" default="true" doc="true: start with an empty memory; false: continue the database's map (a new session)"/>
+  <arg name="resume_time" default="0.0" doc="simulated seconds already run: the simulator's clock, door schedules and people continue from there"/>
+  <arg name="resume_session" default="0" doc="simulator sessions already begun (their people and exposure)"/>
+  <arg name="start_pose" default="" doc="the robot's start pose [x, y, theta] (world frame, m, m, rad); default empty: the world's start_pose"/>
   <arg name="subscribe_rgbd" default="true" doc="true: the Slam nodelet uses the RGB-D camera (loop closure); false: laser only"/>
   <arg name="obstacle_detection" default="true"
        doc="the depth camera's obstacles below the laser plane in the MetricPlanner's local costmap"/>
@@ -30,12 +34,15 @@
   <param name="simulator/camera/width" value="$(arg camera_width)"/>
   <param name="simulator/camera/height" value="$(arg camera_height)"/>
   <param name="simulator/camera/rate" value="$(arg camera_rate)"/>
+  <param name="simulator/resume_time" value="$(arg resume_time)"/>
+  <param name="simulator/resume_session" value="$(arg resume_session)"/>
+  <rosparam if="$(eval start_pose != '')" param="simulator/start_pose" subst_value="true">$(arg start_pose)</rosparam>
   <!-- lockstep: a SLAM silent for 10 s wall (crashed, or shut down) does not freeze the clock -->
   <param if="$(eval clock_mode == 'lockstep')" name="simulator/lockstep_timeout" value="10.0"/>
   <include file="$(find splam_mm)/launch/include/splam_mm_nodelets.launch">
     <arg name="manager" value="sim_manager"/>
     <arg name="database_path" value="$(arg database_path)"/>
-    <arg name="delete_database_on_start" value="true"/>
+    <arg name="delete_database_on_start" value="$(arg delete_database_on_start)"/>
     <arg name="subscribe_rgbd" value="$(arg subscribe_rgbd)"/>
     <arg name="obstacle_detection" value="$(arg obstacle_detection)"/>
     <arg name="waypoints" value="$(arg waypoints)"/>

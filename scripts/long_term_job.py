@@ -1,11 +1,12 @@
-"""scripts/long_term's run: the ROS job, the recorder of every figure, the session loop.
-Files in OUT are written as the run goes (an interrupted run keeps its figures)."""
-import bisect
-import csv
+"""scripts/long_term's run: the session loop, one launch of the ROS job per session (the robot is
+shut down at a session's end, as the paper's was), a snapshot of the database after each finished
+session (what --resume continues from). Files in OUT are written as the run goes (an interrupted
+run keeps its figures)."""
 import json
 import math
 import os
 import random
+import shutil
 import signal
 import socket
 import subprocess
@@ -14,173 +15,13 @@ import time
 
 from splam_workspace import free_port  # (scripts/splam_workspace.py)
 from long_term_report import horn_ate  # (scripts/long_term_report.py)
+from long_term_record import CsvLog, Recorder, SAMPLE_FIELDS  # (scripts/long_term_record.py)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, ".."))
 WORLD = os.path.join(ROOT, "config", "worlds", "office_long_term.yaml")
 SESSION_DOORS = ["S0", "S3", "N0", "N3", "S4", "N4"]  # off the patrol; redrawn for each session
 OBSTACLE_PERIOD = 0.2  # s: ObstacleDetection at 5 Hz (move_base's obstacle layers run at 5-10 Hz), not 15
-ITER_FIELDS = ["wall", "sim", "session", "node_id", "time_total", "stm", "wm", "ltm", "local_map", "transferred",
-               "retrieved", "loop_closure_id", "highest_hypothesis", "highest_value", "loop_rejection",
-               "proximity_links", "frames_dropped"]
-SAMPLE_FIELDS = ["wall", "sim", "session", "rss_mib", "db_bytes", "wal_bytes", "wm", "ltm"]
-GOAL_FIELDS = ["wall", "sim", "session", "goal_seq", "label", "state", "reason", "true_distance", "planning_time",
-               "map_time", "global_map_size"]
-
-
-class CsvLog:
-    def __init__(self, path, fields):
-        self.f = open(path, "w", newline="")
-        self.w = csv.DictWriter(self.f, fieldnames=fields)
-        self.w.writeheader()
-        self.n = 0
-
-    def row(self, **kv):
-        self.w.writerow(kv)
-        self.n += 1
-        if self.n % 20 == 0:
-            self.f.flush()
-
-    def close(self):
-        self.f.close()
-
-
-class Recorder:
-    """Every subscription of the run; figures under self.lock."""
-
-    def __init__(self, rospy, m, out, wall0):
-        self.rospy, self.m, self.out, self.wall0 = rospy, m, out, wall0
-        self.lock = threading.Lock()
-        self.session = 1
-        self.truth_t, self.truth_xy = [], []  # 5 Hz
-        self.pose, self.yaw, self.sim = None, 0.0, 0.0
-        self.n_truth, self.distance, self.last_xy = 0, 0.0, None
-        self.node_stamp, self.node_session = {}, {}
-        self.closures = []  # (node, match)
-        self.last_info = None
-        self.patrol = None
-        self.accepted = {}
-        self.coll_total, self.coll_people, self.people_seen = 0, 0, 0
-        self.iters = CsvLog(os.path.join(out, "iterations.csv"), ITER_FIELDS)
-        self.goals = CsvLog(os.path.join(out, "goals.csv"), GOAL_FIELDS)
-        self.colls = CsvLog(os.path.join(out, "collisions.csv"), ["wall", "sim", "session", "kind", "x", "y"])
-        self.truth_log = CsvLog(os.path.join(out, "truth.csv"), ["sim", "session", "x", "y", "yaw"])
-        self.wps = {}
-        S = rospy.Subscriber
-        S("ground_truth", m["Odometry"], self.on_truth, queue_size=500)
-        S("info", m["Info"], self.on_info, queue_size=200)
-        S("status", m["PlannerStatus"], self.on_status, queue_size=200)
-        S("patrol_status", m["PatrolStatus"], self.on_patrol, queue_size=50)
-        S("collisions", m["UInt32"], self.on_collisions, queue_size=10)
-        S("collisions_people", m["UInt32"], self.on_people, queue_size=10)
-
-    def wall(self):
-        return time.time() - self.wall0
-
-    def on_truth(self, msg):
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        t = msg.header.stamp.to_sec()
-        with self.lock:
-            if self.last_xy is not None:
-                d = math.hypot(p.x - self.last_xy[0], p.y - self.last_xy[1])
-                if d < 1.0:  # a teleport is not travel
-                    self.distance += d
-            self.last_xy = (p.x, p.y)
-            self.pose, self.sim = (p.x, p.y), t
-            self.yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-            self.n_truth += 1
-            if self.n_truth % 10 == 1:
-                self.truth_t.append(t)
-                self.truth_xy.append((p.x, p.y))
-                self.truth_log.row(sim="%.2f" % t, session=self.session, x="%.3f" % p.x, y="%.3f" % p.y,
-                                   yaw="%.3f" % self.yaw)
-
-    def truth_at(self, t):
-        with self.lock:
-            i = bisect.bisect_left(self.truth_t, t)
-            if i <= 0 or i >= len(self.truth_t):
-                return self.truth_xy[min(max(i, 0), len(self.truth_xy) - 1)] if self.truth_xy else (0.0, 0.0)
-            t0, t1 = self.truth_t[i - 1], self.truth_t[i]
-            a, b = self.truth_xy[i - 1], self.truth_xy[i]
-        f = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
-        if math.hypot(b[0] - a[0], b[1] - a[1]) > 1.0:  # across a teleport: the nearer sample
-            return a if f < 0.5 else b
-        return (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
-
-    def on_info(self, m):
-        t = m.header.stamp.to_sec()
-        with self.lock:
-            s = self.session
-            self.node_stamp[m.node_id] = t
-            self.node_session[m.node_id] = s
-            if m.loop_closure_id > 0:
-                self.closures.append((m.node_id, m.loop_closure_id))
-            self.last_info = m
-            self.iters.row(wall="%.2f" % self.wall(), sim="%.2f" % t, session=s, node_id=m.node_id,
-                           time_total="%.4f" % m.time_total, stm=m.stm_size, wm=m.wm_size, ltm=m.ltm_size,
-                           local_map=m.local_map_size, transferred=m.transferred, retrieved=m.retrieved,
-                           loop_closure_id=m.loop_closure_id, highest_hypothesis=m.highest_hypothesis,
-                           highest_value="%.4f" % m.highest_value, loop_rejection=m.loop_rejection,
-                           proximity_links=m.proximity_links,
-                           frames_dropped=getattr(m, "frames_dropped", -1))
-
-    def on_status(self, s):
-        P = self.m["PlannerStatus"]
-        t = s.header.stamp.to_sec()
-        if s.state == P.ACCEPTED:
-            with self.lock:
-                self.accepted[s.goal_seq] = s
-            return
-        if s.state not in (P.REACHED, P.FAILED, P.CANCELED):
-            return
-        with self.lock:
-            acc = self.accepted.pop(s.goal_seq, None)
-            sess = self.session
-        if acc is None:
-            return  # an end already recorded, or a goal from before the recorder
-        dist = float("nan")
-        if s.goal_label in self.wps:
-            x, y = self.truth_at(t)
-            dist = math.hypot(x - self.wps[s.goal_label][0], y - self.wps[s.goal_label][1])
-        name = {P.REACHED: "REACHED", P.FAILED: "FAILED", P.CANCELED: "CANCELED"}[s.state]
-        self.goals.row(wall="%.2f" % self.wall(), sim="%.2f" % t, session=sess, goal_seq=s.goal_seq,
-                       label=s.goal_label, state=name, reason=s.reason, true_distance="%.3f" % dist,
-                       planning_time="%.6f" % acc.planning_time, map_time="%.6f" % acc.map_time,
-                       global_map_size=acc.global_map_size)
-
-    def on_patrol(self, m):
-        with self.lock:
-            self.patrol = m
-
-    def _collision(self, kind, sim, pose, sess):
-        x, y = pose or (float("nan"), float("nan"))
-        self.colls.row(wall="%.2f" % self.wall(), sim="%.2f" % sim, session=sess, kind=kind, x="%.2f" % x, y="%.2f" % y)
-        self.colls.f.flush()
-
-    def on_collisions(self, m):
-        with self.lock:
-            new = m.data - self.coll_total
-            self.coll_total = m.data
-            where = (self.sim, self.pose, self.session)  # now, not when classified
-        for _ in range(max(0, new)):
-            threading.Timer(0.5, self._classify, args=where).start()  # collisions_people may come just after
-
-    def on_people(self, m):
-        with self.lock:
-            self.coll_people = m.data
-
-    def _classify(self, sim, pose, sess):
-        with self.lock:
-            kind = "person" if self.coll_people > self.people_seen else "static"
-            if kind == "person":
-                self.people_seen += 1
-        self._collision(kind, sim, pose, sess)
-
-    def counts(self):
-        with self.lock:
-            return self.coll_total, self.coll_people
-
-
 def wait_for(cond, timeout, what):
     end = time.time() + timeout
     while time.time() < end:
@@ -191,20 +32,18 @@ def wait_for(cond, timeout, what):
 
 
 class Job:
-    """The session loop on a running sim_patrol.launch."""
+    """The session loop: launcher(k, args) starts sim_patrol.launch for session k with extra
+    roslaunch args and returns its process."""
 
-    def __init__(self, a, out, rospy, m, rec, charger, wps, route):
+    def __init__(self, a, out, rospy, m, rec, charger, wps, route, launcher):
         self.a, self.out, self.rospy, self.m, self.rec = a, out, rospy, m, rec
-        self.charger, self.wps, self.route = charger, wps, route
-        self.rng = random.Random(a.seed)
+        self.charger, self.wps, self.route, self.launcher = charger, wps, route, launcher
+        self.launch = None
         P = rospy.ServiceProxy
         self.label = P("label_waypoint", m["LabelWaypoint"])
         self.setw = P("set_waypoints", m["SetWaypoints"])
         self.cancel = P("cancel_goal", m["CancelGoal"])
-        self.paused = P("set_paused", m["SetPaused"])
-        self.teleport = P("teleport", m["SimTeleport"])
         self.door = P("set_door", m["SimSetDoor"])
-        self.new_session = P("new_session", m["NewSession"])
         self.get_map = P("get_map", m["GetMap"])
         self.cmd = rospy.Publisher("cmd_vel", m["Twist"], queue_size=1)
         self.front = float("inf")  # m, nearest laser return within 25 deg of straight ahead
@@ -279,34 +118,58 @@ class Job:
             self.cmd.publish(self.m["Twist"]())
             time.sleep(0.05)
 
-    def carry_to_charger(self, k):
-        """End of a session: pause the SLAM, carry the robot to the charger (a seeded placement
-        within 0.15 m / 0.1 rad), reset odometry (the simulator's next session: its population and
-        exposure), redraw the session doors, start the Slam's new session, resume."""
-        self.stop_patrol()
-        time.sleep(1.0)
-        if self.paused(True).status != 0:
-            raise RuntimeError("set_paused failed")
-        time.sleep(1.0)
-        x, y, th = self.charger
-        pose = self.m["Pose2D"](x + self.rng.uniform(-0.15, 0.15), y + self.rng.uniform(-0.15, 0.15),
-                                math.radians(th) + self.rng.uniform(-0.1, 0.1))
-        res = self.teleport(pose, True)
-        if res.status != 0:
-            raise RuntimeError("teleport: " + res.message)
+    def start_session(self, k):
+        """Starts the ROS job of session k: session 1 on an empty database, driving the route
+        `patrol`; session k > 1 on the database as session k - 1 left it, the robot carried to the
+        charger (a seeded placement within 0.15 m / 0.1 rad; odometry from 0), the simulator's clock
+        going on and its session k - 1 begun (that population and exposure), some doors changed
+        (seeded); the Slam nodelet starts a new session as it opens the database. Returns the note."""
         r = self.rec
-        wait_for(lambda: r.pose and math.hypot(r.pose[0] - pose.x, r.pose[1] - pose.y) < 0.3, 30, "the charger")
-        doors = []
-        for d in SESSION_DOORS:
-            o = self.rng.random() < 0.5
-            self.door(d, o)
-            doors.append("%s %s" % (d, "open" if o else "closed"))
+        rng = random.Random(self.a.seed * 1000 + k)  # per session: a resumed run draws the same
+        args = ["route:=patrol", "delete_database_on_start:=true"]
+        if k > 1:
+            x, y, th = self.charger
+            pose = (x + rng.uniform(-0.15, 0.15), y + rng.uniform(-0.15, 0.15), math.radians(th) + rng.uniform(-0.1, 0.1))
+            with r.lock:
+                resume = r.sim  # the stamp is 1 s + the simulator's clock: one simulated second later
+            args = ["delete_database_on_start:=false", "resume_time:=%.3f" % resume, "resume_session:=%d" % (k - 1),
+                    "start_pose:=[%.4f, %.4f, %.4f]" % pose]
+        r.new_launch()
         with r.lock:
             r.session = k
-        res = self.new_session()
-        if self.paused(False).status != 0:
-            raise RuntimeError("set_paused failed")
-        return "map %d; doors: %s" % (res.map_id, ", ".join(doors))
+        t0 = time.time()
+        self.launch = self.launcher(k, args)
+        self.rospy.wait_for_service("label_waypoint", timeout=900)  # the Slam opened the database
+        self.rospy.wait_for_service("set_door", timeout=60)
+        wait_for(lambda: r.pose is not None, 120, "the ground truth of the new launch")
+        if k == 1:
+            return "mapped the loop, wp1..wp4 labeled"
+        doors = []
+        for d in SESSION_DOORS:
+            o = rng.random() < 0.5
+            self.door(d, o)
+            doors.append("%s %s" % (d, "open" if o else "closed"))
+        return "restarted in %.0f s; doors: %s" % (time.time() - t0, ", ".join(doors))
+
+    def end_session(self, k):
+        """Shuts the ROS job down (the Slam nodelet closes the database), then snapshots the
+        database for --resume (resume.json is written last: it names a complete snapshot)."""
+        self.stop_patrol()
+        stop_process(self.launch, 180)
+        self.launch = None
+        db = os.path.join(self.out, "long_term.db")
+        snap = os.path.join(self.out, "session_end.db")
+        for suffix in ("", "-wal"):
+            if os.path.exists(snap + suffix):
+                os.remove(snap + suffix)
+            if os.path.exists(db + suffix):
+                shutil.copyfile(db + suffix, snap + suffix)
+        with self.rec.lock:
+            state = dict(session=k, sim=self.rec.sim, wall=self.rec.wall())
+        tmp = os.path.join(self.out, "resume.json.tmp")
+        with open(tmp, "w") as f:
+            json.dump(state, f, indent=1)
+        os.replace(tmp, os.path.join(self.out, "resume.json"))
 
     def relocalize(self, k, until_sim):
         """Drives the patrol's loop (the world's route `patrol`, from the charger: main corridor,
@@ -421,25 +284,23 @@ class Job:
         print("[long_term] session %d done: %s" % (k, json.dumps(row)), flush=True)
         return row
 
-    def run_sessions(self):
+    def run_sessions(self, first=1):
         a, r = self.a, self.rec
-        for k in range(1, a.sessions + 1):
+        for k in range(first, a.sessions + 1):
             t0_wall = self.session_wall0 = time.time()
-            reloc, note = None, ""
+            reloc = None
+            note = self.start_session(k)
             with r.lock:  # the session's distance and collisions: from here (the drive included)
                 dist0, coll0 = r.distance, (r.coll_total, r.coll_people)
+                r.patrol = None  # the progress line counts this session's patrol only
             if k == 1:
                 self.map_and_label()
                 with open(os.path.join(self.out, "labeled.json"), "w") as f:
                     json.dump(self.labeled, f, indent=1)
                 with r.lock:
                     t0_sim = r.node_stamp[min(r.node_stamp)]
-                note = "mapped the loop, wp1..wp4 labeled"
             else:
-                note = self.carry_to_charger(k)
                 t0_sim = self.sim()
-                with r.lock:
-                    r.patrol = None  # the progress line counts this session's patrol only
                 reloc = self.relocalize(k, t0_sim + a.session_min * 60.0)
                 if reloc is None:
                     note += "; NOT re-localized (drove the loop the whole session)"
@@ -451,11 +312,27 @@ class Job:
             with r.lock:
                 for log in (r.iters, r.goals, r.colls, r.truth_log):
                     log.f.flush()
+            self.end_session(k)
             self.on_session()  # report.md and the plots so far
 
 
-def sampler(rec, out, db, stop):
-    log = CsvLog(os.path.join(out, "samples.csv"), SAMPLE_FIELDS)
+def stop_process(p, timeout):
+    """SIGINT to p's process group (roslaunch shuts its nodes down), SIGKILL after timeout s."""
+    if p is None or p.poll() is not None:
+        return
+    try:
+        os.killpg(p.pid, signal.SIGINT)
+        p.wait(timeout=timeout)
+    except Exception:  # noqa: BLE001
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait(timeout=30)
+        except Exception:  # noqa: BLE001
+            pass
+
+
+def sampler(rec, out, db, stop, append):
+    log = CsvLog(os.path.join(out, "samples.csv"), SAMPLE_FIELDS, append=append)
     while not stop.is_set():
         with rec.lock:
             info, sim, sess = rec.last_info, rec.sim, rec.session
@@ -535,13 +412,15 @@ def start_core(out):
     return core, log, env
 
 
-def start_launch(a, db, slam_yaml, log, env):
+def start_launch(a, db, slam_yaml, log, env, extra):
+    log.write("\n[long_term] roslaunch %s\n" % " ".join(extra))
+    log.flush()
     return subprocess.Popen(
-        ["roslaunch", "splam_mm", "sim_patrol.launch", "world:=" + WORLD, "route:=patrol", "clock_mode:=lockstep",
+        ["roslaunch", "splam_mm", "sim_patrol.launch", "world:=" + WORLD, "clock_mode:=lockstep",
          "speed:=%g" % a.speed, "seed:=%d" % a.seed, "database_path:=" + db, "slam_config:=" + slam_yaml,
          "obstacle_period:=%g" % OBSTACLE_PERIOD,
          "camera_width:=%d" % a.camera_width, "camera_height:=%d" % a.camera_height,
-         "camera_rate:=%g" % a.camera_rate],
+         "camera_rate:=%g" % a.camera_rate] + extra,
         stdout=log, stderr=log, env=env, start_new_session=True)
 
 
@@ -554,52 +433,86 @@ def _has_param(master, name):
 
 
 def messages():
-    from geometry_msgs.msg import Pose2D, Twist
+    from geometry_msgs.msg import Twist
     from sensor_msgs.msg import LaserScan
     from nav_msgs.msg import Odometry
     from std_msgs.msg import UInt32
     from splam_mm.msg import Info, PatrolStatus, PlannerStatus, Waypoint
-    from splam_mm.srv import (CancelGoal, GetMap, LabelWaypoint, NewSession, SetPaused, SetWaypoints, SimSetDoor,
-                              SimTeleport)
+    from splam_mm.srv import CancelGoal, GetMap, LabelWaypoint, SetWaypoints, SimSetDoor
     return dict(Odometry=Odometry, UInt32=UInt32, Info=Info, PatrolStatus=PatrolStatus, PlannerStatus=PlannerStatus,
                 Waypoint=Waypoint, LabelWaypoint=LabelWaypoint, SetWaypoints=SetWaypoints, GetMap=GetMap,
-                NewSession=NewSession, SimTeleport=SimTeleport, SimSetDoor=SimSetDoor, CancelGoal=CancelGoal,
-                Pose2D=Pose2D, Twist=Twist, SetPaused=SetPaused, LaserScan=LaserScan)
+                SimSetDoor=SimSetDoor, CancelGoal=CancelGoal, Twist=Twist, LaserScan=LaserScan)
 
 
-def run(a, out, lt):
-    wall0 = time.time()
+def resume_state(out):
+    """What --resume continues from: the last finished session (resume.json), whose database
+    snapshot is put back in place; None when out holds no finished session."""
+    try:
+        with open(os.path.join(out, "resume.json")) as f:
+            state = json.load(f)
+    except (OSError, ValueError):
+        return None
+    db, snap = os.path.join(out, "long_term.db"), os.path.join(out, "session_end.db")
+    if not os.path.exists(snap):
+        return None
+    for suffix in ("", "-wal", "-shm"):
+        if os.path.exists(db + suffix):
+            os.remove(db + suffix)
+        if suffix != "-shm" and os.path.exists(snap + suffix):
+            shutil.copyfile(snap + suffix, db + suffix)
+    return state
+
+
+def _load_json(path, default):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return default
+
+
+def run(a, out, lt, state=None):
+    """Sessions 1..a.sessions, or (state: resume_state's) the ones after state["session"]."""
+    done = state["session"] if state else 0
+    wall0 = time.time() - (state["wall"] if state else 0.0)
     db = os.path.join(out, "long_term.db")
     slam_yaml = os.path.join(out, "slam.yaml")
-    write_slam_config(a, slam_yaml)
     wps, charger, route = world_routes(WORLD)
-    meta = dict(args=vars(a), world=os.path.relpath(WORLD, ROOT), waypoints=wps, charger=charger,
-                session_doors=SESSION_DOORS, start=machine())
+    if state:
+        meta = _load_json(os.path.join(out, "run.json"), {})
+        meta.setdefault("resumed", []).append(dict(after_session=done, **machine()))
+    else:
+        write_slam_config(a, slam_yaml)
+        meta = dict(args=vars(a), world=os.path.relpath(WORLD, ROOT), waypoints=wps, charger=charger,
+                    session_doors=SESSION_DOORS, start=machine())
     with open(os.path.join(out, "run.json"), "w") as f:
         json.dump(meta, f, indent=1)
     print("[long_term] %d sessions of %g simulated min, T = %g s, graph reduction %s, clock lockstep <= x%g; "
-          "writing %s" % (a.sessions, a.session_min, a.time_limit, "on" if a.graph_reduction else "off", a.speed, out),
-          flush=True)
+          "writing %s%s" % (a.sessions, a.session_min, a.time_limit, "on" if a.graph_reduction else "off", a.speed, out,
+                            "; resuming after session %d" % done if done else ""), flush=True)
     def on_term(signum, frame):
         raise SystemExit("signal %d" % signum)  # the finally below stops the ROS processes
     signal.signal(signal.SIGTERM, on_term)
     core, log, env = start_core(out)
-    procs = [core]
     stop = threading.Event()
-    rc = 1
+    rc, job = 1, None
     try:
         import rospy
         rospy.init_node("long_term", disable_signals=True)
         m = messages()
-        rec = Recorder(rospy, m, out, wall0)
+        rec = Recorder(rospy, m, out, wall0, resumed=done)
         rec.wps = wps
-        procs.insert(0, start_launch(a, db, slam_yaml, log, env))
-        threading.Thread(target=sampler, args=(rec, out, db, stop), daemon=True).start()
-        rospy.wait_for_service("label_waypoint", timeout=180)
-        job = Job(a, out, rospy, m, rec, charger, wps, route)
+        threading.Thread(target=sampler, args=(rec, out, db, stop, bool(done)), daemon=True).start()
+        job = Job(a, out, rospy, m, rec, charger, wps, route,
+                  lambda k, extra: start_launch(a, db, slam_yaml, log, env, extra))
         job.on_session = lambda: lt.finish(out, quiet=True)
+        if done:
+            job.rows = [r for r in _load_json(os.path.join(out, "sessions.json"), []) if r["session"] <= done]
+            job.labeled.update(_load_json(os.path.join(out, "labeled.json"), {}))
+            for name, v in job.labeled.items():  # REACHED distances are to where the nodes truly are
+                wps[name] = (v["x"], v["y"])
         meta["labeled"] = job.labeled  # filled as session 1 labels them
-        job.run_sessions()
+        job.run_sessions(first=done + 1)
         rc = 0
     except (Exception, SystemExit, KeyboardInterrupt) as ex:  # noqa: BLE001
         print("[long_term] stopped: %s" % ex, flush=True)
@@ -609,17 +522,11 @@ def run(a, out, lt):
         meta["wall_min"] = (time.time() - wall0) / 60.0
         with open(os.path.join(out, "run.json"), "w") as f:
             json.dump(meta, f, indent=1)
-        for p in procs:
-            try:
-                os.killpg(p.pid, signal.SIGINT)
-                p.wait(timeout=60)
-            except Exception:  # noqa: BLE001
-                os.killpg(p.pid, signal.SIGKILL)
+        stop_process(job.launch if job else None, 60)
+        stop_process(core, 60)
         try:
-            rec.iters.close()
-            rec.goals.close()
-            rec.colls.close()
-            rec.truth_log.close()
+            for log_ in (rec.iters, rec.goals, rec.colls, rec.truth_log):
+                log_.close()
         except Exception:  # noqa: BLE001
             pass
         lt.finish(out, final=True)

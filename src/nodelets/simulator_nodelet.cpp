@@ -29,6 +29,7 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -139,6 +140,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
       lockstep_ = false;
       speed_ = 1.0;
     }
+    if (!resume(pnh)) return false;
     const std::string route = pnh.param<std::string>("route", "");
     if (!route.empty()) {
       sim::RouteConfig rc;
@@ -153,6 +155,29 @@ class SimulatorNodelet : public nodelet::Nodelet {
     }
     NODELET_INFO("Simulator: world '%s', clock %s x%.1f%s", world.name.c_str(), mode.c_str(), speed_,
                  sim_time_ ? ", publishing /clock" : "");
+    return true;
+  }
+
+  /** ~resume_time (s of simulated time already run), ~resume_session (sessions already begun) and
+   *  ~start_pose ([x, y, theta] in the world frame, default the world's start_pose): a run that
+   *  continues after a shutdown (scripts/long_term restarts the job for each session). */
+  bool resume(ros::NodeHandle& pnh) {
+    const double t = pnh.param("resume_time", 0.0);
+    const int session = pnh.param("resume_session", 0);
+    std::vector<double> pose;
+    pnh.param("start_pose", pose, std::vector<double>());
+    if (t == 0.0 && session == 0 && pose.empty()) return true;
+    if (!pose.empty() && pose.size() != 3) {
+      NODELET_ERROR("Simulator: ~start_pose must be [x, y, theta] (m, m, rad), got %zu values", pose.size());
+      return false;
+    }
+    const core::Pose2D p = pose.empty() ? sim_.world().start_pose : core::Pose2D(pose[0], pose[1], pose[2]);
+    const core::Status s = sim_.resume(t, session, p);
+    if (!s.ok()) {
+      NODELET_ERROR("Simulator: ~resume_time %g / ~resume_session %d / ~start_pose: %s", t, session, s.message().c_str());
+      return false;
+    }
+    NODELET_INFO("Simulator: resumed at t = %.2f s, session %d, pose (%.2f, %.2f, %.2f)", t, session, p.x, p.y, p.theta);
     return true;
   }
 

@@ -1,6 +1,8 @@
 #include "splam_mm/core/planning/ground_segmentation.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
@@ -35,23 +37,30 @@ Status GroundSegmentationConfig::validate() const {
 
 namespace {
 
-/** The organized grid of base-frame points of one depth image (NaN where the depth is invalid). */
+/** The organized grid of base-frame points of one depth image, each pixel's point computed once
+ *  (a normal window visits a pixel about (2 normal_step + 1)^2 / decimation^2 times). */
 class DepthGrid {
  public:
   DepthGrid(const DepthImage& depth, const CameraModel& camera, const GroundSegmentationConfig& config)
-      : depth_(depth), camera_(camera), config_(config) {}
+      : depth_(depth), config_(config), points_(static_cast<size_t>(depth.width) * depth.height) {
+    for (int v = 0; v < depth.height; ++v) {
+      for (int u = 0; u < depth.width; ++u) {
+        if (!valid(u, v)) continue;
+        const double d = at(u, v);
+        const Eigen::Vector3d optical((u - camera.cx) * d / camera.fx, (v - camera.cy) * d / camera.fy, d);
+        points_[index(u, v)] = (camera.local_transform * optical).cast<float>();
+      }
+    }
+  }
 
   bool valid(int u, int v) const {
     if (u < 0 || v < 0 || u >= depth_.width || v >= depth_.height) return false;
     const float d = at(u, v);
     return d > 0.0f && d <= config_.max_depth;
   }
-  float at(int u, int v) const { return depth_.meters[static_cast<size_t>(v) * depth_.width + u]; }
-  Eigen::Vector3f point(int u, int v) const {
-    const double d = at(u, v);
-    const Eigen::Vector3d optical((u - camera_.cx) * d / camera_.fx, (v - camera_.cy) * d / camera_.fy, d);
-    return (camera_.local_transform * optical).cast<float>();
-  }
+  float at(int u, int v) const { return depth_.meters[index(u, v)]; }
+  /** The base-frame point of a valid pixel. */
+  const Eigen::Vector3f& point(int u, int v) const { return points_[index(u, v)]; }
   /** Unit normal of the pixels within normal_step of (u, v) on the same surface (no depth edge
    *  between them and the centre): the smallest-eigenvalue direction of their covariance (a
    *  least-squares plane); false with fewer than min_neighbors of them. */
@@ -60,9 +69,11 @@ class DepthGrid {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
     int count = 0;
-    for (int nv = v - s; nv <= v + s; ++nv) {
-      for (int nu = u - s; nu <= u + s; ++nu) {
-        if (!continuous(u, v, nu, nv)) continue;
+    const float centre = at(u, v);
+    const double jump = config_.max_depth_jump * centre;
+    for (int nv = std::max(0, v - s); nv <= std::min(depth_.height - 1, v + s); ++nv) {
+      for (int nu = std::max(0, u - s); nu <= std::min(depth_.width - 1, u + s); ++nu) {
+        if (!valid(nu, nv) || !(std::fabs(at(nu, nv) - centre) <= jump)) continue;  // across an edge
         const Eigen::Vector3d q = point(nu, nv).cast<double>();
         sum += q;
         outer += q * q.transpose();
@@ -79,12 +90,10 @@ class DepthGrid {
   }
 
  private:
-  bool continuous(int u, int v, int nu, int nv) const {
-    return valid(nu, nv) && std::fabs(at(nu, nv) - at(u, v)) <= config_.max_depth_jump * at(u, v);
-  }
+  size_t index(int u, int v) const { return static_cast<size_t>(v) * depth_.width + u; }
   const DepthImage& depth_;
-  const CameraModel& camera_;
   const GroundSegmentationConfig& config_;
+  std::vector<Eigen::Vector3f> points_;  // valid pixels only; base frame (m)
 };
 
 /** Ground if low and (vertical normal or no reliable normal); else an obstacle unless below min_obstacle_height. */

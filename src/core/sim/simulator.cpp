@@ -108,6 +108,34 @@ void Simulator::resetOdometry() {
   updateScene();  // the new session's people
 }
 
+Status Simulator::resume(double time, int session, const Pose2D& pose) {
+  if (!(time >= 0.0 && time < 1e9) || session < 0 || session > 100000) {
+    return Status(StatusCode::kInvalidArgument, "resume: time must be in [0, 1e9) s and session in [0, 100000]");
+  }
+  const uint64_t tick = tick_;
+  const int begun = session_;
+  const double exposure = exposure_;
+  const std::mt19937 rng = session_rng_;
+  tick_ = static_cast<uint64_t>(std::llround(time * config_.physics_rate));
+  while (session_ < session) {  // the exposure sequence of a run that never stopped
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    exposure_ = config_.exposure * (1.0 + config_.exposure_variation * u(session_rng_));
+    ++session_;
+  }
+  updateScene();  // the people and doors at that time: teleport checks the footprint against them
+  const Status s = teleport(pose);
+  if (!s.ok()) {  // refused: as before the call
+    tick_ = tick;
+    session_ = begun;
+    exposure_ = exposure;
+    session_rng_ = rng;
+    updateScene();
+    return s;
+  }
+  odometry_->reset();
+  return Status::Ok();
+}
+
 Status Simulator::setDoor(const std::string& name, bool open) {
   const int i = world_.findDoor(name);
   if (i < 0) return Status(StatusCode::kNotFound, "no door named '" + name + "'");

@@ -140,6 +140,51 @@ TEST(PersonSessions, OnlyThePeopleOfTheSessionAreInTheScene) {
   }
 }
 
+TEST(PersonSessions, ResumeContinuesAsARunThatNeverStopped) {
+  // Run A never stops: 3 s with two new sessions on the way (session 2: A and C). Run B is a fresh
+  // simulator resumed at t = 3 s, session 2. At t = 3 A (phase 2: at (1.5, 0) walking north at
+  // t = 0) has reached (1.5, 2) at t = 2 and walked 1 m back: (1.5, 1). From the origin the ray
+  // through its centre meets it at |(1.5, 1)| - r = sqrt(3.25) - 0.25; due east is clear to the
+  // wall (3 m); due west is clear (B, of session 1 only, is gone): 5 m.
+  Simulator a, b;
+  initOrDie(&a, populationWorld(), exactConfig());
+  initOrDie(&b, populationWorld(), exactConfig());
+  for (int k = 0; k < 100; ++k) a.step();
+  a.resetOdometry();
+  for (int k = 0; k < 100; ++k) a.step();
+  a.resetOdometry();
+  for (int k = 0; k < 100; ++k) a.step();
+  ASSERT_NEAR(a.time(), 3.0, 1e-12);
+  // Refused (inside the wall at x = 3): nothing changes.
+  EXPECT_FALSE(b.resume(3.0, 2, Pose2D(3.0, 0.0, 0.0)).ok());
+  EXPECT_EQ(b.session(), 0);
+  EXPECT_EQ(b.tick(), 0u);
+  EXPECT_EQ(b.exposure(), 1.0);
+  EXPECT_FALSE(b.resume(-1.0, 2, Pose2D()).ok());
+  EXPECT_FALSE(b.resume(3.0, -1, Pose2D()).ok());
+  ASSERT_TRUE(b.resume(3.0, 2, a.groundTruth()).ok());
+  EXPECT_EQ(b.session(), 2);
+  EXPECT_EQ(b.tick(), 300u);
+  EXPECT_EQ(b.exposure(), a.exposure());  // the same exposure sequence
+  EXPECT_NE(b.exposure(), 1.0);
+  EXPECT_EQ(b.odometry().x, 0.0);
+  const double h = 0.4, r = 0.25;
+  const Eigen::Vector2d o(0, 0), to_a = Eigen::Vector2d(1.5, 1.0).normalized();
+  for (const Simulator* sim : {&a, &b}) {
+    EXPECT_NEAR(sim->scene().rangeAtHeight(o, to_a, h, 20.0), std::sqrt(3.25) - r, 1e-9);
+    EXPECT_NEAR(sim->scene().rangeAtHeight(o, Eigen::Vector2d(1, 0), h, 20.0), 3.0, 1e-9);
+    EXPECT_NEAR(sim->scene().rangeAtHeight(o, Eigen::Vector2d(-1, 0), h, 20.0), 5.0, 1e-9);
+  }
+  // And they go on alike: one more second, a new session (3: C alone).
+  for (Simulator* sim : {&a, &b}) {
+    for (int k = 0; k < 100; ++k) sim->step();
+    sim->resetOdometry();
+  }
+  EXPECT_EQ(b.session(), 3);
+  EXPECT_EQ(b.exposure(), a.exposure());
+  EXPECT_NEAR(b.scene().rangeAtHeight(o, Eigen::Vector2d(1, 0), h, 20.0), 3.0, 1e-9);
+}
+
 TEST(PersonCollisions, PersonAndWallCountedApart) {
   // A stands at (1.5, 0) from t = 6 s (walks to (1.5, 3) and back, then waits 3600 s) and exists
   // in session 0 only; the wall at x = 3. The robot waits 6 s, then drives east.

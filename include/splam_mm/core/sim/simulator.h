@@ -62,6 +62,11 @@ class Simulator {
   /** New session: odometry restarts at the identity at the current pose; the exposure changes;
    *  the scene at once holds the people of the new session (Person::sessions). */
   void resetOdometry();
+  /** Continues an earlier run, as a robot restarted after a shutdown: the clock at `time` s (door
+   *  schedules and people where they are then), `session` sessions begun (the exposures drawn as
+   *  that many resetOdometry() calls would have: the same sequence), odometry at the identity at
+   *  `pose` (world frame; refused like teleport). Call right after init. */
+  Status resume(double time, int session, const Pose2D& pose);
   /** Opens or closes a door until its schedule next changes its state. */
   Status setDoor(const std::string& name, bool open);
   bool doorOpen(size_t index) const;
