@@ -140,10 +140,10 @@ class Job:
         t0 = time.time()
         self.launch = self.launcher(k, args)
         self.rospy.wait_for_service("label_waypoint", timeout=900)  # the Slam opened the database
+        if k == 1:  # the route drives from the start: wp1 is labeled at once (map_and_label)
+            return "mapped the loop, wp1..wp4 labeled"
         self.rospy.wait_for_service("set_door", timeout=60)
         wait_for(lambda: r.pose is not None, 120, "the ground truth of the new launch")
-        if k == 1:
-            return "mapped the loop, wp1..wp4 labeled"
         doors = []
         for d in SESSION_DOORS:
             o = rng.random() < 0.5
