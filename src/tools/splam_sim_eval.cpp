@@ -8,12 +8,17 @@
 //                  [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--detector SIFT|ORB|GFTT_ORB|AKAZE]
 //                  [--max-features N] [--binary-index linear|lsh|hierarchical] [--threshold H]
 //                  [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only]
-//                  [--neighbor-map-nodes K] [--db OUT.db [--overwrite]] [--json]
+//                  [--neighbor-map-nodes K] [--db OUT.db [--overwrite]] [--json] [--memory-every N]
+//                  [--global-every N]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
 // (default FeatureConfig's; 0 = features on the full image); --neighbor-map-nodes: icp/neighbor_map_nodes.
+// --memory-every N: a "memory:" line (RSS, malloc's heap in use / held, WM / LTM sizes) every N nodes
+// and at the end of each session. --global-every N: the Slam nodelet's background global-map
+// optimization (snapshot + optimizeGlobalMap on a thread of its own) every N nodes (sim_eval_global.h).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <set>
 #include <stdexcept>
 #include <map>
@@ -29,6 +34,8 @@
 #include "splam_mm/core/sim/world_loader.h"
 #include "splam_mm/core/vision/registration.h"
 #include "output_database.h"
+#include "process_memory.h"
+#include "sim_eval_global.h"
 #include "sim_eval_stats.h"
 
 using namespace splam_mm::core;
@@ -55,6 +62,8 @@ struct Options {
   double pnp_error = RegistrationConfig().pnp_reprojection_error;
   bool laser_only = false, json = false;
   bool overwrite = false;  // --overwrite: replace an existing splam_mm database at --db
+  int global_every = 0;    // --global-every N: background global-map optimization every N nodes (0: none)
+  int memory_every = 0;    // --memory-every N: a memory line every N nodes and per session (0: none)
 };
 
 bool parse(int argc, char** argv, Options* o) {
@@ -84,6 +93,8 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--threshold") o->threshold = std::stod(v);
     else if (a == "--min-inliers") o->min_inliers = std::stoi(v);
     else if (a == "--neighbor-map-nodes") o->neighbor_map_nodes = std::stoi(v);
+    else if (a == "--memory-every") o->memory_every = std::stoi(v);
+    else if (a == "--global-every") o->global_every = std::stoi(v);
     else if (a == "--pnp-error") o->pnp_error = std::stod(v);
     else if (a == "--estimation") { if (!parseEstimationType(v, &o->estimation).ok()) return false; }
     else return false;
@@ -162,7 +173,26 @@ const char kUsage[] =
     "[--max-features N] [--binary-index linear|lsh|hierarchical] [--threshold H] [--min-inliers I] "
     "[--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--neighbor-map-nodes K] [--world FILE] "
     "[--db OUT.db [--overwrite]] [--out DIR] "
-    "[--json]\n";
+    "[--json] [--memory-every N] [--global-every N]\n";
+
+/** The "memory:" lines: sampled after every node, printed every N nodes with the peaks since the last line
+ *  (WM size, malloc's heap in use) and at each session's end. */
+struct MemoryLog {
+  size_t wm_peak = 0, in_use_peak = 0;
+  void sample(const Engine& engine) {
+    wm_peak = std::max(wm_peak, engine.memory().wm().size());
+    in_use_peak = std::max(in_use_peak, splam_mm::tools::processMemory().heap_in_use);
+  }
+  void print(const char* when, int session, const Engine& engine, size_t nodes) {
+    const splam_mm::tools::ProcessMemory m = splam_mm::tools::processMemory();
+    const Memory& mem = engine.memory();
+    std::printf("memory: %s session %d nodes %zu wm %zu (peak %zu) ltm %zu rss_kib %ld heap_in_use_kib %zu "
+                "(peak %zu) heap_held_kib %zu\n", when, session, nodes, mem.wm().size(), wm_peak, mem.ltmSize(),
+                m.rss_kb, m.heap_in_use / 1024, in_use_peak / 1024, m.heap_held / 1024);
+    std::fflush(stdout);
+    wm_peak = in_use_peak = 0;
+  }
+};
 
 /** The simulator, the long-term store and the engine of a run. */
 struct Pipeline {
@@ -171,6 +201,8 @@ struct Pipeline {
   std::shared_ptr<SqliteStore> store;
   EngineConfig cfg;
   std::unique_ptr<Engine> engine;
+  std::unique_ptr<splam_mm::tools::SimEvalGlobalOptimizer> global;  // --global-every
+  MemoryLog memory_log;                                              // --memory-every
 };
 
 EngineConfig engineConfig(const Options& o) {
@@ -207,6 +239,7 @@ Status setup(const Options& o, Pipeline* p) {
   if (s.ok()) p->store.reset(SqliteStore::open(o.db, SqliteStoreOptions(), &s).release());
   p->engine.reset(new Engine(p->cfg, p->store));
   if (s.ok()) s = p->engine->init(0.0);
+  if (s.ok() && o.global_every > 0) p->global.reset(new splam_mm::tools::SimEvalGlobalOptimizer(p->engine.get()));
   return s;
 }
 
@@ -298,8 +331,14 @@ void runSession(const Options& o, int session, Pipeline* p, RunStats* run) {
     if (!e.camera || !have_scan || simulator.time() - last < p->cfg.acquisition_period) continue;
     last = simulator.time();
     const EngineStatistics st = p->engine->process(makeFrame(simulator, scan, p->cfg.use_vision));
-    if (st.processed) recordNode(o, *p, st, session, last, run);
+    if (!st.processed) continue;
+    recordNode(o, *p, st, session, last, run);
+    if (p->global && run->truth.size() % o.global_every == 0) p->global->runOnce();
+    if (o.memory_every <= 0) continue;
+    p->memory_log.sample(*p->engine);
+    if (run->truth.size() % o.memory_every == 0) p->memory_log.print("during", session, *p->engine, run->truth.size());
   }
+  if (o.memory_every > 0) p->memory_log.print("end", session, *p->engine, run->truth.size());
 }
 
 /** The closures' and revisits' scores and the final (global) map against the ground truth. */

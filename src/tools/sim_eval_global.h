@@ -1,0 +1,68 @@
+// splam_sim_eval --global-every N: the Slam nodelet's background global-map optimization
+// (src/nodelets/slam_nodelet_global.cpp) in the offline pipeline, so that its memory shows in the
+// run: one thread of its own takes Engine::globalMapSnapshot and runs optimizeGlobalMap on it every
+// N nodes and keeps the latest result. Lockstep: the caller waits for each round (deterministic).
+#pragma once
+
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "splam_mm/core/engine.h"
+#include "splam_mm/core/optimization/global_map.h"
+
+namespace splam_mm {
+namespace tools {
+
+class SimEvalGlobalOptimizer {
+ public:
+  explicit SimEvalGlobalOptimizer(const core::Engine* engine) : engine_(engine) {
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~SimEvalGlobalOptimizer() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  /** One snapshot + optimization on the thread; returns once it is done. */
+  void runOnce() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    request_ = true;
+    cv_.notify_all();
+    cv_.wait(lock, [this] { return !request_; });
+  }
+  size_t cachedNodes() const { return cache_ ? cache_->size() : 0; }
+
+ private:
+  void loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+      cv_.wait(lock, [this] { return stop_ || request_; });
+      if (stop_) return;
+      core::GlobalMapSnapshot snap;
+      const core::EngineConfig& cfg = engine_->config();
+      auto poses = std::make_shared<std::map<core::NodeId, core::Pose2D>>();
+      if (engine_->globalMapSnapshot(&snap).ok() &&
+          core::optimizeGlobalMap(snap, cfg.optimizer, cfg.global_map.backend, poses.get()).ok()) {
+        cache_ = std::move(poses);
+      }
+      request_ = false;
+      cv_.notify_all();
+    }
+  }
+
+  const core::Engine* engine_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool stop_ = false, request_ = false;
+  std::shared_ptr<const std::map<core::NodeId, core::Pose2D>> cache_;
+  std::thread thread_;
+};
+
+}  // namespace tools
+}  // namespace splam_mm
