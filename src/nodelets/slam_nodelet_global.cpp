@@ -126,8 +126,15 @@ void SlamNodelet::runGlobalOptimization() {
   NODELET_INFO_THROTTLE(30.0, "splam_mm/Slam: global map of %zu nodes optimized in the background: snapshot "
                               "%.1f ms (engine lock: wait and hold), optimization %.2f s outside it",
                         cache->nodes, cache->snapshot_ms, cache->optimize_s);
-  std::lock_guard<std::mutex> lock(global_mutex_);
-  global_cache_ = std::move(cache);
+  {
+    std::lock_guard<std::mutex> lock(global_mutex_);
+    global_cache_ = std::move(cache);
+  }
+  snap = core::GlobalMapSnapshot();
+  // The snapshot's and the optimization's buffers, which grow with the global map, were freed in
+  // this thread's malloc arena under the cache just kept: without this, RSS keeps the largest of
+  // them (issue 16). Costs little next to the optimization.
+  if (config_.heap_trim_period > 0.0) core::releaseFreeHeap();
 }
 
 core::Status SlamNodelet::serveGlobalMap(bool optimized, std::unique_lock<std::mutex>* engine_lock,

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <thread>
 
+#include "splam_mm/core/common/heap.h"
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/optimization/global_map.h"
 
@@ -39,18 +40,22 @@ class SimEvalGlobalOptimizer {
   size_t cachedNodes() const { return cache_ ? cache_->size() : 0; }
 
  private:
+  void optimize() {
+    core::GlobalMapSnapshot snap;
+    const core::EngineConfig& cfg = engine_->config();
+    auto poses = std::make_shared<std::map<core::NodeId, core::Pose2D>>();
+    if (engine_->globalMapSnapshot(&snap).ok() &&
+        core::optimizeGlobalMap(snap, cfg.optimizer, cfg.global_map.backend, poses.get()).ok()) {
+      cache_ = std::move(poses);
+    }
+  }
   void loop() {
     std::unique_lock<std::mutex> lock(mutex_);
     while (true) {
       cv_.wait(lock, [this] { return stop_ || request_; });
       if (stop_) return;
-      core::GlobalMapSnapshot snap;
-      const core::EngineConfig& cfg = engine_->config();
-      auto poses = std::make_shared<std::map<core::NodeId, core::Pose2D>>();
-      if (engine_->globalMapSnapshot(&snap).ok() &&
-          core::optimizeGlobalMap(snap, cfg.optimizer, cfg.global_map.backend, poses.get()).ok()) {
-        cache_ = std::move(poses);
-      }
+      optimize();
+      if (engine_->config().heap_trim_period > 0.0) core::releaseFreeHeap();  // as the Slam nodelet
       request_ = false;
       cv_.notify_all();
     }

@@ -9,12 +9,13 @@
 //                  [--max-features N] [--binary-index linear|lsh|hierarchical] [--threshold H]
 //                  [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only]
 //                  [--neighbor-map-nodes K] [--db OUT.db [--overwrite]] [--json] [--memory-every N]
-//                  [--global-every N]
+//                  [--global-every N] [--heap-trim-period S]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
 // (default FeatureConfig's; 0 = features on the full image); --neighbor-map-nodes: icp/neighbor_map_nodes.
 // --memory-every N: a "memory:" line (RSS, malloc's heap in use / held, WM / LTM sizes) every N nodes
 // and at the end of each session. --global-every N: the Slam nodelet's background global-map
 // optimization (snapshot + optimizeGlobalMap on a thread of its own) every N nodes (sim_eval_global.h).
+// --heap-trim-period S: EngineConfig::heap_trim_period (0: malloc's free memory is never released).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -63,6 +64,7 @@ struct Options {
   bool laser_only = false, json = false;
   bool overwrite = false;  // --overwrite: replace an existing splam_mm database at --db
   int global_every = 0;    // --global-every N: background global-map optimization every N nodes (0: none)
+  double heap_trim_period = EngineConfig().heap_trim_period;
   int memory_every = 0;    // --memory-every N: a memory line every N nodes and per session (0: none)
 };
 
@@ -95,6 +97,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--neighbor-map-nodes") o->neighbor_map_nodes = std::stoi(v);
     else if (a == "--memory-every") o->memory_every = std::stoi(v);
     else if (a == "--global-every") o->global_every = std::stoi(v);
+    else if (a == "--heap-trim-period") o->heap_trim_period = std::stod(v);
     else if (a == "--pnp-error") o->pnp_error = std::stod(v);
     else if (a == "--estimation") { if (!parseEstimationType(v, &o->estimation).ok()) return false; }
     else return false;
@@ -173,7 +176,7 @@ const char kUsage[] =
     "[--max-features N] [--binary-index linear|lsh|hierarchical] [--threshold H] [--min-inliers I] "
     "[--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--neighbor-map-nodes K] [--world FILE] "
     "[--db OUT.db [--overwrite]] [--out DIR] "
-    "[--json] [--memory-every N] [--global-every N]\n";
+    "[--json] [--memory-every N] [--global-every N] [--heap-trim-period S]\n";
 
 /** The "memory:" lines: sampled after every node, printed every N nodes with the peaks since the last line
  *  (WM size, malloc's heap in use) and at each session's end. */
@@ -220,6 +223,7 @@ EngineConfig engineConfig(const Options& o) {
   cfg.registration.estimation = o.estimation;
   cfg.registration.pnp_reprojection_error = o.pnp_error;
   cfg.loop_closure.vocabulary.rebuild_wait = o.rebuild_wait;
+  cfg.heap_trim_period = o.heap_trim_period;
   return cfg;
 }
 

@@ -40,6 +40,9 @@ Status EngineConfig::validate() const {
   if (scan_max_points < 10) {
     return Status(StatusCode::kInvalidArgument, "parameter laser/max_points must be >= 10");
   }
+  if (!(std::isfinite(heap_trim_period) && heap_trim_period >= 0.0)) {
+    return Status(StatusCode::kInvalidArgument, "parameter heap_trim_period must be finite and >= 0");
+  }
   if (neighbor_map_nodes < 0) {
     return Status(StatusCode::kInvalidArgument, "parameter icp/neighbor_map_nodes must be >= 0");
   }
@@ -52,7 +55,11 @@ Status EngineConfig::validate() const {
 }
 
 Engine::Engine(const EngineConfig& config, std::shared_ptr<LongTermStore> store)
-    : config_(config), store_(std::move(store)), icp_(config.icp), optimizer_(config.optimizer) {
+    : config_(config),
+      store_(std::move(store)),
+      icp_(config.icp),
+      optimizer_(config.optimizer),
+      heap_trimmer_(config.heap_trim_period) {
   // The vocabulary's index must match the detector's descriptors (L2 trees or Hamming).
   config_.loop_closure.vocabulary.kind = descriptorKindOf(config_.features.detector);
 }
@@ -320,6 +327,8 @@ EngineStatistics Engine::process(const Frame& f) {
   st.store_status = ir.store_status;
   st.transferred = static_cast<int>(ir.transferred.size());
   onTransferred(ir.transferred);
+  const auto th = Clock::now();
+  if (heap_trimmer_.maybeRelease()) st.time_ms["heap_trim"] = msSince(th);
   st.time_ms["total"] = msSince(t0);
   st.wm_size = memory_->wm().size();
   st.ltm_size = memory_->ltmSize();
