@@ -19,6 +19,10 @@
 //    SqliteStore::loadGraph + assembleGlobalPoses, as Engine::globalMapSnapshot without Memory's
 //    merge of its RAM nodes), the exact optimization of a snapshot 100 nodes older (the thread's,
 //    outside the lock) and the combination get_map serves; ATE of the assembled and served maps.
+// 5) --heap (only this): the memory that optimization leaves resident. One thread of its own, as the
+//    Slam nodelet's, takes the snapshot and optimizes it at 2k, 6k, 10k (--quick: 2k, 4k) nodes, keeping
+//    each result; RSS and malloc's heap (in use / held) after each round, and after one releaseFreeHeap at
+//    the end. glibc's default thresholds, or with --fixed fixMallocThresholds() first (as the engine).
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -28,11 +32,14 @@
 #include <functional>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <unistd.h>
 
 #include "cli_usage.h"
+#include "process_memory.h"
+#include "splam_mm/core/common/heap.h"
 #include "splam_mm/core/geometry/trajectory.h"
 #include "splam_mm/core/memory/sqlite_store.h"
 #include "splam_mm/core/optimization/global_map.h"
@@ -281,6 +288,44 @@ void benchBackground(bool quick) {
   }
 }
 
+void benchHeap(bool quick, bool fixed) {
+  if (fixed && !fixMallocThresholds()) std::printf("fixMallocThresholds: not supported here\n");
+  std::printf("Memory left by the background global-map optimization (issue 16): nodes | RSS MiB after the "
+              "round, heap in use / held MiB (no release between rounds; malloc "
+              "thresholds %s)\n", fixed ? "fixed" : "glibc's defaults");
+  std::vector<int> sizes = {2002, 6002, 10002};
+  if (quick) sizes = {2002, 4002};
+  std::map<NodeId, Pose2D> cache;  // the kept result, as the nodelet's GlobalCache
+  for (int n : sizes) {
+    const std::string db = "/tmp/splam_bench_heap_" + std::to_string(::getpid()) + ".db";
+    for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+    Status s;
+    std::unique_ptr<SqliteStore> store = SqliteStore::open(db, SqliteStoreOptions(), &s);
+    GraphSnapshot built;
+    std::map<NodeId, Pose2D> truth;
+    if (store) s = storeDriftingMap(n, store.get(), &built, &truth);
+    built = GraphSnapshot();
+    std::thread worker([&] {
+      GraphSnapshot loaded;
+      if (s.ok()) s = store->loadGraph(&loaded);
+      const GlobalMapSnapshot snap = snapshotOf(std::move(loaded), n, truth);
+      std::map<NodeId, Pose2D> poses;
+      if (s.ok()) s = optimizeGlobalMap(snap, warmStartToroConfig(), OptimizerBackend::kExact, &poses);
+      cache = std::move(poses);
+    });
+    worker.join();
+    store.reset();
+    for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+    const splam_mm::tools::ProcessMemory a = splam_mm::tools::processMemory();
+    std::printf("  %6d%s | %6.1f, %6.1f / %6.1f\n", n, s.ok() ? "" : " (failed)", a.rss_kb / 1024.0,
+                a.heap_in_use / 1048576.0, a.heap_held / 1048576.0);
+  }
+  releaseFreeHeap();
+  const splam_mm::tools::ProcessMemory b = splam_mm::tools::processMemory();
+  std::printf("  after releaseFreeHeap | %6.1f, %6.1f / %6.1f\n", b.rss_kb / 1024.0, b.heap_in_use / 1048576.0,
+              b.heap_held / 1048576.0);
+}
+
 void benchGrid() {
   OccupancyGrid g;
   g.resolution = 0.05;
@@ -324,18 +369,24 @@ void benchGrid() {
 }  // namespace
 
 const char kUsage[] =
-    "usage: splam_bench_planning [--quick] [--background]\n"
+    "usage: splam_bench_planning [--quick] [--background | --heap [--fixed]]\n"
     "  TPP planning and global map time against global graph size (synthetic, seeded), A* and DWA on a\n"
     "  400 x 400 costmap; --quick stops at smaller maps; --background: only the background global-map\n"
     "  optimization (snapshot, optimization, combination, ATE) at 2k, 10k and 24k nodes\n";
 
 int main(int argc, char** argv) {
   if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
-  bool quick = false, background = false;
+  bool quick = false, background = false, heap = false, fixed = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--background") == 0) background = true;
+    else if (std::strcmp(argv[i], "--heap") == 0) heap = true;
+    else if (std::strcmp(argv[i], "--fixed") == 0) fixed = true;
     else return splam_mm::tools::usageError("splam_bench_planning", std::string("unknown option ") + argv[i], kUsage);
+  }
+  if (heap) {
+    benchHeap(quick, fixed);
+    return 0;
   }
   if (background) {
     benchBackground(quick);

@@ -78,10 +78,11 @@ struct EngineConfig {
    *  node's scan only. 6: ATE <= 0.15 m and RPE <= 0.03 m on aces, csail and freiburg-079, seeds
    *  1-3, where 4 left csail seed 3 at 0.170 m ATE (git history of README.md, "Offline replay"). */
   int neighbor_map_nodes = 6;
-  /** heap_trim_period (s, wall clock; no ROS parameter yet): at the end of an iteration, at most
-   *  once per this period, malloc's free memory goes back to the kernel (releaseFreeHeap,
-   *  common/heap.h; 0: never). Without it RSS follows the largest transient peak of every malloc
-   *  arena, not the live heap (issue 16). */
+  /** heap_trim_period (s, wall clock; no ROS parameter yet): > 0: the engine's constructor fixes
+   *  malloc's thresholds (fixMallocThresholds, process-wide) and, at the end of an iteration, at most
+   *  once per this period, malloc's free memory goes back to the kernel (releaseFreeHeap); see
+   *  common/heap.h. 0: glibc's defaults, and RSS follows the largest transient peak of every malloc
+   *  arena, which grows with the global map (issue 16). */
   double heap_trim_period = 10.0;
   /** `laser/max_points`: the node's scan keeps at most this many points (evenly in beam order)
    *  before any registration; a UTM-30LX's full scan is 1081 beams, a URG-04LX's 683. ICP costs

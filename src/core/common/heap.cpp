@@ -17,6 +17,16 @@ HeapStats heapStats() {
   return s;
 }
 
+bool fixMallocThresholds(size_t mmap_threshold) {
+#if defined(__GLIBC__)
+  const int t = static_cast<int>(mmap_threshold);
+  return mallopt(M_MMAP_THRESHOLD, t) == 1 && mallopt(M_TRIM_THRESHOLD, t) == 1;
+#else
+  (void)mmap_threshold;
+  return false;
+#endif
+}
+
 bool releaseFreeHeap() {
 #if defined(__GLIBC__)
   malloc_trim(0);

@@ -62,6 +62,7 @@ Engine::Engine(const EngineConfig& config, std::shared_ptr<LongTermStore> store)
       heap_trimmer_(config.heap_trim_period) {
   // The vocabulary's index must match the detector's descriptors (L2 trees or Hamming).
   config_.loop_closure.vocabulary.kind = descriptorKindOf(config_.features.detector);
+  if (config_.heap_trim_period > 0.0) fixMallocThresholds();
 }
 
 Engine::~Engine() {

@@ -52,6 +52,32 @@ TEST(Heap, ReleaseFreeHeapGivesBackMemoryFreedUnderALiveAllocation) {
   EXPECT_LT(released, after_free - 24 * 1024) << "RSS " << after_free << " KiB -> " << released << " KiB";
   std::free(pin);
 }
+
+// The cause in the long-term run: a large mmap'd buffer freed (here 16 MiB) makes glibc raise its
+// mmap threshold, so the next large buffers come from the arena and stay resident once freed under
+// a live allocation. With the thresholds fixed they are mmap'd and given back at free().
+TEST(Heap, FixedThresholdsGiveBackLargeBuffersAtFree) {
+  ASSERT_TRUE(fixMallocThresholds());
+  constexpr size_t kBig = 16 << 20, kBlock = 1 << 20, kBlocks = 48;
+  char* big = static_cast<char*>(std::malloc(kBig));
+  ASSERT_NE(big, nullptr);
+  std::memset(big, 1, kBig);
+  std::free(big);
+  std::vector<char*> blocks;
+  for (size_t i = 0; i < kBlocks; ++i) {
+    blocks.push_back(static_cast<char*>(std::malloc(kBlock)));
+    ASSERT_NE(blocks.back(), nullptr);
+    std::memset(blocks.back(), 1, kBlock);
+  }
+  char* pin = static_cast<char*>(std::malloc(64));
+  ASSERT_NE(pin, nullptr);
+  pin[0] = 1;
+  const long with_blocks = rssKib();
+  for (char* b : blocks) std::free(b);
+  const long after_free = rssKib();  // no releaseFreeHeap
+  EXPECT_LT(after_free, with_blocks - 40 * 1024) << "RSS " << with_blocks << " KiB -> " << after_free << " KiB";
+  std::free(pin);
+}
 #endif
 
 TEST(Heap, TrimmerWithPeriodZeroNeverReleases) {

@@ -1,9 +1,12 @@
 // The process heap (glibc malloc): what it holds versus what is in use, and giving its free memory
-// back to the kernel (issue 16, the long-term experiment's RSS). glibc returns freed memory to the
-// kernel only from the top of each arena; transient buffers (the global map's snapshot and
-// optimization, retrieved nodes, vocabulary rebuilds, on several threads and so several arenas)
-// freed under a longer-lived allocation stay resident, so RSS follows the largest transient peak
-// seen rather than the live heap. malloc_trim(0) releases the whole free pages of every arena.
+// back to the kernel (issue 16, the long-term experiment's RSS grew with the global map).
+// Cause, measured (splam_bench_planning --heap): glibc's mmap threshold is dynamic; once a large
+// mmap'd buffer is freed (the global optimization's sparse matrices) it rises up to 32 MiB and the
+// trim threshold to twice that, so later large buffers come from the arenas instead, and an arena
+// is only shrunk from its top: the freed snapshot / optimization buffers, which grow with the global
+// map, stay resident in each thread's arena (10,002 nodes: RSS 77 MiB for 1.7 MiB in use; with the
+// thresholds fixed, 15 MiB). fixMallocThresholds() keeps them fixed; releaseFreeHeap() gives back
+// the free pages inside the arenas (fragmentation) as well.
 #pragma once
 
 #include <chrono>
@@ -17,13 +20,19 @@ struct HeapStats {
   size_t held = 0;    // bytes malloc holds from the kernel (arena + hblkhd), in use or free
 };
 
+/** Fixes malloc's mmap threshold (buffers of at least `mmap_threshold` bytes are mmap'd and given
+ *  back when freed) and trim threshold (to the same value), which also stops glibc from raising
+ *  them; process-wide. False where not glibc. Large buffers then cost an mmap and fresh pages each
+ *  time (measured in splam_sim_eval's iteration times, see the issue 16 report). */
+bool fixMallocThresholds(size_t mmap_threshold = 128 * 1024);
+
 /** malloc's figures over all arenas (zeros where not glibc). Walks the free lists: not for every
  *  allocation, fine once per iteration. */
 HeapStats heapStats();
 
 /** Gives the free pages of every malloc arena back to the kernel (glibc malloc_trim(0)); false
- *  where unsupported. Costs a walk over the free chunks (about 1 ms per 100 MB held, measured by
- *  splam_sim_eval --memory-every) and later page faults when the memory is used again. */
+ *  where unsupported. Costs a walk over the free chunks and later page faults when the memory is
+ *  used again (Engine::process reports it as time_ms["heap_trim"]). */
 bool releaseFreeHeap();
 
 /** releaseFreeHeap() at most once every `period` (s, steady clock); period 0 never releases. */
