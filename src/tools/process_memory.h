@@ -1,14 +1,14 @@
 // The process's memory as the tools report it: resident set (/proc/self/status VmRSS) and glibc's
-// heap (mallinfo2: bytes in use by live allocations vs. bytes the arenas hold, main arena + mmap'd
+// heap (core::heapStats: bytes in use by live allocations vs. bytes all arenas hold, plus mmap'd
 // chunks). Their difference is memory malloc keeps but the program no longer uses (fragmentation,
 // free lists not given back to the kernel).
 #pragma once
 
-#include <malloc.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+
+#include "splam_mm/core/common/heap.h"
 
 namespace splam_mm {
 namespace tools {
@@ -31,9 +31,9 @@ inline ProcessMemory processMemory() {
     }
     std::fclose(f);
   }
-  const struct mallinfo2 mi = mallinfo2();
-  m.heap_in_use = mi.uordblks + mi.hblkhd;
-  m.heap_held = mi.arena + mi.hblkhd;
+  const core::HeapStats h = core::heapStats();
+  m.heap_in_use = h.in_use;
+  m.heap_held = h.held;
   return m;
 }
 

@@ -58,7 +58,7 @@ TEST(Heap, ReleaseFreeHeapGivesBackMemoryFreedUnderALiveAllocation) {
 // a live allocation. With the thresholds fixed they are mmap'd and given back at free().
 TEST(Heap, FixedThresholdsGiveBackLargeBuffersAtFree) {
   ASSERT_TRUE(fixMallocThresholds());
-  constexpr size_t kBig = 16 << 20, kBlock = 1 << 20, kBlocks = 48;
+  constexpr size_t kBig = 16 << 20, kBlock = 2 << 20, kBlocks = 32;  // blocks over the 1 MiB threshold
   char* big = static_cast<char*>(std::malloc(kBig));
   ASSERT_NE(big, nullptr);
   std::memset(big, 1, kBig);
@@ -75,7 +75,7 @@ TEST(Heap, FixedThresholdsGiveBackLargeBuffersAtFree) {
   const long with_blocks = rssKib();
   for (char* b : blocks) std::free(b);
   const long after_free = rssKib();  // no releaseFreeHeap
-  EXPECT_LT(after_free, with_blocks - 40 * 1024) << "RSS " << with_blocks << " KiB -> " << after_free << " KiB";
+  EXPECT_LT(after_free, with_blocks - 48 * 1024) << "RSS " << with_blocks << " KiB -> " << after_free << " KiB";
   std::free(pin);
 }
 #endif

@@ -1,12 +1,12 @@
 // The process heap (glibc malloc): what it holds versus what is in use, and giving its free memory
 // back to the kernel (issue 16, the long-term experiment's RSS grew with the global map).
 // Cause, measured (splam_bench_planning --heap): glibc's mmap threshold is dynamic; once a large
-// mmap'd buffer is freed (the global optimization's sparse matrices) it rises up to 32 MiB and the
+// mmap'd buffer is freed (one of the snapshot's or the optimization's) it rises up to 32 MiB and the
 // trim threshold to twice that, so later large buffers come from the arenas instead, and an arena
 // is only shrunk from its top: the freed snapshot / optimization buffers, which grow with the global
 // map, stay resident in each thread's arena (10,002 nodes: RSS 77 MiB for 1.7 MiB in use; with the
-// thresholds fixed, 15 MiB). fixMallocThresholds() keeps them fixed; releaseFreeHeap() gives back
-// the free pages inside the arenas (fragmentation) as well.
+// thresholds fixed at 1 MiB, 15 MiB; at 128 KiB the same, at 4 MiB 21 MiB). fixMallocThresholds()
+// keeps them fixed; releaseFreeHeap() gives back the free pages inside the arenas (fragmentation).
 #pragma once
 
 #include <chrono>
@@ -22,9 +22,9 @@ struct HeapStats {
 
 /** Fixes malloc's mmap threshold (buffers of at least `mmap_threshold` bytes are mmap'd and given
  *  back when freed) and trim threshold (to the same value), which also stops glibc from raising
- *  them; process-wide. False where not glibc. Large buffers then cost an mmap and fresh pages each
- *  time (measured in splam_sim_eval's iteration times, see the issue 16 report). */
-bool fixMallocThresholds(size_t mmap_threshold = 128 * 1024);
+ *  them; process-wide. False where not glibc. Larger buffers then cost an mmap and fresh pages each
+ *  time (1 MiB: a 640x480 colour image stays in the heap, its float depth image is mmap'd). */
+bool fixMallocThresholds(size_t mmap_threshold = 1 << 20);
 
 /** malloc's figures over all arenas (zeros where not glibc). Walks the free lists: not for every
  *  allocation, fine once per iteration. */
