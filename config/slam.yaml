@@ -17,6 +17,7 @@ rgbd_tolerance: 0.2              # s, an RGB-D frame joins a scan this close in 
 sim_ack: false                   # publish sim_ack for the simulator's lockstep clock (the sim launch files set it)
 
 acquisition_period: 1.0          # A (s): frames closer than this to the last processed one are dropped
+heap_trim_period: 10.0           # s: malloc's free memory back to the kernel at most this often (0: glibc's defaults)
 odometry:
   linear_variance: 0.01          # m^2, neighbor link before ICP refinement
   angular_variance: 0.005        # rad^2

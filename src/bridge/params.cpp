@@ -170,6 +170,7 @@ core::Status readVisionAndOptimizer(const ParamSource& nh, core::EngineConfig* c
 
 core::Status readEngineConfig(const ParamSource& nh, core::EngineConfig* c) {
   readParam(nh, "acquisition_period", &c->acquisition_period);
+  readParam(nh, "heap_trim_period", &c->heap_trim_period);
   readParam(nh, "odometry/linear_variance", &c->odometry_linear_variance);
   readParam(nh, "odometry/angular_variance", &c->odometry_angular_variance);
   readParam(nh, "odometry/linear_sigma_per_m", &c->odometry_linear_sigma_per_m);
