@@ -98,6 +98,12 @@ struct EngineConfig {
   MemoryConfig memory;
   IcpConfig icp;
   ProximityConfig proximity;
+  /** `proximity/retrieve_from_ltm`: step 4 also brings back (within the M budget, after the path
+   *  and the hypothesis' neighbours) the LTM nodes of the current map whose stored map pose lies
+   *  within R of the new node's pose guess, and step 5 takes them as candidates even while no
+   *  RAM link ties them to the local map: loops that close where the map went to LTM still get
+   *  their proximity links, so accuracy does not depend on memory management (issue 18). */
+  bool proximity_retrieval = true;
   OptimizerConfig optimizer = warmStartToroConfig();  // toro from the local map's current poses
   LoopClosureConfig loop_closure;
   FeatureConfig features;
@@ -183,10 +189,12 @@ class Engine {
   std::vector<NodeId> neighborMapNodes(NodeId previous) const;
   void detectLoopClosure(NodeId id, EngineStatistics* st);
   bool verifyVisual(NodeId from, NodeId to, LinkType type, Link* link, std::string* why) const;
-  void retrieve(EngineStatistics* st);
+  void retrieve(NodeId id, EngineStatistics* st);
   /** A node back in WM from LTM (or from the last run): pose guess, words and hypothesis. */
   void restoreToWm(NodeId id);
   void detectProximity(NodeId id, EngineStatistics* st);
+  /** proximity_retrieval: the WM nodes near the new node that no RAM link ties to the local map. */
+  void addDetachedCandidates(const GraphSnapshot& local, ProximityInput* in) const;
   void optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* st);
   void onTransferred(const std::vector<NodeId>& ids);
   void guessPose(NodeId id);

@@ -311,7 +311,7 @@ EngineStatistics Engine::process(const Frame& f) {
   refineNeighborLink(id, &st);
   guessPose(id);
   detectLoopClosure(id, &st);
-  retrieve(&st);
+  retrieve(id, &st);
   detectProximity(id, &st);
   optimizeLocalMap(id, f.odom, &st);
   st.stm_size = memory_->stm().size();

@@ -18,7 +18,32 @@ void Engine::guessPose(NodeId id) {
       return;
     }
   }
+  if (n->has_map_pose) {  // back from LTM with no posed neighbour: where it was when it left
+    poses_[id] = n->map_pose;
+    return;
+  }
   poses_[id] = map_to_odom_ * n->pose;  // a new map: its odometry frame, through the correction
+}
+
+void Engine::addDetachedCandidates(const GraphSnapshot& local, ProximityInput* in) const {
+  // WM nodes of the current map that no RAM link ties to the local map (back from LTM, their
+  // neighbours still there) within R of the new node; their RAM links among themselves group them.
+  const double r2 = config_.proximity.radius * config_.proximity.radius;
+  std::set<NodeId> added;
+  for (NodeId k : memory_->wm()) {
+    if (local.nodes.count(k)) continue;
+    const Node* m = memory_->node(k);
+    const auto p = poses_.find(k);
+    if (!m || m->map_id != memory_->mapId() || p == poses_.end()) continue;
+    if ((p->second.translation() - in->new_pose.translation()).squaredNorm() > r2) continue;
+    in->poses[k] = p->second;
+    added.insert(k);
+  }
+  for (NodeId k : added) {
+    for (const auto& kv : memory_->node(k)->links) {
+      if (kv.first > k && added.count(kv.first)) in->links.push_back(kv.second);
+    }
+  }
 }
 
 void Engine::detectProximity(NodeId id, EngineStatistics* st) {
@@ -35,6 +60,7 @@ void Engine::detectProximity(NodeId id, EngineStatistics* st) {
     if (p != poses_.end()) in.poses[kv.first] = p->second;
   }
   in.links = local.links;
+  if (config_.proximity_retrieval) addDetachedCandidates(local, &in);
   in.stm.insert(memory_->stm().begin(), memory_->stm().end());
   const ScanProvider scans = [this](NodeId k) -> const LaserScan2D* {
     const Node* m = memory_->node(k);

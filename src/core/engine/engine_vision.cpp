@@ -88,9 +88,15 @@ void Engine::restoreToWm(NodeId id) {
   vision_->detector.addRetrievedNode(id, n->words, linkedIds(*n));
 }
 
-void Engine::retrieve(EngineStatistics* st) {
+void Engine::retrieve(NodeId id, EngineStatistics* st) {
   const auto t = Clock::now();
-  const RetrievalResult rr = memory_->retrieve(st->highest_hypothesis);
+  std::vector<NodeId> nearby;
+  const auto pose = poses_.find(id);
+  if (config_.proximity_retrieval && config_.use_laser && pose != poses_.end()) {
+    const Status s = memory_->ltmNodesNear(pose->second, config_.proximity.radius, &nearby);
+    if (!s.ok()) st->warnings.push_back("proximity retrieval: " + s.message());
+  }
+  const RetrievalResult rr = memory_->retrieve(st->highest_hypothesis, nearby);
   if (!rr.status.ok()) st->warnings.push_back("retrieval: " + rr.status.message());
   for (NodeId id : rr.retrieved) restoreToWm(id);
   st->retrieved = static_cast<int>(rr.retrieved.size());

@@ -6,7 +6,21 @@
 namespace splam_mm {
 namespace core {
 
-RetrievalResult Memory::retrieve(NodeId highest_hypothesis) {
+Status Memory::ltmNodesNear(const Pose2D& pose, double radius, std::vector<NodeId>* ids) const {
+  ids->clear();
+  if (!store_ || config_.max_retrieved <= 0) return Status::Ok();
+  // RAM nodes that were in LTM once keep their stored map pose: ask for more, keep those in LTM.
+  const size_t want = static_cast<size_t>(config_.max_retrieved);
+  std::vector<NodeId> found;
+  const Status s = store_->loadNodesNear(map_id_, pose.x, pose.y, radius, 4 * want + 16, &found);
+  if (!s.ok()) return s;
+  for (NodeId id : found) {
+    if (ids->size() < want && inLtm(id)) ids->push_back(id);
+  }
+  return Status::Ok();
+}
+
+RetrievalResult Memory::retrieve(NodeId highest_hypothesis, const std::vector<NodeId>& nearby) {
   RetrievalResult r;
   if (!store_ || config_.max_retrieved <= 0) return r;
   const auto in_ltm = [this](NodeId id) { return inLtm(id); };
@@ -19,7 +33,7 @@ RetrievalResult Memory::retrieve(NodeId highest_hypothesis) {
     return out;
   };
   const std::vector<NodeId> ids = selectNodesToRetrieve(
-      requested_, highest_hypothesis, static_cast<size_t>(config_.max_retrieved), in_ltm, neighbors);
+      requested_, highest_hypothesis, static_cast<size_t>(config_.max_retrieved), in_ltm, neighbors, nearby);
   if (ids.empty()) return r;
   std::vector<Node> loaded;
   r.status = store_->loadNodes(ids, true, &loaded);

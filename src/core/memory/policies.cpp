@@ -52,28 +52,30 @@ std::vector<NodeId> selectImmunizedPathNodes(const std::vector<PathNode>& upcomi
 std::vector<NodeId> selectNodesToRetrieve(
     const std::vector<NodeId>& requested, NodeId hypothesis, size_t max_count,
     const std::function<bool(NodeId)>& in_ltm,
-    const std::function<std::vector<NodeId>(NodeId)>& neighbors) {
+    const std::function<std::vector<NodeId>(NodeId)>& neighbors, const std::vector<NodeId>& nearby) {
   std::vector<NodeId> out;
   std::set<NodeId> chosen;
   auto take = [&](NodeId id) {
     if (out.size() < max_count && in_ltm(id) && chosen.insert(id).second) out.push_back(id);
   };
   for (NodeId id : requested) take(id);
-  if (hypothesis == kNoNode || in_ltm(hypothesis)) return out;
-  std::set<NodeId> seen{hypothesis};
-  std::deque<NodeId> queue{hypothesis};
-  while (!queue.empty() && out.size() < max_count) {
-    const NodeId id = queue.front();
-    queue.pop_front();
-    for (NodeId other : neighbors(id)) {
-      if (!seen.insert(other).second) continue;
-      if (in_ltm(other)) {
-        take(other);  // LTM nodes are leaves: their links are unknown until retrieved
-      } else {
-        queue.push_back(other);
+  if (hypothesis != kNoNode && !in_ltm(hypothesis)) {
+    std::set<NodeId> seen{hypothesis};
+    std::deque<NodeId> queue{hypothesis};
+    while (!queue.empty() && out.size() < max_count) {
+      const NodeId id = queue.front();
+      queue.pop_front();
+      for (NodeId other : neighbors(id)) {
+        if (!seen.insert(other).second) continue;
+        if (in_ltm(other)) {
+          take(other);  // LTM nodes are leaves: their links are unknown until retrieved
+        } else {
+          queue.push_back(other);
+        }
       }
     }
   }
+  for (NodeId id : nearby) take(id);
   return out;
 }
 

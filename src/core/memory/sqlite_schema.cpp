@@ -63,6 +63,11 @@ ALTER TABLE nodes ADD COLUMN map_y REAL;
 ALTER TABLE nodes ADD COLUMN map_theta REAL;
 )sql";
 
+// Version 4: the map-frame x index of loadNodesNear (proximity retrieval from LTM).
+const char* kMigration3To4 = R"sql(
+CREATE INDEX nodes_map_x ON nodes (map_x) WHERE map_x IS NOT NULL;
+)sql";
+
 Status hasTables(sqlite3* db, bool* any) {
   Statement st(db, "SELECT count(*) FROM sqlite_master");
   if (!st.valid()) return toStatus(db, st.prepareError(), "reading the schema");
@@ -100,6 +105,7 @@ Status applyMigration(sqlite3* db, int from_version) {
       break;
     case 1: sql = kMigration1To2; break;
     case 2: sql = kMigration2To3; break;
+    case 3: sql = kMigration3To4; break;
     default:
       return Status(StatusCode::kInternal, "no migration from version " + std::to_string(from_version));
   }

@@ -4,6 +4,8 @@
 //   1  nodes, links, sensor data, vocabulary words, node-word references, maps.
 //   2  node labels, per-iteration statistics, parameters, the working-memory set, index of links
 //      by their `to` end.
+//   3  the last optimized map-frame pose of each node (map_x, map_y, map_theta).
+//   4  index nodes_map_x (LTM nodes near a pose: proximity retrieval).
 #pragma once
 
 #include <sqlite3.h>
@@ -14,7 +16,10 @@ namespace splam_mm {
 namespace core {
 namespace sqlite {
 
-constexpr int kSchemaVersion = 3;
+constexpr int kSchemaVersion = 4;
+/** The oldest version a read-only opening accepts: 4 only adds an index (LTM queries are slower
+ *  without it, the data are the same). */
+constexpr int kMinReadOnlyVersion = 3;
 /** PRAGMA application_id of splam_mm databases ("SPLM"). */
 constexpr int kApplicationId = 0x53504C4D;
 

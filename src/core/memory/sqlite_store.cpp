@@ -114,12 +114,13 @@ std::unique_ptr<SqliteStore> SqliteStore::open(const std::string& path,
                     ? Status(StatusCode::kCorrupt, "'" + path + "' is not a database")
                     : s);
   }
-  if (options.read_only && version != sqlite::kSchemaVersion) {
+  if (options.read_only && (version < sqlite::kMinReadOnlyVersion || version > sqlite::kSchemaVersion)) {
     int probed = 0;  // another application's database or one without tables: say so
     if (!(s = sqlite::probe(db, path, &probed)).ok()) return fail(s);
     return fail(Status(StatusCode::kVersion, "'" + path + "' has schema version " +
                                                  std::to_string(version) + "; read-only opening "
                                                  "needs version " +
+                                                 std::to_string(sqlite::kMinReadOnlyVersion) + " to " +
                                                  std::to_string(sqlite::kSchemaVersion)));
   }
   if (!(s = quickCheck(db, path)).ok()) return fail(s);

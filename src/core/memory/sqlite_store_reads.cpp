@@ -1,6 +1,9 @@
 // SqliteStore: the read half (nodes, links, the whole graph, words, parameters, statistics).
 #include <sqlite3.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include <sstream>
 
 #include "blob_codec.h"
@@ -237,6 +240,32 @@ Status SqliteStore::loadWorkingMemoryIds(std::vector<NodeId>* ids) {
   int rc;
   while ((rc = st.step()) == SQLITE_ROW) ids->push_back(st.columnInt(0));
   return sqlite::toStatus(db_, rc, "loading the working memory set");
+}
+
+Status SqliteStore::loadNodesNear(MapId map, double x, double y, double radius, size_t max_count,
+                                  std::vector<NodeId>* ids) {
+  ids->clear();
+  if (!(radius >= 0.0 && std::isfinite(radius) && std::isfinite(x) && std::isfinite(y)) || max_count == 0) {
+    return Status::Ok();
+  }
+  // nodes_map_x (schema 4) bounds the scan to the strip |map_x - x| <= radius.
+  Statement st(db_,
+               "SELECT id FROM nodes WHERE map_x BETWEEN ?1 AND ?2 AND map_y BETWEEN ?3 AND ?4 AND map_id = ?5 "
+               "AND (map_x - ?6) * (map_x - ?6) + (map_y - ?7) * (map_y - ?7) <= ?8 "
+               "ORDER BY (map_x - ?6) * (map_x - ?6) + (map_y - ?7) * (map_y - ?7), id LIMIT ?9");
+  if (!st.valid()) return sqlite::toStatus(db_, st.prepareError(), "querying nodes near a pose");
+  st.bind(1, x - radius);
+  st.bind(2, x + radius);
+  st.bind(3, y - radius);
+  st.bind(4, y + radius);
+  st.bind(5, static_cast<int64_t>(map));
+  st.bind(6, x);
+  st.bind(7, y);
+  st.bind(8, radius * radius);
+  st.bind(9, static_cast<int64_t>(std::min<size_t>(max_count, 1u << 30)));
+  int rc;
+  while ((rc = st.step()) == SQLITE_ROW) ids->push_back(st.columnInt(0));
+  return sqlite::toStatus(db_, rc, "querying nodes near a pose");
 }
 
 }  // namespace core

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "splam_mm/core/engine.h"
+#include "splam_mm/core/geometry/trajectory.h"
 #include "splam_mm/core/laser/carmen_log.h"
 #include "splam_mm/core/laser/scan_filter.h"
 #include "splam_mm/core/memory/sqlite_store.h"
@@ -230,6 +232,88 @@ TEST(Engine, LaserOnlyOnARealSegmentBeatsNoisyOdometry) {
   EXPECT_GT(std::count(grid.cells.begin(), grid.cells.end(), OccupancyGrid::kOccupied), 100);
   store.reset();
   for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+}
+
+// Proximity retrieval (issue 18). With T = 1 us every iteration is over T, so memory management
+// sends WM to LTM as fast as the rules allow (WM stays at a few nodes) and the local map never
+// holds the places ACES revisits. Without proximity retrieval no proximity link can form at all and
+// the map is as good as the ICP-refined odometry; with it, the LTM nodes within R of the robot come
+// back and the revisits are linked, so the map keeps the accuracy of a run without memory
+// management (splam_replay on this log: 0.08-0.16 m at T = 0; this setup measured 0.08 m with
+// retrieval, 0.57 m without).
+struct AcesRun {
+  int proximity_links = 0;
+  size_t wm_max = 0, ltm = 0;
+  double ate = 0.0, odom_ate = 0.0;
+};
+
+AcesRun runAcesWithEverythingInLtm(bool retrieval) {
+  AcesRun out;
+  std::vector<CarmenScan> scans;
+  EXPECT_TRUE(readCarmenLog(std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz", &scans).ok());
+  const std::string db = "/tmp/splam_engine_retrieval_" + std::to_string(::getpid()) + ".db";
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+  Status s;
+  std::shared_ptr<SqliteStore> store(SqliteStore::open(db, SqliteStoreOptions(), &s).release());
+  EXPECT_TRUE(store) << s.toString();
+  if (!store) return out;
+  EngineConfig c = laserOnly();
+  c.memory.time_limit = 1e-6;
+  c.proximity_retrieval = retrieval;
+  c.proximity.icp = c.icp;  // splam_replay's profile for the logs' long-range lasers
+  c.proximity.close_radius = 2.0;
+  c.proximity.icp.correspondence_ratio = 0.5;
+  c.proximity.icp.initial_correspondence_distance = 3.0;
+  c.proximity.icp.max_translation = 2.5;
+  c.proximity.icp.information_scale = 0.3;
+  std::vector<Pose2D> est, gt, odo;
+  {
+    Engine e(c, store);
+    EXPECT_TRUE(e.init(0.0).ok());
+    OdometryNoise noise(OdometryNoiseModel(), 1);
+    std::map<NodeId, std::pair<Pose2D, Pose2D>> truth_and_odom;
+    for (const CarmenScan& sc : scans) {
+      Frame f = frameAt(sc.stamp, noise.apply(sc.odom));
+      f.scan = toLaserScan(sc);
+      const EngineStatistics st = e.process(f);
+      if (!st.processed) continue;
+      out.proximity_links += st.proximity_links;
+      out.wm_max = std::max(out.wm_max, st.wm_size);
+      truth_and_odom[st.node_id] = {sc.pose, f.odom};
+    }
+    out.ltm = e.memory().ltmSize();
+    GraphSnapshot g;
+    std::map<NodeId, Pose2D> poses;
+    EXPECT_TRUE(e.globalMap(&g, &poses).ok());
+    for (const auto& kv : truth_and_odom) {
+      if (!poses.count(kv.first)) continue;
+      est.push_back(poses.at(kv.first));
+      gt.push_back(kv.second.first);
+      odo.push_back(kv.second.second);
+    }
+    EXPECT_EQ(est.size(), truth_and_odom.size());
+  }
+  out.ate = absoluteTrajectoryError(est, gt);
+  out.odom_ate = absoluteTrajectoryError(odo, gt);
+  store.reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+  return out;
+}
+
+TEST(Engine, ProximityRetrievalLinksRevisitsWhoseNodesAreInLtm) {
+  const AcesRun off = runAcesWithEverythingInLtm(false);
+  const AcesRun on = runAcesWithEverythingInLtm(true);
+  for (const AcesRun* r : {&off, &on}) {
+    EXPECT_LE(r->wm_max, 20u);  // memory management was active throughout
+    EXPECT_GT(r->ltm, 300u);
+    std::printf("retrieval: proximity links %d, WM max %zu, LTM %zu, ATE %.3f m (odometry %.3f m)\n",
+                r->proximity_links, r->wm_max, r->ltm, r->ate, r->odom_ate);
+  }
+  // Without retrieval only the few nodes still in WM can be linked.
+  EXPECT_GE(on.proximity_links, 3 * off.proximity_links + 10) << "with " << on.proximity_links << ", without "
+                                                               << off.proximity_links;
+  EXPECT_LT(on.ate, 0.5 * off.ate) << "with retrieval " << on.ate << " m, without " << off.ate << " m";
+  EXPECT_LT(on.ate, 0.25) << "odometry " << on.odom_ate << " m";
 }
 
 // With a tight T most nodes go to LTM. Each leaves with the pose the local map's optimizer gave

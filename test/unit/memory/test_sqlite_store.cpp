@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <thread>
 
@@ -42,7 +43,7 @@ TEST(SqliteStore, RoundTripsNodesWithDataWordsAndLinks) {
   TempDb tmp("roundtrip");
   auto store = openOk(tmp.path());
   ASSERT_TRUE(store);
-  EXPECT_EQ(store->schemaVersion(), 3);
+  EXPECT_EQ(store->schemaVersion(), 4);
   Node a = makeNode(1.0, 2.0, 0.5, {3, 4, 5});
   a.id = 1;
   a.map_id = 1;
@@ -215,12 +216,12 @@ PRAGMA application_id = 1397771341;
 PRAGMA user_version = 1;
 )sql";
 
-TEST(SqliteStoreMigration, Version1To3KeepsTheGraphAndAddsLabelsStatisticsAndMapPoses) {
+TEST(SqliteStoreMigration, Version1To4KeepsTheGraphAndAddsLabelsStatisticsMapPosesAndTheirIndex) {
   TempDb tmp("migrate");
   execSql(tmp.path(), kFrozenV1);
   auto store = openOk(tmp.path());
   ASSERT_TRUE(store);
-  EXPECT_EQ(store->schemaVersion(), 3);
+  EXPECT_EQ(store->schemaVersion(), 4);
   GraphSnapshot g;
   ASSERT_TRUE(store->loadGraph(&g).ok());
   ASSERT_EQ(g.nodes.size(), 2u);
@@ -253,7 +254,60 @@ TEST(SqliteStoreMigration, Version1To3KeepsTheGraphAndAddsLabelsStatisticsAndMap
   ASSERT_TRUE(after.nodes.at(2).has_map_pose);
   EXPECT_EQ(after.nodes.at(2).map_pose.y, 5.0);
   EXPECT_EQ(after.nodes.at(2).pose.x, 1.0);  // the odometry pose is untouched
+  // Version 4: nodes near a map pose (node 2 at (4, 5) of map 1).
+  std::vector<NodeId> near;
+  ASSERT_TRUE(store->loadNodesNear(1, 4.5, 5.0, 1.0, 10, &near).ok());
+  EXPECT_EQ(near, std::vector<NodeId>{2});
   EXPECT_TRUE(store->checkIntegrity().ok());
+  store.reset();
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(tmp.path().c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* q = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT count(*) FROM sqlite_master WHERE type = 'index' AND name = 'nodes_map_x'",
+                               -1, &q, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(q, 0), 1);
+  sqlite3_finalize(q);
+  sqlite3_close(db);
+}
+
+TEST(SqliteStore, NodesNearAPoseAreThoseOfTheMapWithinTheRadiusNearestFirst) {
+  // Map 1: node 1 at (0, 0), 2 at (1, 0), 3 at (3, 0), 4 at (0, 2.5), 6 with no map pose at (0.1, 0)
+  // odometry; map 2: node 5 at (0.5, 0). From (0.2, 0): 1 at 0.2 m, 2 at 0.8, 4 at sqrt(0.04 + 6.25)
+  // = 2.508, 3 at 2.8; node 5 is 0.3 m away but of map 2.
+  TempDb tmp("near");
+  auto store = openOk(tmp.path());
+  ASSERT_TRUE(store);
+  std::vector<Node> nodes;
+  for (int i = 1; i <= 6; ++i) {
+    nodes.push_back(makeNode(0.1, 0.0, 0.0));
+    nodes.back().id = i;
+    nodes.back().map_id = i == 5 ? 2 : 1;
+  }
+  WriteBatch b;
+  for (Node& n : nodes) b.new_nodes.push_back(&n);
+  b.new_maps = {{1, 0.0}, {2, 1.0}};
+  b.map_poses = {{1, Pose2D(0, 0, 0)}, {2, Pose2D(1, 0, 0)}, {3, Pose2D(3, 0, 0)}, {4, Pose2D(0, 2.5, 0)},
+                 {5, Pose2D(0.5, 0, 0)}};
+  ASSERT_TRUE(store->commit(b).ok());
+  std::vector<NodeId> near;
+  ASSERT_TRUE(store->loadNodesNear(1, 0.2, 0.0, 2.0, 10, &near).ok());
+  EXPECT_EQ(near, (std::vector<NodeId>{1, 2}));
+  ASSERT_TRUE(store->loadNodesNear(1, 0.2, 0.0, 3.0, 10, &near).ok());
+  EXPECT_EQ(near, (std::vector<NodeId>{1, 2, 4, 3}));
+  ASSERT_TRUE(store->loadNodesNear(1, 0.2, 0.0, 3.0, 2, &near).ok());
+  EXPECT_EQ(near, (std::vector<NodeId>{1, 2}));
+  ASSERT_TRUE(store->loadNodesNear(2, 0.2, 0.0, 3.0, 10, &near).ok());
+  EXPECT_EQ(near, std::vector<NodeId>{5});
+  ASSERT_TRUE(store->loadNodesNear(1, 0.2, 0.0, 0.1, 10, &near).ok());
+  EXPECT_TRUE(near.empty());
+  // Bad queries give nothing, not an error.
+  ASSERT_TRUE(store->loadNodesNear(1, std::nan(""), 0.0, 3.0, 10, &near).ok());
+  EXPECT_TRUE(near.empty());
+  ASSERT_TRUE(store->loadNodesNear(1, 0.0, 0.0, -1.0, 10, &near).ok());
+  EXPECT_TRUE(near.empty());
+  ASSERT_TRUE(store->loadNodesNear(1, 0.0, 0.0, 3.0, 0, &near).ok());
+  EXPECT_TRUE(near.empty());
 }
 
 TEST(SqliteStore, MapPosesOfTransferredNodesAreStoredAndReadBack) {

@@ -75,6 +75,10 @@ class LongTermStore {
   virtual Status loadStatistics(std::vector<IterationStatistics>* statistics) = 0;
   /** The nodes that were in WM (or STM) at the last commit, in id order. */
   virtual Status loadWorkingMemoryIds(std::vector<NodeId>* ids) = 0;
+  /** Stored nodes of map `map` whose map-frame pose (stored when they left WM) is within `radius`
+   *  (m) of (x, y), nearest first, at most `max_count` (RAM nodes are the caller's to skip). */
+  virtual Status loadNodesNear(MapId map, double x, double y, double radius, size_t max_count,
+                               std::vector<NodeId>* ids) = 0;
 };
 
 }  // namespace core

@@ -87,8 +87,12 @@ class Memory {
   const std::set<NodeId>& immunized() const { return immunized_; }
 
   /** Step 4: brings back at most M nodes from LTM: requested path nodes, then LTM neighbors of the
-   *  highest loop-closure hypothesis (kNoNode if none). */
-  RetrievalResult retrieve(NodeId highest_hypothesis);
+   *  highest loop-closure hypothesis (kNoNode if none), then `nearby` LTM nodes (ltmNodesNear). */
+  RetrievalResult retrieve(NodeId highest_hypothesis, const std::vector<NodeId>& nearby = {});
+  /** LTM nodes of the current map whose stored map-frame pose is within `radius` (m) of `pose`
+   *  (the current map frame), nearest first, at most M (memory/max_retrieved); a store error
+   *  gives none and its status. */
+  Status ltmNodesNear(const Pose2D& pose, double radius, std::vector<NodeId>* ids) const;
 
   /** Step 7 and the iteration's commit: if `iteration_time` (s) exceeded T, picks WM nodes by
    *  Heuristic 1 (see transferCount for `fixed_time`, s); commits everything the iteration changed (plus `statistics`, if given) in one

@@ -48,12 +48,13 @@ std::vector<NodeId> selectImmunizedPathNodes(const std::vector<PathNode>& upcomi
                                              size_t wm_size);
 
 /** Retrieval: first the requested ids that are in LTM (path nodes), then LTM nodes nearest in the
- *  graph to `hypothesis` (breadth first over RAM nodes), at most `max_count` in all, each once.
- *  `in_ltm(id)` says whether a node is in LTM; `neighbors(id)` gives the link ends of a RAM node. */
+ *  graph to `hypothesis` (breadth first over RAM nodes), then the `nearby` ids in LTM (nodes near
+ *  the robot's pose, nearest first), at most `max_count` in all, each once. `in_ltm(id)` says
+ *  whether a node is in LTM; `neighbors(id)` gives the link ends of a RAM node. */
 std::vector<NodeId> selectNodesToRetrieve(
     const std::vector<NodeId>& requested, NodeId hypothesis, size_t max_count,
     const std::function<bool(NodeId)>& in_ltm,
-    const std::function<std::vector<NodeId>(NodeId)>& neighbors);
+    const std::function<std::vector<NodeId>(NodeId)>& neighbors, const std::vector<NodeId>& nearby = {});
 
 }  // namespace core
 }  // namespace splam_mm

@@ -72,6 +72,8 @@ class SqliteStore : public LongTermStore {
   Status loadParameters(std::map<std::string, std::string>* parameters) override;
   Status loadStatistics(std::vector<IterationStatistics>* statistics) override;
   Status loadWorkingMemoryIds(std::vector<NodeId>* ids) override;
+  Status loadNodesNear(MapId map, double x, double y, double radius, size_t max_count,
+                       std::vector<NodeId>* ids) override;
 
   const std::string& path() const { return path_; }
   /** True when opened read-only with SQLite's immutable=1 (see SqliteStoreOptions::read_only). */
