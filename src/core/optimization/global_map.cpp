@@ -46,7 +46,9 @@ Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfi
   OptimizerConfig cfg = optimizer;
   cfg.backend = backend;
   cfg.toro_init = TreeInitialization::kGiven;  // the assembled guess
-  cfg.max_link_chi2 = 0.0;                     // the local map already applied the check
+  // The local map applied the safety check to the links of its cycles, but a proximity link to a
+  // node back from LTM (proximity/retrieve_from_ltm) closes its cycle through LTM: only the global
+  // map sees it, so the check (optimizer/max_link_chi2) applies here too.
   OptimizationResult r;
   const NodeId root = snapshot.graph.nodes.rbegin()->first;
   Status s = GraphOptimizer(cfg).optimize(g, root, &r);
