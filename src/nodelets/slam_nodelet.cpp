@@ -5,6 +5,8 @@
 #include <boost/bind/bind.hpp>
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <cstdio>
 
 #include <nav_msgs/OccupancyGrid.h>
@@ -171,9 +173,14 @@ void SlamNodelet::onRgbd(const sensor_msgs::Image::ConstPtr& rgb, const sensor_m
     NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: no tf for the camera: %s", e.what());
     return;
   }
-  if (subscribe_scan_) {  // the next scan takes it
-    std::lock_guard<std::mutex> lock(rgbd_mutex_);
-    latest_rgbd_ = std::move(f);
+  if (subscribe_scan_) {  // a scan takes it: the one waiting for it, or the next
+    std::unique_ptr<core::Frame> ready;
+    ros::Time ready_stamp;
+    {
+      std::lock_guard<std::mutex> lock(rgbd_mutex_);
+      if (!offerToPendingScan(&f, &ready, &ready_stamp) && f) latest_rgbd_ = std::move(f);
+    }
+    if (ready) post(std::move(ready), ready_stamp);
     return;
   }
   const double stamp = f->stamp;
@@ -182,10 +189,45 @@ void SlamNodelet::onRgbd(const sensor_msgs::Image::ConstPtr& rgb, const sensor_m
   post(std::move(f), rgb->header.stamp);
 }
 
+bool SlamNodelet::offerToPendingScan(std::unique_ptr<core::Frame>* rgbd, std::unique_ptr<core::Frame>* ready,
+                                     ros::Time* stamp) {
+  if (!pending_scan_) return false;
+  const double gap = (*rgbd)->stamp - pending_stamp_.toSec();
+  if (std::abs(gap) > rgbd_tolerance_) return false;
+  if (std::abs(gap) < pending_gap_) {  // closer: its images and camera; odometry and scan stay the scan's
+    pending_scan_->rgb = std::move((*rgbd)->rgb);
+    pending_scan_->depth = std::move((*rgbd)->depth);
+    pending_scan_->camera = (*rgbd)->camera;
+    pending_gap_ = std::abs(gap);
+    rgbd->reset();
+  }
+  if (gap < -1e-6) return false;  // a frame nearer the scan's time may still come
+  *ready = std::move(pending_scan_);
+  *stamp = pending_stamp_;
+  return true;
+}
+
 void SlamNodelet::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   const AckOnExit ack{this};
   if (paused_ || closed_) return;
   const double stamp = msg->header.stamp.toSec();
+  if (subscribe_rgbd_) {  // a pending scan no later RGB-D frame can join any more goes as it is
+    std::unique_ptr<core::Frame> late;
+    ros::Time late_stamp;
+    {
+      std::lock_guard<std::mutex> lock(rgbd_mutex_);
+      if (pending_scan_ && stamp - pending_stamp_.toSec() > rgbd_tolerance_) {
+        late = std::move(pending_scan_);
+        late_stamp = pending_stamp_;
+      }
+    }
+    if (late && late->scan.empty() && late->rgb.empty()) {
+      NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: frame skipped: a scan with no valid range and no RGB-D frame within "
+                                 "rgbd_tolerance of it");
+    } else if (late) {
+      post(std::move(late), late_stamp);
+    }
+  }
   if (stamp >= last_accepted_stamp_ && stamp - last_accepted_stamp_ < config_.acquisition_period - 1e-9) return;
   geometry_msgs::TransformStamped laser;
   std::unique_ptr<core::Frame> f(new core::Frame());
@@ -198,23 +240,30 @@ void SlamNodelet::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan skipped, no tf for the laser: %s", e.what());
     return;
   }
-  {
-    std::lock_guard<std::mutex> lock(rgbd_mutex_);
-    if (latest_rgbd_ && std::abs(latest_rgbd_->stamp - stamp) <= rgbd_tolerance_) {
-      f = std::move(latest_rgbd_);  // images and camera; odometry and scan are the scan's
-      if (!lookupOdom(msg->header.stamp, &f->odom)) return;
-    }
-  }
   f->stamp = stamp;
   size_t invalid = 0;
   f->scan = bridge::fromMsg(*msg, bridge::fromTransform(laser.transform), &invalid);
-  if (f->scan.empty() && f->rgb.empty()) {  // nothing to map: an odometry-only node would be noise
+  if (f->scan.empty() && !subscribe_rgbd_) {  // nothing to map: an odometry-only node would be noise
     NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: frame skipped, scan with no valid range (%zu of %zu invalid)",
                           invalid, msg->ranges.size());
     return;
   }
   if (f->scan.empty()) {
     NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan with no valid range (%zu invalid), images only", invalid);
+  }
+  if (subscribe_rgbd_) {  // the RGB-D frame of this scan's time: already here, or to wait for
+    std::unique_ptr<core::Frame> ready;
+    ros::Time ready_stamp;
+    {
+      std::lock_guard<std::mutex> lock(rgbd_mutex_);
+      pending_scan_ = std::move(f);
+      pending_stamp_ = msg->header.stamp;
+      pending_gap_ = std::numeric_limits<double>::infinity();
+      last_accepted_stamp_ = stamp;  // later scans within the acquisition period are skipped
+      if (latest_rgbd_) offerToPendingScan(&latest_rgbd_, &ready, &ready_stamp);
+    }
+    if (ready) post(std::move(ready), ready_stamp);
+    return;
   }
   post(std::move(f), msg->header.stamp);
 }
@@ -401,6 +450,11 @@ bool SlamNodelet::newSession(NewSession::Request&, NewSession::Response& res) {
   res.map_id = engine_->newSession(ros::Time::now().toSec());
   ++map_version_;
   last_accepted_stamp_ = -1e300;
+  {
+    std::lock_guard<std::mutex> rgbd_lock(rgbd_mutex_);  // odometry was reset: their poses are the old session's
+    pending_scan_.reset();
+    latest_rgbd_.reset();
+  }
   res.status = 0;
   res.message = "new session with map id " + std::to_string(res.map_id);
   return true;

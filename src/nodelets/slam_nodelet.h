@@ -80,6 +80,10 @@ class SlamNodelet : public nodelet::Nodelet {
               const sensor_msgs::CameraInfo::ConstPtr& info);
   bool lookupOdom(const ros::Time& stamp, core::Pose2D* odom);
   void post(std::unique_ptr<core::Frame> frame, const ros::Time& stamp);
+  /** The RGB-D frame `rgbd` offered to the pending scan (rgbd_mutex_ held): joined if within
+   *  rgbd_tolerance and closer than what it has; true when the scan is complete (images at or after
+   *  its stamp) and goes to *ready. */
+  bool offerToPendingScan(std::unique_ptr<core::Frame>* rgbd, std::unique_ptr<core::Frame>* ready, ros::Time* stamp);
   void ackIfIdle();  // any thread: sim_ack = now while no frame waits and the engine is not busy
   struct AckOnExit {  // an input callback acknowledges on every return path
     SlamNodelet* self;
@@ -168,6 +172,13 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<message_filters::Synchronizer<RgbdPolicy>> rgbd_sync_;
   std::mutex rgbd_mutex_;
   std::unique_ptr<core::Frame> latest_rgbd_;  // images + camera, waiting for a scan
+  // A due scan waiting for the RGB-D frame of its own time (under rgbd_mutex_): the synchronizer
+  // may deliver that frame after the scan (ApproximateTime holds a set until a later message
+  // comes), so the pairing must not depend on which callback runs first. It is posted when a frame
+  // at or after its stamp joins it, or as it is once a scan comes more than rgbd_tolerance later.
+  std::unique_ptr<core::Frame> pending_scan_;
+  ros::Time pending_stamp_;
+  double pending_gap_ = 0.0;  // s, |stamp difference| of the images joined so far (inf: none)
   std::atomic<uint64_t> rgb_count_{0}, depth_count_{0}, info_count_{0}, synced_count_{0};  // since the last check
   ros::WallTimer rgbd_watchdog_;
   ros::Publisher graph_pub_, markers_pub_, info_pub_;
