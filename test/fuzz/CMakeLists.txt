@@ -72,7 +72,7 @@ pkg_check_modules(ROSSER REQUIRED roscpp_serialization rostime cpp_common)
 find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
 find_library(FLANN_CPP_LIBRARY flann_cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
-set(ENGINE_SOURCES ${ROOT}/src/bridge/msg_conversions.cpp
+set(ENGINE_SOURCES ${ROOT}/src/bridge/msg_conversions.cpp ${CORE}/common/heap.cpp
   ${CORE}/engine/engine.cpp ${CORE}/engine/engine_graph.cpp ${CORE}/engine/engine_vision.cpp
   ${CORE}/geometry/rigid3.cpp ${CORE}/geometry/trajectory.cpp
   ${CORE}/laser/correlative_matcher.cpp ${CORE}/laser/icp2d.cpp ${CORE}/laser/occupancy_grid.cpp
