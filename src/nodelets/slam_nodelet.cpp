@@ -207,27 +207,28 @@ bool SlamNodelet::offerToPendingScan(std::unique_ptr<core::Frame>* rgbd, std::un
   return true;
 }
 
+void SlamNodelet::postLatePendingScan(double stamp) {
+  std::unique_ptr<core::Frame> late;
+  ros::Time late_stamp;
+  {
+    std::lock_guard<std::mutex> lock(rgbd_mutex_);
+    if (!pending_scan_ || stamp - pending_stamp_.toSec() <= rgbd_tolerance_) return;
+    late = std::move(pending_scan_);
+    late_stamp = pending_stamp_;
+  }
+  if (late->scan.empty() && late->rgb.empty()) {
+    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: frame skipped: a scan with no valid range and no RGB-D frame within "
+                               "rgbd_tolerance of it");
+    return;
+  }
+  post(std::move(late), late_stamp);
+}
+
 void SlamNodelet::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   const AckOnExit ack{this};
   if (paused_ || closed_) return;
   const double stamp = msg->header.stamp.toSec();
-  if (subscribe_rgbd_) {  // a pending scan no later RGB-D frame can join any more goes as it is
-    std::unique_ptr<core::Frame> late;
-    ros::Time late_stamp;
-    {
-      std::lock_guard<std::mutex> lock(rgbd_mutex_);
-      if (pending_scan_ && stamp - pending_stamp_.toSec() > rgbd_tolerance_) {
-        late = std::move(pending_scan_);
-        late_stamp = pending_stamp_;
-      }
-    }
-    if (late && late->scan.empty() && late->rgb.empty()) {
-      NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: frame skipped: a scan with no valid range and no RGB-D frame within "
-                                 "rgbd_tolerance of it");
-    } else if (late) {
-      post(std::move(late), late_stamp);
-    }
-  }
+  if (subscribe_rgbd_) postLatePendingScan(stamp);
   if (stamp >= last_accepted_stamp_ && stamp - last_accepted_stamp_ < config_.acquisition_period - 1e-9) return;
   geometry_msgs::TransformStamped laser;
   std::unique_ptr<core::Frame> f(new core::Frame());
@@ -252,16 +253,19 @@ void SlamNodelet::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: scan with no valid range (%zu invalid), images only", invalid);
   }
   if (subscribe_rgbd_) {  // the RGB-D frame of this scan's time: already here, or to wait for
-    std::unique_ptr<core::Frame> ready;
-    ros::Time ready_stamp;
+    std::unique_ptr<core::Frame> ready, earlier;
+    ros::Time ready_stamp, earlier_stamp;
     {
       std::lock_guard<std::mutex> lock(rgbd_mutex_);
+      earlier = std::move(pending_scan_);  // still waiting (acquisition_period < rgbd_tolerance): it goes first
+      earlier_stamp = pending_stamp_;
       pending_scan_ = std::move(f);
       pending_stamp_ = msg->header.stamp;
       pending_gap_ = std::numeric_limits<double>::infinity();
       last_accepted_stamp_ = stamp;  // later scans within the acquisition period are skipped
       if (latest_rgbd_) offerToPendingScan(&latest_rgbd_, &ready, &ready_stamp);
     }
+    if (earlier && !(earlier->scan.empty() && earlier->rgb.empty())) post(std::move(earlier), earlier_stamp);
     if (ready) post(std::move(ready), ready_stamp);
     return;
   }

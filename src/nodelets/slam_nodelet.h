@@ -83,6 +83,8 @@ class SlamNodelet : public nodelet::Nodelet {
   /** The RGB-D frame `rgbd` offered to the pending scan (rgbd_mutex_ held): joined if within
    *  rgbd_tolerance and closer than what it has; true when the scan is complete (images at or after
    *  its stamp) and goes to *ready. */
+  /** Posts the pending scan as it is once a scan `stamp` (s) is more than rgbd_tolerance later. */
+  void postLatePendingScan(double stamp);
   bool offerToPendingScan(std::unique_ptr<core::Frame>* rgbd, std::unique_ptr<core::Frame>* ready, ros::Time* stamp);
   void ackIfIdle();  // any thread: sim_ack = now while no frame waits and the engine is not busy
   struct AckOnExit {  // an input callback acknowledges on every return path
