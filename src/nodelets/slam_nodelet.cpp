@@ -189,41 +189,6 @@ void SlamNodelet::onRgbd(const sensor_msgs::Image::ConstPtr& rgb, const sensor_m
   post(std::move(f), rgb->header.stamp);
 }
 
-bool SlamNodelet::offerToPendingScan(std::unique_ptr<core::Frame>* rgbd, std::unique_ptr<core::Frame>* ready,
-                                     ros::Time* stamp) {
-  if (!pending_scan_) return false;
-  const double gap = (*rgbd)->stamp - pending_stamp_.toSec();
-  if (std::abs(gap) > rgbd_tolerance_) return false;
-  if (std::abs(gap) < pending_gap_) {  // closer: its images and camera; odometry and scan stay the scan's
-    pending_scan_->rgb = std::move((*rgbd)->rgb);
-    pending_scan_->depth = std::move((*rgbd)->depth);
-    pending_scan_->camera = (*rgbd)->camera;
-    pending_gap_ = std::abs(gap);
-    rgbd->reset();
-  }
-  if (gap < -1e-6) return false;  // a frame nearer the scan's time may still come
-  *ready = std::move(pending_scan_);
-  *stamp = pending_stamp_;
-  return true;
-}
-
-void SlamNodelet::postLatePendingScan(double stamp) {
-  std::unique_ptr<core::Frame> late;
-  ros::Time late_stamp;
-  {
-    std::lock_guard<std::mutex> lock(rgbd_mutex_);
-    if (!pending_scan_ || stamp - pending_stamp_.toSec() <= rgbd_tolerance_) return;
-    late = std::move(pending_scan_);
-    late_stamp = pending_stamp_;
-  }
-  if (late->scan.empty() && late->rgb.empty()) {
-    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: frame skipped: a scan with no valid range and no RGB-D frame within "
-                               "rgbd_tolerance of it");
-    return;
-  }
-  post(std::move(late), late_stamp);
-}
-
 void SlamNodelet::onScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   const AckOnExit ack{this};
   if (paused_ || closed_) return;

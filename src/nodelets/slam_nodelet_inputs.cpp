@@ -1,8 +1,11 @@
 // splam_mm/Slam: a watchdog of the RGB-D inputs. The three topics meet in a message_filters
 // synchronizer, which stays silent when one of them is missing (camera_info not published or
 // remapped wrong) or when their stamps never agree: every 5 s of wall time without a synchronized
-// frame, say which topics arrived (a warning every 5 s at most, none while paused).
+// frame, say which topics arrived (a warning every 5 s at most, none while paused). And the
+// pairing of a due scan with the RGB-D frame of its own time (pending_scan_).
 #include "slam_nodelet.h"
+
+#include <cmath>
 
 #include <boost/bind/bind.hpp>
 #include <boost/function.hpp>
@@ -38,6 +41,41 @@ void SlamNodelet::checkRgbd(const ros::WallTimerEvent&) {
   NODELET_WARN("splam_mm/Slam: no synchronized RGB-D frame in 5 s: received %llu on %s, %llu on %s, %llu on %s "
                "(each must be published, with close stamps)",
                r, rgb_sub_.getTopic().c_str(), d, depth_sub_.getTopic().c_str(), i, info_sub_.getTopic().c_str());
+}
+
+bool SlamNodelet::offerToPendingScan(std::unique_ptr<core::Frame>* rgbd, std::unique_ptr<core::Frame>* ready,
+                                     ros::Time* stamp) {
+  if (!pending_scan_) return false;
+  const double gap = (*rgbd)->stamp - pending_stamp_.toSec();
+  if (std::abs(gap) > rgbd_tolerance_) return false;
+  if (std::abs(gap) < pending_gap_) {  // closer: its images and camera; odometry and scan stay the scan's
+    pending_scan_->rgb = std::move((*rgbd)->rgb);
+    pending_scan_->depth = std::move((*rgbd)->depth);
+    pending_scan_->camera = (*rgbd)->camera;
+    pending_gap_ = std::abs(gap);
+    rgbd->reset();
+  }
+  if (gap < -1e-6) return false;  // a frame nearer the scan's time may still come
+  *ready = std::move(pending_scan_);
+  *stamp = pending_stamp_;
+  return true;
+}
+
+void SlamNodelet::postLatePendingScan(double stamp) {
+  std::unique_ptr<core::Frame> late;
+  ros::Time late_stamp;
+  {
+    std::lock_guard<std::mutex> lock(rgbd_mutex_);
+    if (!pending_scan_ || stamp - pending_stamp_.toSec() <= rgbd_tolerance_) return;
+    late = std::move(pending_scan_);
+    late_stamp = pending_stamp_;
+  }
+  if (late->scan.empty() && late->rgb.empty()) {
+    NODELET_WARN_THROTTLE(5.0, "splam_mm/Slam: frame skipped: a scan with no valid range and no RGB-D frame within "
+                               "rgbd_tolerance of it");
+    return;
+  }
+  post(std::move(late), late_stamp);
 }
 
 }  // namespace nodelets
