@@ -218,7 +218,7 @@ catkin_install_python(PROGRAMS scripts/teleop scripts/patrol_eval scripts/splam_
   scripts/sim_topview scripts/sim_lcd_sequence scripts/make_office_world scripts/rpe_seed_split
   scripts/make_scan_bag
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(FILES scripts/splam_workspace.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/splam_workspace.py scripts/sim_covisibility.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # launch files, config/*.yaml, config/worlds, config/splam.rviz
 install(DIRECTORY ${SPLAM_REAL_SOURCE_DIR}/launch ${SPLAM_REAL_SOURCE_DIR}/config

@@ -88,15 +88,23 @@ registration:
   estimation: 3d3d               # 3d3d (words with depth in both nodes) | pnp (3D points vs the other node's keypoints, both directions)
   pnp_reprojection_error: 2.0    # px: max reprojection error of a PnP inlier
 features:
-  detector: SIFT                 # SIFT | ORB | GFTT_ORB | AKAZE
+  detector: ORB                  # ORB | SIFT | GFTT_ORB | AKAZE
   max_features: 400
-  max_width: 0                   # px: wider images are downscaled for features, 0 = full size (320 for 640x480 at T = 0.2 s)
+  max_width: 0                   # px: wider images are downscaled for features, 0 = full size (SIFT: 320 for 640x480 at T = 0.2 s)
   sift_contrast_threshold: 0.04  # SIFT's weak-extremum filter (lower: more keypoints on low-contrast images)
   sift_edge_threshold: 10.0      # SIFT's edge-response filter
+  orb_fast_threshold: 10         # ORB's FAST threshold (OpenCV's 20; lower: keypoints on low-contrast walls)
+  orb_edge_threshold: 15         # px: ORB's border without keypoints (OpenCV's 31)
+  orb_patch_size: 15             # px: ORB's descriptor patch (OpenCV's 31; keeps keypoints on small images)
+  orb_scale_factor: 1.2          # ORB's pyramid step
+  orb_levels: 8                  # ORB's pyramid levels
+  upright: true                  # ORB / GFTT_ORB descriptors at angle 0 (the camera does not roll)
+  gftt_quality: 0.001            # GFTT_ORB: minimal corner response, relative to the strongest
+  gftt_min_distance: 7.0         # px: GFTT_ORB's minimal distance between corners
 vocabulary:
   float_index: kmeans            # kmeans (deterministic for a seed) | kdtrees (FLANN randomized, faster rebuilds)
-  binary_index: linear           # ORB/GFTT_ORB/AKAZE words: linear (exact) | hierarchical (FLANN clustering tree,
-                                 # deterministic; 13 vs 83 ms per 640x480 ORB image at WM 450) | lsh
+  binary_index: hierarchical     # ORB/GFTT_ORB/AKAZE words: hierarchical (FLANN clustering tree, deterministic;
+                                 # 13 vs 83 ms per 640x480 ORB image at WM 450) | linear (exact) | lsh
   nndr_ratio: 0.8                # nearest-neighbour distance ratio: above it a descriptor becomes a new word
   background_rebuild: true       # rebuild the word index on its own thread when it has doubled
   rebuild_swap_after: 10         # the rebuilt index takes over when done, at least this many nodes later

@@ -127,6 +127,14 @@ core::Status readVisionAndOptimizer(const ParamSource& nh, core::EngineConfig* c
   readParam(nh, "features/max_width", &c->features.max_width);
   readParam(nh, "features/sift_contrast_threshold", &c->features.sift_contrast_threshold);
   readParam(nh, "features/sift_edge_threshold", &c->features.sift_edge_threshold);
+  readParam(nh, "features/orb_fast_threshold", &c->features.orb_fast_threshold);
+  readParam(nh, "features/orb_edge_threshold", &c->features.orb_edge_threshold);
+  readParam(nh, "features/orb_patch_size", &c->features.orb_patch_size);
+  readParam(nh, "features/orb_scale_factor", &c->features.orb_scale_factor);
+  readParam(nh, "features/orb_levels", &c->features.orb_levels);
+  readParam(nh, "features/upright", &c->features.upright);
+  readParam(nh, "features/gftt_quality", &c->features.gftt_quality);
+  readParam(nh, "features/gftt_min_distance", &c->features.gftt_min_distance);
   std::string index = core::floatIndexTypeName(c->loop_closure.vocabulary.float_index);
   readParam(nh, "vocabulary/float_index", &index);
   if (!(s = core::parseFloatIndexType(index, &c->loop_closure.vocabulary.float_index)).ok()) return s;

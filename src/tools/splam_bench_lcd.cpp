@@ -4,6 +4,11 @@
 //
 //   splam_bench_lcd [--sizes 1000,5000,20000] [--queries 100] [--seed 1] [--float-index kmeans]
 //                   [--kmeans-iterations 1] [--search-checks 32] [--growth] [--sync-rebuild]
+//   splam_bench_lcd --images DIR [--gt GT] [--threads N] [splam_lcd options]
+//
+// --images: splam_lcd's pipeline over a real image folder instead, with the time of each stage per
+// image (read, extract, quantize, likelihood, posterior, verify, memory; median, p99, max) and
+// where the ground-truth loops are lost (lcd_stage_bench.h). --threads 1: OpenCV on one core.
 //
 // --growth: instead, from the filled vocabulary, adds nodes of 400 new descriptors each until the
 // index has doubled and its rebuild has taken over, and prints the time per node (median, p99,
@@ -27,6 +32,7 @@
 #include <vector>
 
 #include "cli_usage.h"
+#include "lcd_stage_bench.h"
 #include "splam_mm/core/vision/loop_closure.h"
 
 using namespace splam_mm::core;
@@ -161,11 +167,19 @@ void growth(int n_nodes, uint32_t seed, const LoopClosureConfig& config) {
 const char kUsage[] =
     "usage: splam_bench_lcd [--sizes 1000,5000,20000] [--queries N] [--seed S] [--float-index kmeans|kdtrees]\n"
     "                       [--kmeans-iterations N] [--search-checks N] [--growth] [--sync-rebuild]\n"
-    "  time of one loop closure detection step against WMs of the given sizes (synthetic, seeded)\n";
+    "  time of one loop closure detection step against WMs of the given sizes (synthetic, seeded)\n"
+    "usage: splam_bench_lcd --images DIR [--gt GT] [--threads N] [splam_lcd options]\n"
+    "  splam_lcd's pipeline over an image folder: time of each stage per image, loops lost per stage\n";
 
 int main(int argc, char** argv) {
   using splam_mm::tools::usageError;
   if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::string(argv[i]) != "--images") continue;
+    std::vector<char*> rest(argv, argv + argc);  // splam_lcd's options, IMAGE_DIR in place
+    rest.erase(rest.begin() + i);
+    return splam_lcd::runImageBench(argc - 1, rest.data());
+  }
   std::vector<int> sizes{1000, 5000, 20000};
   int queries = 100;
   uint32_t seed = 1;

@@ -5,15 +5,29 @@
 #include <map>
 #include <string>
 
+#include "splam_mm/core/vision/features.h"
+#include "splam_mm/core/vision/registration.h"
+#include "splam_mm/core/vision/vocabulary.h"
+
 namespace splam_lcd {
 
+namespace core = splam_mm::core;
+
+/** The defaults of the detector, features, vocabulary and verification are the core's (the
+ *  robot's, config/slam.yaml); the memory's are the paper's Table 1. */
 struct Options {
-  std::string image_dir, gt, depth_dir, intrinsics, verify = "auto", detector = "SIFT";
+  std::string image_dir, gt, depth_dir, intrinsics, verify = "auto",
+      detector = core::detectorTypeName(core::FeatureConfig().detector);
   bool json = false, quiet = false;
   double depth_scale = 1000.0, time_limit = 0.2, threshold = 0.11, similarity = 0.3;
-  int stm_size = 20, max_features = 400, min_inliers = 5, epipolar_min_inliers = 20;
-  int max_retrieved = 2, max_size = 1280;
-  std::string float_index = "kmeans";
+  int stm_size = 20, max_features = core::FeatureConfig().max_features,
+      min_inliers = core::RegistrationConfig().min_inliers,
+      epipolar_min_inliers = core::RegistrationConfig().epipolar_min_inliers;
+  int max_retrieved = 2, max_size = 1280,
+      mask_from_depth = core::FeatureConfig().mask_from_depth ? 1 : 0,
+      background_rebuild = core::VocabularyConfig().background_rebuild ? 1 : 0;
+  std::string float_index = core::floatIndexTypeName(core::VocabularyConfig().float_index),
+              binary_index = core::binaryIndexTypeName(core::VocabularyConfig().binary_index);
 };
 
 const char* kUsage =
@@ -25,15 +39,21 @@ const char* kUsage =
     "  --time-limit T         s, detection time limit of memory management (0.2; 0 = off)\n"
     "  --stm-size S           STM nodes (default 20)\n"
     "  --max-retrieved M      LTM nodes retrieved per iteration (default 2)\n"
-    "  --detector NAME        SIFT (default), ORB, GFTT_ORB, AKAZE\n"
+    "  --detector NAME        ORB (default: upright, FAST 10, 15 px patch), SIFT, GFTT_ORB,\n"
+    "                         AKAZE\n"
     "  --max-features N       default 400\n"
     "  --min-inliers I        3D RANSAC inliers (default 5)\n"
+    "  --mask-from-depth 0|1  with depth, detect features only where the depth is valid (0)\n"
     "  --epipolar-min-inliers N  without depth (default 20)\n"
     "  --verify MODE          auto (3D when both nodes have depth, else epipolar), 3d,\n"
     "                         epipolar, none\n"
     "  --similarity Y         STM weight rule threshold (default 0.3)\n"
     "  --max-size PX          images without depth larger than this are downscaled (1280; 0 off)\n"
     "  --float-index KIND     SIFT vocabulary index: kmeans (default, deterministic) or kdtrees\n"
+    "  --binary-index KIND    ORB/AKAZE vocabulary index: hierarchical (default), linear\n"
+    "                         (exact) or lsh\n"
+    "  --background-rebuild 0|1  rebuild the word index on a thread (1, the robot's way) or in\n"
+    "                         the iteration (0: results independent of timing, at T = 0)\n"
     "  --quiet                no per-image lines\n";
 
 inline bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
@@ -42,7 +62,8 @@ inline bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
                                               {"--intrinsics", &o->intrinsics},
                                               {"--verify", &o->verify},
                                               {"--detector", &o->detector},
-                                              {"--float-index", &o->float_index}};
+                                              {"--float-index", &o->float_index},
+                                              {"--binary-index", &o->binary_index}};
   std::map<std::string, double*> doubles{{"--depth-scale", &o->depth_scale},
                                          {"--time-limit", &o->time_limit},
                                          {"--threshold", &o->threshold},
@@ -50,7 +71,9 @@ inline bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
   std::map<std::string, int*> ints{
       {"--stm-size", &o->stm_size},           {"--max-features", &o->max_features},
       {"--min-inliers", &o->min_inliers},     {"--epipolar-min-inliers", &o->epipolar_min_inliers},
-      {"--max-retrieved", &o->max_retrieved}, {"--max-size", &o->max_size}};
+      {"--max-retrieved", &o->max_retrieved}, {"--max-size", &o->max_size},
+      {"--mask-from-depth", &o->mask_from_depth},
+      {"--background-rebuild", &o->background_rebuild}};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json") {

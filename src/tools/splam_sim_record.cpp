@@ -4,6 +4,10 @@
 //
 // Usage: splam_sim_record (--out DIR | --bag OUT.bag | both) [--world FILE] [--route NAME] [--seed N]
 //                         [--max-time S] [--camera-rate HZ] [--width W --height H] [--reset-at S]
+//                         [--sessions N]
+// --sessions N drives the route N times; before each later one the robot is carried back near the
+// world's start pose and a new session begins (odometry reset, new exposure and people), as
+// splam_sim_eval's sessions: a recording for appearance loop closure across sessions.
 // --bag writes the same run as a rosbag (bridge::SimBagWriter: /scan, /rgb/image, /depth/image,
 // /rgb/camera_info, /odom, /tf, /tf_static, /ground_truth; stamps 1 s + simulation time), for
 // `roslaunch splam_mm replay.launch bag:=OUT.bag rgbd:=true`.
@@ -42,6 +46,7 @@ namespace {
 struct Options {
   std::string world, route = "mapping", out, bag;
   double max_time = 3600.0, reset_at = -1.0;
+  int sessions = 1;
   sim::SimulatorConfig config;
 };
 
@@ -64,9 +69,10 @@ bool parseArgs(int argc, char** argv, Options* o) {
     else if (a == "--width") o->config.camera.width = std::atoi(v.c_str());
     else if (a == "--height") o->config.camera.height = std::atoi(v.c_str());
     else if (a == "--reset-at") o->reset_at = std::atof(v.c_str());
+    else if (a == "--sessions") o->sessions = std::atoi(v.c_str());
     else return false;
   }
-  return !(o->out.empty() && o->bag.empty()) && (argc % 2 == 1);
+  return !(o->out.empty() && o->bag.empty()) && (argc % 2 == 1) && o->sessions >= 1;
 }
 
 void writePose(FILE* f, double t, const Rigid3& p) {
@@ -180,7 +186,7 @@ class Recorder {
 
 const char kUsage[] =
     "usage: splam_sim_record (--out DIR | --bag OUT.bag | both) [--world FILE] [--route NAME] "
-    "[--seed N] [--max-time S] [--camera-rate HZ] [--width W --height H] [--reset-at S]\n";
+    "[--seed N] [--max-time S] [--camera-rate HZ] [--width W --height H] [--reset-at S] [--sessions N]\n";
 
 /** Prints a failed status on stderr; true when it failed. */
 bool failed(const Status& s) {
@@ -251,9 +257,16 @@ int main(int argc, char** argv) {
   splam_mm::bridge::SimBagWriter bag;
   if (!o.bag.empty() && failed(bag.open(o.bag, simulator))) return 1;
   sim::RouteFollower route(world.routes.at(o.route), sim::RouteConfig());
-  if (!record(o, simulator, route, rec, bag)) {
-    std::fprintf(stderr, "cannot write images into %s\n", o.out.c_str());
-    return 1;
+  for (int session = 0; session < o.sessions; ++session) {
+    if (session > 0) {  // carried back to the start (as splam_sim_eval), then a new session
+      route = sim::RouteFollower(world.routes.at(o.route), sim::RouteConfig());
+      if (failed(simulator.teleport(world.start_pose * Pose2D(0.3, 0.2, 0.1)))) return 1;
+      simulator.resetOdometry();
+    }
+    if (!record(o, simulator, route, rec, bag)) {
+      std::fprintf(stderr, "cannot write images into %s\n", o.out.c_str());
+      return 1;
+    }
   }
   rec.readme();
   if (!o.bag.empty() && failed(bag.close())) return 1;

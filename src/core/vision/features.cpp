@@ -46,10 +46,6 @@ Status parseDetectorType(const std::string& name, DetectorType* type) {
   return Status::Ok();
 }
 
-DescriptorKind descriptorKindOf(DetectorType type) {
-  return type == DetectorType::kSift ? DescriptorKind::kFloat : DescriptorKind::kBinary;
-}
-
 Status FeatureConfig::validate() const {
   if (max_features < 1) {
     return Status(StatusCode::kInvalidArgument, "features/max_features must be >= 1");
@@ -65,6 +61,17 @@ Status FeatureConfig::validate() const {
       !(sift_edge_threshold > 0.0) || !std::isfinite(sift_edge_threshold)) {
     return Status(StatusCode::kInvalidArgument,
                   "features/sift_contrast_threshold and sift_edge_threshold must be > 0");
+  }
+  if (orb_fast_threshold < 1 || orb_edge_threshold < 0 || orb_patch_size < 2 ||
+      !(orb_scale_factor > 1.0) || !std::isfinite(orb_scale_factor) || orb_levels < 1) {
+    return Status(StatusCode::kInvalidArgument,
+                  "features/orb_*: fast_threshold >= 1, edge_threshold >= 0, patch_size >= 2, "
+                  "scale_factor > 1, levels >= 1");
+  }
+  if (!(gftt_quality > 0.0 && gftt_quality < 1.0) || !(gftt_min_distance >= 0.0) ||
+      !std::isfinite(gftt_min_distance)) {
+    return Status(StatusCode::kInvalidArgument,
+                  "features/gftt_quality must be in (0, 1), gftt_min_distance >= 0");
   }
   if (max_depth > 0.0 && max_depth <= min_depth) {
     return Status(StatusCode::kInvalidArgument, "features/max_depth must exceed min_depth");
@@ -90,11 +97,18 @@ cv::Ptr<cv::Feature2D> createSift(const FeatureConfig& c) {
 #endif
 }
 
+cv::Ptr<cv::ORB> createOrb(const FeatureConfig& c) {
+  return cv::ORB::create(c.max_features, static_cast<float>(c.orb_scale_factor), c.orb_levels,
+                         c.orb_edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, c.orb_patch_size,
+                         c.orb_fast_threshold);
+}
+
 }  // namespace
 
 struct FeatureExtractor::Impl {
   cv::Ptr<cv::Feature2D> detector;
   cv::Ptr<cv::Feature2D> descriptor;  // same as detector unless GFTT+ORB
+  bool upright = false;                // descriptors at angle 0
   /** Keypoints (at most max_features, strongest first) and descriptors; false with a warning. */
   bool detect(const cv::Mat& grey, const cv::Mat& mask, int max_features,
               std::vector<cv::KeyPoint>* kps, cv::Mat* desc, FeatureResult* result);
@@ -118,11 +132,13 @@ FeatureExtractor::FeatureExtractor(const FeatureConfig& config) : config_(config
     case DetectorType::kSift:  // created above
       break;
     case DetectorType::kOrb:
-      impl_->detector = cv::ORB::create(n);
+      impl_->detector = createOrb(config_);
+      impl_->upright = config_.upright;
       break;
-    case DetectorType::kGfttOrb:
-      impl_->detector = cv::GFTTDetector::create(n, 0.01, 7);
-      impl_->descriptor = cv::ORB::create(n);
+    case DetectorType::kGfttOrb:  // single scale: a keypoint's descriptor comes from level 0
+      impl_->detector = cv::GFTTDetector::create(n, config_.gftt_quality, config_.gftt_min_distance);
+      impl_->descriptor = createOrb(config_);
+      impl_->upright = config_.upright;
       break;
     case DetectorType::kAkaze:
       impl_->detector = cv::AKAZE::create();
@@ -275,6 +291,9 @@ bool FeatureExtractor::Impl::detect(const cv::Mat& grey, const cv::Mat& mask, in
              std::tie(a.response, b.pt.y, b.pt.x, b.size, b.angle, b.octave);
     });
     if (static_cast<int>(kps->size()) > max_features) kps->resize(max_features);
+    if (upright) {
+      for (cv::KeyPoint& k : *kps) k.angle = 0.f;  // ORB's compute keeps given angles
+    }
     if (!kps->empty()) descriptor->compute(grey, *kps, *desc);
   } catch (const cv::Exception& e) {
     result->warnings.push_back(std::string("feature extraction failed: ") + e.what());

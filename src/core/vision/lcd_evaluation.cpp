@@ -54,5 +54,35 @@ LcdMetrics evaluateLoopClosures(const std::vector<LcdRecord>& records,
   return m;
 }
 
+LcdStageLosses countStageLosses(const std::vector<LcdRecord>& records,
+                                const std::function<bool(int, int)>& gt, double threshold) {
+  LcdStageLosses l;
+  for (const auto& r : records) {
+    const bool right = r.hypothesis_image > 0 && r.hypothesis_image < r.image &&
+                       gt(r.image, r.hypothesis_image);
+    if (r.hypothesis_image > 0 && !right && r.value >= threshold) {
+      ++l.false_reaching_h;
+      if (r.verified) ++l.false_accepted;
+    }
+    bool positive = false;
+    for (int j = 1; j < r.image && !positive; ++j) positive = gt(r.image, j);
+    if (!positive) continue;
+    ++l.positives;
+    if (!r.loop_in_wm)
+      ++l.not_in_wm;
+    else if (r.hypothesis_image <= 0)
+      ++l.no_hypothesis;
+    else if (!right)
+      ++l.wrong_hypothesis;
+    else if (r.value < threshold)
+      ++l.below_threshold;
+    else if (!r.verified)
+      ++l.rejected;
+    else
+      ++l.accepted;
+  }
+  return l;
+}
+
 }  // namespace core
 }  // namespace splam_mm

@@ -1,5 +1,6 @@
 #include "splam_mm/core/vision/loop_closure.h"
 
+#include <chrono>
 #include <cmath>
 
 namespace splam_mm {
@@ -33,6 +34,11 @@ Status LoopClosureDetector::detect(NodeId id, LoopClosureResult* result) {
     return Status(StatusCode::kNotFound,
                   "loop closure: node " + std::to_string(id) + " was not added");
   }
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  };
+  auto t = Clock::now();
   AdjustedLikelihood likelihood;
   if (vocabulary_.nodeWordCount(id) == 0) {
     result->warnings.push_back("node " + std::to_string(id) +
@@ -43,9 +49,12 @@ Status LoopClosureDetector::detect(NodeId id, LoopClosureResult* result) {
     likelihood = adjustLikelihood(raw);
   }
   for (NodeId n : wordless_) likelihood.values[n] = 0.0;
+  result->likelihood_ms = ms(t);
+  t = Clock::now();
   Posterior posterior;
   Status s = filter_.update(likelihood, &posterior);
   if (!s.ok()) return s;
+  result->posterior_ms = ms(t);
   result->highest_id = posterior.best_id;
   result->highest_posterior = posterior.best_value;
   if (posterior.best_id != kNoNode) {

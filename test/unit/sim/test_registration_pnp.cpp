@@ -48,8 +48,16 @@ std::vector<VisualWord> renderWords(const Pose2D& pose, const SimulatorConfig& c
 
 void checkPnp(const SimulatorConfig& config) {
   const Pose2D pa(0.0, 0.3, 0.05), pb(0.45, -0.25, -0.15);  // 0.71 m and 11.5 deg apart
-  FeatureExtractor fx;
-  Vocabulary voc;
+  // SIFT's figures (0.03 m, 0.7 deg). ORB, the default, places keypoints of pyramid level k to
+  // 1.2^k px: 0.06-0.46 m and 1-10 deg here, stock or tuned (measured when ORB became the
+  // default); the engine refines visual loop closures by ICP (refine_loop_closures).
+  if (!SPLAM_HAVE_SIFT) GTEST_SKIP() << "SIFT's figures; this build has no SIFT";
+  FeatureConfig fc;
+  fc.detector = DetectorType::kSift;
+  FeatureExtractor fx(fc);
+  VocabularyConfig vc;
+  vc.kind = fx.descriptorKind();
+  Vocabulary voc(vc);
   CameraModel ca, cb;
   std::vector<VisualWord> a = renderWords(pa, config, &fx, &ca);
   std::vector<VisualWord> b = renderWords(pb, config, &fx, &cb);

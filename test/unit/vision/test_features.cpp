@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <vector>
 
 #include "splam_mm/core/vision/features.h"
 #include "vision_test_util.h"
@@ -33,7 +36,9 @@ TEST(Features, RealFrameGivesAtMostMaxFeaturesWith3DPointsFromDepth) {
   if (!SPLAM_HAVE_SIFT) GTEST_SKIP() << "the figures are SIFT's; this build has no SIFT";
   const Frame f = vision_test::loadRtabmapFrame("17");
   ASSERT_TRUE(f.ok);
-  FeatureExtractor fx;
+  FeatureConfig sift;
+  sift.detector = DetectorType::kSift;
+  FeatureExtractor fx(sift);
   FeatureResult r;
   ASSERT_TRUE(fx.extract(f.image, &f.depth, &f.camera, &r).ok());
   EXPECT_GT(r.words.size(), 300u);
@@ -257,6 +262,18 @@ TEST(Features, ConfigParsingAndValidation) {
   EXPECT_FALSE(parseDetectorType("SURF", &t).ok());
   FeatureConfig c;
   EXPECT_TRUE(c.validate().ok());
+  for (auto bad : std::vector<std::function<void(FeatureConfig*)>>{
+           [](FeatureConfig* x) { x->orb_fast_threshold = 0; },
+           [](FeatureConfig* x) { x->orb_edge_threshold = -1; },
+           [](FeatureConfig* x) { x->orb_patch_size = 1; },
+           [](FeatureConfig* x) { x->orb_scale_factor = 1.0; },
+           [](FeatureConfig* x) { x->orb_levels = 0; },
+           [](FeatureConfig* x) { x->gftt_quality = 0.0; },
+           [](FeatureConfig* x) { x->gftt_min_distance = -1.0; }}) {
+    FeatureConfig b;
+    bad(&b);
+    EXPECT_FALSE(b.validate().ok());
+  }
   c.max_features = 0;
   EXPECT_FALSE(c.validate().ok());
   FeatureExtractor fx(c);  // falls back to the defaults and says so
@@ -266,11 +283,11 @@ TEST(Features, ConfigParsingAndValidation) {
 }
 
 // SIFT needs OpenCV >= 4.4 or opencv_contrib's xfeatures2d (CMakeLists.txt sets SPLAM_HAVE_SIFT).
-// Where the build has it, it is the default and gives 128-byte float descriptors; where it has
-// not, ORB is the default and a SIFT request gives ORB's 32-byte binary ones with a warning.
+// Where the build has it, a SIFT request gives 128-byte float descriptors; where it has not, ORB's
+// 32-byte binary ones with a warning. ORB is the default either way.
 TEST(Features, SiftWhereTheBuildHasItElseOrbWithAWarning) {
   const bool have_sift = SPLAM_HAVE_SIFT;
-  EXPECT_EQ(FeatureConfig().detector, have_sift ? DetectorType::kSift : DetectorType::kOrb);
+  EXPECT_EQ(FeatureConfig().detector, DetectorType::kOrb);
   const Frame f = vision_test::loadTumFrame("1305031102.211214", false);
   ASSERT_TRUE(f.ok);
   FeatureConfig config;
@@ -283,4 +300,56 @@ TEST(Features, SiftWhereTheBuildHasItElseOrbWithAWarning) {
   EXPECT_EQ(r.words[0].descriptor.size(), have_sift ? 128u : 32u);
   EXPECT_EQ(fx.descriptorKind(), have_sift ? DescriptorKind::kFloat : DescriptorKind::kBinary);
   EXPECT_EQ(hasWarning(r, "SIFT is not available"), !have_sift);
+}
+
+// The default ORB (15 px patch and border, FAST threshold 10) keeps keypoints on a small image
+// where OpenCV's stock ORB (31 px patch and border, FAST 20) finds few: a 213x160 tile of a real
+// frame, the size of splam_make_lcd_sequence's places.
+TEST(Features, DefaultOrbFindsKeypointsOnSmallImagesWhereStockOrbFindsFew) {
+  const Frame f = vision_test::loadRtabmapFrame("17");
+  ASSERT_TRUE(f.ok);
+  const Frame tile = vision_test::cropFrame(f, 213, 160, 213, 160);
+  FeatureConfig stock;
+  stock.orb_fast_threshold = 20;
+  stock.orb_edge_threshold = 31;
+  stock.orb_patch_size = 31;
+  FeatureExtractor ours{FeatureConfig()}, theirs(stock);
+  FeatureResult a, b;
+  ASSERT_TRUE(ours.extract(tile.image, nullptr, nullptr, &a).ok());
+  ASSERT_TRUE(theirs.extract(tile.image, nullptr, nullptr, &b).ok());
+  EXPECT_GE(a.words.size(), 2 * b.words.size() + 20) << a.words.size() << " vs " << b.words.size();
+  // The 15 px border: keypoints come within 31 px of the edges, none within 15 - 1 px.
+  int near_edge = 0;
+  for (const auto& w : a.words) {
+    const double m = std::min({w.keypoint.x, w.keypoint.y, tile.image.width - 1 - w.keypoint.x,
+                               tile.image.height - 1 - w.keypoint.y});
+    EXPECT_GE(m, 14.0);
+    near_edge += m < 31.0;
+  }
+  EXPECT_GT(near_edge, 0);
+}
+
+// Upright descriptors (the default) ignore the keypoint's orientation: the same keypoints with
+// their own orientations give other descriptors; upright ones are described at angle 0.
+TEST(Features, UprightDescriptorsAreTakenAtAngleZero) {
+  const Frame f = vision_test::loadRtabmapFrame("17");
+  ASSERT_TRUE(f.ok);
+  FeatureConfig oriented;
+  oriented.upright = false;
+  FeatureExtractor up{FeatureConfig()}, rot(oriented);
+  FeatureResult a, b;
+  ASSERT_TRUE(up.extract(f.image, nullptr, nullptr, &a).ok());
+  ASSERT_TRUE(rot.extract(f.image, nullptr, nullptr, &b).ok());
+  ASSERT_EQ(a.words.size(), b.words.size());  // same detector, same keypoints
+  int differ = 0, tilted = 0;
+  for (size_t i = 0; i < a.words.size(); ++i) {
+    ASSERT_FLOAT_EQ(a.words[i].keypoint.x, b.words[i].keypoint.x);
+    EXPECT_EQ(a.words[i].keypoint.angle, 0.f);
+    const float angle = b.words[i].keypoint.angle;
+    if (std::min(angle, 360.f - angle) < 10.f) continue;  // nearly upright anyway
+    ++tilted;
+    differ += a.words[i].descriptor != b.words[i].descriptor;
+  }
+  EXPECT_GT(tilted, 50);
+  EXPECT_GT(differ, tilted * 9 / 10);
 }

@@ -49,3 +49,24 @@ TEST(LcdEvaluation, TiedValuesWithAFalsePositiveCountTogether) {
   EXPECT_EQ(m.positives, 1);
   EXPECT_DOUBLE_EQ(m.recall_at_100_precision, 0.0);  // 0.4 accepts the false one too
 }
+
+TEST(LcdEvaluation, StageLossesPutEachPositiveImageInOneStage) {
+  // Images 4..9 revisit image 1 (and 9 also image 2); 10 is no revisit.
+  auto gt = [](int i, int j) { return i >= 4 && i <= 9 && (j == 1 || (i == 9 && j == 2)); };
+  std::vector<LcdRecord> r{
+      {1, 0, 0, false, false},        {2, 0, 0, false, false},
+      {3, 0, 0, false, false},        {4, 1, 0.5, true, true, false},  // matches all in LTM
+      {5, 0, 0, false, false},        {6, 3, 0.6, false, false},       // wrong hypothesis >= H
+      {7, 1, 0.05, true, false},      {8, 1, 0.5, false, false},       // below H; refused
+      {9, 2, 0.4, true, true},        {10, 2, 0.3, true, true}};       // TP; FP on a non-loop
+  const LcdStageLosses l = countStageLosses(r, gt, 0.11);
+  EXPECT_EQ(l.positives, 6);
+  EXPECT_EQ(l.not_in_wm, 1);
+  EXPECT_EQ(l.no_hypothesis, 1);
+  EXPECT_EQ(l.wrong_hypothesis, 1);
+  EXPECT_EQ(l.below_threshold, 1);
+  EXPECT_EQ(l.rejected, 1);
+  EXPECT_EQ(l.accepted, 1);
+  EXPECT_EQ(l.false_reaching_h, 2);  // images 6 and 10
+  EXPECT_EQ(l.false_accepted, 1);    // image 10
+}

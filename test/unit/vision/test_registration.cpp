@@ -25,9 +25,14 @@ struct Quantized {
 };
 
 /** Both frames' words quantized in one vocabulary (a first, as node 1; b as node 2). */
-Quantized quantizePair(const Frame& fa, const Frame& fb) {
-  FeatureExtractor fx;
-  Vocabulary voc;
+Quantized quantizePair(const Frame& fa, const Frame& fb,
+                       DetectorType detector = FeatureConfig().detector) {
+  FeatureConfig fc;
+  fc.detector = detector;
+  FeatureExtractor fx(fc);
+  VocabularyConfig vc;
+  vc.kind = fx.descriptorKind();
+  Vocabulary voc(vc);
   Quantized q;
   q.a = extractFrame(&fx, fa);
   q.b = extractFrame(&fx, fb);
@@ -71,12 +76,16 @@ TEST(Registration, RealFramesOfTheSameSceneGiveATransform) {
   EXPECT_NEAR(r.information2d(2, 2), 1.0 / r.covariance(5, 5), 1e-6);
 }
 
+// SIFT's: its keypoints keep their sub-pixel place when the pixel grid shifts. ORB's on pyramid
+// levels do not (a level-k keypoint is placed to 1.2^k px): the same crop registers 0.12 m and
+// 1.8 deg off with the default ORB (measured when ORB became the default).
 TEST(Registration, CropOfARealFrameRegistersAtIdentity) {
+  if (!SPLAM_HAVE_SIFT) GTEST_SKIP() << "SIFT's figures; this build has no SIFT";
   const Frame f17 = vision_test::loadRtabmapFrame("17");
   ASSERT_TRUE(f17.ok);
   // The same pixels seen through a window: same 3D points, so the transform is the identity.
   const Frame crop = vision_test::cropFrame(f17, 48, 36, 520, 400);
-  const Quantized q = quantizePair(f17, crop);
+  const Quantized q = quantizePair(f17, crop, DetectorType::kSift);
   RegistrationResult r;
   ASSERT_TRUE(registerWords3d(q.a, q.b, RegistrationConfig(), &r).ok());
   ASSERT_TRUE(r.accepted) << r.reason;
@@ -89,7 +98,9 @@ TEST(Registration, KnownTransformIsRecoveredDespiteOutliers) {
   const Frame f17 = vision_test::loadRtabmapFrame("17");
   ASSERT_TRUE(f17.ok);
   FeatureExtractor fx;
-  Vocabulary voc;
+  VocabularyConfig vc;
+  vc.kind = fx.descriptorKind();
+  Vocabulary voc(vc);
   std::vector<VisualWord> a = extractFrame(&fx, f17);
   ASSERT_TRUE(voc.addNewNode(1, &a).ok());
   // b: the same words seen from a pose T (p_a = T * p_b), a third of them moved at random.

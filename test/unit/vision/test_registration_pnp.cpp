@@ -41,7 +41,9 @@ TEST(RegistrationPnp, CropOfARealFrameRegistersAtIdentity) {
   ASSERT_TRUE(f17.ok) << "missing " << vision_test::dataDir();
   const Frame crop = vision_test::cropFrame(f17, 48, 36, 520, 400);
   FeatureExtractor fx;
-  Vocabulary voc;
+  VocabularyConfig vc;
+  vc.kind = fx.descriptorKind();
+  Vocabulary voc(vc);
   const auto a = wordsOf(&fx, &voc, 1, f17);
   auto b = wordsOf(&fx, &voc, 2, crop);
   for (VisualWord& w : b) w.has_point = false;  // the query needs no depth at all
@@ -61,7 +63,9 @@ TEST(RegistrationPnp, KnownCameraMotionIsRecoveredDespiteOutliers) {
   const Frame f17 = vision_test::loadRtabmapFrame("17");
   ASSERT_TRUE(f17.ok);
   FeatureExtractor fx;
-  Vocabulary voc;
+  VocabularyConfig vc;
+  vc.kind = fx.descriptorKind();
+  Vocabulary voc(vc);
   const auto a = wordsOf(&fx, &voc, 1, f17);
   // b: a's 3D points seen by the same camera from base pose T (p_a = T * p_b), projected with the
   // intrinsics; every fourth keypoint moved at random (outliers).
@@ -104,7 +108,9 @@ TEST(RegistrationPnp, BothDirectionsAgreeOnTwoRealViewsOfARoom) {
   const Frame f154 = vision_test::loadRtabmapFrame("154");
   ASSERT_TRUE(f17.ok && f154.ok);
   FeatureExtractor fx;
-  Vocabulary voc;
+  VocabularyConfig vc;
+  vc.kind = fx.descriptorKind();
+  Vocabulary voc(vc);
   const auto a = wordsOf(&fx, &voc, 1, f17);
   const auto b = wordsOf(&fx, &voc, 2, f154);
   // No ground truth for these two frames: the two PnP directions use disjoint data (a's depth
@@ -136,7 +142,9 @@ TEST(RegistrationPnp, UnrelatedRealFramesAreRefused) {
   ASSERT_TRUE(f17.ok && f154.ok && tum.ok);
   for (const Frame* f : {&f17, &f154}) {
     FeatureExtractor fx;
-    Vocabulary voc;
+    VocabularyConfig vc;
+    vc.kind = fx.descriptorKind();
+    Vocabulary voc(vc);
     const auto a = wordsOf(&fx, &voc, 1, *f);
     const auto b = wordsOf(&fx, &voc, 2, tum);
     RegistrationResult ab, ba;

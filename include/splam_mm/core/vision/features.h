@@ -22,18 +22,22 @@ enum class DetectorType { kSift = 0, kOrb, kGfttOrb, kAkaze };
 
 // SPLAM_HAVE_SIFT (set by CMakeLists.txt): 1 when this build has SIFT (cv::SIFT of OpenCV >= 4.4, or
 // cv::xfeatures2d::SIFT of opencv_contrib below 4.4), 0 otherwise (e.g. Ubuntu 20.04's OpenCV 4.2
-// without contrib): then ORB is the default detector and a SIFT request falls back to ORB with a warning.
+// without contrib): then a SIFT request falls back to ORB with a warning.
 #ifndef SPLAM_HAVE_SIFT
 #define SPLAM_HAVE_SIFT 1
 #endif
-constexpr DetectorType kDefaultDetector = SPLAM_HAVE_SIFT ? DetectorType::kSift : DetectorType::kOrb;
+/** ORB (upright, FAST threshold 10, 15 px patch; see FeatureConfig): on the image folders of
+ *  docs/evaluation.md it has the higher recall at 100% precision and takes a tenth of SIFT's time. */
+constexpr DetectorType kDefaultDetector = DetectorType::kOrb;
 /** Float descriptors (SIFT; stored one byte per dimension) or packed binary ones (ORB, AKAZE). */
 enum class DescriptorKind { kFloat = 0, kBinary };
 
 const char* detectorTypeName(DetectorType type);
 /** "SIFT", "ORB", "GFTT_ORB" (or "GFTT+ORB"), "AKAZE", case-insensitive. */
 Status parseDetectorType(const std::string& name, DetectorType* type);
-DescriptorKind descriptorKindOf(DetectorType type);
+constexpr DescriptorKind descriptorKindOf(DetectorType type) {
+  return type == DetectorType::kSift ? DescriptorKind::kFloat : DescriptorKind::kBinary;
+}
 
 struct FeatureConfig {
   /** `features/detector` */
@@ -57,6 +61,24 @@ struct FeatureConfig {
    *  finds more keypoints on low-contrast images (simulated walls and posters, git history of README.md). */
   double sift_contrast_threshold = 0.04;
   double sift_edge_threshold = 10.0;
+  /** ORB (detector of ORB, descriptor of ORB and GFTT_ORB): `features/orb_fast_threshold` (grey
+   *  levels; OpenCV's 20), `features/orb_edge_threshold` and `features/orb_patch_size` (px;
+   *  OpenCV's 31 and 31), `features/orb_scale_factor` and `features/orb_levels` (the pyramid;
+   *  OpenCV's 1.2 and 8). A 15 px patch and a 15 px border keep keypoints on small images and
+   *  near the edges, the lower FAST threshold finds them on low-contrast walls (docs/evaluation.md,
+   *  "Appearance loop closure on image folders"). */
+  int orb_fast_threshold = 10;
+  int orb_edge_threshold = 15;
+  int orb_patch_size = 15;
+  double orb_scale_factor = 1.2;
+  int orb_levels = 8;
+  /** `features/upright`: ORB and GFTT_ORB descriptors at angle 0 instead of each keypoint's own
+   *  orientation (a ground robot's camera does not roll: the orientation only adds noise). */
+  bool upright = true;
+  /** GFTT_ORB: `features/gftt_quality` (of the strongest corner's response; RTAB-Map's 0.001)
+   *  and `features/gftt_min_distance` (px). */
+  double gftt_quality = 0.001;
+  double gftt_min_distance = 7.0;
   Status validate() const;
 };
 

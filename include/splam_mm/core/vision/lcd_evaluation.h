@@ -15,6 +15,9 @@ struct LcdRecord {
   double value = 0.0;        // its posterior
   bool verified = false;     // passed geometric verification
   bool accepted = false;     // accepted at the detector's threshold (value >= H and verified)
+  /** A ground-truth match of this image was among the hypotheses (WM) when it was detected;
+   *  false when memory management had moved every one to LTM (or none had entered WM yet). */
+  bool loop_in_wm = true;
 };
 
 struct LcdMetrics {
@@ -28,6 +31,24 @@ struct LcdMetrics {
   double recall_at_100_precision = 0.0;
   double threshold_at_100_precision = 0.0;
 };
+
+/** Where the images with a ground-truth loop are lost, stage by stage at threshold H: each
+ *  positive image counts in exactly one of the first six fields; the last two count the images
+ *  whose highest hypothesis is wrong but reached H (what verification must catch). */
+struct LcdStageLosses {
+  int positives = 0;
+  int not_in_wm = 0;             // every match in LTM or not yet a hypothesis (memory)
+  int no_hypothesis = 0;         // no highest hypothesis (no words, empty WM)
+  int wrong_hypothesis = 0;      // highest hypothesis is not a match (likelihood / posterior)
+  int below_threshold = 0;       // right hypothesis, value < H
+  int rejected = 0;              // right hypothesis >= H, refused by geometric verification
+  int accepted = 0;              // true positives among the positive images
+  int false_reaching_h = 0;      // wrong hypothesis with value >= H (any image)
+  int false_accepted = 0;        // of those, passed verification (false positives)
+};
+
+LcdStageLosses countStageLosses(const std::vector<LcdRecord>& records,
+                                const std::function<bool(int, int)>& gt, double threshold);
 
 LcdMetrics evaluateLoopClosures(const std::vector<LcdRecord>& records,
                                 const std::function<bool(int, int)>& gt, int image_count);

@@ -55,6 +55,8 @@ struct LoopClosureResult {
   double best_likelihood = 0.0;
   size_t wm_size = 0;          // hypotheses
   size_t vocabulary_size = 0;  // active words
+  double likelihood_ms = 0.0;  // wall time of the TF-IDF likelihood and its adjustment
+  double posterior_ms = 0.0;   // wall time of the Bayes filter update
   std::vector<std::string> warnings;
 };
 

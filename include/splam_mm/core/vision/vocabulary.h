@@ -62,11 +62,15 @@ Status parseFloatIndexType(const std::string& name, FloatIndexType* type);
 struct VocabularyConfig {
   /** `vocabulary/nndr_ratio`: nearest-neighbor distance ratio (on distances, not squares). */
   double nndr_ratio = 0.8;
-  /** Descriptor family; must match the FeatureExtractor's. */
+  /** Descriptor family; must match the FeatureExtractor's: set it from
+   *  FeatureExtractor::descriptorKind() (the Engine and splam_lcd do; the default detector, ORB,
+   *  is binary). */
   DescriptorKind kind = DescriptorKind::kFloat;
-  /** `vocabulary/binary_index`: binary descriptors: exact brute-force Hamming (default), FLANN LSH or FLANN's hierarchical
-   *  clustering tree (approximate, search_checks leaves; deterministic for a seed). */
-  BinaryIndexType binary_index = BinaryIndexType::kLinear;
+  /** `vocabulary/binary_index`: binary descriptors: exact brute-force Hamming, FLANN LSH or FLANN's
+   *  hierarchical clustering tree (default: approximate, search_checks leaves; deterministic for
+   *  a seed). The exact search of ORB's words costs a sixth more than the tree for the same recall
+   *  (docs/evaluation.md) and pushes iterations past T. */
+  BinaryIndexType binary_index = BinaryIndexType::kHierarchical;
   /** `vocabulary/float_index`: kmeans (default, deterministic) or kdtrees. */
   FloatIndexType float_index = FloatIndexType::kKMeans;
   /** `vocabulary/kd_trees`: number of randomized KD-trees (kKdTrees). */
