@@ -5,6 +5,7 @@
 
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -196,6 +197,8 @@ class Engine {
   /** proximity_retrieval: the WM nodes near the new node that no RAM link ties to the local map. */
   void addDetachedCandidates(const GraphSnapshot& local, ProximityInput* in) const;
   void optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* st);
+  /** The transform that expresses the optimized local map in the stable map frame (see .cpp). */
+  Pose2D stableFrame(const OptimizationResult& r, NodeId newest) const;
   void onTransferred(const std::vector<NodeId>& ids);
   void guessPose(NodeId id);
   /** Accumulates the odometry covariance since the last node (every frame, even dropped ones). */
@@ -212,6 +215,7 @@ class Engine {
   Icp2D icp_;
   GraphOptimizer optimizer_;
   std::map<NodeId, Pose2D> poses_;  // optimized, map frame (RAM nodes)
+  std::set<NodeId> last_optimized_;  // the local map of the last optimization (stableFrame)
   Pose2D map_to_odom_;
   double last_stamp_ = -1e300;
   bool have_frame_odom_ = false;
