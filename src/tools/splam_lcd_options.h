@@ -45,15 +45,15 @@ const char* kUsage =
     "  --min-inliers I        3D RANSAC inliers (default 5)\n"
     "  --mask-from-depth 0|1  with depth, detect features only where the depth is valid (0)\n"
     "  --epipolar-min-inliers N  without depth (default 20)\n"
-    "  --verify MODE          auto (3D when both nodes have depth, else epipolar), 3d,\n"
-    "                         epipolar, none\n"
+    "  --verify MODE          auto (3D when both nodes have depth, epipolar when not or when\n"
+    "                         they share fewer than I words with depth), 3d, epipolar, none\n"
     "  --similarity Y         STM weight rule threshold (default 0.3)\n"
     "  --max-size PX          images without depth larger than this are downscaled (1280; 0 off)\n"
     "  --float-index KIND     SIFT vocabulary index: kmeans (default, deterministic) or kdtrees\n"
     "  --binary-index KIND    ORB/AKAZE vocabulary index: hierarchical (default), linear\n"
     "                         (exact) or lsh\n"
     "  --background-rebuild 0|1  rebuild the word index on a thread (1, the robot's way) or in\n"
-    "                         the iteration (0: results independent of timing, at T = 0)\n"
+    "                         the iteration (0: with --time-limit 0, runs depend less on timing)\n"
     "  --quiet                no per-image lines\n";
 
 inline bool parseArgs(int argc, char** argv, Options* o, std::string* err) {
