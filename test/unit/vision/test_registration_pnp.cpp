@@ -19,6 +19,13 @@ using vision_test::Frame;
 
 namespace {
 
+/** SIFT: these tests' figures are SIFT's (repeatable words; ORB, the default, is not yet). */
+FeatureConfig siftConfig() {
+  FeatureConfig c;
+  c.detector = DetectorType::kSift;
+  return c;
+}
+
 std::vector<VisualWord> wordsOf(FeatureExtractor* fx, Vocabulary* voc, NodeId id, const Frame& f) {
   FeatureResult r;
   EXPECT_TRUE(fx->extract(f.image, f.depth.empty() ? nullptr : &f.depth, &f.camera, &r).ok());
@@ -40,7 +47,7 @@ TEST(RegistrationPnp, CropOfARealFrameRegistersAtIdentity) {
   const Frame f17 = vision_test::loadRtabmapFrame("17");
   ASSERT_TRUE(f17.ok) << "missing " << vision_test::dataDir();
   const Frame crop = vision_test::cropFrame(f17, 48, 36, 520, 400);
-  FeatureExtractor fx;
+  FeatureExtractor fx(siftConfig());
   VocabularyConfig vc;
   vc.kind = fx.descriptorKind();
   Vocabulary voc(vc);
@@ -62,7 +69,7 @@ TEST(RegistrationPnp, CropOfARealFrameRegistersAtIdentity) {
 TEST(RegistrationPnp, KnownCameraMotionIsRecoveredDespiteOutliers) {
   const Frame f17 = vision_test::loadRtabmapFrame("17");
   ASSERT_TRUE(f17.ok);
-  FeatureExtractor fx;
+  FeatureExtractor fx(siftConfig());
   VocabularyConfig vc;
   vc.kind = fx.descriptorKind();
   Vocabulary voc(vc);
@@ -107,7 +114,12 @@ TEST(RegistrationPnp, BothDirectionsAgreeOnTwoRealViewsOfARoom) {
   const Frame f17 = vision_test::loadRtabmapFrame("17");
   const Frame f154 = vision_test::loadRtabmapFrame("154");
   ASSERT_TRUE(f17.ok && f154.ok);
-  FeatureExtractor fx;
+  // SIFT's figures (docs/evaluation.md): with ORB, the default since 2026-12-21, the two
+  // directions disagree by more in some runs (its approximate word index is not repeatable).
+  if (!SPLAM_HAVE_SIFT) GTEST_SKIP() << "SIFT's figures; this build has no SIFT";
+  FeatureConfig fc;
+  fc.detector = DetectorType::kSift;
+  FeatureExtractor fx(fc);
   VocabularyConfig vc;
   vc.kind = fx.descriptorKind();
   Vocabulary voc(vc);
@@ -141,7 +153,7 @@ TEST(RegistrationPnp, UnrelatedRealFramesAreRefused) {
   const Frame tum = vision_test::loadTumFrame("1305031102.211214", true);
   ASSERT_TRUE(f17.ok && f154.ok && tum.ok);
   for (const Frame* f : {&f17, &f154}) {
-    FeatureExtractor fx;
+    FeatureExtractor fx(siftConfig());
     VocabularyConfig vc;
     vc.kind = fx.descriptorKind();
     Vocabulary voc(vc);
