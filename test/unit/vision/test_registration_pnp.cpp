@@ -117,9 +117,7 @@ TEST(RegistrationPnp, BothDirectionsAgreeOnTwoRealViewsOfARoom) {
   // SIFT's figures (docs/evaluation.md): with ORB, the default since 2026-12-21, the two
   // directions disagree by more in some runs (its approximate word index is not repeatable).
   if (!SPLAM_HAVE_SIFT) GTEST_SKIP() << "SIFT's figures; this build has no SIFT";
-  FeatureConfig fc;
-  fc.detector = DetectorType::kSift;
-  FeatureExtractor fx(fc);
+  FeatureExtractor fx(siftConfig());
   VocabularyConfig vc;
   vc.kind = fx.descriptorKind();
   Vocabulary voc(vc);
