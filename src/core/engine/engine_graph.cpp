@@ -93,10 +93,11 @@ void Engine::detectProximity(NodeId id, EngineStatistics* st) {
 // frame. A frame that followed each correction put session 1's nodes, retrieved and stored again
 // in later sessions (whose local maps start in the new session's frame), metres from their
 // neighbours in the long-term run. So the result is expressed in the frame of the oldest map in
-// the local map: the oldest of its nodes optimized in the last iteration keeps that pose; when
-// that map has just come back from LTM (a session's first loop closure to an older map), the
-// oldest of its nodes goes to its stored map pose, which brings the new session into the older
-// map's frame. The correction moves the robot (map_to_odom), not the map.
+// the local map: its oldest node (by id) keeps its map pose, the one it was stored with in LTM
+// when it was just retrieved, the last optimized one otherwise. A loop closure to a place already
+// in LTM moves the recent nodes and the robot (map_to_odom) onto the stored map, not the stored
+// map onto them; a session's first loop closure to an older map brings the session into that
+// map's frame.
 Pose2D Engine::stableFrame(const OptimizationResult& r, NodeId newest) const {
   MapId oldest_map = -1;
   for (NodeId n : r.optimized) {
@@ -104,15 +105,12 @@ Pose2D Engine::stableFrame(const OptimizationResult& r, NodeId newest) const {
     if (n != newest && node && node->has_map_pose && (oldest_map < 0 || node->map_id < oldest_map))
       oldest_map = node->map_id;
   }
-  for (int pass = 0; pass < 2 && oldest_map >= 0; ++pass) {
-    for (NodeId n : r.optimized) {  // ascending ids: the oldest first
-      const Node* node = memory_->node(n);
-      auto after = r.poses.find(n);
-      if (n == newest || !node || !node->has_map_pose || node->map_id != oldest_map ||
-          after == r.poses.end() || (pass == 0 && !last_optimized_.count(n)))
-        continue;
-      return node->map_pose * after->second.inverse();
-    }
+  for (NodeId n : r.optimized) {  // ascending ids: the oldest first
+    const Node* node = memory_->node(n);
+    auto after = r.poses.find(n);
+    if (n == newest || !node || !node->has_map_pose || node->map_id != oldest_map || after == r.poses.end())
+      continue;
+    return node->map_pose * after->second.inverse();
   }
   return Pose2D();
 }
@@ -133,7 +131,6 @@ void Engine::optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* s
   Status s = optimizer_.optimize(g, id, &r);
   if (s.ok()) {
     const Pose2D frame = stableFrame(r, id);
-    last_optimized_ = r.optimized;
     for (const auto& kv : r.poses) {
       poses_[kv.first] = r.optimized.count(kv.first) ? frame * kv.second : kv.second;
     }
