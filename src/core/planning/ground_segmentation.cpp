@@ -121,6 +121,10 @@ Status segmentDepthImage(const DepthImage& depth, const CameraModel& camera, con
       if (!grid.valid(u, v)) continue;
       const Eigen::Vector3f p = grid.point(u, v);
       if (!p.allFinite() || p.z() > config.max_height) continue;
+      if (p.z() > config.max_ground_height) {  // an obstacle whatever its normal (classify)
+        out->obstacles.push_back(p);
+        continue;
+      }
       Eigen::Vector3f n;
       const bool reliable = grid.normal(u, v, &n);
       classify(p, reliable, reliable ? n.z() : 0.0f, config, out);
