@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "engine/carmen_fixture.h"
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/geometry/trajectory.h"
 #include "splam_mm/core/laser/carmen_log.h"
@@ -249,23 +250,12 @@ struct AcesRun {
 
 AcesRun runAcesWithEverythingInLtm(bool retrieval) {
   AcesRun out;
-  std::vector<CarmenScan> scans;
-  EXPECT_TRUE(readCarmenLog(std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz", &scans).ok());
+  const std::vector<CarmenScan> scans = test::carmenScans("aces");
   const std::string db = "/tmp/splam_engine_retrieval_" + std::to_string(::getpid()) + ".db";
-  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
-  Status s;
-  std::shared_ptr<SqliteStore> store(SqliteStore::open(db, SqliteStoreOptions(), &s).release());
-  EXPECT_TRUE(store) << s.toString();
+  std::shared_ptr<SqliteStore> store = test::freshStore(db);
   if (!store) return out;
-  EngineConfig c = laserOnly();
-  c.memory.time_limit = 1e-6;
+  EngineConfig c = test::carmenLaserConfig(1e-6);
   c.proximity_retrieval = retrieval;
-  c.proximity.icp = c.icp;  // splam_replay's profile for the logs' long-range lasers
-  c.proximity.close_radius = 2.0;
-  c.proximity.icp.correspondence_ratio = 0.5;
-  c.proximity.icp.initial_correspondence_distance = 3.0;
-  c.proximity.icp.max_translation = 2.5;
-  c.proximity.icp.information_scale = 0.3;
   std::vector<Pose2D> est, gt, odo;
   {
     Engine e(c, store);

@@ -13,10 +13,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "splam_mm/core/engine.h"
+#include "engine/carmen_fixture.h"
 #include "splam_mm/core/geometry/trajectory.h"
-#include "splam_mm/core/laser/carmen_log.h"
-#include "splam_mm/core/memory/sqlite_store.h"
 
 namespace splam_mm {
 namespace core {
@@ -36,24 +34,11 @@ struct FrameRun {
  *  map pose of that iteration) throughout the log while proximity links keep correcting it. */
 FrameRun runAces(int noise_seed) {
   FrameRun out;
-  std::vector<CarmenScan> scans;
-  EXPECT_TRUE(readCarmenLog(std::string(SPLAM_DATA_DIR) + "/carmen/aces-corrected.log.gz", &scans).ok());
+  const std::vector<CarmenScan> scans = test::carmenScans("aces");
   const std::string db = "/tmp/splam_engine_frame_" + std::to_string(::getpid()) + ".db";
-  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
-  Status s;
-  std::shared_ptr<SqliteStore> store(SqliteStore::open(db, SqliteStoreOptions(), &s).release());
-  EXPECT_TRUE(store) << s.toString();
+  std::shared_ptr<SqliteStore> store = test::freshStore(db);
   if (!store) return out;
-  EngineConfig c;
-  c.use_vision = false;
-  c.acquisition_period = 0.0;
-  c.memory.time_limit = 0.001;
-  c.proximity.icp = c.icp;  // splam_replay's profile for the logs' long-range lasers
-  c.proximity.close_radius = 2.0;
-  c.proximity.icp.correspondence_ratio = 0.5;
-  c.proximity.icp.initial_correspondence_distance = 3.0;
-  c.proximity.icp.max_translation = 2.5;
-  c.proximity.icp.information_scale = 0.3;
+  const EngineConfig c = test::carmenLaserConfig(0.001);
   std::map<NodeId, Pose2D> truth;  // the log's corrected pose of each node
   {
     Engine e(c, store);
@@ -94,7 +79,7 @@ FrameRun runAces(int noise_seed) {
   }
   out.stored_ate = absoluteTrajectoryError(est, gt);
   store.reset();
-  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+  test::removeDatabase(db);
   return out;
 }
 
