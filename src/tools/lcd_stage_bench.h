@@ -10,19 +10,15 @@
 #include <opencv2/core.hpp>
 
 #include "lcd_pipeline.h"
+#include "sample_stats.h"
 
 namespace splam_lcd {
 
-inline double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t k = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
-  return v[std::min(v.size() - 1, k)];
-}
+using splam_mm::tools::quantile;
 
 inline void printStage(const char* name, const std::vector<double>& v) {
   std::printf("  %-22s median %7.2f  p99 %7.2f  max %7.2f ms\n", name, median(v),
-              percentile(v, 0.99), maxOf(v));
+              quantile(v, 0.99), maxOf(v));
 }
 
 inline void printStageTable(const Totals& t) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "splam_mm/core/memory/graph.h"
+#include "sample_stats.h"
 
 namespace splam_mm {
 namespace tools {
@@ -22,11 +23,6 @@ struct LinkErrorRow {
   std::vector<double> trans, rot_deg, chi2, odom_trans, chi2_xy, chi2_th;
 };
 
-inline double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
-}
 
 inline double meanOf(const std::vector<double>& v) {
   double s = 0.0;
@@ -65,7 +61,7 @@ inline void printLinkErrors(const core::GraphSnapshot& graph, const std::map<cor
   for (const auto& kv : rows) {
     const LinkErrorRow& r = kv.second;
     std::printf("  %-16s %6zu %8.4f %8.4f %8.4f %8.3f %10.2f %10.4f %8.2f %8.2f\n", core::linkTypeName(kv.first),
-                r.trans.size(), meanOf(r.trans), percentile(r.trans, 0.5), percentile(r.trans, 0.9), meanOf(r.rot_deg),
+                r.trans.size(), meanOf(r.trans), quantile(r.trans, 0.5), quantile(r.trans, 0.9), meanOf(r.rot_deg),
                 meanOf(r.chi2), meanOf(r.odom_trans), meanOf(r.chi2_xy), meanOf(r.chi2_th));
   }
   std::sort(loop_errors.begin(), loop_errors.end(), [](const auto& a, const auto& b) { return a.first > b.first; });

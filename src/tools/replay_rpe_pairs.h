@@ -93,7 +93,7 @@ inline void printRpePairs(const core::GraphSnapshot& graph, const std::vector<co
   }
   std::printf("RPE pairs: %zu, mean %.4f, median %.4f, p90 %.4f, p99 %.4f, max %.4f m; worst 5%% carry %.1f%%, "
               "worst 10%% %.1f%% of the sum; mean without the worst 5%% %.4f m\n",
-              e.size(), meanOf(e), percentile(e, 0.5), percentile(e, 0.9), percentile(e, 0.99), sorted[0],
+              e.size(), meanOf(e), quantile(e, 0.5), quantile(e, 0.9), quantile(e, 0.99), sorted[0],
               100.0 * top5 / total, 100.0 * top10 / total, (total - top5) / (e.size() - n5));
   std::printf("RPE components: |along| %.4f, |lateral| %.4f m; heading error x length %.4f m\n", meanOf(along),
               meanOf(lateral), meanOf(heading));

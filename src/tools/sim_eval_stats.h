@@ -11,6 +11,7 @@
 
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/vision/registration.h"
+#include "sample_stats.h"
 
 namespace splam_mm {
 namespace core {
@@ -67,11 +68,7 @@ struct Score {
 };
 
 /** The nearest-rank quantile q of v (0 when empty). */
-inline double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, size_t(q * (v.size() - 1) + 0.5))];
-}
+using splam_mm::tools::quantile;
 
 /** Within `radius` and facing within 45 deg (the camera looks forward). */
 inline bool samePlace(const Pose2D& a, const Pose2D& b, double radius) {

@@ -24,17 +24,13 @@
 #include "splam_mm/core/laser/carmen_log.h"
 #include "splam_mm/core/laser/icp2d.h"
 #include "splam_mm/core/laser/mines_log.h"
+#include "sample_stats.h"
 
 using namespace splam_mm::core;
 
 namespace {
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * v.size())) - (p > 0 ? 1 : 0));
-  return v[i];
-}
+using splam_mm::tools::quantile;
 
 struct Stats {
   std::vector<double> ms, cpu, terr, rerr, ratio;
@@ -42,9 +38,9 @@ struct Stats {
   void print(const char* name) const {
     std::printf("%-28s pairs %4d accepted %4d | time ms median %.3f p99 %.3f (cpu median %.3f) | trans err m median %.4f p90 %.4f max %.4f"
                 " | rot err deg median %.3f p90 %.3f | ratio median %.2f\n",
-                name, total, accepted, percentile(ms, 0.5), percentile(ms, 0.99), percentile(cpu, 0.5), percentile(terr, 0.5),
-                percentile(terr, 0.9), percentile(terr, 1.0), percentile(rerr, 0.5) * 180 / M_PI,
-                percentile(rerr, 0.9) * 180 / M_PI, percentile(ratio, 0.5));
+                name, total, accepted, quantile(ms, 0.5), quantile(ms, 0.99), quantile(cpu, 0.5), quantile(terr, 0.5),
+                quantile(terr, 0.9), quantile(terr, 1.0), quantile(rerr, 0.5) * 180 / M_PI,
+                quantile(rerr, 0.9) * 180 / M_PI, quantile(ratio, 0.5));
   }
 };
 

@@ -34,6 +34,7 @@
 #include "cli_usage.h"
 #include "lcd_stage_bench.h"
 #include "splam_mm/core/vision/loop_closure.h"
+#include "sample_stats.h"
 
 using namespace splam_mm::core;
 
@@ -64,11 +65,7 @@ double cpuMs() {
   return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
 }
 
-double percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
-  return v[i];
-}
+using splam_mm::tools::quantile;
 
 void bench(int n_nodes, int queries, uint32_t seed, const LoopClosureConfig& config) {
   std::mt19937 rng(seed);
@@ -124,9 +121,9 @@ void bench(int n_nodes, int queries, uint32_t seed, const LoopClosureConfig& con
       "max %7.2f ms (quantization median %.2f, p99 %.2f; CPU time median %.2f, p99 %.2f) | memory "
       "per WM node: %.1f KB measured (RSS), %.1f KB estimated | "
       "fill %.1f s | best likelihood on the revisited node (+-3) %d/%d\n",
-      n_nodes, kWords, detector.vocabulary().wordCount(), percentile(ms, 0.5), percentile(ms, 0.99),
-      percentile(ms, 1.0), percentile(quantize_ms, 0.5), percentile(quantize_ms, 0.99),
-      percentile(cpu_ms, 0.5), percentile(cpu_ms, 0.99), (rss1 - rss0) * 1024.0 / n_nodes,
+      n_nodes, kWords, detector.vocabulary().wordCount(), quantile(ms, 0.5), quantile(ms, 0.99),
+      quantile(ms, 1.0), quantile(quantize_ms, 0.5), quantile(quantize_ms, 0.99),
+      quantile(cpu_ms, 0.5), quantile(cpu_ms, 0.99), (rss1 - rss0) * 1024.0 / n_nodes,
       detector.vocabulary().memoryBytes() / 1024.0 / n_nodes, fill_s, revisit_found, queries);
   std::fflush(stdout);
 }
@@ -157,7 +154,7 @@ void growth(int n_nodes, uint32_t seed, const LoopClosureConfig& config) {
       "took over; per node median %7.2f ms, p99 %8.2f ms, max %9.2f ms; vocabulary now %zu "
       "words\n",
       n_word_ids, config.vocabulary.background_rebuild ? "background" : "synchronous", ms.size(),
-      kWords, percentile(ms, 0.5), percentile(ms, 0.99), percentile(ms, 1.0),
+      kWords, quantile(ms, 0.5), quantile(ms, 0.99), quantile(ms, 1.0),
       detector.vocabulary().wordCount());
   std::fflush(stdout);
 }

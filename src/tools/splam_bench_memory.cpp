@@ -14,7 +14,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -28,6 +27,8 @@
 #include "splam_mm/core/memory/memory.h"
 #include "splam_mm/core/memory/sqlite_store.h"
 #include "output_database.h"
+#include "process_memory.h"
+#include "sample_stats.h"
 
 using namespace splam_mm::core;
 using Clock = std::chrono::steady_clock;
@@ -41,11 +42,7 @@ double msSince(Clock::time_point t0) {
 struct Figures {
   std::vector<double> v;
   void add(double x) { v.push_back(x); }
-  double quantile(double q) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
-  }
+  double quantile(double q) const { return splam_mm::tools::quantile(v, q); }
   std::string summary() {
     char buf[128];
     std::snprintf(buf, sizeof(buf), "median %.3f ms  p99 %.3f ms  max %.3f ms  (n=%zu)",
@@ -54,14 +51,7 @@ struct Figures {
   }
 };
 
-long rssKb() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
-  }
-  return -1;
-}
+long rssKb() { return splam_mm::tools::processMemory().rss_kb; }
 
 long long fileBytes(const std::string& path) {
   struct stat st;

@@ -240,6 +240,16 @@ double ateOf(const std::map<NodeId, Pose2D>& poses, const std::map<NodeId, Pose2
   return absoluteTrajectoryError(est, ref);
 }
 
+/** storeDriftingMap on a new database at `db` (an earlier one is removed first). */
+Status freshDriftingMap(const std::string& db, int n, std::unique_ptr<SqliteStore>* store, GraphSnapshot* built,
+                        std::map<NodeId, Pose2D>* truth) {
+  for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
+  Status s;
+  *store = SqliteStore::open(db, SqliteStoreOptions(), &s);
+  if (*store) s = storeDriftingMap(n, store->get(), built, truth);
+  return s;
+}
+
 void benchBackground(bool quick) {
   std::printf("Background global-map optimization (issue 16; drifting stored map poses, noisy links): nodes | "
               "snapshot wall ms median max (3 runs; loadGraph's median) | exact optimization of the "
@@ -248,12 +258,10 @@ void benchBackground(bool quick) {
   if (quick) sizes = {2002};
   for (int n : sizes) {
     const std::string db = "/tmp/splam_bench_background_" + std::to_string(::getpid()) + ".db";
-    for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
-    Status s;
-    std::unique_ptr<SqliteStore> store = SqliteStore::open(db, SqliteStoreOptions(), &s);
     GraphSnapshot built;
     std::map<NodeId, Pose2D> truth;
-    if (store) s = storeDriftingMap(n, store.get(), &built, &truth);
+    std::unique_ptr<SqliteStore> store;
+    Status s = freshDriftingMap(db, n, &store, &built, &truth);
     if (!s.ok()) {
       std::printf("  %6d | failed: %s\n", n, s.toString().c_str());
       continue;
@@ -298,12 +306,10 @@ void benchHeap(bool quick, bool fixed) {
   std::map<NodeId, Pose2D> cache;  // the kept result, as the nodelet's GlobalCache
   for (int n : sizes) {
     const std::string db = "/tmp/splam_bench_heap_" + std::to_string(::getpid()) + ".db";
-    for (const char* suffix : {"", "-wal", "-shm"}) std::remove((db + suffix).c_str());
-    Status s;
-    std::unique_ptr<SqliteStore> store = SqliteStore::open(db, SqliteStoreOptions(), &s);
     GraphSnapshot built;
     std::map<NodeId, Pose2D> truth;
-    if (store) s = storeDriftingMap(n, store.get(), &built, &truth);
+    std::unique_ptr<SqliteStore> store;
+    Status s = freshDriftingMap(db, n, &store, &built, &truth);
     built = GraphSnapshot();
     std::thread worker([&] {
       GraphSnapshot loaded;

@@ -26,6 +26,7 @@
 #include "splam_mm/core/vision/features.h"
 #include "splam_mm/core/sim/simulator.h"
 #include "splam_mm/core/sim/world_loader.h"
+#include "sample_stats.h"
 
 using namespace splam_mm::core;
 using Clock = std::chrono::steady_clock;
@@ -42,11 +43,7 @@ double threadCpuMs() {
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, size_t(q * v.size()))];
-}
+using splam_mm::tools::quantile;
 
 std::string defaultWorld() {
   std::string f = __FILE__;  // <repo>/src/tools/splam_bench_sim.cpp
@@ -224,8 +221,8 @@ void printTimings(const Options& o, const Timings& t) {
   std::printf("camera %dx%d, pitch %.2f rad (%s): render %.2f ms/frame mean, median %.2f, p99 %.2f; thread CPU "
               "median %.2f, p99 %.2f (RGB + depth)\n", cam.width, cam.height, cam.pitch,
               o.reference ? "reference per-pixel cast" : "simulator's renderer", t.render / t.n_render,
-              percentile(t.renders, 0.5), percentile(t.renders, 0.99), percentile(t.render_cpu, 0.5),
-              percentile(t.render_cpu, 0.99));
+              quantile(t.renders, 0.5), quantile(t.renders, 0.99), quantile(t.render_cpu, 0.5),
+              quantile(t.render_cpu, 0.99));
   std::printf("laser %d beams: %.3f ms/scan\n", o.config.laser.beams, t.laser / t.n_laser);
   std::printf("physics step: %.4f ms\n", t.step / t.n_step);
   std::printf("render + laser: %.2f ms/frame = %.1f frames/s on one core (target >= 30)\n", per_frame,

@@ -41,6 +41,7 @@
 #include "output_database.h"
 #include "replay_options.h"
 #include "replay_rpe_pairs.h"
+#include "sample_stats.h"
 
 using namespace splam_mm::core;
 
@@ -132,11 +133,7 @@ Status loadBag(const Options& o, Input* in) {
   return Status::Ok();
 }
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
-}
+using splam_mm::tools::quantile;
 
 void progress(size_t i, size_t n, double elapsed_s, bool tty) {
   if (n == 0) return;

@@ -44,7 +44,7 @@
 
 using namespace splam_mm::core;
 using splam_mm::tools::meanOf;
-using splam_mm::tools::percentile;
+using splam_mm::tools::quantile;
 
 namespace {
 
@@ -218,8 +218,8 @@ void stretches(const std::vector<Pose2D>& est, const std::vector<Pose2D>& gt, do
   }
   std::printf("straight stretches (>= %.1f m, < 3 deg): %zu, chained / true length mean %.4f median %.4f, "
               "heading difference mean %+.3f deg median %+.3f deg\n",
-              min_len, ratio.size(), meanOf(ratio), percentile(ratio, 0.5), meanOf(dheading),
-              percentile(dheading, 0.5));
+              min_len, ratio.size(), meanOf(ratio), quantile(ratio, 0.5), meanOf(dheading),
+              quantile(dheading, 0.5));
 }
 
 // Error growth with the lag: a chained estimate's error grows with the steps it spans, per-pose noise
@@ -325,7 +325,7 @@ int main(int argc, char** argv) {
               log.size(), s.scans.size(), pe.accepted, pe.failed, o.map_nodes, o.beams.c_str(), o.laser_offset,
               o.truth_guess ? "truth" : "noisy odometry");
   std::printf("pair error vs corrected: mean %.4f median %.4f p90 %.4f m, rot %.3f deg; chi2 mean %.2f\n",
-              meanOf(pe.trans), percentile(pe.trans, 0.5), percentile(pe.trans, 0.9), meanOf(pe.rot_deg),
+              meanOf(pe.trans), quantile(pe.trans, 0.5), quantile(pe.trans, 0.9), meanOf(pe.rot_deg),
               meanOf(pe.chi2));
   std::printf("signed mean error (+- standard error): along %+.4f +- %.4f m, lateral %+.4f +- %.4f m, heading "
               "%+.4f +- %.4f deg; distance scale %.4f\n", meanOf(pe.ex), standardError(pe.ex), meanOf(pe.ey),
