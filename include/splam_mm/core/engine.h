@@ -215,6 +215,7 @@ class Engine {
   Icp2D icp_;
   GraphOptimizer optimizer_;
   std::map<NodeId, Pose2D> poses_;  // optimized, map frame (RAM nodes)
+  std::set<NodeId> last_optimized_;  // the local map of the last optimization (stableFrame)
   Pose2D map_to_odom_;
   double last_stamp_ = -1e300;
   bool have_frame_odom_ = false;

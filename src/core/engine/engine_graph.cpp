@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "engine_vision.h"
+#include "map_frame.h"
 #include "splam_mm/core/optimization/global_guess.h"
 #include "splam_mm/core/optimization/global_map.h"
 
@@ -87,32 +88,13 @@ void Engine::detectProximity(NodeId id, EngineStatistics* st) {
   st->time_ms["proximity"] = msSince(t);
 }
 
-// The optimizer holds the newest node fixed (DESIGN.md), so each correction moves the past. The
-// map frame must not move with it: map poses are stored with nodes as they leave WM at different
-// times and are read back (retrieval, proximity from LTM, the global map's guess) as poses of one
-// frame. A frame that followed each correction put session 1's nodes, retrieved and stored again
-// in later sessions (whose local maps start in the new session's frame), metres from their
-// neighbours in the long-term run. So the result is expressed in the frame of the oldest map in
-// the local map: its oldest node (by id) keeps its map pose, the one it was stored with in LTM
-// when it was just retrieved, the last optimized one otherwise. A loop closure to a place already
-// in LTM moves the recent nodes and the robot (map_to_odom) onto the stored map, not the stored
-// map onto them; a session's first loop closure to an older map brings the session into that
-// map's frame.
 Pose2D Engine::stableFrame(const OptimizationResult& r, NodeId newest) const {
-  MapId oldest_map = -1;
+  std::map<NodeId, FrameNode> nodes;
   for (NodeId n : r.optimized) {
     const Node* node = memory_->node(n);
-    if (n != newest && node && node->has_map_pose && (oldest_map < 0 || node->map_id < oldest_map))
-      oldest_map = node->map_id;
+    if (node) nodes[n] = FrameNode{node->map_id, node->has_map_pose, node->map_pose};
   }
-  for (NodeId n : r.optimized) {  // ascending ids: the oldest first
-    const Node* node = memory_->node(n);
-    auto after = r.poses.find(n);
-    if (n == newest || !node || !node->has_map_pose || node->map_id != oldest_map || after == r.poses.end())
-      continue;
-    return node->map_pose * after->second.inverse();
-  }
-  return Pose2D();
+  return stableMapFrame(r.poses, nodes, last_optimized_, newest);
 }
 
 void Engine::optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* st) {
@@ -131,6 +113,7 @@ void Engine::optimizeLocalMap(NodeId id, const Pose2D& odom, EngineStatistics* s
   Status s = optimizer_.optimize(g, id, &r);
   if (s.ok()) {
     const Pose2D frame = stableFrame(r, id);
+    last_optimized_ = r.optimized;
     for (const auto& kv : r.poses) {
       poses_[kv.first] = r.optimized.count(kv.first) ? frame * kv.second : kv.second;
     }

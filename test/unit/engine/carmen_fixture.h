@@ -1,4 +1,4 @@
-// Shared by the engine tests that run a CARMEN log: the log itself, a laser-only configuration
+// For the engine tests that run a CARMEN log: the log itself, a laser-only configuration
 // with splam_replay's profile for the logs' long-range lasers, and a fresh database.
 #pragma once
 
