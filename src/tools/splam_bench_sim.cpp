@@ -22,6 +22,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli_usage.h"
+#include "splam_mm/core/planning/ground_segmentation.h"
 #include "splam_mm/core/sim/route.h"
 #include "splam_mm/core/vision/features.h"
 #include "splam_mm/core/sim/simulator.h"
@@ -178,15 +179,30 @@ void saveFrame(const sim::Simulator& simulator, sim::RgbdImage& img, double dept
 struct Timings {
   double render = 0, laser = 0, step = 0;  // sums
   std::vector<double> renders, render_cpu;
+  std::vector<double> segment;  // ObstacleDetection's segmentDepthImage on the frame (default config)
   std::vector<sim::RgbdImage> feature_frames;
   int n_render = 0, n_laser = 0, n_step = 0;
 };
+
+/** ObstacleDetection's ground segmentation of one frame (its default configuration): thread CPU ms. */
+void timeSegmentation(const sim::RgbdImage& img, const CameraModel& camera, std::vector<double>* ms_out) {
+  DepthImage depth;
+  depth.width = img.width;
+  depth.height = img.height;
+  depth.meters.resize(img.depth_mm.size());
+  for (size_t i = 0; i < img.depth_mm.size(); ++i) depth.meters[i] = img.depth_mm[i] * 0.001f;
+  GroundSegmentation seg;
+  const double cpu0 = threadCpuMs();
+  const Status s = segmentDepthImage(depth, camera, GroundSegmentationConfig(), &seg);
+  if (s.ok()) ms_out->push_back(threadCpuMs() - cpu0);
+}
 
 /** Drives the route until o.frames frames are rendered, timing each sensor. */
 void timeSensors(const Options& o, sim::Simulator& simulator, sim::RouteFollower& route, Timings* t) {
   sim::RgbdImage img;
   sim::LaserScanData scan;
   sim::CameraRenderer reference_camera(o.config.camera, 3);
+  const CameraModel camera = o.config.camera.model();
   while (t->n_render < o.frames) {
     double v = 0, w = 0;
     route.command(simulator.groundTruth(), &v, &w);
@@ -210,6 +226,7 @@ void timeSensors(const Options& o, sim::Simulator& simulator, sim::RouteFollower
     t->laser += ms(c, d);
     ++t->n_render;
     ++t->n_laser;
+    timeSegmentation(img, camera, &t->segment);
     if (t->n_render % 50 == 0 && t->feature_frames.size() < 30) t->feature_frames.push_back(img);
     if (t->n_render == 1 && !o.save_dir.empty()) saveFrame(simulator, img, o.config.camera.depth_max, o.save_dir);
   }
@@ -224,6 +241,8 @@ void printTimings(const Options& o, const Timings& t) {
               quantile(t.renders, 0.5), quantile(t.renders, 0.99), quantile(t.render_cpu, 0.5),
               quantile(t.render_cpu, 0.99));
   std::printf("laser %d beams: %.3f ms/scan\n", o.config.laser.beams, t.laser / t.n_laser);
+  std::printf("obstacle segmentation (segmentDepthImage, default obstacles/ parameters): thread CPU "
+              "median %.2f, p99 %.2f ms/frame\n", quantile(t.segment, 0.5), quantile(t.segment, 0.99));
   std::printf("physics step: %.4f ms\n", t.step / t.n_step);
   std::printf("render + laser: %.2f ms/frame = %.1f frames/s on one core (target >= 30)\n", per_frame,
               1000.0 / per_frame);
