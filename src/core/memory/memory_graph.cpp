@@ -91,26 +91,28 @@ void Memory::removeNode(NodeId id) {
   --total_nodes_;
 }
 
+// Graph reduction (DESIGN.md §5): o's loop closure / visual proximity links m carry its neighbor
+// links n (m^-1 * n, as merged neighbor links) and its laser proximity links p (m^-1 * p, still
+// proximity links) to the node m points to, then o goes. Merged neighbor links are never merged
+// again: o's are dropped with it (they tie o to a node that keeps its own links). Labeled nodes
+// (waypoints), nodes with a temporary link (the planner's) and nodes linked to LTM are kept.
 bool Memory::reduceNode(NodeId id) {
   const Node& o = nodes_.at(id);
-  if (!o.label.empty()) return false;  // labeled places (waypoints) are kept
-  std::vector<Link> loops, neighbors;
+  if (!o.label.empty()) return false;
+  std::vector<Link> loops, carried;
   for (const auto& kv : o.links) {
     const Link& l = kv.second;
     if (!inRam(kv.first)) return false;  // merges never touch LTM
-    if (isLoopLink(l.type)) {
-      loops.push_back(l);
-    } else if (l.type == LinkType::kNeighbor) {
-      neighbors.push_back(l);
-    } else {
-      return false;  // merged neighbor links are never merged again; proximity/temporary kept
-    }
+    if (isLoopLink(l.type)) loops.push_back(l);
+    else if (l.type == LinkType::kNeighbor || l.type == LinkType::kProximity) carried.push_back(l);
+    else if (l.type == LinkType::kTemporary) return false;
   }
   if (loops.empty()) return false;
   for (const Link& m : loops) {
-    for (const Link& n : neighbors) {
+    for (const Link& n : carried) {
       if (n.to == m.to || hasLink(m.to, n.to)) continue;
-      const Link merged = composeLinks(m.inverse(), n, LinkType::kNeighborMerged);
+      const LinkType type = n.type == LinkType::kNeighbor ? LinkType::kNeighborMerged : LinkType::kProximity;
+      const Link merged = composeLinks(m.inverse(), n, type);
       insertLinkInRam(merged);
       pending_links_added_[key(merged.from, merged.to)] = merged;
       pending_links_removed_.erase(key(merged.from, merged.to));

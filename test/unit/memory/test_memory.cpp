@@ -221,6 +221,61 @@ TEST(Memory, GraphReductionMergesANodeIntoItsLoopClosure) {
   EXPECT_TRUE(m.inRam(2));
 }
 
+// A revisit: consecutive nodes each recognize the old place. Node 4's reduction leaves node 5 a
+// merged link to node 1; that link is not merged again, so it does not keep node 5 from being
+// reduced in turn into node 2 (its proximity link to node 3 is not copied: node 2 has its own).
+TEST(Memory, GraphReductionGoesOnAlongARevisitAndKeepsProximityLinks) {
+  TempDb tmp("reduce_revisit");
+  MemoryConfig c = smallConfig(2);
+  c.graph_reduction = true;
+  Memory m(c, openStore(tmp.path()));
+  ASSERT_TRUE(m.init(0.0).ok());
+  for (int i = 0; i < 3; ++i) m.addNode(makeNode(i, 0, 0));  // ids 1..3 at x = 0..2: the old path
+  m.addNode(makeNode(0, 0, 0));                               // 4 at x = 0: back at node 1
+  m.addNode(makeNode(1, 0, 0));                               // 5 at x = 1: at node 2
+  ASSERT_TRUE(m.addLink(Link(4, 1, LinkType::kLoopClosure, Pose2D(0, 0, 0))).ok());
+  ASSERT_TRUE(m.addLink(Link(5, 2, LinkType::kLoopClosure, Pose2D(0, 0, 0))).ok());
+  ASSERT_TRUE(m.addLink(Link(5, 3, LinkType::kProximity, Pose2D(1, 0, 0))).ok());
+  EXPECT_EQ(m.addNode(makeNode(2, 0, 0)).reduced, std::vector<NodeId>{4});  // 4 leaves STM
+  ASSERT_TRUE(m.hasLink(1, 5));
+  EXPECT_EQ(m.node(5)->links.at(1).type, LinkType::kNeighborMerged);
+  EXPECT_EQ(m.addNode(makeNode(3, 0, 0)).reduced, std::vector<NodeId>{5});  // then 5
+  EXPECT_FALSE(m.inRam(5));
+  ASSERT_TRUE(m.hasLink(2, 6));  // 5's neighbor 6 (x = 2) hangs on node 2 (x = 1)
+  EXPECT_EQ(m.node(2)->links.at(6).type, LinkType::kNeighborMerged);
+  EXPECT_NEAR(m.node(2)->links.at(6).transform.x, 1.0, 1e-12);
+  EXPECT_FALSE(m.hasLink(1, 5));  // 5's merged link went with it
+  // Node 2 already had its own link to 3, so the proximity link was not duplicated.
+  EXPECT_EQ(m.node(2)->links.at(3).type, LinkType::kNeighbor);
+  ASSERT_TRUE(m.endIteration(0.0).store_status.ok());
+  GraphSnapshot global;
+  ASSERT_TRUE(m.globalMap(&global).ok());
+  EXPECT_EQ(global.nodes.size(), 5u);  // 1, 2, 3, 6, 7: one connected map
+  EXPECT_EQ(global.componentOf(7).nodes.size(), 5u);
+}
+
+TEST(Memory, GraphReductionCarriesAProximityLinkToTheLoopClosureNode) {
+  MemoryConfig c = smallConfig(2);
+  c.graph_reduction = true;
+  Memory m(c, nullptr);
+  ASSERT_TRUE(m.init(0.0).ok());
+  for (int i = 0; i < 3; ++i) m.addNode(makeNode(i, 0, 0));  // 1..3 at x = 0..2
+  m.addNode(makeNode(5, 0, 0));                               // 4 at x = 5
+  m.addNode(makeNode(10, 0, 0));                              // 5 at x = 10: sees node 1 again
+  ASSERT_TRUE(m.addLink(Link(5, 1, LinkType::kLoopClosure, Pose2D(-10, 0, 0))).ok());
+  ASSERT_TRUE(m.addLink(Link(5, 3, LinkType::kProximity, Pose2D(-8, 0, 0))).ok());
+  m.addNode(makeNode(11, 0, 0));                              // 6: 4 leaves STM (no loop link: kept)
+  EXPECT_EQ(m.addNode(makeNode(12, 0, 0)).reduced, std::vector<NodeId>{5});
+  EXPECT_TRUE(m.inRam(4));
+  // 1 -> 3: node 5's proximity measurement, seen from node 1 (m^-1 * p = (+10) + (-8)).
+  ASSERT_TRUE(m.hasLink(1, 3));
+  const Link& l = m.node(1)->links.at(3);
+  EXPECT_EQ(l.type, LinkType::kProximity);
+  EXPECT_NEAR(l.transform.x, 2.0, 1e-12);
+  ASSERT_TRUE(m.hasLink(1, 6));
+  EXPECT_NEAR(m.node(1)->links.at(6).transform.x, 11.0, 1e-12);
+}
+
 TEST(Memory, GraphReductionIsOffByDefault) {
   Memory m(smallConfig(2), nullptr);
   ASSERT_TRUE(m.init(0.0).ok());

@@ -154,7 +154,7 @@ class Memory {
   void eraseLinkInRam(NodeId a, NodeId b);
   void markUpdated(NodeId id);
   void moveOldestStmToWm(AddNodeResult* result);
-  bool reduceNode(NodeId id);  // graph reduction (memory_reduction.cpp)
+  bool reduceNode(NodeId id);  // graph reduction (memory_graph.cpp)
   void removeNode(NodeId id);
   std::set<NodeId> transferProtected() const;
   WriteBatch pendingBatch(const std::vector<NodeId>& transferred) const;
