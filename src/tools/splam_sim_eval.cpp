@@ -8,6 +8,7 @@
 //                  [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--detector SIFT|ORB|GFTT_ORB|AKAZE]
 //                  [--max-features N] [--binary-index linear|lsh|hierarchical] [--threshold H]
 //                  [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only]
+//                  [--graph-reduction]
 //                  [--neighbor-map-nodes K] [--db OUT.db [--overwrite]] [--json] [--memory-every N]
 //                  [--global-every N] [--heap-trim-period S]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
@@ -62,6 +63,7 @@ struct Options {
   bool rebuild_wait = false;
   double pnp_error = RegistrationConfig().pnp_reprojection_error;
   bool laser_only = false, json = false;
+  bool graph_reduction = MemoryConfig().graph_reduction;  // --graph-reduction: memory/graph_reduction on
   bool overwrite = false;  // --overwrite: replace an existing splam_mm database at --db
   int global_every = 0;    // --global-every N: background global-map optimization every N nodes (0: none)
   double heap_trim_period = EngineConfig().heap_trim_period;
@@ -75,6 +77,7 @@ bool parse(int argc, char** argv, Options* o) {
     if (a == "--json") { o->json = true; continue; }
     if (a == "--overwrite") { o->overwrite = true; continue; }
     if (a == "--rebuild-wait") { o->rebuild_wait = true; continue; }
+    if (a == "--graph-reduction") { o->graph_reduction = true; continue; }
     if (i + 1 >= argc) return false;
     const std::string v = argv[++i];
     if (a == "--route") o->route = v;
@@ -174,7 +177,8 @@ const char kUsage[] =
     "usage: splam_sim_eval [--route NAME] [--sessions N] [--seed N] [--time-limit S] "
     "[--width W --height H] [--pitch RAD] [--feature-width PX] [--sift-contrast C] [--detector SIFT|ORB|GFTT_ORB|AKAZE] "
     "[--max-features N] [--binary-index linear|lsh|hierarchical] [--threshold H] [--min-inliers I] "
-    "[--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--neighbor-map-nodes K] [--world FILE] "
+    "[--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--graph-reduction] "
+    "[--neighbor-map-nodes K] [--world FILE] "
     "[--db OUT.db [--overwrite]] [--out DIR] "
     "[--json] [--memory-every N] [--global-every N] [--heap-trim-period S]\n";
 
@@ -211,6 +215,7 @@ struct Pipeline {
 EngineConfig engineConfig(const Options& o) {
   EngineConfig cfg;
   cfg.memory.time_limit = o.time_limit;
+  cfg.memory.graph_reduction = o.graph_reduction;
   cfg.use_vision = !o.laser_only;
   cfg.features.max_width = o.feature_width;
   cfg.features.sift_contrast_threshold = o.sift_contrast;
