@@ -87,7 +87,7 @@ def targets(d):
         sl = slope([p[0] for p in pts], [p[1] for p in pts]) * 3600.0
         mean = sum(p[1] for p in pts) / max(1, len(pts))
         target("WM bounded after T is first reached (no upward trend over the last 5 sessions)",
-               abs(sl) * (pts[-1][0] - pts[0][0]) / 3600.0 < 0.05 * mean,
+               sl * (pts[-1][0] - pts[0][0]) / 3600.0 < 0.05 * mean,  # a shrinking WM is bounded
                "WM %.0f nodes on average, trend %+.1f nodes/h over sessions %s (first transfer to LTM at sim %.0f s)" % (
                    mean, sl, ",".join(map(str, last)), float(it[reached]["sim"])))
     else:
