@@ -23,7 +23,6 @@ struct LinkErrorRow {
   std::vector<double> trans, rot_deg, chi2, odom_trans, chi2_xy, chi2_th;
 };
 
-
 inline double meanOf(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x;

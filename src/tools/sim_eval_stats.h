@@ -67,8 +67,7 @@ struct Score {
   size_t sessions_in_map = 0;
 };
 
-/** The nearest-rank quantile q of v (0 when empty). */
-using splam_mm::tools::quantile;
+using splam_mm::tools::quantile;  // sample_stats.h
 
 /** Within `radius` and facing within 45 deg (the camera looks forward). */
 inline bool samePlace(const Pose2D& a, const Pose2D& b, double radius) {
