@@ -25,6 +25,9 @@
   <arg name="camera_mount" default="0.1 0 1.0 0 0.2 0"
        doc="CAMERA_link in base_frame: x y z (m) yaw pitch roll (rad), pitch > 0 looks down; the simulator's default (pitch 0.2)"/>
 
+  <!-- A manager stalled for seconds (CPU starvation, a disk stall) must not unload its nodelets:
+       the loaders' bonds break on a clean exit only, not on a missed heartbeat. -->
+  <param name="/bond_disable_heartbeat_timeout" value="true"/>
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
 
   <node if="$(arg drivers)" pkg="urg_node" type="urg_node" name="urg_node" output="screen">

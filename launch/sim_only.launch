@@ -8,6 +8,9 @@
   <arg name="seed" default="1"/>
   <arg name="use_sim_time" default="true"/>
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <!-- A manager stalled for seconds (CPU starvation, a disk stall) must not unload its nodelets:
+       the loaders' bonds break on a clean exit only, not on a missed heartbeat. -->
+  <param name="/bond_disable_heartbeat_timeout" value="true"/>
   <node pkg="nodelet" type="nodelet" name="sim_manager" args="manager" output="screen"/>
   <node pkg="nodelet" type="nodelet" name="simulator" args="load splam_mm/Simulator sim_manager"
         output="screen">

@@ -11,6 +11,9 @@
   <arg name="subscribe_rgbd" default="false"/>
   <arg name="base_frame" default="base_link"/>
   <arg name="config" default="$(find splam_mm)/config/slam.yaml"/>
+  <!-- A manager stalled for seconds (CPU starvation, a disk stall) must not unload its nodelets:
+       the loaders' bonds break on a clean exit only, not on a missed heartbeat. -->
+  <param name="/bond_disable_heartbeat_timeout" value="true"/>
   <node if="$(arg standalone_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
         args="manager" output="screen"/>
   <node pkg="nodelet" type="nodelet" name="slam" args="load splam_mm/Slam $(arg manager)" output="screen">
