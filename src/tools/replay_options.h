@@ -237,6 +237,15 @@ inline void applyGiven(const std::optional<T>& given, F* field) {
   if (given) *field = static_cast<F>(*given);
 }
 
+/** --carmen's proximity profile for the logs' long-range SICK lasers and ~1 m node spacing. */
+inline void applyCarmenProfile(core::ProximityConfig* p) {
+  p->close_radius = 2.0;
+  p->icp.correspondence_ratio = 0.5;
+  p->icp.initial_correspondence_distance = 3.0;
+  p->icp.max_translation = 2.5;
+  p->icp.information_scale = 0.3;  // mean chi2 of the proximity links 4-11 instead of 13-63 (git history of README.md)
+}
+
 /** The engine configuration of the options (laser only: these formats carry no images). Errors:
  *  an unknown --backend or --toro-init value (kInvalidArgument naming its choices); the ranges are
  *  the config's validate()'s. */
@@ -252,13 +261,7 @@ inline core::Status replayEngineConfig(const ReplayOptions& o, core::EngineConfi
   applyGiven(o.neighbor_rotation_sigma, &cfg->neighbor_rotation_sigma);
   core::ProximityConfig& p = cfg->proximity;
   p.icp = cfg->icp;
-  if (o.carmen_profile == 1 || (o.carmen_profile < 0 && !o.carmen.empty())) {
-    p.close_radius = 2.0;
-    p.icp.correspondence_ratio = 0.5;
-    p.icp.initial_correspondence_distance = 3.0;
-    p.icp.max_translation = 2.5;
-    p.icp.information_scale = 0.3;  // mean chi2 of the proximity links 4-11 instead of 13-63 (git history of README.md)
-  }
+  if (o.carmen_profile == 1 || (o.carmen_profile < 0 && !o.carmen.empty())) applyCarmenProfile(&p);
   applyGiven(o.close_radius, &p.close_radius);
   applyGiven(o.proximity_ratio, &p.icp.correspondence_ratio);
   applyGiven(o.proximity_icp_distance, &p.icp.initial_correspondence_distance);

@@ -12,6 +12,7 @@
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/laser/carmen_log.h"
 #include "splam_mm/core/memory/sqlite_store.h"
+#include "../../../src/tools/replay_options.h"
 
 namespace splam_mm {
 namespace core {
@@ -34,11 +35,7 @@ inline EngineConfig carmenLaserConfig(double time_limit) {
   c.acquisition_period = 0.0;
   c.memory.time_limit = time_limit;
   c.proximity.icp = c.icp;
-  c.proximity.close_radius = 2.0;
-  c.proximity.icp.correspondence_ratio = 0.5;
-  c.proximity.icp.initial_correspondence_distance = 3.0;
-  c.proximity.icp.max_translation = 2.5;
-  c.proximity.icp.information_scale = 0.3;
+  tools::applyCarmenProfile(&c.proximity);
   return c;
 }
 
