@@ -25,9 +25,11 @@ proximity:
 
 # ---- MetricPlanner: CostmapConfig, GridPlannerConfig, LocalCostmapConfig, DwaConfig ----
 costmap:
-  robot_radius: 0.3              # m: cells closer to an obstacle are inscribed (not traversable)
+  robot_radius: 0.3              # m: the robot's footprint (a disc)
+  footprint_padding: 0.07        # m: cells closer than robot_radius + this to an obstacle are inscribed (not
+                                 # traversable); 0.07 covers two 0.05 m cells' discretization (the robot's, the hit's)
   inflation_radius: 0.6          # m: the cost decays to 0 here
-  cost_scaling: 5.0              # 1/m: cost = 252 exp(-scaling (d - robot_radius))
+  cost_scaling: 5.0              # 1/m: cost = 252 exp(-scaling (d - robot_radius - footprint_padding))
   allow_unknown: true            # unknown cells can be crossed, at unknown_cost
   unknown_cost: 100              # 1..252
 global_planner:

@@ -23,6 +23,7 @@ namespace {
 
 void readCostmap(const ParamSource& nh, core::CostmapConfig* c) {
   readParam(nh, "costmap/robot_radius", &c->robot_radius);
+  readParam(nh, "costmap/footprint_padding", &c->footprint_padding);
   readParam(nh, "costmap/inflation_radius", &c->inflation_radius);
   readParam(nh, "costmap/cost_scaling", &c->cost_scaling);
   readParam(nh, "costmap/allow_unknown", &c->allow_unknown);

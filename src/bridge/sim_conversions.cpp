@@ -56,6 +56,7 @@ core::Status readSimulatorConfig(const ros::NodeHandle& pnh, core::sim::Simulato
   readParam(pnh, "camera/depth_noise_b", &k.depth_noise_b);
   readParam(pnh, "camera/rgb_noise", &k.rgb_noise);
   readParam(pnh, "camera/render_distance", &k.render_distance);
+  readParam(pnh, "camera/render_threads", &k.render_threads);
   readParam(pnh, "physics_rate", &c->physics_rate);
   int seed = static_cast<int>(c->seed);
   readParam(pnh, "seed", &seed);

@@ -2,9 +2,10 @@
 // step) on one core, along the office world's mapping route. Prints figures; not a test.
 // Usage: splam_bench_sim [--world FILE] [--frames N] [--width W --height H] [--pitch RAD] [--save DIR]
 //                       [--pose X,Y,DEG]  (teleports there first, e.g. for --save) [--reference 1]
+//                       [--threads N]  (camera/render_threads, default the simulator's)
 //   --reference 1 times CameraRenderer::renderReference (every pixel's ray against its column's
-//   wedge) instead of the renderer the simulator uses. Render times are wall clock and thread CPU
-//   time (the latter less sensitive to other processes sharing the core).
+//   wedge) instead of the renderer the simulator uses. Render times are wall clock and CPU time of
+//   all the rendering threads (the latter less sensitive to other processes sharing the cores).
 //   Also times SIFT feature extraction (FeatureExtractor, 400 features) on every 50th rendered frame (up to 30)
 //   with features/max_width 0 (full image) and 320.
 //   --save DIR writes the first rendered frame (rgb.png, depth.png in mm, depth_view.png 8-bit) and a
@@ -41,6 +42,12 @@ double ms(Clock::time_point a, Clock::time_point b) {
 double threadCpuMs() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+double processCpuMs() {  // every thread's: the renderer's workers included
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
@@ -117,7 +124,7 @@ struct Options {
 
 const char kUsage[] =
     "usage: splam_bench_sim [--world FILE] [--frames N] [--width W --height H] [--pitch RAD] [--save DIR]\n"
-    "                       [--pose X,Y,DEG] [--reference 1]\n"
+    "                       [--pose X,Y,DEG] [--reference 1] [--threads N]\n"
     "  time per frame of the simulator's sensors along the world's mapping route (default world: the\n"
     "  office); --save DIR writes the first frame and a top view; --pose teleports there first\n";
 
@@ -134,6 +141,7 @@ bool parseArgs(int argc, char** argv, Options* o) {
     else if (a == "--pitch") o->config.camera.pitch = std::atof(argv[i + 1]);
     else if (a == "--pose") o->pose_arg = argv[i + 1];
     else if (a == "--reference") o->reference = std::atoi(argv[i + 1]) != 0;
+    else if (a == "--threads") o->config.camera.render_threads = std::atoi(argv[i + 1]);
     else return splam_mm::tools::usageError("splam_bench_sim", "unknown option " + a, kUsage), false;
   }
   return true;
@@ -213,12 +221,12 @@ void timeSensors(const Options& o, sim::Simulator& simulator, sim::RouteFollower
     ++t->n_step;
     // Measure every sensor every 5th step regardless of its rate, to sample many poses quickly.
     if (t->n_step % 5 != 0 && !e.camera) continue;
-    const double cpu0 = threadCpuMs();
+    const double cpu0 = processCpuMs();
     const auto b = Clock::now();
     if (o.reference) reference_camera.renderReference(simulator.scene(), simulator.groundTruth(), 1.0, &img);
     else simulator.renderCamera(&img);
     const auto c = Clock::now();
-    t->render_cpu.push_back(threadCpuMs() - cpu0);
+    t->render_cpu.push_back(processCpuMs() - cpu0);
     simulator.scan(&scan);
     const auto d = Clock::now();
     t->render += ms(b, c);
@@ -235,9 +243,9 @@ void timeSensors(const Options& o, sim::Simulator& simulator, sim::RouteFollower
 void printTimings(const Options& o, const Timings& t) {
   const sim::CameraConfig& cam = o.config.camera;
   const double per_frame = t.render / t.n_render + t.laser / t.n_laser;
-  std::printf("camera %dx%d, pitch %.2f rad (%s): render %.2f ms/frame mean, median %.2f, p99 %.2f; thread CPU "
-              "median %.2f, p99 %.2f (RGB + depth)\n", cam.width, cam.height, cam.pitch,
-              o.reference ? "reference per-pixel cast" : "simulator's renderer", t.render / t.n_render,
+  std::printf("camera %dx%d, pitch %.2f rad (%s, %d threads): render %.2f ms/frame mean, median %.2f, p99 %.2f; "
+              "CPU median %.2f, p99 %.2f (RGB + depth)\n", cam.width, cam.height, cam.pitch,
+              o.reference ? "reference per-pixel cast" : "simulator's renderer", cam.render_threads, t.render / t.n_render,
               quantile(t.renders, 0.5), quantile(t.renders, 0.99), quantile(t.render_cpu, 0.5),
               quantile(t.render_cpu, 0.99));
   std::printf("laser %d beams: %.3f ms/scan\n", o.config.laser.beams, t.laser / t.n_laser);

@@ -10,8 +10,12 @@ Status CostmapConfig::validate() const {
   if (!(robot_radius >= 0.0 && std::isfinite(robot_radius))) {
     return Status(StatusCode::kInvalidArgument, "costmap/robot_radius must be >= 0");
   }
-  if (!(inflation_radius >= robot_radius && std::isfinite(inflation_radius))) {
-    return Status(StatusCode::kInvalidArgument, "costmap/inflation_radius must be >= costmap/robot_radius");
+  if (!(footprint_padding >= 0.0 && std::isfinite(footprint_padding))) {
+    return Status(StatusCode::kInvalidArgument, "costmap/footprint_padding must be >= 0");
+  }
+  if (!(inflation_radius >= inscribedRadius() && std::isfinite(inflation_radius))) {
+    return Status(StatusCode::kInvalidArgument,
+                  "costmap/inflation_radius must be >= costmap/robot_radius + costmap/footprint_padding");
   }
   if (!(cost_scaling >= 0.0 && std::isfinite(cost_scaling))) {
     return Status(StatusCode::kInvalidArgument, "costmap/cost_scaling must be >= 0");
@@ -60,8 +64,8 @@ void inflateCostmap(const CostmapConfig& config, Costmap* map) {
       const double d = std::hypot(dc, dr) * res;
       if ((dc == 0 && dr == 0) || d > config.inflation_radius) continue;
       uint8_t cost = Costmap::kInscribed;
-      if (d > config.robot_radius) {
-        const double c = 252.0 * std::exp(-config.cost_scaling * (d - config.robot_radius));
+      if (d > config.inscribedRadius()) {
+        const double c = 252.0 * std::exp(-config.cost_scaling * (d - config.inscribedRadius()));
         cost = static_cast<uint8_t>(std::clamp(std::lround(c), 0L, 252L));
       }
       if (cost > 0) stamp.push_back({dc, dr, cost});

@@ -104,7 +104,7 @@ Status computeDwaCommand(const Costmap& m, const Pose2D& robot, double v0, doubl
   const double w_hi = std::min(c.max_w, std::max(w0, -c.max_w) + dw);
   double best = std::numeric_limits<double>::infinity();
   std::vector<Pose2D> traj;
-  const double escape = isTraversable(m.costAt(robot.x, robot.y), c.costmap) ? 0.0 : c.costmap.robot_radius + m.resolution;
+  const double escape = isTraversable(m.costAt(robot.x, robot.y), c.costmap) ? 0.0 : c.costmap.inscribedRadius() + m.resolution;
   for (int i = 0; i < c.v_samples; ++i) {
     const double v = c.v_samples == 1 ? v_hi : v_lo + (v_hi - v_lo) * i / (c.v_samples - 1);
     for (int j = 0; j < c.w_samples; ++j) {

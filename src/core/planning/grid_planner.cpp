@@ -57,7 +57,7 @@ struct AStarResult {
 };
 
 // Escape from a blocked start: a robot grazing an obstacle (its cell kInscribed) may cross the
-// kInscribed cells within robot_radius of the start, at the highest traversable cost; lethal and
+// kInscribed cells within the inscribed radius of the start, at the highest traversable cost; lethal and
 // unknown cells keep their rule. Without it A* could not leave the start cell.
 struct Passable {
   const Costmap& m;
@@ -80,7 +80,7 @@ struct Passable {
 // 8-connected A* with the octile heuristic (admissible: a step costs at least its length).
 AStarResult runAStar(const Costmap& m, GridCell s, GridCell g, const GridPlannerConfig& config) {
   const int escape = isTraversable(m.at(s.col, s.row), config.costmap)
-                         ? 0 : static_cast<int>(std::ceil(config.costmap.robot_radius / m.resolution)) + 1;
+                         ? 0 : static_cast<int>(std::ceil(config.costmap.inscribedRadius() / m.resolution)) + 1;
   const Passable passable{m, config, s, escape};
   const size_t n = m.cost.size();
   const double res = m.resolution;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <thread>
 
 #include "splam_mm/core/sim/sensors.h"
 
@@ -19,6 +20,18 @@ namespace sim {
 namespace {
 
 constexpr int kGaussTable = 1 << 16;
+constexpr int kColumnBlock = 4;  // columns a rendering thread takes at a time (small: a descheduled
+                                  // worker holds back the frame by one block at most)
+
+/** Column u's noise stream in a frame: a splitmix32 hash of the frame's draw and u (never 0, which
+ *  xorshift would keep). */
+uint32_t columnState(uint32_t frame_state, int u) {
+  uint32_t z = frame_state + 0x9E3779B9u * static_cast<uint32_t>(u + 1);
+  z = (z ^ (z >> 16)) * 0x85EBCA6Bu;
+  z = (z ^ (z >> 13)) * 0xC2B2AE35u;
+  z ^= z >> 16;
+  return z | 1u;
+}
 
 Status bad(const std::string& field, const std::string& what) {
   return Status(StatusCode::kInvalidArgument, field + ": " + what);
@@ -72,6 +85,7 @@ Status CameraConfig::validate() const {
   if (!(depth_noise_a >= 0.0 && depth_noise_b >= 0.0 && depth_noise_a < 1.0 && depth_noise_b < 1.0))
     return bad("camera/depth_noise_a,b", "must be in [0, 1)");
   if (!(rgb_noise >= 0.0 && rgb_noise <= 64.0)) return bad("camera/rgb_noise", "must be in [0, 64]");
+  if (render_threads < 1 || render_threads > 16) return bad("camera/render_threads", "must be in [1, 16]");
   if (!(render_distance > depth_max && render_distance <= 1000.0)) return bad("camera/render_distance", "must be in (depth_max, 1000] m");
   return Status::Ok();
 }
@@ -277,21 +291,41 @@ void CameraRenderer::renderWith(Mode mode, const Scene& scene, const Pose2D& bas
     cc.height = H;
     columns_->build(scene, cc);
   }
-  uint32_t state = static_cast<uint32_t>(rng_()) | 1u;  // one draw per frame: deterministic
-  for (int u = 0; u < W; ++u) renderColumn(scene, f, u, &state, out);
+  const uint32_t frame_state = static_cast<uint32_t>(rng_());  // one draw per frame: deterministic
+  const int threads = std::min(config_.render_threads, (W + kColumnBlock - 1) / kColumnBlock);
+  scratch_.resize(static_cast<size_t>(std::max(threads, 1)));
+  std::atomic<int> next(0);  // the next block of columns to render, taken by whichever thread is free
+  std::vector<std::thread> workers;
+  for (int k = 1; k < threads; ++k) {
+    workers.emplace_back([&, k] { renderColumns(scene, f, frame_state, &next, &scratch_[k], out); });
+  }
+  renderColumns(scene, f, frame_state, &next, &scratch_[0], out);
+  for (std::thread& w : workers) w.join();
 }
 
-void CameraRenderer::renderColumn(const Scene& scene, const Frame& f, int u, uint32_t* state, RgbdImage* out) {
+void CameraRenderer::renderColumns(const Scene& scene, const Frame& f, uint32_t frame_state, std::atomic<int>* next,
+                                   Scratch* scratch, RgbdImage* out) {
+  const int W = config_.width;
+  for (int u0 = next->fetch_add(kColumnBlock); u0 < W; u0 = next->fetch_add(kColumnBlock)) {
+    for (int u = u0; u < std::min(u0 + kColumnBlock, W); ++u) {
+      uint32_t state = columnState(frame_state, u);
+      renderColumn(scene, f, u, &state, scratch, out);
+    }
+  }
+}
+
+void CameraRenderer::renderColumn(const Scene& scene, const Frame& f, int u, uint32_t* state, Scratch* scratch,
+                                  RgbdImage* out) {
   const double xn = (u - model_.cx) / model_.fx;
   const Eigen::Vector2d d_top = f.forward + (xn / rows_.front().den) * f.right;
   const Eigen::Vector2d d_bottom = f.forward + (xn / rows_.back().den) * f.right;
   if (f.level) {
-    scene.castRay(f.c, d_top, config_.render_distance, &hits_);
+    scene.castRay(f.c, d_top, config_.render_distance, &scratch->hits);
   } else if (!f.lists) {
     const double den_max = std::max(rows_.front().den, rows_.back().den);
     const double reach = config_.render_distance * den_max * std::max(d_top.norm(), d_bottom.norm());
     scene.candidates(f.c, d_top, d_bottom, std::min(reach, wedgeReach(scene, f.c, d_top, d_bottom, reach)),
-                     &candidates_);
+                     &scratch->candidates);
   }
   const std::vector<ColumnSpan>* spans = f.lists ? &columns_->column(u) : nullptr;
   const std::vector<Scene::Candidates::Item>* items = f.lists ? &columns_->items().items : nullptr;
@@ -302,7 +336,7 @@ void CameraRenderer::renderColumn(const Scene& scene, const Frame& f, int u, uin
     Surface s;
     bool seen = false;
     if (f.level) {
-      seen = trace(scene, hits_, f.c, dir, config_.z, row.slope, max_t, &s);
+      seen = trace(scene, scratch->hits, f.c, dir, config_.z, row.slope, max_t, &s);
     } else if (f.lists) {
       seen = traceNearest(scene, [&](const auto& fn) {
         for (const ColumnSpan& sp : *spans) {
@@ -311,7 +345,7 @@ void CameraRenderer::renderColumn(const Scene& scene, const Frame& f, int u, uin
       }, f.c, dir, config_.z, row.slope, max_t, &s);
     } else {
       seen = traceNearest(scene, [&](const auto& fn) {
-        for (const Scene::Candidates::Item& item : candidates_.items) if (!fn(item)) return;
+        for (const Scene::Candidates::Item& item : scratch->candidates.items) if (!fn(item)) return;
       }, f.c, dir, config_.z, row.slope, max_t, &s);
     }
     if (seen) s.z /= row.den;  // -> depth

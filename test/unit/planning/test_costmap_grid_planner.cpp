@@ -4,6 +4,8 @@
 #include <limits>
 #include <queue>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "splam_mm/core/planning/grid_planner.h"
 #include "splam_mm/core/planning/local_costmap.h"
@@ -26,6 +28,7 @@ void setCell(OccupancyGrid* g, int c, int r, int8_t v) { g->cells[static_cast<si
 CostmapConfig noInflation() {
   CostmapConfig c;
   c.robot_radius = 0.0;
+  c.footprint_padding = 0.0;  // the inscribed radius is robot_radius here
   c.inflation_radius = 0.0;
   return c;
 }
@@ -65,6 +68,54 @@ Pose2D centre(const Costmap& m, int c, int r) {
 
 }  // namespace
 
+// Obstacle points anywhere in their cells (as laser hits mark them) and the robot's centre anywhere
+// in a traversable cell: with the default footprint padding the robot's disc (robot_radius) never
+// reaches a point; without it, it does (the cell-centre distance hides up to a cell's diagonal).
+int footprintOverlaps(double padding, int* traversable_samples) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Costmap m;
+  m.resolution = 0.05;
+  m.width = m.height = 80;
+  m.cost.assign(80 * 80, Costmap::kFreeCost);
+  std::vector<std::pair<double, double>> hits;
+  for (int k = 0; k < 40; ++k) {  // scattered points, none near the border
+    const double x = 0.5 + 3.0 * u(rng), y = 0.5 + 3.0 * u(rng);
+    int c = 0, r = 0;
+    if (!m.cellOf(x, y, &c, &r)) continue;
+    m.at(c, r) = Costmap::kLethal;
+    hits.emplace_back(x, y);
+  }
+  CostmapConfig config;
+  config.footprint_padding = padding;
+  EXPECT_TRUE(config.validate().ok());
+  inflateCostmap(config, &m);
+  int overlaps = 0;
+  *traversable_samples = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double x = 0.5 + 3.0 * u(rng), y = 0.5 + 3.0 * u(rng);
+    if (!isTraversable(m.costAt(x, y), config)) continue;
+    ++*traversable_samples;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& h : hits) nearest = std::min(nearest, std::hypot(x - h.first, y - h.second));
+    if (nearest < config.robot_radius) ++overlaps;
+  }
+  return overlaps;
+}
+
+TEST(Costmap, FootprintPaddingKeepsTheDiscOffObstaclesWhateverTheirPlaceInTheCell) {
+  int samples = 0;
+  EXPECT_EQ(footprintOverlaps(CostmapConfig().footprint_padding, &samples), 0);
+  EXPECT_GT(samples, 10000);
+  EXPECT_GT(footprintOverlaps(0.0, &samples), 0);  // the grazes of the long-term runs' corners
+  EXPECT_GT(footprintOverlaps(0.03, &samples), 0);
+  CostmapConfig bad;
+  bad.footprint_padding = -0.01;
+  EXPECT_FALSE(bad.validate().ok());
+  bad.footprint_padding = 0.4;  // inflation_radius 0.6 < 0.3 + 0.4
+  EXPECT_FALSE(bad.validate().ok());
+}
+
 TEST(Costmap, InflationByTheRobotRadiusWithDecay) {
   OccupancyGrid g = freeGrid(21, 21, 0.1);
   setCell(&g, 10, 10, OccupancyGrid::kOccupied);
@@ -72,6 +123,7 @@ TEST(Costmap, InflationByTheRobotRadiusWithDecay) {
   setCell(&g, 10, 12, OccupancyGrid::kUnknown);
   CostmapConfig config;
   config.robot_radius = 0.25;
+  config.footprint_padding = 0.0;  // the inscribed radius is robot_radius here
   config.inflation_radius = 0.45;
   config.cost_scaling = 5.0;
   Costmap m;
@@ -137,6 +189,7 @@ TEST(GridPlanner, OptimalAgainstBruteForceOnRandomGrids) {
     setCell(&g, 14, 11, 0);
     CostmapConfig cc;
     cc.robot_radius = 0.0;
+    cc.footprint_padding = 0.0;  // the inscribed radius is robot_radius here
     cc.inflation_radius = 0.25;  // decaying costs make the weighted cost matter
     Costmap m;
     ASSERT_TRUE(buildCostmap(g, cc, &m).ok());
@@ -190,6 +243,7 @@ TEST(LocalCostmap, MarksHitsAndClearsAlongBeams) {
   LocalCostmapConfig config;
   config.width = config.height = 6.0;
   config.costmap.robot_radius = 0.0;
+  config.costmap.footprint_padding = 0.0;  // the inscribed radius is robot_radius here
   config.costmap.inflation_radius = 0.0;
   LocalCostmap lc;
   ASSERT_TRUE(lc.init(config).ok());
@@ -238,6 +292,7 @@ TEST(LocalCostmap, MarksHitsAndClearsAlongBeams) {
 TEST(LocalCostmap, DepthGroundClearsAlongTheLineOfSightBelowTheClearingHeight) {
   LocalCostmapConfig config;  // clearing_height 0.05, resolution 0.05
   config.costmap.robot_radius = config.costmap.inflation_radius = 0.0;
+  config.costmap.footprint_padding = 0.0;  // the inscribed radius is robot_radius here
   LocalCostmap lc;
   ASSERT_TRUE(lc.init(config).ok());
   const Eigen::Vector3d camera(0.0, 0.0, 1.0);
@@ -269,6 +324,7 @@ TEST(GridPlanner, EscapesFromABlockedStartThroughInscribedCellsOnly) {
   }
   CostmapConfig cc;
   cc.robot_radius = 0.3;
+  cc.footprint_padding = 0.0;  // the inscribed radius is robot_radius here
   cc.inflation_radius = 0.4;
   Costmap m;
   ASSERT_TRUE(buildCostmap(g, cc, &m).ok());

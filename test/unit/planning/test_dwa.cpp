@@ -42,6 +42,7 @@ TEST(Dwa, AvoidsAStaticObstacleAndReachesTheGoal) {
   // The robot is 0.3 m in radius; the costmap pads it to 0.35 m for the cell discretization.
   CostmapConfig cc;
   cc.robot_radius = 0.35;
+  cc.footprint_padding = 0.0;  // the inscribed radius is robot_radius here
   cc.inflation_radius = 0.8;
   Costmap m;
   ASSERT_TRUE(buildCostmap(room(), cc, &m).ok());
@@ -129,6 +130,7 @@ TEST(Dwa, GetsOutWhenGrazingAWall) {
   // every roll-out started blocked and no command was admissible. Closed loop on the global path.
   CostmapConfig cc;
   cc.robot_radius = 0.3;
+  cc.footprint_padding = 0.0;  // the inscribed radius is robot_radius here
   cc.inflation_radius = 0.6;
   Costmap m;
   ASSERT_TRUE(buildCostmap(room(), cc, &m).ok());

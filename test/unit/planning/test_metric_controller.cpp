@@ -29,7 +29,7 @@ Costmap corridor(double gap, bool inflate = true) {
   }
   Costmap m;
   CostmapConfig cc;
-  if (!inflate) cc.inflation_radius = cc.robot_radius;
+  if (!inflate) cc.inflation_radius = cc.inscribedRadius();
   EXPECT_TRUE(buildCostmap(g, cc, &m).ok());
   return m;
 }

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -100,6 +101,49 @@ TEST(CameraColumns, SameImageAtCloseRangeWithWallsBehindTheCamera) {
   const std::vector<Pose2D> poses = {Pose2D(0.2, 0, 0), Pose2D(0.2, 0, 25 * d), Pose2D(-4.4, -4.4, 45 * d),
                                      Pose2D(4.0, 4.0, 100 * d)};
   expectSameImages(world, poses, 0.0);
+}
+
+TEST(CameraColumns, SameNoisyImagesWithAnyNumberOfRenderingThreads) {
+  // With the sensors' noise on, 1, 2 and 7 threads give byte-identical frames, frame after frame
+  // (each column draws from its own stream); the noise is there (a noise-free render differs).
+  World world;
+  ASSERT_TRUE(loadWorldFile(repoPath("config/worlds/office.yaml"), &world).ok());
+  SimulatorConfig config;  // default noise
+  config.camera.width = 160;
+  config.camera.height = 120;
+  Simulator sim;
+  ASSERT_TRUE(sim.init(world, config).ok());
+  const std::vector<Pose2D> poses = {Pose2D(3, 18, 0), Pose2D(13.5, 18, 0.5), Pose2D(31, 3, -2.4)};
+  std::vector<std::vector<uint8_t>> rgb;
+  std::vector<std::vector<uint16_t>> depth;
+  for (int threads : {1, 2, 7}) {
+    config.camera.render_threads = threads;
+    ASSERT_TRUE(config.camera.validate().ok());
+    CameraRenderer camera(config.camera, 11);
+    for (const Pose2D& p : poses) {
+      RgbdImage img;
+      camera.render(sim.scene(), p, 1.0, &img);
+      rgb.push_back(img.rgb);
+      depth.push_back(img.depth_mm);
+    }
+  }
+  const size_t n = poses.size();
+  for (size_t k = 0; k < n; ++k) {
+    for (size_t t = 1; t < 3; ++t) {
+      EXPECT_TRUE(rgb[k] == rgb[t * n + k]) << "pose " << k << ", run " << t;
+      EXPECT_TRUE(depth[k] == depth[t * n + k]) << "pose " << k << ", run " << t;
+    }
+  }
+  SimulatorConfig quiet = test::exactConfig();
+  quiet.camera.width = 160;
+  quiet.camera.height = 120;
+  CameraRenderer noiseless(quiet.camera, 11);
+  RgbdImage img;
+  noiseless.render(sim.scene(), poses[0], 1.0, &img);
+  EXPECT_FALSE(img.rgb == rgb[0]);
+  EXPECT_FALSE(img.depth_mm == depth[0]);
+  config.camera.render_threads = 0;
+  EXPECT_FALSE(config.camera.validate().ok());
 }
 
 TEST(CameraColumns, NonFinitePoseGivesAnImageWithoutCrashing) {

@@ -1,6 +1,6 @@
 // Costmaps of the metrical path planner (issue 7): costmap_2d-like cell costs on a grid.
 //   kFreeCost 0 .. kInscribed - 1: traversable, the cost decaying with the distance to obstacles;
-//   kInscribed 253: the robot's centre here touches an obstacle (within robot_radius);
+//   kInscribed 253: the robot's centre here may touch an obstacle (within inscribedRadius());
 //   kLethal 254: an obstacle; kUnknownCost 255: unknown space (traversable only if allow_unknown).
 #pragma once
 
@@ -14,16 +14,23 @@ namespace splam_mm {
 namespace core {
 
 struct CostmapConfig {
-  /** `costmap/robot_radius` (m): cells closer than this to an obstacle are kInscribed. */
+  /** `costmap/robot_radius` (m): the robot's circular footprint. */
   double robot_radius = 0.3;
-  /** `costmap/inflation_radius` (m, >= robot_radius): beyond robot_radius the cost decays to 0 here. */
+  /** `costmap/footprint_padding` (m, >= 0): added to robot_radius for the inscribed test, as
+   *  costmap_2d's footprint_padding. Costs are of cell centres: the robot's centre lies anywhere in
+   *  its cell and an obstacle anywhere in its own, so two cells' centres that are d apart hold points
+   *  as close as d - resolution * sqrt(2). The default, 0.07 m, covers that at 0.05 m cells. */
+  double footprint_padding = 0.07;
+  /** `costmap/inflation_radius` (m, >= inscribedRadius()): beyond that the cost decays to 0 here. */
   double inflation_radius = 0.6;
-  /** `costmap/cost_scaling` (1/m): cost = 252 * exp(-scaling * (distance - robot_radius)). */
+  /** `costmap/cost_scaling` (1/m): cost = 252 * exp(-scaling * (distance - inscribedRadius())). */
   double cost_scaling = 5.0;
   /** `costmap/allow_unknown`: unknown cells can be crossed (at unknown_cost) instead of blocking. */
   bool allow_unknown = true;
   /** `costmap/unknown_cost` (1..252): the cost used for unknown cells when crossed. */
   int unknown_cost = 100;
+  /** Cells whose centre is this close to an obstacle cell's are kInscribed (m). */
+  double inscribedRadius() const { return robot_radius + footprint_padding; }
   Status validate() const;
 };
 
@@ -44,7 +51,7 @@ struct Costmap {
   uint8_t costAt(double x, double y) const;
 };
 
-/** Inflates the lethal cells of `costmap` in place (kInscribed within robot_radius, decaying cost up
+/** Inflates the lethal cells of `costmap` in place (kInscribed within inscribedRadius(), decaying cost up
  *  to inflation_radius); unknown cells stay unknown unless inflated. */
 void inflateCostmap(const CostmapConfig& config, Costmap* costmap);
 

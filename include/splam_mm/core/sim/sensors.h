@@ -2,6 +2,7 @@
 // the 2.5D scene. Mount poses are in the robot's base frame (base_link: x forward, y left, z up).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -66,6 +67,9 @@ struct CameraConfig {
   double depth_noise_a = 0.001, depth_noise_b = 0.0019;
   double rgb_noise = 2.0;          // std of per-pixel colour noise (levels of 255)
   double render_distance = 40.0;   // m, farther surfaces are not drawn (background grey)
+  /** Threads that render a frame's columns (1..16). Each column draws its noise from its own
+   *  stream (the frame's draw and the column index), so the image is the same for any count. */
+  int render_threads = 2;
   Status validate() const;
   /** Intrinsics and the optical frame's pose in base_link (z forward, x right, y down). */
   CameraModel model() const;
@@ -115,9 +119,16 @@ class CameraRenderer {
   enum class Mode { kReference, kColumnLists };
   struct Frame;  // the camera's pose and the casting mode of one frame (camera.cpp)
   void renderWith(Mode mode, const Scene& scene, const Pose2D& base_pose, double exposure, RgbdImage* out);
-  void renderColumn(const Scene& scene, const Frame& f, int u, uint32_t* rng_state, RgbdImage* out);
-  std::vector<RayHit> hits_;
-  Scene::Candidates candidates_;
+  /** One rendering thread's buffers. */
+  struct Scratch {
+    std::vector<RayHit> hits;
+    Scene::Candidates candidates;
+  };
+  void renderColumns(const Scene& scene, const Frame& f, uint32_t frame_state, std::atomic<int>* next,
+                     Scratch* scratch, RgbdImage* out);
+  void renderColumn(const Scene& scene, const Frame& f, int u, uint32_t* rng_state, Scratch* scratch,
+                    RgbdImage* out);
+  std::vector<Scratch> scratch_;
   std::unique_ptr<ColumnLists> columns_;
 };
 
