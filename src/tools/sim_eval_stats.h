@@ -50,7 +50,7 @@ struct RunStats {
   std::map<NodeId, Pose2D> closure_links;  // the accepted link's transform
   std::vector<double> times, feature_times, lc_times, words_per_node, points_per_node;
   std::map<std::string, std::vector<double>> stage_times;  // every EngineStatistics::time_ms key, ms
-  size_t wm_max = 0, proximity = 0;
+  size_t wm_max = 0, proximity = 0, retrieved = 0, transferred = 0;
   std::map<std::string, int> rejections;
   RefusalStats refusals;
   RevisitStats revisit_stats;

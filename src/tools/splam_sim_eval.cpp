@@ -10,13 +10,15 @@
 //                  [--min-inliers I] [--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only]
 //                  [--graph-reduction]
 //                  [--neighbor-map-nodes K] [--db OUT.db [--overwrite]] [--json] [--memory-every N]
-//                  [--global-every N] [--heap-trim-period S]
+//                  [--global-every N] [--heap-trim-period S] [--transfer-rule proportional|reference]
+//                  [--no-proximity-retrieval]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
 // (default FeatureConfig's; 0 = features on the full image); --neighbor-map-nodes: icp/neighbor_map_nodes.
 // --memory-every N: a "memory:" line (RSS, malloc's heap in use / held, WM / LTM sizes) every N nodes
 // and at the end of each session. --global-every N: the Slam nodelet's background global-map
 // optimization (snapshot + optimizeGlobalMap on a thread of its own) every N nodes (sim_eval_global.h).
 // --heap-trim-period S: EngineConfig::heap_trim_period (0: malloc's free memory is never released).
+// --transfer-rule: memory/transfer_rule; --no-proximity-retrieval: proximity/retrieve_from_ltm false.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -68,6 +70,8 @@ struct Options {
   int global_every = 0;    // --global-every N: background global-map optimization every N nodes (0: none)
   double heap_trim_period = EngineConfig().heap_trim_period;
   int memory_every = 0;    // --memory-every N: a memory line every N nodes and per session (0: none)
+  TransferRule transfer_rule = MemoryConfig().transfer_rule;
+  bool proximity_retrieval = EngineConfig().proximity_retrieval;
 };
 
 bool parse(int argc, char** argv, Options* o) {
@@ -78,6 +82,7 @@ bool parse(int argc, char** argv, Options* o) {
     if (a == "--overwrite") { o->overwrite = true; continue; }
     if (a == "--rebuild-wait") { o->rebuild_wait = true; continue; }
     if (a == "--graph-reduction") { o->graph_reduction = true; continue; }
+    if (a == "--no-proximity-retrieval") { o->proximity_retrieval = false; continue; }
     if (i + 1 >= argc) return false;
     const std::string v = argv[++i];
     if (a == "--route") o->route = v;
@@ -103,6 +108,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--heap-trim-period") o->heap_trim_period = std::stod(v);
     else if (a == "--pnp-error") o->pnp_error = std::stod(v);
     else if (a == "--estimation") { if (!parseEstimationType(v, &o->estimation).ok()) return false; }
+    else if (a == "--transfer-rule") { if (!parseTransferRule(v, &o->transfer_rule).ok()) return false; }
     else return false;
   }
   return o->sessions >= 1;
@@ -180,7 +186,8 @@ const char kUsage[] =
     "[--estimation 3d3d|pnp] [--pnp-error PX] [--rebuild-wait] [--laser-only] [--graph-reduction] "
     "[--neighbor-map-nodes K] [--world FILE] "
     "[--db OUT.db [--overwrite]] [--out DIR] "
-    "[--json] [--memory-every N] [--global-every N] [--heap-trim-period S]\n";
+    "[--json] [--memory-every N] [--global-every N] [--heap-trim-period S] "
+    "[--transfer-rule proportional|reference] [--no-proximity-retrieval]\n";
 
 /** The "memory:" lines: sampled after every node, printed every N nodes with the peaks since the last line
  *  (WM size, malloc's heap in use) and at each session's end. */
@@ -229,6 +236,8 @@ EngineConfig engineConfig(const Options& o) {
   cfg.registration.pnp_reprojection_error = o.pnp_error;
   cfg.loop_closure.vocabulary.rebuild_wait = o.rebuild_wait;
   cfg.heap_trim_period = o.heap_trim_period;
+  cfg.memory.transfer_rule = o.transfer_rule;
+  cfg.proximity_retrieval = o.proximity_retrieval;
   return cfg;
 }
 
@@ -279,6 +288,8 @@ void recordCosts(const Engine& engine, const EngineStatistics& st, RunStats* run
   }
   run->wm_max = std::max(run->wm_max, st.wm_size);
   run->proximity += st.proximity_links;
+  run->retrieved += st.retrieved;
+  run->transferred += st.transferred;
 }
 
 /** The accepted closure (and its link's transform), or why a proposal was refused. */
@@ -390,6 +401,11 @@ void printSummary(const Options& o, const RunStats& run, const Score& sc, int co
               recall, sc.est.size(), sc.sessions_in_map, ate);
   std::printf("iteration time median %.1f ms, p99 %.1f ms (T = %.0f ms), WM max %zu; features median %.1f ms, "
               "p99 %.1f ms\n", med, p99, o.time_limit * 1000, run.wm_max, feat_med, feat_p99);
+  const double over = static_cast<double>(std::count_if(run.times.begin(), run.times.end(),
+                                                         [&](double t) { return t > 1000.0 * o.time_limit; }));
+  const double n_it = std::max<double>(1.0, run.times.size());
+  std::printf("iterations over T %.1f%%; per iteration %.2f nodes retrieved from LTM, %.2f transferred to it\n",
+              100.0 * over / n_it, run.retrieved / n_it, run.transferred / n_it);
   std::printf("loop closure (likelihood, Bayes filter, registration, ICP) median %.1f ms, p99 %.1f ms; words per "
               "node median %.0f, with a 3D point %.0f\n", quantile(run.lc_times, 0.5), quantile(run.lc_times, 0.99),
               quantile(run.words_per_node, 0.5), quantile(run.points_per_node, 0.5));
