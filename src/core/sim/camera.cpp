@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <system_error>
 #include <thread>
 
 #include "splam_mm/core/sim/sensors.h"
@@ -296,8 +297,11 @@ void CameraRenderer::renderWith(Mode mode, const Scene& scene, const Pose2D& bas
   scratch_.resize(static_cast<size_t>(std::max(threads, 1)));
   std::atomic<int> next(0);  // the next block of columns to render, taken by whichever thread is free
   std::vector<std::thread> workers;
-  for (int k = 1; k < threads; ++k) {
-    workers.emplace_back([&, k] { renderColumns(scene, f, frame_state, &next, &scratch_[k], out); });
+  try {
+    for (int k = 1; k < threads; ++k) {
+      workers.emplace_back([&, k] { renderColumns(scene, f, frame_state, &next, &scratch_[k], out); });
+    }
+  } catch (const std::system_error&) {  // no thread to be had: this one takes the blocks left
   }
   renderColumns(scene, f, frame_state, &next, &scratch_[0], out);
   for (std::thread& w : workers) w.join();
