@@ -39,15 +39,11 @@ double ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-double threadCpuMs() {
+/** CPU time (ms) of `clock`: CLOCK_THREAD_CPUTIME_ID, or CLOCK_PROCESS_CPUTIME_ID for every thread's
+ *  (the renderer's workers included). */
+double cpuMs(clockid_t clock) {
   timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
-
-double processCpuMs() {  // every thread's: the renderer's workers included
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  clock_gettime(clock, &t);
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
@@ -200,9 +196,9 @@ void timeSegmentation(const sim::RgbdImage& img, const CameraModel& camera, std:
   depth.meters.resize(img.depth_mm.size());
   for (size_t i = 0; i < img.depth_mm.size(); ++i) depth.meters[i] = img.depth_mm[i] * 0.001f;
   GroundSegmentation seg;
-  const double cpu0 = threadCpuMs();
+  const double cpu0 = cpuMs(CLOCK_THREAD_CPUTIME_ID);
   const Status s = segmentDepthImage(depth, camera, GroundSegmentationConfig(), &seg);
-  if (s.ok()) ms_out->push_back(threadCpuMs() - cpu0);
+  if (s.ok()) ms_out->push_back(cpuMs(CLOCK_THREAD_CPUTIME_ID) - cpu0);
 }
 
 /** Drives the route until o.frames frames are rendered, timing each sensor. */
@@ -221,12 +217,12 @@ void timeSensors(const Options& o, sim::Simulator& simulator, sim::RouteFollower
     ++t->n_step;
     // Measure every sensor every 5th step regardless of its rate, to sample many poses quickly.
     if (t->n_step % 5 != 0 && !e.camera) continue;
-    const double cpu0 = processCpuMs();
+    const double cpu0 = cpuMs(CLOCK_PROCESS_CPUTIME_ID);
     const auto b = Clock::now();
     if (o.reference) reference_camera.renderReference(simulator.scene(), simulator.groundTruth(), 1.0, &img);
     else simulator.renderCamera(&img);
     const auto c = Clock::now();
-    t->render_cpu.push_back(processCpuMs() - cpu0);
+    t->render_cpu.push_back(cpuMs(CLOCK_PROCESS_CPUTIME_ID) - cpu0);
     simulator.scan(&scan);
     const auto d = Clock::now();
     t->render += ms(b, c);

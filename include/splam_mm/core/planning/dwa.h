@@ -2,7 +2,8 @@
 // (issue 7). Samples (v, w) in the dynamic window (current velocity +/- acceleration * control
 // period, within the limits), rolls each out as a unicycle for sim_time, drops trajectories that
 // enter a non-traversable cell (when the robot already stands on one, grazing an obstacle, the
-// kInscribed cells within the inscribed radius of it are allowed so that it can get out), and keeps the lowest
+// kInscribed cells within the inscribed radius of it are allowed so that it can get out), and keeps
+// the lowest
 //   goal_weight * distance(end, goal) + heading_weight * |heading error at the end|
 //   + clearance_weight * (highest cell cost on the trajectory) / 252 - velocity_weight * v.
 // The goal is a point ahead on the global path (selectLookahead); v is capped so that the robot can
