@@ -72,6 +72,7 @@ void readLaser(const ParamSource& nh, core::EngineConfig* c) {
   readParam(nh, "proximity/radius", &c->proximity.radius);
   readParam(nh, "proximity/close_radius", &c->proximity.close_radius);
   readParam(nh, "proximity/retrieve_from_ltm", &c->proximity_retrieval);
+  readParam(nh, "proximity/retrieve_only_uncovered", &c->proximity_retrieval_uncovered_only);
   c->proximity.icp = c->icp;  // proximity/icp/* override a few for the proximity links
   readParam(nh, "proximity/icp/correspondence_ratio", &c->proximity.icp.correspondence_ratio);
   readParam(nh, "proximity/icp/initial_correspondence_distance", &c->proximity.icp.initial_correspondence_distance);
@@ -172,6 +173,7 @@ core::Status readVisionAndOptimizer(const ParamSource& nh, core::EngineConfig* c
   if (!(s = readBackend(nh, "global_map/backend", &c->global_map.backend)).ok()) return s;
   readParam(nh, "global_map/background_new_nodes", &c->global_map.background_new_nodes);
   readParam(nh, "global_map/background_period", &c->global_map.background_period);
+  readParam(nh, "global_map/warm_start", &c->global_map.warm_start);
   return core::Status::Ok();
 }
 

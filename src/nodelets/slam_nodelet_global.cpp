@@ -2,7 +2,8 @@
 // own (issue 16). An exact optimization of a 24,002-node map takes ~9 s (splam_bench_planning), far
 // over an iteration's T: the thread holds the engine lock only for the snapshot
 // (Engine::globalMapSnapshot), optimizes outside it (core::optimizeGlobalMap) and keeps the latest
-// result; get_map serves it combined with a current snapshot (core::combineGlobalMap).
+// result; get_map serves it combined with a current snapshot (core::combineGlobalMap). Each run
+// after the first starts from the previous result (global_map/warm_start).
 #include "slam_nodelet.h"
 
 #include <sys/resource.h>
@@ -114,7 +115,16 @@ void SlamNodelet::runGlobalOptimization() {
   std::shared_ptr<GlobalCache> cache = std::make_shared<GlobalCache>();
   cache->snapshot_ms = 1e3 * secondsSince(t0);
   const SteadyClock::time_point t1 = SteadyClock::now();
-  if (s.ok()) s = core::optimizeGlobalMap(snap, config_.optimizer, config_.global_map.backend, &cache->poses);
+  std::shared_ptr<const GlobalCache> previous;  // the warm start's (global_map/warm_start)
+  if (config_.global_map.warm_start) {
+    std::lock_guard<std::mutex> lock(global_mutex_);
+    previous = global_cache_;
+  }
+  if (s.ok()) {
+    s = core::optimizeGlobalMap(snap, config_.optimizer, config_.global_map.backend, &cache->poses,
+                                previous ? &previous->poses : nullptr);
+  }
+  previous.reset();
   if (!s.ok()) {
     NODELET_WARN_THROTTLE(30.0, "splam_mm/Slam: background global-map optimization failed: %s (the previous "
                                 "result, if any, is kept)", s.message().c_str());

@@ -44,8 +44,9 @@ class SimEvalGlobalOptimizer {
     core::GlobalMapSnapshot snap;
     const core::EngineConfig& cfg = engine_->config();
     auto poses = std::make_shared<std::map<core::NodeId, core::Pose2D>>();
+    const std::map<core::NodeId, core::Pose2D>* previous = cfg.global_map.warm_start ? cache_.get() : nullptr;
     if (engine_->globalMapSnapshot(&snap).ok() &&
-        core::optimizeGlobalMap(snap, cfg.optimizer, cfg.global_map.backend, poses.get()).ok()) {
+        core::optimizeGlobalMap(snap, cfg.optimizer, cfg.global_map.backend, poses.get(), previous).ok()) {
       cache_ = std::move(poses);
     }
   }

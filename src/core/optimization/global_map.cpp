@@ -35,17 +35,20 @@ std::vector<std::pair<Pose2D, Pose2D>> newestCommonPairs(const std::map<NodeId, 
 }  // namespace
 
 Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfig& optimizer,
-                         OptimizerBackend backend, std::map<NodeId, Pose2D>* poses) {
+                         OptimizerBackend backend, std::map<NodeId, Pose2D>* poses,
+                         const std::map<NodeId, Pose2D>* previous) {
   poses->clear();
   if (snapshot.graph.nodes.empty()) return Status::Ok();
   PoseGraph2D g = PoseGraph2D::fromSnapshot(snapshot.graph);
+  const std::map<NodeId, Pose2D> warm = previous ? combineGlobalMap(*previous, snapshot) : std::map<NodeId, Pose2D>();
+  const std::map<NodeId, Pose2D>& guess = previous ? warm : snapshot.assembled;
   for (auto& kv : g.poses) {
-    auto p = snapshot.assembled.find(kv.first);
-    if (p != snapshot.assembled.end()) kv.second = p->second;
+    auto p = guess.find(kv.first);
+    if (p != guess.end()) kv.second = p->second;
   }
   OptimizerConfig cfg = optimizer;
   cfg.backend = backend;
-  cfg.toro_init = TreeInitialization::kGiven;  // the assembled guess
+  cfg.toro_init = TreeInitialization::kGiven;  // the assembled or warm guess
   // The local map applied the safety check to the links of its cycles, but a proximity link to a
   // node back from LTM (proximity/retrieve_from_ltm) closes its cycle through LTM: only the global
   // map sees it, so the check (optimizer/max_link_chi2) applies here too.

@@ -218,7 +218,7 @@ struct Laps {
   std::map<NodeId, Pose2D> truth;
 };
 
-Laps laps(int nodes) {
+Laps laps(int nodes, const Eigen::Matrix3d& information = Eigen::Matrix3d::Identity()) {
   Laps m;
   std::mt19937 rng(5);
   std::normal_distribution<double> n1(0.0, 0.01), n2(0.0, 0.005);
@@ -232,13 +232,15 @@ Laps laps(int nodes) {
     GraphNode g = node(i);
     if (i > 1) {
       const Pose2D rel = m.truth[i - 1].inverse() * t;
-      m.graph.links.emplace_back(i - 1, i, LinkType::kNeighbor, noisy(rel));
+      m.graph.links.emplace_back(i - 1, i, LinkType::kNeighbor, noisy(rel), information);
       drifted = drifted * rel * Pose2D(0, 0, 0.01);
     }
     g.has_map_pose = true;
     g.map_pose = drifted;
     m.graph.nodes[i] = g;
-    if (i > 60) m.graph.links.emplace_back(i, i - 60, LinkType::kLoopClosure, noisy(t.inverse() * m.truth[i - 60]));
+    if (i > 60) {
+      m.graph.links.emplace_back(i, i - 60, LinkType::kLoopClosure, noisy(t.inverse() * m.truth[i - 60]), information);
+    }
   }
   return m;
 }
@@ -268,6 +270,37 @@ TEST(GlobalMap, ServedMapAboveTheThresholdBeatsTheAssembledOne) {
     EXPECT_GT(assembled_ate, 1.0);  // the drift the issue is about
     EXPECT_LT(served_ate, 0.1) << "local map " << local_map;
   }
+}
+
+// global_map/warm_start. The links carry their noise's information (1 cm, 0.005 rad), so the
+// optimizer's safety check (max_link_chi2 50) applies, and the newest node brings a false loop
+// closure (4.5 m off), which triggers it. The robust stage starts from the guess: from the
+// assembled poses (the drifting stored poses, meters off), every true loop link starts far off too;
+// from the previous result (40 nodes older, no false link) only the new nodes and the false link do.
+TEST(GlobalMap, WarmStartFromThePreviousResultKeepsTheTrueLoops) {
+  const Eigen::Matrix3d info = Eigen::Vector3d(1e4, 1e4, 4e4).asDiagonal();
+  const Laps older = laps(600, info);
+  Laps now = laps(640, info);
+  // Node 640 is at (9.5, 0) on the lap; the false closure puts it onto node 329 at (10, 4.5).
+  now.graph.links.emplace_back(640, 329, LinkType::kLoopClosure, Pose2D(0, 0, M_PI / 2), info);
+  const OptimizerConfig cfg;  // the safety check on (max_link_chi2 50, DCS robust stage)
+  std::map<NodeId, Pose2D> previous;
+  ASSERT_TRUE(optimizeGlobalMap(lapsSnapshot(older, Pose2D(0.2, 0.1, 0.02)), cfg, OptimizerBackend::kExact,
+                                &previous).ok());
+  EXPECT_LT(ate(previous, older.truth), 0.1);
+  const GlobalMapSnapshot snap = lapsSnapshot(now, Pose2D(-0.3, 0.4, -0.05));
+  std::map<NodeId, Pose2D> cold, warm;
+  ASSERT_TRUE(optimizeGlobalMap(snap, cfg, OptimizerBackend::kExact, &cold).ok());
+  ASSERT_TRUE(optimizeGlobalMap(snap, cfg, OptimizerBackend::kExact, &warm, &previous).ok());
+  const double cold_ate = ate(cold, now.truth), warm_ate = ate(warm, now.truth);
+  std::printf("ATE assembled %.3f m; optimized cold %.3f m, warm %.3f m\n", ate(snap.assembled, now.truth), cold_ate,
+              warm_ate);
+  EXPECT_LT(warm_ate, 0.1);
+  expectPose(warm.at(640), snap.assembled.at(640), 1e-9, "the newest node is held");
+  const std::map<NodeId, Pose2D> unrelated{{9999, Pose2D(1, 2, 3)}};  // no common node: the cold start
+  std::map<NodeId, Pose2D> same_as_cold;
+  ASSERT_TRUE(optimizeGlobalMap(snap, cfg, OptimizerBackend::kExact, &same_as_cold, &unrelated).ok());
+  for (const auto& kv : cold) expectPose(same_as_cold.at(kv.first), kv.second, 1e-9, "no common node");
 }
 
 }  // namespace

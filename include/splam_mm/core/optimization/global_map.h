@@ -24,11 +24,15 @@ struct GlobalMapSnapshot {
   std::map<NodeId, Pose2D> assembled;  // assembleGlobalPoses(graph, current): the served guess
 };
 
-/** Optimizes the snapshot's graph from its assembled poses with `optimizer` (its backend replaced
- *  by `backend`; toro_init kGiven; no loop-closure check: the local map applied it), the newest
- *  node held fixed. Pure: touches nothing but its output. An empty graph gives no poses. */
+/** Optimizes the snapshot's graph with `optimizer` (its backend replaced by `backend`; toro_init
+ *  kGiven), the newest node held fixed, from its assembled poses, or with `previous` (an earlier
+ *  optimization's result, in its snapshot's map frame: global_map/warm_start) from
+ *  combineGlobalMap(*previous, snapshot): the assembled LTM poses are stored poses that need not
+ *  agree with each other, and a robust stage started from them down-weights and then rejects true
+ *  loop links. Pure: touches nothing but its output. An empty graph gives no poses. */
 Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfig& optimizer,
-                         OptimizerBackend backend, std::map<NodeId, Pose2D>* poses);
+                         OptimizerBackend backend, std::map<NodeId, Pose2D>* poses,
+                         const std::map<NodeId, Pose2D>* previous = nullptr);
 
 /** The rigid transform T minimizing, over the pairs (a_i, b_i),
  *    sum |R(T) a_i.xy + T.xy - b_i.xy|^2 + heading_weight * sum 2 (1 - cos(T.theta + a_i.theta - b_i.theta))
