@@ -41,6 +41,10 @@ SlamNodelet::~SlamNodelet() {
   grid_cv_.notify_all();
   if (worker_.joinable()) worker_.join();
   if (sim_ack_thread_.joinable()) sim_ack_thread_.join();
+  {
+    std::lock_guard<std::mutex> lock(engine_mutex_);
+    storeGlobalResult();
+  }
   maps_.reset();
 }
 
@@ -454,6 +458,7 @@ bool SlamNodelet::saveDatabase(SaveDatabase::Request& req, SaveDatabase::Respons
   res.message = s.ok() ? "database " + database_path_ + " written" : s.message();
   if (s.ok() && req.close) {
     closed_ = true;
+    storeGlobalResult();
     engine_.reset();
     store_.reset();
     ++map_version_;

@@ -127,6 +127,9 @@ class SlamNodelet : public nodelet::Nodelet {
   void optimizeGlobalLoop();                // the thread's body
   bool globalOptimizationDue(std::chrono::steady_clock::time_point now) const;  // global_mutex_ held
   void runGlobalOptimization();
+  /** Before the engine closes: the latest background result becomes the LTM nodes' stored map
+   *  poses (Engine::storeGlobalMapPoses), the next session's first guess. Engine lock held. */
+  void storeGlobalResult();
   /** get_map's global map: called with the engine lock held, releases it. */
   core::Status serveGlobalMap(bool optimized, std::unique_lock<std::mutex>* engine_lock, core::GraphSnapshot* graph,
                               std::map<core::NodeId, core::Pose2D>* poses, std::string* note);

@@ -147,6 +147,25 @@ void SlamNodelet::runGlobalOptimization() {
   if (config_.heap_trim_period > 0.0) core::releaseFreeHeap();
 }
 
+void SlamNodelet::storeGlobalResult() {
+  std::shared_ptr<const GlobalCache> cache;
+  {
+    std::lock_guard<std::mutex> lock(global_mutex_);
+    cache = global_cache_;
+  }
+  if (!engine_ || !cache) return;
+  size_t stored = 0;
+  const SteadyClock::time_point t0 = SteadyClock::now();
+  const core::Status s = engine_->storeGlobalMapPoses(cache->poses, &stored);
+  if (!s.ok()) {
+    NODELET_WARN("splam_mm/Slam: the background global-map result was not stored (%s): the next session's "
+                 "global map starts from the poses stored as nodes left WM", s.message().c_str());
+    return;
+  }
+  NODELET_INFO("splam_mm/Slam: stored the background optimization of %zu nodes as the map poses of %zu LTM "
+               "nodes in %.0f ms", cache->nodes, stored, 1e3 * secondsSince(t0));
+}
+
 core::Status SlamNodelet::serveGlobalMap(bool optimized, std::unique_lock<std::mutex>* engine_lock,
                                          core::GraphSnapshot* graph, std::map<core::NodeId, core::Pose2D>* poses,
                                          std::string* note) {

@@ -191,6 +191,13 @@ class Engine {
    *  combineGlobalMap). At 24,002 nodes: 61-124 ms wall, 70-75% of it the store's
    *  loadGraph (splam_bench_planning --background, at load 6-7 on 2 cores). */
   Status globalMapSnapshot(GlobalMapSnapshot* snapshot) const;
+  /** Stores a global-map optimization's result (`optimized`: node -> pose in its snapshot's map
+   *  frame) as the LTM nodes' map poses, re-anchored on today's local map (combineGlobalMap), so
+   *  that the global map's next guess, in this run or the next session, starts from it rather
+   *  than from poses stored one by one as nodes left WM (issue 16: after 7 sessions, 14% of the
+   *  first map's consecutive stored poses were over 1 m apart). A snapshot and one commit.
+   *  `stored`: how many nodes. */
+  Status storeGlobalMapPoses(const std::map<NodeId, Pose2D>& optimized, size_t* stored = nullptr);
   /** The occupancy grid of the local map (or of the global map, slower). */
   Status occupancyGrid(bool global, OccupancyGrid* grid) const;
 

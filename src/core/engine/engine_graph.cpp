@@ -149,6 +149,15 @@ Status Engine::globalMapSnapshot(GlobalMapSnapshot* snapshot) const {
   return Status::Ok();
 }
 
+Status Engine::storeGlobalMapPoses(const std::map<NodeId, Pose2D>& optimized, size_t* stored) {
+  if (stored) *stored = 0;
+  if (!memory_) return Status(StatusCode::kInvalidArgument, "the engine is not initialized");
+  GlobalMapSnapshot snap;
+  const Status s = globalMapSnapshot(&snap);
+  if (!s.ok() || optimized.empty()) return s;
+  return memory_->storeLtmMapPoses(combineGlobalMap(optimized, snap), stored);
+}
+
 Status Engine::globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const {
   GlobalMapSnapshot snap;
   Status s = globalMapSnapshot(&snap);

@@ -159,6 +159,19 @@ Status Memory::saveMapPoses() {
   return store_->commit(b);
 }
 
+Status Memory::storeLtmMapPoses(const std::map<NodeId, Pose2D>& poses, size_t* stored) {
+  if (stored) *stored = 0;
+  if (!store_) return Status::Ok();
+  WriteBatch b;
+  for (const auto& kv : poses) {
+    if (inLtm(kv.first)) b.map_poses.emplace_back(kv.first, kv.second);
+  }
+  if (b.map_poses.empty()) return Status::Ok();
+  const Status s = store_->commit(b);
+  if (s.ok() && stored) *stored = b.map_poses.size();
+  return s;
+}
+
 void Memory::clearPending() {
   pending_new_.clear();
   pending_updated_.clear();

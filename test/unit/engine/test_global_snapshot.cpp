@@ -3,9 +3,14 @@
 // globalMap is optimizeGlobalMap of the snapshot, above it the snapshot's assembled poses.
 #include <gtest/gtest.h>
 
-#include <cmath>
+#include <unistd.h>
 
+#include <cmath>
+#include <string>
+
+#include "engine/carmen_fixture.h"
 #include "splam_mm/core/engine.h"
+#include "splam_mm/core/memory/sqlite_store.h"
 #include "splam_mm/core/optimization/global_map.h"
 
 namespace splam_mm {
@@ -88,6 +93,51 @@ TEST(EngineGlobalSnapshot, BackgroundParametersAreValidated) {
     EXPECT_FALSE(s.ok()) << bad;
     EXPECT_NE(s.message().find("global_map/background_period"), std::string::npos) << s.message();
   }
+}
+
+// Engine::storeGlobalMapPoses: a background result, in the map frame of its (older) snapshot, becomes
+// the LTM nodes' stored map poses in today's frame. The "result" here is known poses Q_i for the LTM
+// nodes and the local map's current poses, all moved by a rigid T (the map frame's motion since):
+// the re-anchoring undoes T, so each LTM node is stored at Q_i.
+TEST(EngineGlobalSnapshot, StoredGlobalResultBecomesTheLtmMapPosesInTodaysFrame) {
+  const std::string db = "/tmp/splam_store_global_" + std::to_string(::getpid()) + ".db";
+  std::shared_ptr<SqliteStore> store = test::freshStore(db);
+  ASSERT_TRUE(store);
+  EngineConfig c = odometryOnly(0);
+  c.memory.time_limit = 1e-6;  // every iteration over T: the older nodes go to LTM
+  c.memory.stm_size = 2;
+  Engine e(c, store);
+  ASSERT_TRUE(e.init(0.0).ok());
+  drive(&e);
+  ASSERT_GT(e.memory().ltmSize(), 5u);
+  GlobalMapSnapshot snap;
+  ASSERT_TRUE(e.globalMapSnapshot(&snap).ok());
+  ASSERT_FALSE(snap.current.empty());
+  const Pose2D t(1.5, -2.0, 0.4);
+  std::map<NodeId, Pose2D> result, wanted;
+  for (const auto& kv : snap.graph.nodes) {
+    const NodeId id = kv.first;
+    const auto cur = snap.current.find(id);
+    const Pose2D q = cur != snap.current.end() ? cur->second : Pose2D(0.1 * id, 5.0 + 0.2 * id, 0.05 * id);
+    result[id] = t * q;
+    if (e.memory().inLtm(id)) wanted[id] = q;
+  }
+  size_t stored = 0;
+  ASSERT_TRUE(e.storeGlobalMapPoses(result, &stored).ok());
+  EXPECT_EQ(stored, wanted.size());
+  GraphSnapshot g;
+  ASSERT_TRUE(store->loadGraph(&g).ok());
+  for (const auto& kv : wanted) {
+    ASSERT_TRUE(g.nodes.at(kv.first).has_map_pose) << kv.first;
+    const Pose2D& p = g.nodes.at(kv.first).map_pose;
+    EXPECT_NEAR(p.x, kv.second.x, 1e-9) << kv.first;
+    EXPECT_NEAR(p.y, kv.second.y, 1e-9) << kv.first;
+    EXPECT_NEAR(normalizeAngle(p.theta - kv.second.theta), 0.0, 1e-9) << kv.first;
+  }
+  EXPECT_TRUE(e.storeGlobalMapPoses({}, &stored).ok());  // no result: nothing stored
+  EXPECT_EQ(stored, 0u);
+  store.reset();
+  test::removeDatabase(db);
 }
 
 }  // namespace

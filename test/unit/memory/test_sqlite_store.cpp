@@ -346,6 +346,16 @@ TEST(SqliteStore, MapPosesOfTransferredNodesAreStoredAndReadBack) {
   ASSERT_TRUE(store->loadGraph(&g).ok());
   EXPECT_EQ(g.nodes.at(1).map_pose.x, 20.0);
   EXPECT_NEAR(g.nodes.at(1).map_pose.theta, 0.4, 1e-12);
+  // A global-map result for LTM nodes (node 1) is stored; RAM nodes (4, the STM's) and unknown ids are not.
+  ASSERT_TRUE(memory.inRam(4));
+  size_t stored = 0;
+  ASSERT_TRUE(memory.storeLtmMapPoses({{1, Pose2D(30, 4, 0.5)}, {4, Pose2D(-5, -5, -1)}, {77, Pose2D()}}, &stored).ok());
+  EXPECT_EQ(stored, 1u);
+  g = GraphSnapshot();
+  ASSERT_TRUE(store->loadGraph(&g).ok());
+  EXPECT_EQ(g.nodes.at(1).map_pose.x, 30.0);
+  EXPECT_NEAR(g.nodes.at(1).map_pose.theta, 0.5, 1e-12);
+  EXPECT_FALSE(g.nodes.at(4).has_map_pose);
 }
 
 TEST(SqliteStore, ReadOnlyDatabaseRefusesWritesAndMemoryKeepsNodes) {

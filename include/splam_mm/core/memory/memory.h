@@ -106,6 +106,10 @@ class Memory {
   /** Stores the map poses of every RAM node now (one commit), e.g. when a session ends, so that
    *  they survive into the next run. No-op without a store. */
   Status saveMapPoses();
+  /** Stores `poses` (map frame) as the map poses of the LTM nodes among them, in one commit (RAM
+   *  nodes keep theirs: setMapPoses, saveMapPoses): e.g. a global-map optimization's result, so
+   *  that the global map's next guess (assembleGlobalPoses) starts from it. `stored`: how many. */
+  Status storeLtmMapPoses(const std::map<NodeId, Pose2D>& poses, size_t* stored = nullptr);
 
   /** New session: the STM nodes move to WM, the next node starts a new map with no link to the
    *  previous one. */
