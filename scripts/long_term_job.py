@@ -39,6 +39,7 @@ class Job:
         self.a, self.out, self.rospy, self.m, self.rec = a, out, rospy, m, rec
         self.charger, self.wps, self.route, self.launcher = charger, wps, route, launcher
         self.launch = None
+        self.launch_log_pos = 0  # roslaunch.log's size when this session's launch started (check_job)
         P = rospy.ServiceProxy
         self.label = P("label_waypoint", m["LabelWaypoint"])
         self.setw = P("set_waypoints", m["SetWaypoints"])
@@ -69,6 +70,7 @@ class Job:
         if not force and time.time() - self.last_progress < 30.0:
             return
         self.last_progress = time.time()
+        self.check_job()
         r = self.rec
         with r.lock:
             p, info, sim = r.patrol, r.last_info, r.sim
@@ -81,6 +83,33 @@ class Job:
               "  WM %s LTM %s  x%.2f real time  wall %.1f min" % (
                   k, self.a.sessions, (sim - t0_sim) / 60.0, self.a.session_min, cyc, ok, att, tot - ppl, ppl,
                   info.wm_size if info else "-", info.ltm_size if info else "-", speed, r.wall() / 60.0), flush=True)
+
+    def check_job(self):
+        """Raises if a node of this session's launch died (roslaunch's own log, since the launch):
+        a job without its Slam or planners would leave the robot standing for the session."""
+        path = os.path.join(self.out, "roslaunch.log")
+        try:
+            with open(path, errors="replace") as f:
+                f.seek(self.launch_log_pos)
+                died = [line.strip() for line in f if "process has died" in line]
+        except OSError:
+            return
+        if died:
+            raise RuntimeError("a node of the ROS job died (%s): %s" % (path, died[0][:300]))
+        if self.launch is not None and self.launch.poll() is not None:
+            raise RuntimeError("roslaunch exited with status %s (%s)" % (self.launch.returncode, path))
+
+    def wait_for_job(self, service, timeout):
+        """wait_for_service that fails at once when the job dies meanwhile (check_job)."""
+        end = time.time() + timeout
+        while True:
+            try:
+                self.rospy.wait_for_service(service, timeout=5)
+                return
+            except self.rospy.ROSException:
+                self.check_job()
+                if time.time() > end:
+                    raise RuntimeError("timed out waiting for the %s service (%.0f s)" % (service, timeout))
 
     def map_and_label(self):
         """Session 1: the scripted route `patrol` runs from the start; label each waypoint when the
@@ -138,11 +167,13 @@ class Job:
         with r.lock:
             r.session = k
         t0 = time.time()
+        log = os.path.join(self.out, "roslaunch.log")
+        self.launch_log_pos = os.path.getsize(log) if os.path.exists(log) else 0
         self.launch = self.launcher(k, args)
-        self.rospy.wait_for_service("label_waypoint", timeout=900)  # the Slam opened the database
+        self.wait_for_job("label_waypoint", 900)  # the Slam opened the database
         if k == 1:  # the route drives from the start: wp1 is labeled at once (map_and_label)
             return "mapped the loop, wp1..wp4 labeled"
-        self.rospy.wait_for_service("set_door", timeout=60)
+        self.wait_for_job("set_door", 60)
         wait_for(lambda: r.pose is not None, 120, "the ground truth of the new launch")
         doors = []
         for d in SESSION_DOORS:
