@@ -212,6 +212,7 @@ class SlamNodelet : public nodelet::Nodelet {
   std::mutex global_mutex_;                  // everything below
   std::condition_variable global_cv_;
   bool global_stop_ = false;
+  std::atomic<bool> global_interrupt_{false};  // stops the optimization in progress (shutdown)
   bool global_wake_ = false;                 // an iteration ended since the thread last looked
   size_t global_nodes_ = 0;                  // the global map's size after the last iteration
   uint64_t nodes_added_ = 0;                 // iterations that made a node

@@ -56,8 +56,9 @@ void SlamNodelet::stopGlobalOptimizer() {
     std::lock_guard<std::mutex> lock(global_mutex_);
     global_stop_ = true;
   }
+  global_interrupt_ = true;  // the optimization in progress ends at its next LM iteration (~1 s at 5k nodes)
   global_cv_.notify_all();
-  if (global_thread_.joinable()) global_thread_.join();  // after the optimization in progress, if any
+  if (global_thread_.joinable()) global_thread_.join();
 }
 
 void SlamNodelet::noteIteration(size_t global_nodes) {
@@ -121,10 +122,13 @@ void SlamNodelet::runGlobalOptimization() {
     previous = global_cache_;
   }
   if (s.ok()) {
-    s = core::optimizeGlobalMap(snap, config_.optimizer, config_.global_map.backend, &cache->poses,
+    core::OptimizerConfig optimizer = config_.optimizer;
+    optimizer.interrupt = &global_interrupt_;  // a shutdown does not wait for a 40 s optimization
+    s = core::optimizeGlobalMap(snap, optimizer, config_.global_map.backend, &cache->poses,
                                 previous ? &previous->poses : nullptr);
   }
   previous.reset();
+  if (global_interrupt_) return;
   if (!s.ok()) {
     NODELET_WARN_THROTTLE(30.0, "splam_mm/Slam: background global-map optimization failed: %s (the previous "
                                 "result, if any, is kept)", s.message().c_str());

@@ -265,6 +265,7 @@ Status runExact(const Problem& problem, const OptimizerConfig& config, BackendRe
   solver.analyzePattern(ne.hessian());
   double lambda = 1e-6;
   for (int it = 0; it < config.iterations; ++it) {
+    if (config.interrupt && config.interrupt->load()) return Status(StatusCode::kInternal, "interrupted");
     result->iterations = it + 1;
     const double cost = ne.build(poses, config.objective);
     const std::vector<double> diag0 = [&] {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <random>
 #include <set>
@@ -62,6 +63,23 @@ TEST(GraphOptimizer, ConsistentLoopIsRecoveredByBothBackEnds) {
     EXPECT_NEAR(rel.y, 0.0, 5e-3) << backendName(b);
     EXPECT_EQ(r.optimized.size(), 16u);
   }
+}
+
+// OptimizerConfig::interrupt (a stopping thread's flag): the exact back end gives up at its next
+// iteration with an error and no result; a flag left false changes nothing.
+TEST(GraphOptimizer, InterruptFlagStopsTheExactBackEnd) {
+  const PoseGraph2D g = squareLoop(0.0, 0.1, 1);
+  std::atomic<bool> flag{false};
+  OptimizerConfig c = configFor(OptimizerBackend::kExact);
+  c.interrupt = &flag;
+  OptimizationResult r;
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 16, &r).ok());
+  EXPECT_LT(r.final_chi2, 1e-3);
+  flag = true;
+  OptimizationResult stopped;
+  const Status s = GraphOptimizer(c).optimize(g, 16, &stopped);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("interrupted"), std::string::npos) << s.message();
 }
 
 TEST(GraphOptimizer, BackEndsAgreeOnAnInconsistentLoop) {

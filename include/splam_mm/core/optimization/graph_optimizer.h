@@ -23,6 +23,7 @@
 // exceeds the threshold. Rejections are reported; neighbor links are never removed.
 #pragma once
 
+#include <atomic>
 #include <map>
 #include <set>
 #include <string>
@@ -105,6 +106,9 @@ struct OptimizerConfig {
   double robust_phi = 10.0;
   /** `optimizer/max_rejection_rounds`: re-optimizations after rejections. */
   int max_rejection_rounds = 50;
+  /** Not a parameter: a caller's flag (e.g. a thread being stopped). Once it is true, the exact
+   *  back end returns an error ("interrupted") at its next iteration, whatever stage it is in. */
+  const std::atomic<bool>* interrupt = nullptr;
 
   Status validate() const;
 };
