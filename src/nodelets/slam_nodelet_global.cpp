@@ -145,10 +145,11 @@ void SlamNodelet::runGlobalOptimization() {
     global_cache_ = std::move(cache);
   }
   snap = core::GlobalMapSnapshot();
-  // The snapshot's and the optimization's buffers, which grow with the global map, were freed in
-  // this thread's malloc arena under the cache just kept: without this, RSS keeps the largest of
-  // them (issue 16). Costs little next to the optimization.
-  if (config_.heap_trim_period > 0.0) core::releaseFreeHeap();
+  // The snapshot's and the optimization's buffers, which grow with the global map, are freed in
+  // this thread's malloc arena; the engine's periodic trim (heap_trim_period, in the worker, every
+  // arena) returns them to the system. Not trimmed here: malloc_trim holds the arenas' locks while
+  // it walks them, and at this thread's nice 10 on a busy machine it was descheduled with them
+  // held, stalling the SLAM worker for 10 s and more right as an optimization ended (issue 16).
 }
 
 void SlamNodelet::storeGlobalResult() {

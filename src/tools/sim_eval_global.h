@@ -10,7 +10,6 @@
 #include <mutex>
 #include <thread>
 
-#include "splam_mm/core/common/heap.h"
 #include "splam_mm/core/engine.h"
 #include "splam_mm/core/optimization/global_map.h"
 
@@ -55,8 +54,7 @@ class SimEvalGlobalOptimizer {
     while (true) {
       cv_.wait(lock, [this] { return stop_ || request_; });
       if (stop_) return;
-      optimize();
-      if (engine_->config().heap_trim_period > 0.0) core::releaseFreeHeap();  // as the Slam nodelet
+      optimize();  // no malloc_trim here, as in the Slam nodelet: the engine's periodic one releases it
       request_ = false;
       cv_.notify_all();
     }
