@@ -55,7 +55,6 @@ proximity:
   radius: 4.0                    # R (m): local-map nodes within this distance are candidates (STM excluded); also Heuristic 2's radius
   close_radius: 0.5              # L (m): a group counts only if its nearest node is this close; merged scans keep one node per L cluster
   retrieve_from_ltm: true        # retrieval also brings back the current map's LTM nodes within R of the robot (proximity links where the map went to LTM)
-  retrieve_only_uncovered: true  # ... only where no local-map node of an earlier pass is within L of the robot
   icp:                           # override icp/* for the proximity links (default: the same values)
     correspondence_ratio: 0.3    # C of the proximity ICP (splam_replay uses 0.5 on the CARMEN logs)
     initial_correspondence_distance: 1.0  # m (splam_replay: 3.0, long-range lasers, drift before a loop)

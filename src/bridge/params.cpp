@@ -72,7 +72,6 @@ void readLaser(const ParamSource& nh, core::EngineConfig* c) {
   readParam(nh, "proximity/radius", &c->proximity.radius);
   readParam(nh, "proximity/close_radius", &c->proximity.close_radius);
   readParam(nh, "proximity/retrieve_from_ltm", &c->proximity_retrieval);
-  readParam(nh, "proximity/retrieve_only_uncovered", &c->proximity_retrieval_uncovered_only);
   c->proximity.icp = c->icp;  // proximity/icp/* override a few for the proximity links
   readParam(nh, "proximity/icp/correspondence_ratio", &c->proximity.icp.correspondence_ratio);
   readParam(nh, "proximity/icp/initial_correspondence_distance", &c->proximity.icp.initial_correspondence_distance);

@@ -22,7 +22,6 @@ struct ReplayOptions {
   bool overwrite = false;  // --overwrite: replace an existing splam_mm database at --db
   bool odom_noise = false, laser_only = false, json = false, link_errors = false, odom_fusion = true;
   bool proximity_retrieval = true;  // --no-proximity-retrieval: proximity/retrieve_from_ltm false
-  bool retrieve_uncovered_only = true;  // --retrieve-everywhere: proximity/retrieve_only_uncovered false
   /** --no-heading-drift (diagnostic): the --odom-noise model without its systematic heading drift. */
   bool heading_drift = true;
   /** The engine's odometry covariance from the --odom-noise model: 0 none (--no-odom-model: the
@@ -71,7 +70,6 @@ constexpr const char kReplayUsage[] =
     "       [--carmen-profile | --no-carmen-profile] [--neighbor-translation-sigma M]\n"
     "       [--neighbor-rotation-sigma RAD]\n"
     "       [--close-radius M] [--proximity-ratio R] [--proximity-icp-distance M] [--no-proximity-retrieval]\n"
-    "       [--retrieve-everywhere]\n"
     "       [--proximity-max-translation M] [--correlative 0|1|2] [--correlative-window M]\n"
     "       [--correlative-rotation RAD] [--proximity-info-scale X] [--icp-info-scale X]\n"
     "       [--verify-constraint X]\n"
@@ -104,7 +102,6 @@ inline bool parseReplayFlag(const std::string& a, ReplayOptions* o) {
   else if (a == "--overwrite") o->overwrite = true;
   else if (a == "--laser-only") o->laser_only = true;
   else if (a == "--no-proximity-retrieval") o->proximity_retrieval = false;
-  else if (a == "--retrieve-everywhere") o->retrieve_uncovered_only = false;
   else if (a == "--noise-per-scan") o->noise_per_scan = true;
   else if (a == "--json") o->json = true;
   else if (a == "--link-errors") o->link_errors = true;
@@ -258,7 +255,6 @@ inline core::Status replayEngineConfig(const ReplayOptions& o, core::EngineConfi
   applyGiven(o.max_link_chi2, &cfg->optimizer.max_link_chi2);
   cfg->fuse_odometry_with_icp = o.odom_fusion;
   cfg->proximity_retrieval = o.proximity_retrieval;
-  cfg->proximity_retrieval_uncovered_only = o.retrieve_uncovered_only;
   applyGiven(o.icp_info_scale, &cfg->icp.information_scale);
   applyGiven(o.neighbor_map_nodes, &cfg->neighbor_map_nodes);
   applyGiven(o.neighbor_translation_sigma, &cfg->neighbor_translation_sigma);

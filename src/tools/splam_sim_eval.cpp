@@ -11,7 +11,7 @@
 //                  [--graph-reduction]
 //                  [--neighbor-map-nodes K] [--db OUT.db [--overwrite]] [--json] [--memory-every N]
 //                  [--global-every N] [--heap-trim-period S] [--transfer-rule proportional|reference]
-//                  [--no-proximity-retrieval] [--retrieve-everywhere] [--cold-global-start]
+//                  [--no-proximity-retrieval] [--cold-global-start]
 // --pitch: the camera mount's pitch (default CameraConfig's); --feature-width: features/max_width
 // (default FeatureConfig's; 0 = features on the full image); --neighbor-map-nodes: icp/neighbor_map_nodes.
 // --memory-every N: a "memory:" line (RSS, malloc's heap in use / held, WM / LTM sizes) every N nodes
@@ -19,7 +19,7 @@
 // optimization (snapshot + optimizeGlobalMap on a thread of its own) every N nodes (sim_eval_global.h).
 // --heap-trim-period S: EngineConfig::heap_trim_period (0: malloc's free memory is never released).
 // --transfer-rule: memory/transfer_rule; --no-proximity-retrieval: proximity/retrieve_from_ltm false;
-// --retrieve-everywhere: proximity/retrieve_only_uncovered false; --cold-global-start: global_map/warm_start false.
+// --cold-global-start: global_map/warm_start false.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -73,7 +73,6 @@ struct Options {
   int memory_every = 0;    // --memory-every N: a memory line every N nodes and per session (0: none)
   TransferRule transfer_rule = MemoryConfig().transfer_rule;
   bool proximity_retrieval = EngineConfig().proximity_retrieval;
-  bool retrieve_uncovered_only = EngineConfig().proximity_retrieval_uncovered_only;  // --retrieve-everywhere
   bool warm_start = GlobalMapConfig().warm_start;  // --cold-global-start: global_map/warm_start false
 };
 
@@ -86,7 +85,6 @@ bool parse(int argc, char** argv, Options* o) {
     if (a == "--rebuild-wait") { o->rebuild_wait = true; continue; }
     if (a == "--graph-reduction") { o->graph_reduction = true; continue; }
     if (a == "--no-proximity-retrieval") { o->proximity_retrieval = false; continue; }
-    if (a == "--retrieve-everywhere") { o->retrieve_uncovered_only = false; continue; }
     if (a == "--cold-global-start") { o->warm_start = false; continue; }
     if (i + 1 >= argc) return false;
     const std::string v = argv[++i];
@@ -192,7 +190,7 @@ const char kUsage[] =
     "[--neighbor-map-nodes K] [--world FILE] "
     "[--db OUT.db [--overwrite]] [--out DIR] "
     "[--json] [--memory-every N] [--global-every N] [--heap-trim-period S] "
-    "[--transfer-rule proportional|reference] [--no-proximity-retrieval] [--retrieve-everywhere] [--cold-global-start]\n";
+    "[--transfer-rule proportional|reference] [--no-proximity-retrieval] [--cold-global-start]\n";
 
 /** The "memory:" lines: sampled after every node, printed every N nodes with the peaks since the last line
  *  (WM size, malloc's heap in use) and at each session's end. */
@@ -243,7 +241,6 @@ EngineConfig engineConfig(const Options& o) {
   cfg.heap_trim_period = o.heap_trim_period;
   cfg.memory.transfer_rule = o.transfer_rule;
   cfg.proximity_retrieval = o.proximity_retrieval;
-  cfg.proximity_retrieval_uncovered_only = o.retrieve_uncovered_only;
   cfg.global_map.warm_start = o.warm_start;
   return cfg;
 }

@@ -110,15 +110,6 @@ struct EngineConfig {
    *  RAM link ties them to the local map: loops that close where the map went to LTM still get
    *  their proximity links, so accuracy does not depend on memory management (issue 18). */
   bool proximity_retrieval = true;
-  /** `proximity/retrieve_only_uncovered`: that proximity retrieval happens only where the local
-   *  map has no node of an earlier pass within L (proximity/close_radius) of the new node's pose
-   *  guess (placeCovered): proximity detection has that one as a candidate already. Off, a patrol
-   *  over old sessions' nodes retrieves M of them almost every iteration (98% of the iterations
-   *  of the long-term run) and transfers them back when over T: WM random-walks and the
-   *  retrieved nodes' stored poses churn (issue 16). On the cost side, with every node in LTM
-   *  (T = 1 us on aces) it links fewer revisits: 34 proximity links and ATE 0.198 m against 59
-   *  and 0.131 m (test_engine's ProximityRetrieval test). */
-  bool proximity_retrieval_uncovered_only = true;
   OptimizerConfig optimizer = warmStartToroConfig();  // toro from the local map's current poses
   LoopClosureConfig loop_closure;
   FeatureConfig features;

@@ -92,12 +92,7 @@ void Engine::retrieve(NodeId id, EngineStatistics* st) {
   const auto t = Clock::now();
   std::vector<NodeId> nearby;
   const auto pose = poses_.find(id);
-  bool near_ltm = config_.proximity_retrieval && config_.use_laser && pose != poses_.end();
-  if (near_ltm && config_.proximity_retrieval_uncovered_only) {
-    const std::set<NodeId> stm(memory_->stm().begin(), memory_->stm().end());
-    near_ltm = !placeCovered(poses_, stm, id, pose->second, config_.proximity.close_radius);
-  }
-  if (near_ltm) {
+  if (config_.proximity_retrieval && config_.use_laser && pose != poses_.end()) {
     const Status s = memory_->ltmNodesNear(pose->second, config_.proximity.radius, &nearby);
     if (!s.ok()) st->warnings.push_back("proximity retrieval: " + s.message());
   }

@@ -231,24 +231,5 @@ Status detectProximity(const ProximityInput& in, const ProximityConfig& config, 
   return Status::Ok();
 }
 
-bool placeCovered(const std::map<NodeId, Pose2D>& poses, const std::set<NodeId>& stm, NodeId self,
-                  const Pose2D& pose, double radius) {
-  NodeId first_recent = self;  // self and the nodes passed just before it
-  double walked = 0.0;
-  Pose2D last = pose;
-  for (auto it = poses.find(self - 1); it != poses.end() && it->first == first_recent - 1; --it) {
-    walked += (it->second.translation() - last.translation()).norm();
-    if (walked > 2.0 * radius) break;
-    first_recent = it->first;
-    last = it->second;
-    if (it == poses.begin()) break;
-  }
-  for (const auto& kv : poses) {
-    if ((kv.first >= first_recent && kv.first <= self) || stm.count(kv.first)) continue;
-    if ((kv.second.translation() - pose.translation()).norm() <= radius) return true;
-  }
-  return false;
-}
-
 }  // namespace core
 }  // namespace splam_mm

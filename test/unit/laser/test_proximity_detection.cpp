@@ -247,32 +247,3 @@ TEST(ProximityDetection, BadInputIsAnError) {
   EXPECT_TRUE(r.links.empty());
   EXPECT_EQ(r.icp_rejected, 1);
 }
-
-// proximity/retrieve_only_uncovered: a place is covered by a node of an earlier pass within R: not
-// the new node, not the STM's, not the nodes just passed (consecutive ids back from the new one while
-// the path through them is at most 2R long).
-TEST(PlaceCovered, OnlyANodeOfAnEarlierPassWithinRCovers) {
-  // First pass along y = 0 (nodes 1-6), a loop away and back (7, 8), node 9 at (4, 1) is the new one.
-  const std::map<NodeId, Pose2D> poses{{1, Pose2D(0, 0, 0)},  {2, Pose2D(2, 0, 0)}, {3, Pose2D(4, 0, 0)},
-                                       {4, Pose2D(6, 0, 0)},  {5, Pose2D(8, 0, 0)}, {6, Pose2D(10, 0, 0)},
-                                       {7, Pose2D(10, 6, 0)}, {8, Pose2D(4, 6, 0)}, {9, Pose2D(4, 1, 0)}};
-  const Pose2D at = poses.at(9);
-  EXPECT_TRUE(placeCovered(poses, {}, 9, at, 4.0));            // node 3, 1 m away
-  EXPECT_FALSE(placeCovered(poses, {2, 3, 4}, 9, at, 4.0));    // nodes 1 and 5 are 4.12 m away
-  EXPECT_TRUE(placeCovered(poses, {2, 3, 4}, 9, at, 4.2));
-  EXPECT_FALSE(placeCovered(poses, {}, 9, at, 0.9));           // none within 0.9 m but itself
-  EXPECT_TRUE(placeCovered(poses, {}, 9, at, 1.0));            // node 3 at exactly R
-  // Node 8 (5 m back along the path, 5 m away) is of this pass for R = 6 (path 5 <= 12): not covered
-  // by it; nodes 1-6 are (node 7: path 11) and cover the place.
-  EXPECT_TRUE(placeCovered(poses, {}, 9, at, 6.0));
-  EXPECT_FALSE(placeCovered({{8, Pose2D(4, 6, 0)}, {9, at}}, {}, 9, at, 6.0));
-  // Straight on (nodes 1-3 passed just before node 4): nothing of an earlier pass.
-  const std::map<NodeId, Pose2D> line{{1, Pose2D(0, 0, 0)}, {2, Pose2D(1, 0, 0)}, {3, Pose2D(2, 0, 0)},
-                                      {4, Pose2D(3, 0, 0)}};
-  EXPECT_FALSE(placeCovered(line, {}, 4, line.at(4), 4.0));
-  // A U-turn: node 2 is 10.1 m back along the path (> 2R) though 1 m away: an earlier pass.
-  const std::map<NodeId, Pose2D> uturn{{1, Pose2D(0, 0, 0)}, {2, Pose2D(5, 0, 0)}, {3, Pose2D(10, 0, 0)},
-                                       {4, Pose2D(5, 1, M_PI)}};
-  EXPECT_TRUE(placeCovered(uturn, {}, 4, uturn.at(4), 4.0));
-  EXPECT_FALSE(placeCovered({}, {}, 4, at, 4.0));
-}

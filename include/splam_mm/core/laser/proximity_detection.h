@@ -101,14 +101,6 @@ struct ProximityResult {
   std::vector<std::string> rejections;     // why ICP links were not proposed
 };
 
-/** True when `poses` holds a node of an earlier pass within `radius` of `pose` (the pose of node
- *  `self`): proximity detection has a candidate there from before, so no LTM node need come back
- *  for it (proximity/retrieve_only_uncovered). Not of an earlier pass: `self`, the STM's, and the
- *  nodes self - 1, self - 2, ... that the robot passed just before, while the path through their
- *  poses from `pose` is at most 2 `radius` long (those ids consecutive in `poses`). */
-bool placeCovered(const std::map<NodeId, Pose2D>& poses, const std::set<NodeId>& stm, NodeId self,
-                  const Pose2D& pose, double radius);
-
 /** Steps 1-2: the groups of candidates within R, nearest first. */
 std::vector<ProximityGroup> proximityGroups(const ProximityInput& input, const ProximityConfig& config);
 
