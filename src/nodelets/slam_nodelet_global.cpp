@@ -147,9 +147,9 @@ void SlamNodelet::runGlobalOptimization() {
   snap = core::GlobalMapSnapshot();
   // The snapshot's and the optimization's buffers, which grow with the global map, are freed in
   // this thread's malloc arena; the engine's periodic trim (heap_trim_period, in the worker, every
-  // arena) returns them to the system. Not trimmed here: malloc_trim holds the arenas' locks while
-  // it walks them, and at this thread's nice 10 on a busy machine it was descheduled with them
-  // held, stalling the SLAM worker for 10 s and more right as an optimization ended (issue 16).
+  // arena) returns them to the system. Not trimmed here: malloc_trim holds each arena's lock while
+  // it walks it, and this thread runs at nice 10 on a busy machine; four of the long-term run's
+  // first nine 10 s SLAM stalls began as an optimization ended, where this trim ran (issue 16).
 }
 
 void SlamNodelet::storeGlobalResult() {
