@@ -116,7 +116,9 @@ void SlamNodelet::runGlobalOptimization() {
   std::shared_ptr<GlobalCache> cache = std::make_shared<GlobalCache>();
   cache->snapshot_ms = 1e3 * secondsSince(t0);
   const SteadyClock::time_point t1 = SteadyClock::now();
-  std::shared_ptr<const GlobalCache> previous;  // the warm start's (global_map/warm_start)
+  // The warm start's (global_map/warm_start). Held to the end, so that the result it is replaced
+  // by below frees it here, outside global_mutex_.
+  std::shared_ptr<const GlobalCache> previous;
   if (config_.global_map.warm_start) {
     std::lock_guard<std::mutex> lock(global_mutex_);
     previous = global_cache_;
@@ -127,7 +129,6 @@ void SlamNodelet::runGlobalOptimization() {
     s = core::optimizeGlobalMap(snap, optimizer, config_.global_map.backend, &cache->poses,
                                 previous ? &previous->poses : nullptr);
   }
-  previous.reset();
   if (global_interrupt_) return;
   if (!s.ok()) {
     NODELET_WARN_THROTTLE(30.0, "splam_mm/Slam: background global-map optimization failed: %s (the previous "

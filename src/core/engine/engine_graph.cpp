@@ -152,9 +152,10 @@ Status Engine::globalMapSnapshot(GlobalMapSnapshot* snapshot) const {
 Status Engine::storeGlobalMapPoses(const std::map<NodeId, Pose2D>& optimized, size_t* stored) {
   if (stored) *stored = 0;
   if (!memory_) return Status(StatusCode::kInvalidArgument, "the engine is not initialized");
+  if (optimized.empty()) return Status::Ok();  // nothing to store: no snapshot either
   GlobalMapSnapshot snap;
   const Status s = globalMapSnapshot(&snap);
-  if (!s.ok() || optimized.empty()) return s;
+  if (!s.ok()) return s;
   return memory_->storeLtmMapPoses(combineGlobalMap(optimized, snap), stored);
 }
 
