@@ -119,22 +119,19 @@ void MetricPlannerNodelet::onGoal() {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto goal = server_->acceptNewGoal();
   if (!goal) return;
-  pending_goal_ = goal->target_pose;
-  goal_pending_ = action_goal_ = true;
+  mailbox_.post(PendingGoal{goal->target_pose, true});
 }
 
 void MetricPlannerNodelet::onPreempt() {
   std::lock_guard<std::mutex> lock(mutex_);
   server_->setPreempted();
-  cancel_pending_ = true;
+  mailbox_.cancel();  // also drops a goal accepted since the last control step
 }
 
 void MetricPlannerNodelet::onSimpleGoal(const geometry_msgs::PoseStamped::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (server_->isActive()) server_->setPreempted(move_base_msgs::MoveBaseResult(), "replaced by move_base_simple/goal");
-  pending_goal_ = *msg;
-  goal_pending_ = true;
-  action_goal_ = false;
+  mailbox_.post(PendingGoal{*msg, false});
 }
 
 void MetricPlannerNodelet::loop() {
@@ -182,17 +179,7 @@ Eigen::Vector3d MetricPlannerNodelet::cameraInBase() {
   return have_camera_ ? camera_in_base_ : Eigen::Vector3d::Constant(std::nan(""));
 }
 
-bool MetricPlannerNodelet::takeGoal(core::Pose2D* goal, bool* cancel) {
-  geometry_msgs::PoseStamped g;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    *cancel = cancel_pending_;
-    cancel_pending_ = false;
-    if (!goal_pending_) return false;
-    goal_pending_ = false;
-    from_action_ = action_goal_;
-    g = pending_goal_;
-  }
+bool MetricPlannerNodelet::goalInMap(const geometry_msgs::PoseStamped& g, core::Pose2D* goal) {
   core::Pose2D frame;  // the goal's frame in the map frame
   const std::string& f = g.header.frame_id;
   if (f.empty() || f == map_frame_) {
@@ -203,6 +190,26 @@ bool MetricPlannerNodelet::takeGoal(core::Pose2D* goal, bool* cancel) {
   }
   *goal = frame * fromPoseMsg(g.pose);
   return true;
+}
+
+void MetricPlannerNodelet::takeRequests() {
+  core::GoalMailbox<PendingGoal>::Taken t;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    t = mailbox_.take();
+  }
+  core::Pose2D goal;
+  if (t.has_goal) from_action_ = t.goal.from_action;
+  if (t.has_goal && goalInMap(t.goal.pose, &goal)) {
+    const core::Status s = controller_.setGoal(goal);
+    active_ = s.ok();
+    if (!s.ok() && from_action_) server_->setAborted(move_base_msgs::MoveBaseResult(), s.message());
+    if (!s.ok()) publish(0.0, 0.0);
+  } else if (t.has_goal || t.cancel) {  // canceled, or a new goal in an unknown frame: the old one ended
+    controller_.cancel();
+    if (active_) publish(0.0, 0.0);
+    active_ = false;
+  }
 }
 
 void MetricPlannerNodelet::updateCostmaps(const core::Pose2D& robot) {
@@ -355,19 +362,7 @@ void MetricPlannerNodelet::publishFootprint() {
 }
 
 void MetricPlannerNodelet::controlStep() {
-  core::Pose2D goal;
-  bool cancel = false;
-  const bool new_goal = takeGoal(&goal, &cancel);
-  if (cancel && !new_goal) {
-    controller_.cancel();
-    if (active_) publish(0.0, 0.0);
-    active_ = false;
-  }
-  if (new_goal) {
-    const core::Status s = controller_.setGoal(goal);
-    active_ = s.ok();
-    if (!s.ok() && from_action_) server_->setAborted(move_base_msgs::MoveBaseResult(), s.message());
-  }
+  takeRequests();
   core::Pose2D robot;
   const bool have_pose = lookup(map_frame_, base_frame_, ros::Time(0), &robot);
   if (have_pose) updateCostmaps(robot);

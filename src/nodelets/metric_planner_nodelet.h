@@ -36,6 +36,7 @@
 #include <mutex>
 #include <thread>
 
+#include "splam_mm/core/planning/goal_mailbox.h"
 #include "splam_mm/core/planning/local_costmap.h"
 #include "splam_mm/core/planning/metric_controller.h"
 
@@ -54,7 +55,10 @@ class MetricPlannerNodelet : public nodelet::Nodelet {
   void onSimpleGoal(const geometry_msgs::PoseStamped::ConstPtr& msg);
   void loop();
   void controlStep();
-  bool takeGoal(core::Pose2D* goal, bool* cancel);
+  /** Applies the goals and cancels received since the last control step (the newest wins). */
+  void takeRequests();
+  /** The goal in the map frame; false (and the action goal aborted) when its frame is unknown. */
+  bool goalInMap(const geometry_msgs::PoseStamped& g, core::Pose2D* goal);
   bool lookup(const std::string& target, const std::string& source, const ros::Time& t, core::Pose2D* pose);
   /** source in the map frame at `stamp` (odometry at stamp, latest map -> odom); the latest when
    *  the odometry at stamp is not (yet) there. */
@@ -85,8 +89,11 @@ class MetricPlannerNodelet : public nodelet::Nodelet {
   nav_msgs::OccupancyGrid::ConstPtr grid_;
   sensor_msgs::LaserScan::ConstPtr scan_;
   sensor_msgs::PointCloud2::ConstPtr obstacles_, ground_;
-  bool goal_pending_ = false, cancel_pending_ = false, action_goal_ = false;
-  geometry_msgs::PoseStamped pending_goal_;
+  struct PendingGoal {
+    geometry_msgs::PoseStamped pose;
+    bool from_action = false;  // the move_base action (else move_base_simple/goal)
+  };
+  core::GoalMailbox<PendingGoal> mailbox_;
 
   // control thread only
   ros::Time last_scan_stamp_;
