@@ -102,4 +102,4 @@ dwell_time: 1.0                  # s spent at a reached (or failed) waypoint bef
 retry_delay: 2.0                 # s after a goal the planner refused
 # waypoints: [wp1, wp2]          # ids or labels, set by the launch arg `waypoints` or set_waypoints (persist: true)
 # autostart: false               # patrol the stored waypoints at start-up
-update_period: 1.0               # s (wall): the path follower also steps this often without a new local map
+update_period: 1.0               # s (ROS time): the path follower also steps this often without a new local map

@@ -168,7 +168,17 @@ void TopologicalPlannerNodelet::work() {
     if (request) plan(goal, request);
     if (cancel) follower_->cancel();
     if (local) last_local_ = local;
-    if (last_local_) follow(*last_local_);  // a new goal or a cancel acts at once, on the last local map
+    // A new goal or a cancel acts at once, on the last local map. A timeout steps the follower
+    // only once update_period of ROS time has passed: a simulated clock held by its lockstep
+    // (the SLAM stalled) gives the robot no time to progress in, and counting wall seconds there
+    // failed a goal as stuck 1.4 simulated seconds after it was set (issue 16).
+    const ros::Time now = ros::Time::now();
+    const bool due = local || request || cancel || now < last_follow_ ||
+                     (now - last_follow_).toSec() >= 0.9 * update_period_;
+    if (last_local_ && due) {
+      follow(*last_local_);
+      last_follow_ = now;
+    }
   }
 }
 

@@ -72,7 +72,8 @@ class TopologicalPlannerNodelet : public nodelet::Nodelet {
   // bridge::TopologicalPlannerNodeletParams (defaults and meaning there), copied in onInit.
   std::string map_frame_, base_frame_;
   double set_goal_timeout_ = 0.0;
-  double update_period_ = 0.0;  // s (wall): the follower steps at least this often
+  double update_period_ = 0.0;  // s (ROS time): the follower steps at least this often
+  ros::Time last_follow_;       // ROS time of the follower's last step
   bool use_move_base_ = false;
   core::TopologicalPlannerConfig planner_config_;
   core::PathFollowerConfig follower_config_;

@@ -28,7 +28,7 @@ struct TopologicalPlannerNodeletParams {
   std::string base_frame = "base_link";
   double set_goal_timeout = 30.0;  // s: set_goal waits this long for the global map and the plan
   bool use_move_base = true;       // send the targets to the move_base action (MetricPlanner)
-  double update_period = 1.0;      // s (wall): the path follower steps at least this often
+  double update_period = 1.0;      // s (ROS time): the path follower steps at least this often
 };
 void readTopologicalNodeletParams(const ParamSource& source, TopologicalPlannerNodeletParams* params);
 
