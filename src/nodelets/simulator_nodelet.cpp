@@ -6,7 +6,10 @@
 // core Simulator holds mutex_: the sim thread for a step (and a render, ~15 ms at 640x480), the
 // subscriber and service callbacks (run by the manager's thread pool) for the short calls they make.
 // Publishing happens from the sim thread after the lock is released. Lockstep waits on a condition
-// variable signalled by the ack callback.
+// variable signalled by the ack callback, which runs on a callback queue and thread of its own, not
+// the manager's pool: a callback of another nodelet that waits on simulated time (the Slam's tf
+// lookup at a scan's stamp) held the pool thread this nodelet's queue was queued on, so the ack
+// waited behind it while the clock waited for the ack (lt16: 10 s lockstep stalls, seen with gdb).
 //
 // Clock (~clock_mode): "real" (sim time follows the wall clock), "scaled" (~speed x real time; more
 // than 1 s behind, a throttled "cannot keep up" warning and the pace restarts from now), "lockstep"
@@ -21,6 +24,7 @@
 // ~start_time s); otherwise stamps are wall time and only "real" is possible.
 // `collisions` (std_msgs/UInt32, latched): the number of collisions so far (static and with people),
 // published on each new one; `collisions_people` (std_msgs/UInt32, latched): those with people.
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include <atomic>
@@ -64,6 +68,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
     running_ = false;
     ack_cv_.notify_all();
     if (thread_.joinable()) thread_.join();
+    if (ack_spinner_) ack_spinner_->stop();
+    ack_sub_.shutdown();
   }
 
  private:
@@ -84,7 +90,12 @@ class SimulatorNodelet : public nodelet::Nodelet {
     info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("rgb/camera_info", 2);
     if (sim_time_) clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
     cmd_sub_ = nh.subscribe("cmd_vel", 10, &SimulatorNodelet::onCmdVel, this);
-    ack_sub_ = nh.subscribe("sim_ack", 10, &SimulatorNodelet::onAck, this);
+    ros::SubscribeOptions ack = ros::SubscribeOptions::create<std_msgs::Time>(
+        "sim_ack", 10, boost::bind(&SimulatorNodelet::onAck, this, boost::placeholders::_1), ros::VoidPtr(),
+        &ack_queue_);
+    ack_sub_ = nh.subscribe(ack);
+    ack_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &ack_queue_);
+    ack_spinner_->start();
     teleport_srv_ = nh.advertiseService("teleport", &SimulatorNodelet::onTeleport, this);
     reset_srv_ = nh.advertiseService("reset_odometry", &SimulatorNodelet::onResetOdometry, this);
     door_srv_ = nh.advertiseService("set_door", &SimulatorNodelet::onSetDoor, this);
@@ -395,6 +406,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
   ros::Publisher odom_pub_, truth_pub_, collisions_pub_, person_collisions_pub_, scan_pub_, rgb_pub_,
       depth_pub_, info_pub_, clock_pub_;
   ros::Subscriber cmd_sub_, ack_sub_;
+  ros::CallbackQueue ack_queue_;                   // sim_ack only, served by ack_spinner_
+  std::unique_ptr<ros::AsyncSpinner> ack_spinner_;
   ros::ServiceServer teleport_srv_, reset_srv_, door_srv_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_tf_;
