@@ -145,6 +145,7 @@ global_map:
                                  # at the end of an iteration. 24,002 nodes: snapshot 61-124 ms under the lock,
                                  # exact optimization 10 s CPU outside it (splam_bench_planning --background)
   warm_start: true               # each one after the first starts from the previous result, not the stored poses
+                                 # (LM from it, no chordal start; links it rejected stay out)
 grid:
   resolution: 0.05               # m per cell
 # 3D outputs, built lazily on their own thread only while cloud_map / octomap_occupied have a

@@ -36,6 +36,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -117,6 +118,7 @@ class SlamNodelet : public nodelet::Nodelet {
   // The background global-map optimization (slam_nodelet_global.cpp).
   struct GlobalCache {  // one optimization's result
     std::map<core::NodeId, core::Pose2D> poses;  // map frame of its snapshot
+    std::set<core::LinkKey> rejected;            // by its safety check: left out of the next warm start
     size_t nodes = 0;
     std::chrono::steady_clock::time_point done;
     double snapshot_ms = 0.0, optimize_s = 0.0;  // wall: under the engine lock, then outside it

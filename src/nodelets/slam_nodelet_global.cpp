@@ -127,7 +127,8 @@ void SlamNodelet::runGlobalOptimization() {
     core::OptimizerConfig optimizer = config_.optimizer;
     optimizer.interrupt = &global_interrupt_;  // a shutdown does not wait for a 40 s optimization
     s = core::optimizeGlobalMap(snap, optimizer, config_.global_map.backend, &cache->poses,
-                                previous ? &previous->poses : nullptr);
+                                previous ? &previous->poses : nullptr, previous ? &previous->rejected : nullptr,
+                                &cache->rejected);
   }
   if (global_interrupt_) return;
   if (!s.ok()) {

@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "splam_mm/core/engine.h"
@@ -43,10 +44,13 @@ class SimEvalGlobalOptimizer {
     core::GlobalMapSnapshot snap;
     const core::EngineConfig& cfg = engine_->config();
     auto poses = std::make_shared<std::map<core::NodeId, core::Pose2D>>();
-    const std::map<core::NodeId, core::Pose2D>* previous = cfg.global_map.warm_start ? cache_.get() : nullptr;
+    std::set<core::LinkKey> rejected;
+    const bool warm = cfg.global_map.warm_start && cache_;
     if (engine_->globalMapSnapshot(&snap).ok() &&
-        core::optimizeGlobalMap(snap, cfg.optimizer, cfg.global_map.backend, poses.get(), previous).ok()) {
+        core::optimizeGlobalMap(snap, cfg.optimizer, cfg.global_map.backend, poses.get(), warm ? cache_.get() : nullptr,
+                                warm ? &rejected_ : nullptr, &rejected).ok()) {
       cache_ = std::move(poses);
+      rejected_ = std::move(rejected);
     }
   }
   void loop() {
@@ -65,6 +69,7 @@ class SimEvalGlobalOptimizer {
   std::condition_variable cv_;
   bool stop_ = false, request_ = false;
   std::shared_ptr<const std::map<core::NodeId, core::Pose2D>> cache_;
+  std::set<core::LinkKey> rejected_;  // by the cache's safety check (optimizeGlobalMap's leave_out)
   std::thread thread_;
 };
 

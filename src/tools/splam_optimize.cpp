@@ -4,6 +4,8 @@
 //   extra: [--format auto|g2o|toro|isam] [--iterations N (toro: TORO passes; exact: LM)] [--root ID] [--toro-init given|tree|chordal_rotations|chordal]
 //          [--toro-refine N] [--toro-refine-rate C] [--toro-first-iteration N]
 //          [--reject-chi2 X (loop-closure safety threshold, default 0 = off)]
+//          [--exact-from-given (exact: LM from the input poses, no chordal initialization, as the
+//          warm-started global map does)]
 // INPUT: g2o (VERTEX_SE2/EDGE_SE2), TORO (VERTEX2/EDGE2), iSAM text (EDGE2/ODOMETRY, square-root
 // information); without vertices the initial guess is the chained odometry. The root (fixed node)
 // defaults to the newest (largest) id, as in the SLAM engine. Prints iterations, time, final g2o
@@ -32,7 +34,7 @@ const char kUsage[] =
     "       [--output OUT.g2o] [--gt GROUND_TRUTH] [--json] [--format auto|g2o|toro|isam|poses]\n"
     "       [--iterations N] [--root ID] [--toro-init given|tree|chordal_rotations|chordal] [--toro-refine N]\n"
     "       [--toro-refine-rate C] [--toro-first-iteration N] [--toro-principal-clamp | --toro-axis-clamp]\n"
-    "       [--reject-chi2 X]\n"
+    "       [--reject-chi2 X] [--exact-from-given]\n"
     "  optimizes a 2D pose graph file (g2o, TORO, iSAM); exit status 0 done, 1 bad input, 2 bad usage\n";
 
 int usage(const char* msg) { return splam_mm::tools::usageError("splam_optimize", msg, kUsage); }
@@ -132,6 +134,8 @@ int parseArgs(int argc, char** argv, Args* a) {
     } else if (s == "--root") {
       if (!value(&v)) return usage("--root needs an id");
       a->root = std::atoll(v.c_str());
+    } else if (s == "--exact-from-given") {
+      a->config.exact_from_given = true;
     } else if (s == "--reject-chi2") {
       if (!value(&v)) return usage("--reject-chi2 needs a value");
       a->config.max_link_chi2 = std::atof(v.c_str());

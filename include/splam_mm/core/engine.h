@@ -49,7 +49,9 @@ struct GlobalMapConfig {
   /** `global_map/warm_start`: each background optimization after the first starts from the
    *  previous result combined with the new snapshot (combineGlobalMap) instead of the assembled
    *  poses, whose LTM part is stored poses that need not agree with each other: on the long-term
-   *  run's session-3 graph, 15.6 s and 294 links rejected against 83.5 s and 5,399 (issue 16). */
+   *  run's session-3 graph, 15.6 s and 294 links rejected against 83.5 s and 5,399 (issue 16).
+   *  The exact back end's LM starts from that guess (no chordal initialization), and the links the
+   *  previous result's safety check rejected stay out (optimizeGlobalMap's leave_out). */
   bool warm_start = true;
   Status validate() const;
 };

@@ -252,7 +252,8 @@ double totalCost(const Problem& p, const std::vector<Pose2D>& poses, Objective o
 Status runExact(const Problem& problem, const OptimizerConfig& config, BackendResult* result) {
   std::vector<Pose2D> poses = problem.poses;  // the robust stage starts from the given guess
   const std::vector<int> var = variables(problem);
-  if (problem.robust_phi <= 0.0 && !chordalInitialization(problem, var, config.objective, true, &poses)) {
+  if (problem.robust_phi <= 0.0 && !config.exact_from_given &&
+      !chordalInitialization(problem, var, config.objective, true, &poses)) {
     return Status(StatusCode::kInternal, "chordal initialization failed (singular system)");
   }
   result->iterations = 0;

@@ -36,11 +36,24 @@ std::vector<std::pair<Pose2D, Pose2D>> newestCommonPairs(const std::map<NodeId, 
 
 Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfig& optimizer,
                          OptimizerBackend backend, std::map<NodeId, Pose2D>* poses,
-                         const std::map<NodeId, Pose2D>* previous) {
+                         const std::map<NodeId, Pose2D>* previous, const std::set<LinkKey>* leave_out,
+                         std::set<LinkKey>* rejected) {
   poses->clear();
+  if (rejected) rejected->clear();
   if (snapshot.graph.nodes.empty()) return Status::Ok();
   PoseGraph2D g = PoseGraph2D::fromSnapshot(snapshot.graph);
-  const std::map<NodeId, Pose2D> warm = previous ? combineGlobalMap(*previous, snapshot) : std::map<NodeId, Pose2D>();
+  if (leave_out && !leave_out->empty()) {
+    auto kept = std::remove_if(g.links.begin(), g.links.end(), [&](const Link& l) {
+      const LinkKey k{l.from, l.to, l.type};
+      if (!leave_out->count(k)) return false;
+      if (rejected) rejected->insert(k);
+      return true;
+    });
+    g.links.erase(kept, g.links.end());
+  }
+  CombineStats combined;
+  const std::map<NodeId, Pose2D> warm =
+      previous ? combineGlobalMap(*previous, snapshot, &combined) : std::map<NodeId, Pose2D>();
   const std::map<NodeId, Pose2D>& guess = previous ? warm : snapshot.assembled;
   for (auto& kv : g.poses) {
     auto p = guess.find(kv.first);
@@ -49,6 +62,7 @@ Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfi
   OptimizerConfig cfg = optimizer;
   cfg.backend = backend;
   cfg.toro_init = TreeInitialization::kGiven;  // the assembled or warm guess
+  cfg.exact_from_given = combined.from_cache > 0;  // a guess from an earlier optimum (else as cold)
   // The local map applied the safety check to the links of its cycles, but a proximity link to a
   // node back from LTM (proximity/retrieve_from_ltm) closes its cycle through LTM: only the global
   // map sees it, so the check (optimizer/max_link_chi2) applies here too.
@@ -56,6 +70,9 @@ Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfi
   const NodeId root = snapshot.graph.nodes.rbegin()->first;
   Status s = GraphOptimizer(cfg).optimize(g, root, &r);
   if (!s.ok()) return s;
+  if (rejected) {
+    for (const RejectedLink& l : r.rejected) rejected->insert(LinkKey{l.link.from, l.link.to, l.link.type});
+  }
   *poses = std::move(r.poses);
   return Status::Ok();
 }

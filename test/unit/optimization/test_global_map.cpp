@@ -303,6 +303,50 @@ TEST(GlobalMap, WarmStartFromThePreviousResultKeepsTheTrueLoops) {
   for (const auto& kv : cold) expectPose(same_as_cold.at(kv.first), kv.second, 1e-9, "no common node");
 }
 
+// The links a warm-started run's safety check rejected are left out of the next one (leave_out):
+// that run equals one on the graph without them, and reports them again as rejected.
+TEST(GlobalMap, RejectedLinksAreLeftOutOfTheNextWarmStart) {
+  const Eigen::Matrix3d info = Eigen::Vector3d(1e4, 1e4, 4e4).asDiagonal();
+  const Link wrong(640, 329, LinkType::kLoopClosure, Pose2D(0, 0, M_PI / 2), info);  // 4.5 m off
+  const LinkKey wrong_key{640, 329, LinkType::kLoopClosure};
+  const OptimizerConfig cfg;
+  std::map<NodeId, Pose2D> first;
+  ASSERT_TRUE(optimizeGlobalMap(lapsSnapshot(laps(600, info), Pose2D(0.2, 0.1, 0.02)), cfg, OptimizerBackend::kExact,
+                                &first).ok());
+  Laps now = laps(640, info);
+  now.graph.links.push_back(wrong);
+  std::map<NodeId, Pose2D> second;
+  std::set<LinkKey> rejected;
+  ASSERT_TRUE(optimizeGlobalMap(lapsSnapshot(now, Pose2D(-0.3, 0.4, -0.05)), cfg, OptimizerBackend::kExact, &second,
+                                &first, nullptr, &rejected).ok());
+  EXPECT_EQ(rejected.count(wrong_key), 1u);
+  EXPECT_LE(rejected.size(), 3u);  // the false closure, not the laps' true ones (580 of them)
+  Laps later = laps(680, info);
+  later.graph.links.push_back(wrong);
+  const GlobalMapSnapshot with_wrong = lapsSnapshot(later, Pose2D(0.1, -0.2, 0.03));
+  GlobalMapSnapshot without_wrong = with_wrong;
+  for (const LinkKey& k : rejected) {
+    auto& links = without_wrong.graph.links;
+    links.erase(std::remove_if(links.begin(), links.end(), [&](const Link& l) {
+                  return l.from == k.from && l.to == k.to && l.type == k.type;
+                }), links.end());
+  }
+  ASSERT_EQ(without_wrong.graph.links.size() + rejected.size(), with_wrong.graph.links.size());
+  // the check off from here: only leave_out keeps the false closure out
+  OptimizerConfig unchecked = cfg;
+  unchecked.max_link_chi2 = 0.0;
+  std::map<NodeId, Pose2D> left_out, reference, kept_in;
+  std::set<LinkKey> again;
+  ASSERT_TRUE(optimizeGlobalMap(with_wrong, unchecked, OptimizerBackend::kExact, &left_out, &second, &rejected, &again)
+                  .ok());
+  ASSERT_TRUE(optimizeGlobalMap(without_wrong, unchecked, OptimizerBackend::kExact, &reference, &second).ok());
+  ASSERT_TRUE(optimizeGlobalMap(with_wrong, unchecked, OptimizerBackend::kExact, &kept_in, &second).ok());
+  EXPECT_GT(ate(kept_in, later.truth), 0.1);  // what the false closure does when it stays
+  EXPECT_EQ(again, rejected);
+  for (const auto& kv : reference) expectPose(left_out.at(kv.first), kv.second, 1e-9, "as without the links");
+  EXPECT_LT(ate(left_out, later.truth), 0.1);
+}
+
 }  // namespace
 }  // namespace core
 }  // namespace splam_mm

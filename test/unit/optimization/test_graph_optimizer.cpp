@@ -82,6 +82,33 @@ TEST(GraphOptimizer, InterruptFlagStopsTheExactBackEnd) {
   EXPECT_NE(s.message().find("interrupted"), std::string::npos) << s.message();
 }
 
+// exact_from_given: LM starts from the given poses. Given the exact optimum, nothing moves; without
+// the flag the chordal initialization replaces them first (and LM ends at the same optimum).
+TEST(GraphOptimizer, ExactFromGivenStartsAtTheGivenPoses) {
+  PoseGraph2D g = squareLoop(0.02, 0.05, 2);
+  OptimizationResult optimum;
+  OptimizerConfig c = configFor(OptimizerBackend::kExact);
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 16, &optimum).ok());
+  for (auto& kv : g.poses) kv.second = optimum.poses.at(kv.first);
+  for (auto& kv : g.poses) kv.second.x += kv.first == 16 ? 0.0 : 0.3;  // off the optimum: LM must move it back
+  c.iterations = 1;
+  c.exact_from_given = true;
+  OptimizationResult one_step;
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 16, &one_step).ok());
+  EXPECT_EQ(one_step.iterations, 1);
+  EXPECT_LT(one_step.final_chi2, one_step.initial_chi2);
+  c.iterations = 50;
+  OptimizationResult from_given;
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 16, &from_given).ok());
+  EXPECT_NEAR(from_given.final_chi2, optimum.final_chi2, 1e-6 * optimum.final_chi2 + 1e-9);
+  for (auto& kv : g.poses) kv.second = optimum.poses.at(kv.first);  // at the optimum: no step lowers the cost
+  OptimizationResult still;
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 16, &still).ok());
+  for (const auto& kv : optimum.poses) {
+    EXPECT_LT(translationDistance(still.poses.at(kv.first), kv.second), 1e-6) << "node " << kv.first;
+  }
+}
+
 TEST(GraphOptimizer, BackEndsAgreeOnAnInconsistentLoop) {
   const PoseGraph2D g = squareLoop(0.02, 0.05, 2);
   OptimizationResult toro, exact;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <map>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -30,9 +31,26 @@ struct GlobalMapSnapshot {
  *  combineGlobalMap(*previous, snapshot): the assembled LTM poses are stored poses that need not
  *  agree with each other, and a robust stage started from them down-weights and then rejects true
  *  loop links. Pure: touches nothing but its output. An empty graph gives no poses. */
+/** A link's identity from one snapshot to the next: its ends and type. */
+struct LinkKey {
+  NodeId from = kNoNode, to = kNoNode;
+  LinkType type = LinkType::kNeighbor;
+  bool operator<(const LinkKey& o) const {
+    return from != o.from ? from < o.from : to != o.to ? to < o.to : static_cast<int>(type) < static_cast<int>(o.type);
+  }
+  bool operator==(const LinkKey& o) const { return from == o.from && to == o.to && type == o.type; }
+};
+
+/** With `previous`, the exact back end's LM starts from the warm guess itself (no chordal
+ *  initialization). `leave_out` (optional): links an earlier result's safety check rejected
+ *  (that result's `rejected`), left out of the graph, so that the check of a warm-started run
+ *  meets only the links added since (at 15,557 nodes and 97,154 links, one exact solve is ~17 s
+ *  CPU, and each of the check's re-solves costs as much again). `rejected` (optional): the links
+ *  left out of this result, those of leave_out still in the graph and those its check rejected. */
 Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfig& optimizer,
                          OptimizerBackend backend, std::map<NodeId, Pose2D>* poses,
-                         const std::map<NodeId, Pose2D>* previous = nullptr);
+                         const std::map<NodeId, Pose2D>* previous = nullptr,
+                         const std::set<LinkKey>* leave_out = nullptr, std::set<LinkKey>* rejected = nullptr);
 
 /** The rigid transform T minimizing, over the pairs (a_i, b_i),
  *    sum |R(T) a_i.xy + T.xy - b_i.xy|^2 + heading_weight * sum 2 (1 - cos(T.theta + a_i.theta - b_i.theta))

@@ -109,6 +109,10 @@ struct OptimizerConfig {
   /** Not a parameter: a caller's flag (e.g. a thread being stopped). Once it is true, the exact
    *  back end returns an error ("interrupted") at its next iteration, whatever stage it is in. */
   const std::atomic<bool>* interrupt = nullptr;
+  /** Not a parameter: the exact back end's LM starts from the given poses instead of a chordal
+   *  initialization (set by optimizeGlobalMap for a warm start, whose guess is an earlier optimum:
+   *  the chordal solve ignored it, and LM from there took more iterations). */
+  bool exact_from_given = false;
 
   Status validate() const;
 };
