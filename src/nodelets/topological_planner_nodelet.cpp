@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Path.h>
@@ -22,6 +23,11 @@ namespace {
 
 using WallClock = std::chrono::steady_clock;
 double secondsSince(WallClock::time_point t) { return std::chrono::duration<double>(WallClock::now() - t).count(); }
+
+double threadCpuSeconds() {  // CPU time of the calling thread: the search's cost apart from the machine's load
+  timespec ts{};
+  return clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) == 0 ? ts.tv_sec + 1e-9 * ts.tv_nsec : std::nan("");
+}
 
 geometry_msgs::PoseStamped poseStamped(const core::Pose2D& p, const std::string& frame, const ros::Time& stamp) {
   geometry_msgs::PoseStamped s;
@@ -215,6 +221,7 @@ void TopologicalPlannerNodelet::plan(const core::TopologicalGoal& goal, GoalRequ
   std::string why;
   core::TopologicalPath path;
   core::Status s;
+  double planning_cpu = std::nan("");
   if (!fetchGlobalMap(&graph, &poses, &root, &why)) {
     s = core::Status(core::StatusCode::kNotFound, why);
   } else if (graph.nodes.empty() || root == core::kNoNode) {
@@ -226,8 +233,10 @@ void TopologicalPlannerNodelet::plan(const core::TopologicalGoal& goal, GoalRequ
     core::Pose2D robot;
     const double heading = robotPose(&robot) ? robot.theta : std::nan("");
     const auto t1 = WallClock::now();
+    const double cpu0 = threadCpuSeconds();
     s = planner_->plan(graph, poses, root, goal, &path, heading);
     st.planning_time = secondsSince(t1);
+    planning_cpu = threadCpuSeconds() - cpu0;
     if (s.ok()) s = follower_->setPath(path.ids, path.poses);
   }
   st.header.stamp = ros::Time::now();
@@ -238,9 +247,9 @@ void TopologicalPlannerNodelet::plan(const core::TopologicalGoal& goal, GoalRequ
     st.goal_id = path.ids.back();
     st.path_length = static_cast<int32_t>(path.ids.size());
     publishPath(path);
-    NODELET_INFO("splam_mm/TopologicalPlanner: goal %ld: %zu nodes, %zu reversed links, planned in %.1f ms over %zu nodes",
-                 static_cast<long>(st.goal_id), path.ids.size(), path.reverse_links, st.planning_time * 1e3,
-                 graph.nodes.size());
+    NODELET_INFO("splam_mm/TopologicalPlanner: goal %ld: %zu nodes, %zu reversed links, planned in %.1f ms (%.1f ms "
+                 "CPU) over %zu nodes", static_cast<long>(st.goal_id), path.ids.size(), path.reverse_links,
+                 st.planning_time * 1e3, planning_cpu * 1e3, graph.nodes.size());
   } else {
     st.state = PlannerStatus::FAILED;
     st.reason = s.message();
