@@ -7,7 +7,8 @@ its class, e.g. SlamNodelet -> slam_nodelet*.cpp, plus every src/bridge function
 transitively): the parameters read (`x.param("name"`, `x.param<T>("name"`, `readParam(nh, "name"`,
 `getParam("name"`, `ros::param::param("/name"`, and a literal name passed to a bridge helper that
 reads a parameter by a variable name), the topics advertised and subscribed (`advertise<T>("name"`,
-`subscribe<T>("name"` or `subscribe("name"`, message_filters' `x.subscribe(nh, "name"`), the services
+`subscribe<T>("name"` or `subscribe("name"`, message_filters' `x.subscribe(nh, "name"`,
+`SubscribeOptions::create<T>("name"`), the services
 served (`advertiseService("name"`) and called (`serviceClient<T>("name"`), the actions served and
 used (`new XServer(nh, "name"` / `new XClient(nh, "name"`); from launch/ every `<arg name=...>` of
 each launch file; from src/nodes every executable. Then checks that each appears in docs/ros_api.md
@@ -165,6 +166,8 @@ class CodeApi:
             sub[m.group(2)] = ros_type(m.group(1)) if m.group(1) else None
         for m in re.finditer(r"\b(\w+)\.subscribe\s*\(\s*\w+\s*,\s*\"([^\"]+)\"", text):  # message_filters
             sub[m.group(2)] = None
+        for m in re.finditer(r"\bSubscribeOptions::create\s*<\s*([\w:]+)\s*>\s*\(\s*\"([^\"]+)\"", text):
+            sub[m.group(2)] = ros_type(m.group(1))  # a subscription on a callback queue of its own
         for m in re.finditer(r"\badvertiseService\s*\(\s*\"([^\"]+)\"", text):
             srv[m.group(1)] = None
         for m in re.finditer(r"\bserviceClient\s*<\s*([\w:]+)\s*>\s*\(\s*\"([^\"]+)\"", text):
