@@ -1,5 +1,5 @@
 // Planning benchmark (issue 7).
-//   splam_bench_planning [--quick]
+//   splam_bench_planning [--quick] [--background | --heap [--fixed] | --db FILE]
 // 1) TPP (TopologicalPlanner::plan, index building included) against global-graph size, up to the
 //    paper's 24,002 nodes: a synthetic multi-session map (seeded) of laps around a 40 m x 20 m
 //    corridor loop, one node every 0.5 m, laps alternating direction, every node linked to its
@@ -23,6 +23,10 @@
 //    Slam nodelet's, takes the snapshot and optimizes it at 2k, 6k, 10k (--quick: 2k, 4k) nodes, keeping
 //    each result; RSS and malloc's heap (in use / held) after each round, and after one releaseFreeHeap at
 //    the end. glibc's default thresholds, or with --fixed fixMallocThresholds() first (as the engine).
+// 6) --db FILE (only this): TPP on a real database's global map (read-only; e.g. the long-term run's
+//    long_term.db): every node with a stored map pose, from the newest node to each labeled waypoint,
+//    5 runs each: wall and thread CPU ms, so a figure measured in the nodelet on a loaded machine can
+//    be told apart from the search's own cost.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -30,6 +34,8 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <map>
+#include <memory>
 #include <random>
 #include <string>
 #include <thread>
@@ -332,6 +338,51 @@ void benchHeap(bool quick, bool fixed) {
               b.heap_held / 1048576.0);
 }
 
+int benchDatabase(const std::string& db) {
+  SqliteStoreOptions ro;
+  ro.read_only = true;
+  Status s;
+  std::unique_ptr<SqliteStore> store = SqliteStore::open(db, ro, &s);
+  GraphSnapshot graph;
+  if (store) s = store->loadGraph(&graph);
+  if (!store || !s.ok()) {
+    std::fprintf(stderr, "splam_bench_planning: %s: %s\n", db.c_str(), s.toString().c_str());
+    return 1;
+  }
+  std::map<NodeId, Pose2D> poses;
+  std::map<std::string, NodeId> labels;  // the newest node of each label, as resolveGoal
+  for (const auto& kv : graph.nodes) {
+    if (kv.second.has_map_pose) poses[kv.first] = kv.second.map_pose;
+    if (!kv.second.label.empty()) labels[kv.second.label] = kv.first;
+  }
+  if (poses.empty() || labels.empty()) {
+    std::fprintf(stderr, "splam_bench_planning: %s: no node with a stored map pose, or no label\n", db.c_str());
+    return 1;
+  }
+  const NodeId start = poses.rbegin()->first;
+  std::printf("TPP on %s: %zu nodes (%zu with a map pose), %zu links; from node %lld (5 runs each)\n", db.c_str(),
+              graph.nodes.size(), poses.size(), graph.links.size(), static_cast<long long>(start));
+  std::printf("  goal: path nodes, expanded | wall ms: median max | CPU ms: median max\n");
+  TopologicalPlanner planner;
+  for (const auto& kv : labels) {
+    std::vector<double> wall, cpu;
+    TopologicalPath path;
+    for (int run = 0; run < 5; ++run) {
+      const double c0 = threadCpuMs();
+      const auto t0 = Clock::now();
+      s = planner.plan(graph, poses, start, {kNoNode, kv.first}, &path);
+      wall.push_back(msSince(t0));
+      cpu.push_back(threadCpuMs() - c0);
+    }
+    std::sort(wall.begin(), wall.end());
+    std::sort(cpu.begin(), cpu.end());
+    if (!s.ok()) std::printf("  %s: %s\n", kv.first.c_str(), s.message().c_str());
+    else std::printf("  %s: %zu, %zu | %.2f %.2f | %.2f %.2f\n", kv.first.c_str(), path.ids.size(),
+                     path.expanded_states, wall[2], wall[4], cpu[2], cpu[4]);
+  }
+  return 0;
+}
+
 void benchGrid() {
   OccupancyGrid g;
   g.resolution = 0.05;
@@ -375,21 +426,25 @@ void benchGrid() {
 }  // namespace
 
 const char kUsage[] =
-    "usage: splam_bench_planning [--quick] [--background | --heap [--fixed]]\n"
+    "usage: splam_bench_planning [--quick] [--background | --heap [--fixed] | --db FILE]\n"
     "  TPP planning and global map time against global graph size (synthetic, seeded), A* and DWA on a\n"
     "  400 x 400 costmap; --quick stops at smaller maps; --background: only the background global-map\n"
-    "  optimization (snapshot, optimization, combination, ATE) at 2k, 10k and 24k nodes\n";
+    "  optimization (snapshot, optimization, combination, ATE) at 2k, 10k and 24k nodes; --db: TPP on a\n"
+    "  database's global map (read-only), newest node to each labeled waypoint, wall and CPU\n";
 
 int main(int argc, char** argv) {
   if (splam_mm::tools::helpRequested(argc, argv)) return splam_mm::tools::printHelp(kUsage);
   bool quick = false, background = false, heap = false, fixed = false;
+  std::string db;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) quick = true;
     else if (std::strcmp(argv[i], "--background") == 0) background = true;
     else if (std::strcmp(argv[i], "--heap") == 0) heap = true;
     else if (std::strcmp(argv[i], "--fixed") == 0) fixed = true;
+    else if (std::strcmp(argv[i], "--db") == 0 && i + 1 < argc) db = argv[++i];
     else return splam_mm::tools::usageError("splam_bench_planning", std::string("unknown option ") + argv[i], kUsage);
   }
+  if (!db.empty()) return benchDatabase(db);
   if (heap) {
     benchHeap(quick, fixed);
     return 0;
