@@ -117,6 +117,17 @@ endif()
 target_link_libraries(splam_mm_core PRIVATE ${OpenCV_LIBS} ${SPLAM_PCL_LIBRARIES} SQLite::SQLite3
   ${FLANN_LIBRARIES} ${OCTOMAP_LIBRARIES} ZLIB::ZLIB Boost::system Boost::filesystem pthread)
 target_link_libraries(splam_mm_core PRIVATE yaml-cpp)  # simulator world loader
+# SuiteSparse's CHOLMOD (libsuitesparse-dev): the exact optimizer's supernodal factorization
+# (src/core/optimization/exact_backend.cpp); without it, Eigen's simplicial LDL^T.
+find_path(SPLAM_CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+find_library(SPLAM_CHOLMOD_LIBRARY cholmod)
+if(SPLAM_CHOLMOD_INCLUDE_DIR AND SPLAM_CHOLMOD_LIBRARY)
+  target_include_directories(splam_mm_core SYSTEM PRIVATE ${SPLAM_CHOLMOD_INCLUDE_DIR})
+  target_compile_definitions(splam_mm_core PRIVATE SPLAM_HAVE_CHOLMOD=1)
+  target_link_libraries(splam_mm_core PRIVATE ${SPLAM_CHOLMOD_LIBRARY})
+else()
+  message(WARNING "CHOLMOD (libsuitesparse-dev) not found: the exact optimizer uses Eigen's SimplicialLDLT")
+endif()
 set_target_properties(splam_mm_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- ROS adapters: bridge conversions and nodelets (one plugin library) ----

@@ -46,6 +46,7 @@
   <depend>yaml-cpp</depend>
   <depend>zlib</depend>          <!-- CARMEN .log.gz reader -->
   <depend>lz4</depend>           <!-- FLANN's compressed indexes -->
+  <depend>suitesparse</depend>   <!-- CHOLMOD: the exact optimizer's factorization -->
   <exec_depend>message_runtime</exec_depend>
   <!-- launch files and scripts/ -->
   <exec_depend>rospy</exec_depend>

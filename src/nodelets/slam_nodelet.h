@@ -119,7 +119,11 @@ class SlamNodelet : public nodelet::Nodelet {
   struct GlobalCache {  // one optimization's result
     std::map<core::NodeId, core::Pose2D> poses;  // map frame of its snapshot
     std::set<core::LinkKey> rejected;            // by its safety check: left out of the next warm start
-    size_t nodes = 0;
+    std::vector<core::LinkKey> kept;             // sorted: trusted by the next warm start
+    core::NodeId newest = core::kNoNode;         // its snapshot's newest node
+    core::NodeId checked_through = core::kNoNode;  // carried from the database's GlobalCheckRecord
+    size_t nodes = 0, checked_links = 0;
+    int runs = 0;
     std::chrono::steady_clock::time_point done;
     double snapshot_ms = 0.0, optimize_s = 0.0;  // wall: under the engine lock, then outside it
   };
@@ -129,6 +133,9 @@ class SlamNodelet : public nodelet::Nodelet {
   void optimizeGlobalLoop();                // the thread's body
   bool globalOptimizationDue(std::chrono::steady_clock::time_point now) const;  // global_mutex_ held
   void runGlobalOptimization();
+  bool usesStoredCheck() const;
+  /** The warm start of the next run: `previous` (may be null), else the database's record. */
+  core::GlobalWarmStart warmStart(const core::GlobalMapSnapshot& snap, const GlobalCache* previous);
   /** Before the engine closes: the latest background result becomes the LTM nodes' stored map
    *  poses (Engine::storeGlobalMapPoses), the next session's first guess. Engine lock held. */
   void storeGlobalResult();
@@ -222,6 +229,11 @@ class SlamNodelet : public nodelet::Nodelet {
   bool optimized_once_ = false;
   std::chrono::steady_clock::time_point optimized_time_;  // when the last snapshot was taken
   std::shared_ptr<const GlobalCache> global_cache_;       // the latest result, null before the first
+  // The database's GlobalCheckRecord (read at the start): the first run's warm start, from the
+  // stored poses. Only the optimizer thread uses it after the start.
+  core::GlobalCheckRecord stored_check_;
+  bool have_stored_check_ = false;
+  std::set<core::LinkKey> stored_rejected_;  // stored_check_.rejected, as the warm start's leave_out
   std::unique_ptr<SlamMapOutputs> maps_;  // after engine_ and engine_mutex_: destroyed first
 };
 

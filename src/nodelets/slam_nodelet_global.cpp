@@ -47,6 +47,17 @@ void SlamNodelet::startGlobalOptimizer() {
     std::lock_guard<std::mutex> lock(global_mutex_);
     global_nodes_ = engine_ ? engine_->memory().totalNodes() : 0;
     global_wake_ = true;
+    const core::Status s = engine_ ? engine_->storedGlobalCheck(&stored_check_, &have_stored_check_)
+                                   : core::Status::Ok();
+    if (!s.ok()) {
+      NODELET_WARN("splam_mm/Slam: the stored global check was not read (%s): the first background optimization "
+                   "checks every link", s.message().c_str());
+      have_stored_check_ = false;
+    } else if (have_stored_check_) {
+      NODELET_INFO("splam_mm/Slam: the stored global-map result checked the links up to node %lld (%zu left out): "
+                   "the first background optimization starts from it", static_cast<long long>(stored_check_.checked_through),
+                   stored_check_.rejected.size());
+    }
   }
   global_thread_ = std::thread([this] { optimizeGlobalLoop(); });
 }
@@ -126,9 +137,16 @@ void SlamNodelet::runGlobalOptimization() {
   if (s.ok()) {
     core::OptimizerConfig optimizer = config_.optimizer;
     optimizer.interrupt = &global_interrupt_;  // a shutdown does not wait for a 40 s optimization
-    s = core::optimizeGlobalMap(snap, optimizer, config_.global_map.backend, &cache->poses,
-                                previous ? &previous->poses : nullptr, previous ? &previous->rejected : nullptr,
-                                &cache->rejected);
+    core::GlobalMapResult result;
+    s = core::optimizeGlobalMap(snap, optimizer, config_.global_map.backend, warmStart(snap, previous.get()), &result);
+    cache->poses = std::move(result.poses);
+    cache->rejected = std::move(result.rejected);
+    cache->kept = std::move(result.kept);
+    cache->newest = result.newest;
+    cache->checked_through = previous ? previous->checked_through
+                                      : (usesStoredCheck() ? stored_check_.checked_through : core::kNoNode);
+    cache->checked_links = result.checked_links;
+    cache->runs = result.runs;
   }
   if (global_interrupt_) return;
   if (!s.ok()) {
@@ -140,8 +158,10 @@ void SlamNodelet::runGlobalOptimization() {
   cache->nodes = snap.graph.nodes.size();
   cache->done = SteadyClock::now();
   NODELET_INFO_THROTTLE(30.0, "splam_mm/Slam: global map of %zu nodes optimized in the background: snapshot "
-                              "%.1f ms (engine lock: wait and hold), optimization %.2f s outside it",
-                        cache->nodes, cache->snapshot_ms, cache->optimize_s);
+                              "%.1f ms (engine lock: wait and hold), optimization %.2f s outside it (%d solves; "
+                              "%zu links checked, %zu left out)",
+                        cache->nodes, cache->snapshot_ms, cache->optimize_s, cache->runs, cache->checked_links,
+                        cache->rejected.size());
   {
     std::lock_guard<std::mutex> lock(global_mutex_);
     global_cache_ = std::move(cache);
@@ -154,6 +174,29 @@ void SlamNodelet::runGlobalOptimization() {
   // first nine 10 s SLAM stalls began as an optimization ended, where this trim ran (issue 16).
 }
 
+bool SlamNodelet::usesStoredCheck() const {
+  return config_.global_map.warm_start && have_stored_check_;
+}
+
+// From the in-memory result, else (a session's first run) from the database's: its stored poses
+// are the snapshot's assembled guess, its check covers the links up to checked_through.
+core::GlobalWarmStart SlamNodelet::warmStart(const core::GlobalMapSnapshot& snap, const GlobalCache* previous) {
+  core::GlobalWarmStart warm;
+  if (previous) {
+    warm.poses = &previous->poses;
+    warm.leave_out = &previous->rejected;
+    warm.kept = &previous->kept;
+    warm.checked_through = previous->checked_through;
+  } else if (usesStoredCheck()) {
+    stored_rejected_.clear();
+    stored_rejected_.insert(stored_check_.rejected.begin(), stored_check_.rejected.end());
+    warm.poses = &snap.assembled;
+    warm.leave_out = &stored_rejected_;
+    warm.checked_through = stored_check_.checked_through;
+  }
+  return warm;
+}
+
 void SlamNodelet::storeGlobalResult() {
   std::shared_ptr<const GlobalCache> cache;
   {
@@ -163,14 +206,18 @@ void SlamNodelet::storeGlobalResult() {
   if (!engine_ || !cache) return;
   size_t stored = 0;
   const SteadyClock::time_point t0 = SteadyClock::now();
-  const core::Status s = engine_->storeGlobalMapPoses(cache->poses, &stored);
+  core::GlobalCheckRecord check;
+  check.checked_through = cache->newest;
+  check.rejected.assign(cache->rejected.begin(), cache->rejected.end());
+  const core::Status s = engine_->storeGlobalMapPoses(cache->poses, &stored, &check);
   if (!s.ok()) {
     NODELET_WARN("splam_mm/Slam: the background global-map result was not stored (%s): the next session's "
                  "global map starts from the poses stored as nodes left WM", s.message().c_str());
     return;
   }
   NODELET_INFO("splam_mm/Slam: stored the background optimization of %zu nodes as the map poses of %zu LTM "
-               "nodes in %.0f ms", cache->nodes, stored, 1e3 * secondsSince(t0));
+               "nodes in %.0f ms, with its check (links up to node %lld, %zu left out)", cache->nodes, stored,
+               1e3 * secondsSince(t0), static_cast<long long>(check.checked_through), check.rejected.size());
 }
 
 core::Status SlamNodelet::serveGlobalMap(bool optimized, std::unique_lock<std::mutex>* engine_lock,

@@ -43,14 +43,18 @@ class SimEvalGlobalOptimizer {
   void optimize() {
     core::GlobalMapSnapshot snap;
     const core::EngineConfig& cfg = engine_->config();
-    auto poses = std::make_shared<std::map<core::NodeId, core::Pose2D>>();
-    std::set<core::LinkKey> rejected;
-    const bool warm = cfg.global_map.warm_start && cache_;
+    core::GlobalMapResult result;
+    core::GlobalWarmStart warm;
+    if (cfg.global_map.warm_start && cache_) {
+      warm.poses = cache_.get();
+      warm.leave_out = &rejected_;
+      warm.kept = &kept_;
+    }
     if (engine_->globalMapSnapshot(&snap).ok() &&
-        core::optimizeGlobalMap(snap, cfg.optimizer, cfg.global_map.backend, poses.get(), warm ? cache_.get() : nullptr,
-                                warm ? &rejected_ : nullptr, &rejected).ok()) {
-      cache_ = std::move(poses);
-      rejected_ = std::move(rejected);
+        core::optimizeGlobalMap(snap, cfg.optimizer, cfg.global_map.backend, warm, &result).ok()) {
+      cache_ = std::make_shared<const std::map<core::NodeId, core::Pose2D>>(std::move(result.poses));
+      rejected_ = std::move(result.rejected);
+      kept_ = std::move(result.kept);
     }
   }
   void loop() {
@@ -70,6 +74,7 @@ class SimEvalGlobalOptimizer {
   bool stop_ = false, request_ = false;
   std::shared_ptr<const std::map<core::NodeId, core::Pose2D>> cache_;
   std::set<core::LinkKey> rejected_;  // by the cache's safety check (optimizeGlobalMap's leave_out)
+  std::vector<core::LinkKey> kept_;   // the cache's kept links: trusted by the next run
   std::thread thread_;
 };
 

@@ -53,6 +53,9 @@ void readEverything(SqliteStore* store) {
   (void)store->loadStatistics(&statistics);
   std::vector<NodeId> wm;
   (void)store->loadWorkingMemoryIds(&wm);
+  GlobalCheckRecord check;
+  bool found = false;
+  (void)store->loadGlobalCheck(&check, &found);
   (void)store->checkIntegrity();
 }
 

@@ -189,8 +189,12 @@ class Engine {
    *  that the global map's next guess, in this run or the next session, starts from it rather
    *  than from poses stored one by one as nodes left WM (issue 16: after 7 sessions, 14% of the
    *  first map's consecutive stored poses were over 1 m apart). A snapshot and one commit.
-   *  `stored`: how many nodes. */
-  Status storeGlobalMapPoses(const std::map<NodeId, Pose2D>& optimized, size_t* stored = nullptr);
+   *  `stored`: how many nodes. `check` (optional): the result's safety-check state, stored in the
+   *  same commit (storedGlobalCheck gives it back in the next session). */
+  Status storeGlobalMapPoses(const std::map<NodeId, Pose2D>& optimized, size_t* stored = nullptr,
+                             const GlobalCheckRecord* check = nullptr);
+  /** The GlobalCheckRecord stored with the last stored global-map result; *found false if none. */
+  Status storedGlobalCheck(GlobalCheckRecord* record, bool* found) const;
   /** The occupancy grid of the local map (or of the global map, slower). */
   Status occupancyGrid(bool global, OccupancyGrid* grid) const;
 

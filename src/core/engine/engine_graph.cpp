@@ -149,14 +149,22 @@ Status Engine::globalMapSnapshot(GlobalMapSnapshot* snapshot) const {
   return Status::Ok();
 }
 
-Status Engine::storeGlobalMapPoses(const std::map<NodeId, Pose2D>& optimized, size_t* stored) {
+Status Engine::storeGlobalMapPoses(const std::map<NodeId, Pose2D>& optimized, size_t* stored,
+                                   const GlobalCheckRecord* check) {
   if (stored) *stored = 0;
   if (!memory_) return Status(StatusCode::kInvalidArgument, "the engine is not initialized");
   if (optimized.empty()) return Status::Ok();  // nothing to store: no snapshot either
   GlobalMapSnapshot snap;
   const Status s = globalMapSnapshot(&snap);
   if (!s.ok()) return s;
-  return memory_->storeLtmMapPoses(combineGlobalMap(optimized, snap), stored);
+  return memory_->storeLtmMapPoses(combineGlobalMap(optimized, snap), stored, check);
+}
+
+Status Engine::storedGlobalCheck(GlobalCheckRecord* record, bool* found) const {
+  *record = GlobalCheckRecord();
+  *found = false;
+  if (!memory_) return Status(StatusCode::kInvalidArgument, "the engine is not initialized");
+  return memory_->loadGlobalCheck(record, found);
 }
 
 Status Engine::globalMap(GraphSnapshot* graph, std::map<NodeId, Pose2D>* poses) const {

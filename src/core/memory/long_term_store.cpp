@@ -6,7 +6,8 @@ namespace core {
 bool WriteBatch::empty() const {
   return new_nodes.empty() && updated_nodes.empty() && removed_nodes.empty() && added_links.empty() &&
          removed_links.empty() && new_words.empty() && new_maps.empty() && statistics.empty() &&
-         wm_entered.empty() && wm_left.empty() && map_poses.empty();
+         wm_entered.empty() && wm_left.empty() && map_poses.empty() &&
+         !set_global_check;
 }
 
 }  // namespace core

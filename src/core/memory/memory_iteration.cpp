@@ -159,17 +159,28 @@ Status Memory::saveMapPoses() {
   return store_->commit(b);
 }
 
-Status Memory::storeLtmMapPoses(const std::map<NodeId, Pose2D>& poses, size_t* stored) {
+Status Memory::storeLtmMapPoses(const std::map<NodeId, Pose2D>& poses, size_t* stored,
+                                const GlobalCheckRecord* check) {
   if (stored) *stored = 0;
   if (!store_) return Status::Ok();
   WriteBatch b;
   for (const auto& kv : poses) {
     if (inLtm(kv.first)) b.map_poses.emplace_back(kv.first, kv.second);
   }
-  if (b.map_poses.empty()) return Status::Ok();
+  if (check) {
+    b.set_global_check = true;
+    b.global_check = *check;
+  }
+  if (b.empty()) return Status::Ok();
   const Status s = store_->commit(b);
   if (s.ok() && stored) *stored = b.map_poses.size();
   return s;
+}
+
+Status Memory::loadGlobalCheck(GlobalCheckRecord* record, bool* found) {
+  *record = GlobalCheckRecord();
+  *found = false;
+  return store_ ? store_->loadGlobalCheck(record, found) : Status::Ok();
 }
 
 void Memory::clearPending() {

@@ -68,6 +68,18 @@ const char* kMigration3To4 = R"sql(
 CREATE INDEX nodes_map_x ON nodes (map_x) WHERE map_x IS NOT NULL;
 )sql";
 
+// Version 5: the safety-check state of the stored global-map optimization (GlobalCheckRecord).
+const char* kMigration4To5 = R"sql(
+CREATE TABLE global_check (
+  id INTEGER PRIMARY KEY CHECK (id = 1),
+  checked_through INTEGER NOT NULL);
+CREATE TABLE global_rejected_links (
+  from_id INTEGER NOT NULL,
+  to_id INTEGER NOT NULL,
+  type INTEGER NOT NULL,
+  PRIMARY KEY (from_id, to_id, type)) WITHOUT ROWID;
+)sql";
+
 Status hasTables(sqlite3* db, bool* any) {
   Statement st(db, "SELECT count(*) FROM sqlite_master");
   if (!st.valid()) return toStatus(db, st.prepareError(), "reading the schema");
@@ -106,6 +118,7 @@ Status applyMigration(sqlite3* db, int from_version) {
     case 1: sql = kMigration1To2; break;
     case 2: sql = kMigration2To3; break;
     case 3: sql = kMigration3To4; break;
+    case 4: sql = kMigration4To5; break;
     default:
       return Status(StatusCode::kInternal, "no migration from version " + std::to_string(from_version));
   }

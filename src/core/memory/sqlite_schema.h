@@ -16,9 +16,9 @@ namespace splam_mm {
 namespace core {
 namespace sqlite {
 
-constexpr int kSchemaVersion = 4;
+constexpr int kSchemaVersion = 5;
 /** The oldest version a read-only opening accepts: 4 only adds an index (LTM queries are slower
- *  without it, the data are the same). */
+ *  without it, the data are the same), 5 the global check's tables (read as empty before it). */
 constexpr int kMinReadOnlyVersion = 3;
 /** PRAGMA application_id of splam_mm databases ("SPLM"). */
 constexpr int kApplicationId = 0x53504C4D;

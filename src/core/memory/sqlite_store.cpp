@@ -248,6 +248,23 @@ Status SqliteStore::insertNode(const Node& n) {
   return sqlite::run(db_, &q.insert_node_words, "inserting node words");
 }
 
+// Inside commit()'s transaction: the record replaces the stored one.
+Status SqliteStore::writeGlobalCheck(const GlobalCheckRecord& record) {
+  Status s = sqlite::exec(db_, "DELETE FROM global_rejected_links");
+  if (!s.ok()) return s;
+  Statement head(db_, "INSERT OR REPLACE INTO global_check (id, checked_through) VALUES (1, ?)");
+  head.bind(1, static_cast<int64_t>(record.checked_through));
+  if (!(s = sqlite::run(db_, &head, "recording the global check")).ok()) return s;
+  Statement link(db_, "INSERT OR IGNORE INTO global_rejected_links (from_id, to_id, type) VALUES (?, ?, ?)");
+  for (const LinkKey& k : record.rejected) {
+    link.bind(1, static_cast<int64_t>(k.from));
+    link.bind(2, static_cast<int64_t>(k.to));
+    link.bind(3, static_cast<int64_t>(k.type));
+    if (!(s = sqlite::run(db_, &link, "recording a globally rejected link")).ok()) return s;
+  }
+  return Status::Ok();
+}
+
 Status SqliteStore::commit(const WriteBatch& b) {
   if (b.empty()) return Status::Ok();
   Statements& q = *stmts_;
@@ -323,6 +340,7 @@ Status SqliteStore::commit(const WriteBatch& b) {
     q.update_map_pose.bind(4, static_cast<int64_t>(b.map_poses[i].first));
     s = sqlite::run(db_, &q.update_map_pose, "recording a map pose");
   }
+  if (s.ok() && b.set_global_check) s = writeGlobalCheck(b.global_check);
   if (s.ok()) s = sqlite::exec(db_, "COMMIT");
   if (!s.ok()) {
     sqlite::exec(db_, "ROLLBACK");

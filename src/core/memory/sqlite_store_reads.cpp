@@ -268,5 +268,29 @@ Status SqliteStore::loadNodesNear(MapId map, double x, double y, double radius, 
   return sqlite::toStatus(db_, rc, "querying nodes near a pose");
 }
 
+Status SqliteStore::loadGlobalCheck(GlobalCheckRecord* record, bool* found) {
+  *record = GlobalCheckRecord();
+  *found = false;
+  if (schemaVersion() < 5) return Status::Ok();  // a read-only opening of an older file: none stored
+  Statement head(db_, "SELECT checked_through FROM global_check WHERE id = 1");
+  if (!head.valid()) return sqlite::toStatus(db_, head.prepareError(), "loading the global check");
+  int rc = head.step();
+  if (rc == SQLITE_DONE) return Status::Ok();
+  if (rc != SQLITE_ROW) return sqlite::toStatus(db_, rc, "loading the global check");
+  record->checked_through = head.columnInt(0);
+  Statement links(db_, "SELECT from_id, to_id, type FROM global_rejected_links ORDER BY from_id, to_id, type");
+  if (!links.valid()) return sqlite::toStatus(db_, links.prepareError(), "loading the globally rejected links");
+  while ((rc = links.step()) == SQLITE_ROW) {
+    const int64_t type = links.columnInt(2);
+    if (type < 0 || type >= kLinkTypeCount) {
+      return Status(StatusCode::kCorrupt, "'" + path_ + "': a globally rejected link has type " + std::to_string(type));
+    }
+    record->rejected.push_back(LinkKey{links.columnInt(0), links.columnInt(1), static_cast<LinkType>(type)});
+  }
+  if (rc != SQLITE_DONE) return sqlite::toStatus(db_, rc, "loading the globally rejected links");
+  *found = true;
+  return Status::Ok();
+}
+
 }  // namespace core
 }  // namespace splam_mm

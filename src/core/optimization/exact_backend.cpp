@@ -1,9 +1,12 @@
-// Exact back end: chordal initialization + sparse Levenberg-Marquardt (Eigen SimplicialLDLT).
+// Exact back end: chordal initialization + sparse Levenberg-Marquardt (CHOLMOD, else Eigen SimplicialLDLT).
 // Chordal relaxation (Carlone et al. 2015, 2D): rotations as unconstrained (cos, sin) vectors with
 // linear constraints r_j = Rot(theta_ij) r_i, solved in least squares and projected back onto
 // SO(2); then translations by linear least squares with the rotations fixed.
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
+#if SPLAM_HAVE_CHOLMOD
+#include <Eigen/CholmodSupport>
+#endif
 #include <algorithm>
 #include <cmath>
 
@@ -57,9 +60,18 @@ std::vector<int> variables(const Problem& p) {
   return var;
 }
 
-// LDL^T without a permutation of its own: the systems are assembled in the order of variables().
+// The sparse Cholesky factorization of the chordal and LM systems (positive definite: the root is
+// fixed, LM adds its damping). With CHOLMOD (SuiteSparse), its supernodal LL^T in its own fill-
+// reducing order (dense BLAS kernels on the supernodes; on lt16's final 28,193-node, 173,088-link
+// graph, a 6-iteration LM solve 23 s with OpenBLAS against 317 s with Eigen); else Eigen's simplicial
+// LDL^T, in the order of variables() without a permutation of its own.
+#if SPLAM_HAVE_CHOLMOD
 template <int UpLo>
-using NaturalLDLT = Eigen::SimplicialLDLT<SpMat, UpLo, Eigen::NaturalOrdering<int>>;
+using Factorization = Eigen::CholmodSupernodalLLT<SpMat, UpLo>;
+#else
+template <int UpLo>
+using Factorization = Eigen::SimplicialLDLT<SpMat, UpLo, Eigen::NaturalOrdering<int>>;
+#endif
 
 std::vector<std::pair<int, int>> variablePairs(const Problem& p, const std::vector<int>& var) {
   std::vector<std::pair<int, int>> pairs;
@@ -115,7 +127,7 @@ class LinearSolver2 {
   const Problem& p_;
   const std::vector<int>& var_;
   BlockSparseLower<2> h_;
-  NaturalLDLT<Eigen::Lower> solver_;
+  Factorization<Eigen::Lower> solver_;
 };
 
 }  // namespace
@@ -262,7 +274,7 @@ Status runExact(const Problem& problem, const OptimizerConfig& config, BackendRe
     return Status::Ok();
   }
   NormalEquations ne(problem, var);
-  NaturalLDLT<Eigen::Lower> solver;
+  Factorization<Eigen::Lower> solver;
   solver.analyzePattern(ne.hessian());
   double lambda = 1e-6;
   for (int it = 0; it < config.iterations; ++it) {

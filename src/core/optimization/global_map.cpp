@@ -38,42 +38,81 @@ Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfi
                          OptimizerBackend backend, std::map<NodeId, Pose2D>* poses,
                          const std::map<NodeId, Pose2D>* previous, const std::set<LinkKey>* leave_out,
                          std::set<LinkKey>* rejected) {
+  GlobalWarmStart warm;
+  warm.poses = previous;
+  warm.leave_out = leave_out;
+  GlobalMapResult r;
   poses->clear();
   if (rejected) rejected->clear();
-  if (snapshot.graph.nodes.empty()) return Status::Ok();
-  PoseGraph2D g = PoseGraph2D::fromSnapshot(snapshot.graph);
-  if (leave_out && !leave_out->empty()) {
-    auto kept = std::remove_if(g.links.begin(), g.links.end(), [&](const Link& l) {
-      const LinkKey k{l.from, l.to, l.type};
-      if (!leave_out->count(k)) return false;
-      if (rejected) rejected->insert(k);
+  const Status s = optimizeGlobalMap(snapshot, optimizer, backend, warm, &r);
+  if (!s.ok()) return s;
+  *poses = std::move(r.poses);
+  if (rejected) *rejected = std::move(r.rejected);
+  return Status::Ok();
+}
+
+namespace {
+
+// The graph's links minus warm.leave_out (those go to *rejected), and per kept link NaN, or for a
+// link the earlier result trusts, its chi2 at the guess (g's poses: the earlier optimum).
+std::vector<double> applyWarmStart(const GlobalWarmStart& warm, PoseGraph2D* g, std::set<LinkKey>* rejected) {
+  if (warm.leave_out && !warm.leave_out->empty()) {
+    auto kept = std::remove_if(g->links.begin(), g->links.end(), [&](const Link& l) {
+      if (!warm.leave_out->count(LinkKey::of(l))) return false;
+      rejected->insert(LinkKey::of(l));
       return true;
     });
-    g.links.erase(kept, g.links.end());
+    g->links.erase(kept, g->links.end());
   }
+  std::vector<double> trusted(g->links.size(), NAN);
+  for (size_t i = 0; i < g->links.size(); ++i) {
+    const Link& l = g->links[i];
+    const bool stored = warm.checked_through != kNoNode && l.from <= warm.checked_through && l.to <= warm.checked_through;
+    if (!stored && !(warm.kept && std::binary_search(warm.kept->begin(), warm.kept->end(), LinkKey::of(l)))) continue;
+    auto a = g->poses.find(l.from), b = g->poses.find(l.to);
+    if (a != g->poses.end() && b != g->poses.end()) trusted[i] = edgeCost(l, a->second, b->second, Objective::kChi2);
+  }
+  return trusted;
+}
+
+}  // namespace
+
+Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfig& optimizer,
+                         OptimizerBackend backend, const GlobalWarmStart& warm, GlobalMapResult* result) {
+  *result = GlobalMapResult();
+  if (snapshot.graph.nodes.empty()) return Status::Ok();
+  PoseGraph2D g = PoseGraph2D::fromSnapshot(snapshot.graph);
   CombineStats combined;
-  const std::map<NodeId, Pose2D> warm =
-      previous ? combineGlobalMap(*previous, snapshot, &combined) : std::map<NodeId, Pose2D>();
-  const std::map<NodeId, Pose2D>& guess = previous ? warm : snapshot.assembled;
+  const std::map<NodeId, Pose2D> guess_poses =
+      warm.poses ? combineGlobalMap(*warm.poses, snapshot, &combined) : std::map<NodeId, Pose2D>();
+  const std::map<NodeId, Pose2D>& guess = warm.poses ? guess_poses : snapshot.assembled;
   for (auto& kv : g.poses) {
     auto p = guess.find(kv.first);
     if (p != guess.end()) kv.second = p->second;
   }
+  std::set<LinkKey> rejected;
+  const std::vector<double> trusted = applyWarmStart(warm, &g, &rejected);
   OptimizerConfig cfg = optimizer;
   cfg.backend = backend;
   cfg.toro_init = TreeInitialization::kGiven;  // the assembled or warm guess
   cfg.exact_from_given = combined.from_cache > 0;  // a guess from an earlier optimum (else as cold)
   // The local map applied the safety check to the links of its cycles, but a proximity link to a
   // node back from LTM (proximity/retrieve_from_ltm) closes its cycle through LTM: only the global
-  // map sees it, so the check (optimizer/max_link_chi2) applies here too.
+  // map sees it, so the check (optimizer/max_link_chi2) applies here too, to the untrusted links.
   OptimizationResult r;
   const NodeId root = snapshot.graph.nodes.rbegin()->first;
-  Status s = GraphOptimizer(cfg).optimize(g, root, &r);
+  Status s = GraphOptimizer(cfg).optimize(g, root, &r, &trusted);
   if (!s.ok()) return s;
-  if (rejected) {
-    for (const RejectedLink& l : r.rejected) rejected->insert(LinkKey{l.link.from, l.link.to, l.link.type});
-  }
-  *poses = std::move(r.poses);
+  for (const RejectedLink& l : r.rejected) rejected.insert(LinkKey::of(l.link));
+  result->kept.reserve(r.kept_links.size());
+  for (const Link& l : r.kept_links) result->kept.push_back(LinkKey::of(l));
+  std::sort(result->kept.begin(), result->kept.end());
+  result->checked_links =
+      static_cast<size_t>(std::count_if(trusted.begin(), trusted.end(), [](double b) { return std::isnan(b); }));
+  result->poses = std::move(r.poses);
+  result->rejected = std::move(rejected);
+  result->newest = root;
+  result->runs = r.runs;
   return Status::Ok();
 }
 

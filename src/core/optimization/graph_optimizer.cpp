@@ -91,6 +91,20 @@ bool isCheckedLink(LinkType t) {
   return t == LinkType::kLoopClosure || t == LinkType::kVisualProximity || t == LinkType::kProximity;
 }
 
+// What the safety check weighs: without `trusted`, every link's chi2 (the loop links are the
+// candidates); with it, a trusted link (a finite baseline) is no candidate and weighs by how far
+// its chi2 rose above its baseline.
+struct CheckScope {
+  const Link* base = nullptr;                  // graph.links.data()
+  const std::vector<double>* trusted = nullptr;  // per graph.links index: NaN, or the baseline chi2
+  double baseline(const Link* l) const { return trusted ? (*trusted)[static_cast<size_t>(l - base)] : NAN; }
+  bool candidate(const Link* l) const { return isCheckedLink(l->type) && std::isnan(baseline(l)); }
+  double excess(const Link* l, double chi2) const {
+    const double b = baseline(l);
+    return std::isnan(b) ? chi2 : chi2 - b;
+  }
+};
+
 // The root's component over the active links (both ends with a pose).
 optimization::Problem buildProblem(const PoseGraph2D& g, NodeId root, const std::vector<const Link*>& links) {
   std::map<NodeId, std::vector<const Link*>> adj;
@@ -136,10 +150,10 @@ Status runBackend(const optimization::Problem& problem, const OptimizerConfig& c
 // poses whatever the back end (SGD steps scaled by tiny DCS weights, every loop link being far
 // off at the start, never recover under a 1/iteration learning rate: measured ringCity ATE 8-15x
 // the clean one with toro); loop links whose chi2 at its solution exceeds max_link_chi2 go.
-Status robustStage(const PoseGraph2D& graph, NodeId root, const OptimizerConfig& config,
+Status robustStage(const PoseGraph2D& graph, NodeId root, const OptimizerConfig& config, const CheckScope& scope,
                    std::vector<const Link*>* active, OptimizationResult* out) {
   optimization::Problem problem = buildProblem(graph, root, *active);
-  for (auto& e : problem.edges) e.robust = isCheckedLink(e.link->type);
+  for (auto& e : problem.edges) e.robust = scope.candidate(e.link);
   problem.robust_phi = config.robust_phi;
   OptimizerConfig robust = config;
   robust.backend = OptimizerBackend::kExact;
@@ -157,24 +171,30 @@ Status robustStage(const PoseGraph2D& graph, NodeId root, const OptimizerConfig&
   return Status::Ok();
 }
 
-double worstLinkChi2(const optimization::Problem& problem, const optimization::BackendResult& br) {
+// The largest chi2 (or, for a trusted link, rise above its baseline) at the solution; 0 when no
+// link of the problem is a candidate (nothing the check could reject).
+double worstLinkExcess(const optimization::Problem& problem, const optimization::BackendResult& br,
+                       const CheckScope& scope) {
   double worst = 0.0;
+  bool any_candidate = false;
   for (const auto& e : problem.edges) {
-    worst = std::max(worst, edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2));
+    any_candidate |= scope.candidate(e.link);
+    worst = std::max(worst, scope.excess(e.link, edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2)));
   }
-  return worst;
+  return any_candidate ? worst : 0.0;
 }
 
 // Per-link test of a solution: true when a link's chi2 exceeds max_link_chi2; then the loop links
 // whose chi2 is at least rejection_fraction times the worst of them are removed from `active`.
 bool rejectWorst(const optimization::Problem& problem, const optimization::BackendResult& br,
-                 const OptimizerConfig& config, std::vector<const Link*>* active, OptimizationResult* out) {
+                 const OptimizerConfig& config, const CheckScope& scope, std::vector<const Link*>* active,
+                 OptimizationResult* out) {
   double worst_any = 0.0, worst = 0.0;
   std::vector<std::pair<double, const Link*>> costs;
   for (const auto& e : problem.edges) {
     const double c = edgeCost(*e.link, br.poses[e.i], br.poses[e.j], Objective::kChi2);
-    worst_any = std::max(worst_any, c);
-    if (!isCheckedLink(e.link->type)) continue;
+    worst_any = std::max(worst_any, scope.excess(e.link, c));
+    if (!scope.candidate(e.link)) continue;
     costs.push_back({c, e.link});
     worst = std::max(worst, c);
   }
@@ -191,16 +211,16 @@ bool rejectWorst(const optimization::Problem& problem, const optimization::Backe
 // the kept links, then (exact back end, or no robust stage) rounds of rejectWorst until no link
 // exceeds the threshold. toro's SGD result is not converged enough for the per-link re-test
 // (ring: chi2 748 vs 11 at the optimum; true loops would go), so it runs once after the robust stage.
-Status safetyCheck(const PoseGraph2D& graph, NodeId root, const OptimizerConfig& config,
+Status safetyCheck(const PoseGraph2D& graph, NodeId root, const OptimizerConfig& config, const CheckScope& scope,
                    std::vector<const Link*>* active, optimization::Problem* problem,
                    optimization::BackendResult* br, OptimizationResult* out) {
   bool rerun = true;
   if (config.robust_phi > 0.0) {
-    const Status st = robustStage(graph, root, config, active, out);
+    const Status st = robustStage(graph, root, config, scope, active, out);
     if (!st.ok()) return st;
     if (config.backend == OptimizerBackend::kToro && out->rejected.empty()) return Status::Ok();
   } else {
-    rerun = rejectWorst(*problem, *br, config, active, out);
+    rerun = rejectWorst(*problem, *br, config, scope, active, out);
   }
   const bool retest = config.backend == OptimizerBackend::kExact || config.robust_phi <= 0.0;
   for (int round = 0; rerun && round < config.max_rejection_rounds; ++round) {
@@ -208,14 +228,15 @@ Status safetyCheck(const PoseGraph2D& graph, NodeId root, const OptimizerConfig&
     const Status st = runBackend(*problem, config, br);
     if (!st.ok()) return st;
     ++out->runs;
-    rerun = retest && rejectWorst(*problem, *br, config, active, out);
+    rerun = retest && rejectWorst(*problem, *br, config, scope, active, out);
   }
   return Status::Ok();
 }
 
 }  // namespace
 
-Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, OptimizationResult* result) const {
+Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, OptimizationResult* result,
+                                const std::vector<double>* trusted) const {
   const auto t0 = std::chrono::steady_clock::now();
   Status st = config_.validate();
   if (!st.ok()) return st;
@@ -224,6 +245,11 @@ Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, Optimizat
   }
   st = validateGraph(graph);
   if (!st.ok()) return st;
+  if (trusted && trusted->size() != graph.links.size()) {
+    return Status(StatusCode::kInvalidArgument, "trusted has " + std::to_string(trusted->size()) + " flags for " +
+                                                    std::to_string(graph.links.size()) + " links");
+  }
+  const CheckScope scope{graph.links.data(), trusted};
   OptimizationResult out;
   out.poses = graph.poses;
   std::vector<const Link*> active;
@@ -240,8 +266,8 @@ Status GraphOptimizer::optimize(const PoseGraph2D& graph, NodeId root, Optimizat
   if (!st.ok()) return st;
   out.runs = 1;
   if (config_.max_link_chi2 > 0.0 && config_.max_rejection_rounds > 0 &&
-      worstLinkChi2(problem, br) > config_.max_link_chi2) {
-    st = safetyCheck(graph, root, config_, &active, &problem, &br, &out);
+      worstLinkExcess(problem, br, scope) > config_.max_link_chi2) {
+    st = safetyCheck(graph, root, config_, scope, &active, &problem, &br, &out);
     if (!st.ok()) return st;
   }
   out.iterations = br.iterations;

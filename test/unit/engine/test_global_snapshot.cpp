@@ -123,8 +123,19 @@ TEST(EngineGlobalSnapshot, StoredGlobalResultBecomesTheLtmMapPosesInTodaysFrame)
     if (e.memory().inLtm(id)) wanted[id] = q;
   }
   size_t stored = 0;
-  ASSERT_TRUE(e.storeGlobalMapPoses(result, &stored).ok());
+  GlobalCheckRecord check, back;
+  check.checked_through = snap.graph.nodes.rbegin()->first;
+  check.rejected = {LinkKey{3, 1, LinkType::kProximity}};
+  bool found = true;
+  ASSERT_TRUE(e.storedGlobalCheck(&back, &found).ok());
+  EXPECT_FALSE(found);  // none before the first store
+  ASSERT_TRUE(e.storeGlobalMapPoses(result, &stored, &check).ok());
   EXPECT_EQ(stored, wanted.size());
+  ASSERT_TRUE(e.storedGlobalCheck(&back, &found).ok());
+  ASSERT_TRUE(found);
+  EXPECT_EQ(back.checked_through, check.checked_through);
+  ASSERT_EQ(back.rejected.size(), 1u);
+  EXPECT_TRUE(back.rejected[0] == check.rejected[0]);
   GraphSnapshot g;
   ASSERT_TRUE(store->loadGraph(&g).ok());
   for (const auto& kv : wanted) {

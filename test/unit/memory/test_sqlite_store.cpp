@@ -43,7 +43,7 @@ TEST(SqliteStore, RoundTripsNodesWithDataWordsAndLinks) {
   TempDb tmp("roundtrip");
   auto store = openOk(tmp.path());
   ASSERT_TRUE(store);
-  EXPECT_EQ(store->schemaVersion(), 4);
+  EXPECT_EQ(store->schemaVersion(), 5);
   Node a = makeNode(1.0, 2.0, 0.5, {3, 4, 5});
   a.id = 1;
   a.map_id = 1;
@@ -216,12 +216,12 @@ PRAGMA application_id = 1397771341;
 PRAGMA user_version = 1;
 )sql";
 
-TEST(SqliteStoreMigration, Version1To4KeepsTheGraphAndAddsLabelsStatisticsMapPosesAndTheirIndex) {
+TEST(SqliteStoreMigration, Version1To5KeepsTheGraphAndAddsLabelsStatisticsMapPosesTheirIndexAndTheGlobalCheck) {
   TempDb tmp("migrate");
   execSql(tmp.path(), kFrozenV1);
   auto store = openOk(tmp.path());
   ASSERT_TRUE(store);
-  EXPECT_EQ(store->schemaVersion(), 4);
+  EXPECT_EQ(store->schemaVersion(), 5);
   GraphSnapshot g;
   ASSERT_TRUE(store->loadGraph(&g).ok());
   ASSERT_EQ(g.nodes.size(), 2u);
@@ -258,6 +258,11 @@ TEST(SqliteStoreMigration, Version1To4KeepsTheGraphAndAddsLabelsStatisticsMapPos
   std::vector<NodeId> near;
   ASSERT_TRUE(store->loadNodesNear(1, 4.5, 5.0, 1.0, 10, &near).ok());
   EXPECT_EQ(near, std::vector<NodeId>{2});
+  // Version 5: no global check until one is stored.
+  GlobalCheckRecord record;
+  bool found = true;
+  ASSERT_TRUE(store->loadGlobalCheck(&record, &found).ok());
+  EXPECT_FALSE(found);
   EXPECT_TRUE(store->checkIntegrity().ok());
   store.reset();
   sqlite3* db = nullptr;
@@ -269,6 +274,43 @@ TEST(SqliteStoreMigration, Version1To4KeepsTheGraphAndAddsLabelsStatisticsMapPos
   EXPECT_EQ(sqlite3_column_int(q, 0), 1);
   sqlite3_finalize(q);
   sqlite3_close(db);
+}
+
+// The global check's record: stored with a batch, replaced whole by the next one, kept across a
+// reopen; a batch without it leaves it alone.
+TEST(SqliteStore, TheGlobalCheckRecordIsReplacedWholeAndSurvivesAReopen) {
+  TempDb tmp("global_check");
+  auto store = openOk(tmp.path());
+  ASSERT_TRUE(store);
+  WriteBatch first;
+  first.set_global_check = true;
+  first.global_check.checked_through = 120;
+  first.global_check.rejected = {LinkKey{120, 7, LinkType::kLoopClosure}, LinkKey{90, 12, LinkType::kProximity}};
+  ASSERT_FALSE(first.empty());
+  ASSERT_TRUE(store->commit(first).ok());
+  WriteBatch second;
+  second.set_global_check = true;
+  second.global_check.checked_through = 300;
+  second.global_check.rejected = {LinkKey{250, 40, LinkType::kVisualProximity}};
+  ASSERT_TRUE(store->commit(second).ok());
+  WriteBatch unrelated;
+  unrelated.wm_left = {5};
+  ASSERT_TRUE(store->commit(unrelated).ok());
+  store.reset();
+  store = openOk(tmp.path());
+  GlobalCheckRecord r;
+  bool found = false;
+  ASSERT_TRUE(store->loadGlobalCheck(&r, &found).ok());
+  ASSERT_TRUE(found);
+  EXPECT_EQ(r.checked_through, 300);
+  ASSERT_EQ(r.rejected.size(), 1u);
+  EXPECT_TRUE(r.rejected[0] == (LinkKey{250, 40, LinkType::kVisualProximity}));
+  // A stored type out of range is a clear error, not a cast.
+  store.reset();
+  execSql(tmp.path(), "INSERT INTO global_rejected_links VALUES (1, 2, 99);");
+  store = openOk(tmp.path());
+  const Status s = store->loadGlobalCheck(&r, &found);
+  EXPECT_EQ(s.code(), StatusCode::kCorrupt) << s.toString();
 }
 
 TEST(SqliteStore, NodesNearAPoseAreThoseOfTheMapWithinTheRadiusNearestFirst) {

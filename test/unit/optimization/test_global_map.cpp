@@ -347,6 +347,52 @@ TEST(GlobalMap, RejectedLinksAreLeftOutOfTheNextWarmStart) {
   EXPECT_LT(ate(left_out, later.truth), 0.1);
 }
 
+// A warm start's check weighs only the links the earlier result did not keep (warm.kept), or
+// whose ends are not both up to warm.checked_through (a result stored in the database): a false
+// closure among the kept links stays, a new one goes; the counts of checked links come from the
+// construction (the links of 640 laps' nodes that 600 laps' did not have).
+TEST(GlobalMap, AWarmCheckWeighsOnlyTheLinksTheEarlierResultDidNotKeep) {
+  const Eigen::Matrix3d info = Eigen::Vector3d(1e4, 1e4, 4e4).asDiagonal();
+  const OptimizerConfig cfg;
+  const Link old_wrong(590, 300, LinkType::kLoopClosure, Pose2D(0, 0, M_PI / 2), info);
+  const Link new_wrong(640, 329, LinkType::kLoopClosure, Pose2D(0, 0, M_PI / 2), info);
+  Laps older = laps(600, info);
+  GlobalMapResult first;
+  ASSERT_TRUE(optimizeGlobalMap(lapsSnapshot(older, Pose2D(0.2, 0.1, 0.02)), cfg, OptimizerBackend::kExact,
+                                GlobalWarmStart(), &first).ok());
+  EXPECT_EQ(first.checked_links, older.graph.links.size());  // cold: all of them
+  EXPECT_EQ(first.kept.size(), older.graph.links.size());    // clean: all kept
+  EXPECT_TRUE(std::is_sorted(first.kept.begin(), first.kept.end()));
+  EXPECT_EQ(first.newest, 600);
+  std::vector<LinkKey> kept = first.kept;  // as if the earlier check had kept the false closure
+  kept.insert(std::lower_bound(kept.begin(), kept.end(), LinkKey::of(old_wrong)), LinkKey::of(old_wrong));
+  Laps now = laps(640, info);
+  const size_t added = now.graph.links.size() - older.graph.links.size() + 1;  // + new_wrong
+  now.graph.links.push_back(old_wrong);
+  now.graph.links.push_back(new_wrong);
+  const GlobalMapSnapshot snap = lapsSnapshot(now, Pose2D(-0.3, 0.4, -0.05));
+  GlobalWarmStart warm;
+  warm.poses = &first.poses;
+  warm.kept = &kept;
+  GlobalMapResult second;
+  ASSERT_TRUE(optimizeGlobalMap(snap, cfg, OptimizerBackend::kExact, warm, &second).ok());
+  EXPECT_EQ(second.checked_links, added);
+  EXPECT_EQ(second.rejected.count(LinkKey::of(new_wrong)), 1u);
+  EXPECT_EQ(second.rejected.count(LinkKey::of(old_wrong)), 0u);
+  EXPECT_TRUE(std::binary_search(second.kept.begin(), second.kept.end(), LinkKey::of(old_wrong)));
+  // The stored form: every link between nodes up to 600 trusted, the same outcome.
+  GlobalWarmStart stored;
+  stored.poses = &first.poses;
+  stored.checked_through = 600;
+  GlobalMapResult third;
+  ASSERT_TRUE(optimizeGlobalMap(snap, cfg, OptimizerBackend::kExact, stored, &third).ok());
+  size_t beyond = 0;
+  for (const Link& l : snap.graph.links) beyond += l.from > 600 || l.to > 600 ? 1 : 0;
+  EXPECT_EQ(third.checked_links, beyond);
+  EXPECT_EQ(third.rejected.count(LinkKey::of(new_wrong)), 1u);
+  EXPECT_EQ(third.rejected.count(LinkKey::of(old_wrong)), 0u);
+}
+
 }  // namespace
 }  // namespace core
 }  // namespace splam_mm

@@ -176,6 +176,48 @@ TEST(GraphOptimizer, FalseLoopClosureIsRejectedAndReported) {
   }
 }
 
+// A trusted link (its chi2 at a reference solution given) is no candidate of the safety check and
+// weighs only by its rise above that baseline. Baselines here are at the true poses (the square's
+// links are exact there, the false closure 3 -> 9 is meters off). Every link trusted: no candidate,
+// no check (one solve, node 3 pulled off as with the check off). The false closure alone trusted:
+// not rejected. The square trusted and the false closure not (the warm global map's case: old links
+// trusted, a new one not): the square's links rise, the check runs and rejects it, and only it. A
+// list of the wrong length is an error.
+TEST(GraphOptimizer, TrustedLinksAreExemptFromTheSafetyCheck) {
+  PoseGraph2D g = squareLoop(0.0, 0.0, 4);
+  const PoseGraph2D clean = g;
+  g.links.emplace_back(3, 9, LinkType::kLoopClosure, Pose2D(0.5, 0, 0), Eigen::Vector3d(100, 100, 400).asDiagonal());
+  std::vector<double> at_truth;
+  for (const Link& l : g.links) at_truth.push_back(edgeCost(l, g.poses.at(l.from), g.poses.at(l.to), Objective::kChi2));
+  ASSERT_GT(at_truth.back(), 1000.0);
+  const OptimizerConfig c = configFor(OptimizerBackend::kExact);
+  auto falseRejected = [](const OptimizationResult& r) {
+    for (const auto& rej : r.rejected) {
+      if (rej.link.from == 3 && rej.link.to == 9) return true;
+    }
+    return false;
+  };
+  OptimizationResult r;
+  std::vector<double> trusted = at_truth;
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 16, &r, &trusted).ok());
+  EXPECT_TRUE(r.rejected.empty());
+  EXPECT_EQ(r.runs, 1);
+  EXPECT_EQ(r.kept_links.size(), g.links.size());
+  EXPECT_GT(translationDistance(r.poses.at(3), clean.poses.at(3)), 0.3);
+  trusted.assign(g.links.size(), NAN);
+  trusted.back() = at_truth.back();
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 16, &r, &trusted).ok());
+  EXPECT_FALSE(falseRejected(r));
+  trusted = at_truth;
+  trusted.back() = NAN;
+  ASSERT_TRUE(GraphOptimizer(c).optimize(g, 16, &r, &trusted).ok());
+  EXPECT_TRUE(falseRejected(r));
+  EXPECT_EQ(r.rejected.size(), 1u);  // the trusted true closure 16 -> 1 is no candidate
+  EXPECT_LT(translationDistance(r.poses.at(3), clean.poses.at(3)), 0.01);
+  trusted.pop_back();
+  EXPECT_EQ(GraphOptimizer(c).optimize(g, 16, &r, &trusted).code(), StatusCode::kInvalidArgument);
+}
+
 TEST(GraphOptimizer, BadInputIsAnErrorNotACorruptedGraph) {
   PoseGraph2D g = squareLoop(0.0, 0.1, 5);
   OptimizationResult r;

@@ -51,6 +51,17 @@ struct Link {
   bool isValid(std::string* why = nullptr) const;
 };
 
+/** A link's identity from one graph snapshot to the next: its ends and type. */
+struct LinkKey {
+  NodeId from = kNoNode, to = kNoNode;
+  LinkType type = LinkType::kNeighbor;
+  static LinkKey of(const Link& l) { return LinkKey{l.from, l.to, l.type}; }
+  bool operator<(const LinkKey& o) const {
+    return from != o.from ? from < o.from : to != o.to ? to < o.to : static_cast<int>(type) < static_cast<int>(o.type);
+  }
+  bool operator==(const LinkKey& o) const { return from == o.from && to == o.to && type == o.type; }
+};
+
 /** Chains a (x -> y) and b (y -> z) into a link x -> z of `type`; covariances add to first order:
  *  Sigma = Ad(b)^-1 Sigma_a Ad(b)^-T + Sigma_b. */
 Link composeLinks(const Link& a, const Link& b, LinkType type);

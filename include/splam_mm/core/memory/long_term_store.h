@@ -29,6 +29,14 @@ struct IterationStatistics {
 
 /** One commit: everything an iteration changed. Pointers refer to nodes owned by the caller and
  *  must stay valid during commit(). */
+/** The safety-check state of the global-map optimization last stored as map poses (schema 5):
+ *  the next session's first optimization trusts the links it checked and leaves out those it
+ *  rejected, instead of checking the whole graph again. */
+struct GlobalCheckRecord {
+  NodeId checked_through = kNoNode;  // the optimized snapshot's newest node: links between nodes up to it were checked
+  std::vector<LinkKey> rejected;     // links it left out
+};
+
 struct WriteBatch {
   std::vector<const Node*> new_nodes;  // inserted with sensor data, words and nothing else
   std::vector<const Node*> updated_nodes;  // weight and label rewritten
@@ -42,6 +50,9 @@ struct WriteBatch {
   std::vector<NodeId> wm_left;     // nodes transferred to LTM
   /** Last optimized map-frame poses of stored nodes (those leaving WM, or all of RAM at close). */
   std::vector<std::pair<NodeId, Pose2D>> map_poses;
+  /** Replaces the stored GlobalCheckRecord when set (written with the map poses it belongs to). */
+  bool set_global_check = false;
+  GlobalCheckRecord global_check;
   bool empty() const;
 };
 
@@ -79,6 +90,8 @@ class LongTermStore {
    *  (m) of (x, y), nearest first, at most `max_count` (RAM nodes are the caller's to skip). */
   virtual Status loadNodesNear(MapId map, double x, double y, double radius, size_t max_count,
                                std::vector<NodeId>* ids) = 0;
+  /** The stored GlobalCheckRecord; *found false when none was stored. */
+  virtual Status loadGlobalCheck(GlobalCheckRecord* record, bool* found) = 0;
 };
 
 }  // namespace core

@@ -109,7 +109,10 @@ class Memory {
   /** Stores `poses` (map frame) as the map poses of the LTM nodes among them, in one commit (RAM
    *  nodes keep theirs: setMapPoses, saveMapPoses): e.g. a global-map optimization's result, so
    *  that the global map's next guess (assembleGlobalPoses) starts from it. `stored`: how many. */
-  Status storeLtmMapPoses(const std::map<NodeId, Pose2D>& poses, size_t* stored = nullptr);
+  Status storeLtmMapPoses(const std::map<NodeId, Pose2D>& poses, size_t* stored = nullptr,
+                          const GlobalCheckRecord* check = nullptr);
+  /** The GlobalCheckRecord stored with the last global-map result (none without a store). */
+  Status loadGlobalCheck(GlobalCheckRecord* record, bool* found);
 
   /** New session: the STM nodes move to WM, the next node starts a new map with no link to the
    *  previous one. */

@@ -74,6 +74,7 @@ class SqliteStore : public LongTermStore {
   Status loadWorkingMemoryIds(std::vector<NodeId>* ids) override;
   Status loadNodesNear(MapId map, double x, double y, double radius, size_t max_count,
                        std::vector<NodeId>* ids) override;
+  Status loadGlobalCheck(GlobalCheckRecord* record, bool* found) override;
 
   const std::string& path() const { return path_; }
   /** True when opened read-only with SQLite's immutable=1 (see SqliteStoreOptions::read_only). */
@@ -91,6 +92,7 @@ class SqliteStore : public LongTermStore {
   /** The read-only open of SqliteStoreOptions::read_only (an sqlite3_open_v2 result code). */
   static int openReadOnly(const std::string& path, sqlite3** db, bool* immutable);
   Status insertNode(const Node& node);
+  Status writeGlobalCheck(const GlobalCheckRecord& record);
   Status loadNodeRow(NodeId id, bool with_data, Node* node, bool* found);
 
   sqlite3* db_ = nullptr;

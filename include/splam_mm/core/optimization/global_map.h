@@ -31,16 +31,6 @@ struct GlobalMapSnapshot {
  *  combineGlobalMap(*previous, snapshot): the assembled LTM poses are stored poses that need not
  *  agree with each other, and a robust stage started from them down-weights and then rejects true
  *  loop links. Pure: touches nothing but its output. An empty graph gives no poses. */
-/** A link's identity from one snapshot to the next: its ends and type. */
-struct LinkKey {
-  NodeId from = kNoNode, to = kNoNode;
-  LinkType type = LinkType::kNeighbor;
-  bool operator<(const LinkKey& o) const {
-    return from != o.from ? from < o.from : to != o.to ? to < o.to : static_cast<int>(type) < static_cast<int>(o.type);
-  }
-  bool operator==(const LinkKey& o) const { return from == o.from && to == o.to && type == o.type; }
-};
-
 /** With `previous`, the exact back end's LM starts from the warm guess itself (no chordal
  *  initialization). `leave_out` (optional): links an earlier result's safety check rejected
  *  (that result's `rejected`), left out of the graph, so that the check of a warm-started run
@@ -51,6 +41,38 @@ Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfi
                          OptimizerBackend backend, std::map<NodeId, Pose2D>* poses,
                          const std::map<NodeId, Pose2D>* previous = nullptr,
                          const std::set<LinkKey>* leave_out = nullptr, std::set<LinkKey>* rejected = nullptr);
+
+/** What a warm-started run takes from an earlier result (global_map/warm_start). */
+struct GlobalWarmStart {
+  /** The earlier result's poses, in its snapshot's map frame (null: a cold start). */
+  const std::map<NodeId, Pose2D>* poses = nullptr;
+  /** Links it left out (its `rejected`): left out again. */
+  const std::set<LinkKey>* leave_out = nullptr;
+  /** Links its safety check kept (its `kept`, sorted): trusted, exempt from this run's check. */
+  const std::vector<LinkKey>* kept = nullptr;
+  /** A result stored in the database (no kept list): every link whose two ends are both at most
+   *  this id is trusted too. kNoNode: none. */
+  NodeId checked_through = kNoNode;
+};
+
+/** One run's result: the next warm start's input. */
+struct GlobalMapResult {
+  std::map<NodeId, Pose2D> poses;  // the snapshot's map frame
+  std::set<LinkKey> rejected;      // left out: leave_out links still in the graph, and this check's
+  std::vector<LinkKey> kept;       // sorted: the optimized component's links that passed (or were trusted)
+  NodeId newest = kNoNode;         // the snapshot's newest node (the root)
+  size_t checked_links = 0;        // links the safety check weighed (not trusted)
+  int runs = 0;                    // solves: 1 + the check's re-solves
+};
+
+/** optimizeGlobalMap above, warm-started from `warm` (its fields optional): the safety check
+ *  weighs only the links the earlier result did not keep, the links added since. A patrol's
+ *  global graph fails an absolute chi2 test at its own optimum (lt16's final 28,193-node map:
+ *  4,730 of 173,088 links above optimizer/max_link_chi2 = 50, 803 of them odometry), so a check of
+ *  every link re-solves up to max_rejection_rounds times and drops true loops; the local maps
+ *  checked those links as they were made. */
+Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfig& optimizer,
+                         OptimizerBackend backend, const GlobalWarmStart& warm, GlobalMapResult* result);
 
 /** The rigid transform T minimizing, over the pairs (a_i, b_i),
  *    sum |R(T) a_i.xy + T.xy - b_i.xy|^2 + heading_weight * sum 2 (1 - cos(T.theta + a_i.theta - b_i.theta))

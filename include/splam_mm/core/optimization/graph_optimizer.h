@@ -8,7 +8,7 @@
 //    refinement passes of plain preconditioned SGD (toro_backend.cpp). By default from the exact
 //    back end's chordal initialization with refinement passes only (toro_init, toro_iterations 0);
 //    the engine's local map uses the warm start of warmStartToroConfig() instead.
-//  - exact: sparse Levenberg-Marquardt (Eigen SimplicialLDLT, fixed sparsity pattern), started
+//  - exact: sparse Levenberg-Marquardt (CHOLMOD supernodal, else Eigen SimplicialLDLT; fixed sparsity pattern), started
 //    from a global-quality initialization: chordal relaxation of the rotations, then linear
 //    least squares for the translations (input poses are not used by it).
 // The root (the newest node in the engine, so it is well defined across sessions and LTM
@@ -150,8 +150,15 @@ class GraphOptimizer {
   explicit GraphOptimizer(const Config& config = Config()) : config_(config) {}
 
   /** Errors: invalid config, root not in the graph, a non-finite pose, a link with a non-finite
-   *  transform or non-positive-definite information (nothing is optimized then). */
-  Status optimize(const PoseGraph2D& graph, NodeId root, OptimizationResult* result) const;
+   *  transform or non-positive-definite information, `trusted` not one value per link (nothing is
+   *  optimized then). `trusted` (optional, per graph.links index): NaN for a link checked as
+   *  above; for a trusted one (e.g. kept by an earlier check: a warm-started global map's old
+   *  links), its chi2 at a reference solution. A trusted link is never a candidate, and it
+   *  triggers the check only when its chi2 rises above that baseline by more than max_link_chi2
+   *  (the error a new false closure spreads along its cycle); with no candidate in the graph, no
+   *  check. */
+  Status optimize(const PoseGraph2D& graph, NodeId root, OptimizationResult* result,
+                  const std::vector<double>* trusted = nullptr) const;
 
   const Config& config() const { return config_; }
 
