@@ -6,6 +6,8 @@
 //          [--reject-chi2 X (loop-closure safety threshold, default 0 = off)]
 //          [--exact-from-given (exact: LM from the input poses, no chordal initialization, as the
 //          warm-started global map does)]
+//          [--trust-through ID (links between nodes up to ID are trusted by the safety check, their
+//          baseline chi2 at the input poses, as the warm-started global map trusts an earlier result)]
 // INPUT: g2o (VERTEX_SE2/EDGE_SE2), TORO (VERTEX2/EDGE2), iSAM text (EDGE2/ODOMETRY, square-root
 // information); without vertices the initial guess is the chained odometry. The root (fixed node)
 // defaults to the newest (largest) id, as in the SLAM engine. Prints iterations, time, final g2o
@@ -20,6 +22,7 @@
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "cli_usage.h"
 #include "splam_mm/core/optimization/graph_optimizer.h"
@@ -34,7 +37,7 @@ const char kUsage[] =
     "       [--output OUT.g2o] [--gt GROUND_TRUTH] [--json] [--format auto|g2o|toro|isam|poses]\n"
     "       [--iterations N] [--root ID] [--toro-init given|tree|chordal_rotations|chordal] [--toro-refine N]\n"
     "       [--toro-refine-rate C] [--toro-first-iteration N] [--toro-principal-clamp | --toro-axis-clamp]\n"
-    "       [--reject-chi2 X] [--exact-from-given]\n"
+    "       [--reject-chi2 X] [--exact-from-given] [--trust-through ID]\n"
     "  optimizes a 2D pose graph file (g2o, TORO, iSAM); exit status 0 done, 1 bad input, 2 bad usage\n";
 
 int usage(const char* msg) { return splam_mm::tools::usageError("splam_optimize", msg, kUsage); }
@@ -55,6 +58,7 @@ struct Args {
   GraphFormat format = GraphFormat::kAuto;
   OptimizerConfig config;
   long long root = -1;
+  long long trust_through = -1;
 };
 
 /** The --toro-* options into *config: 2 (usage printed) on a bad value, else 0; *handled false
@@ -136,6 +140,8 @@ int parseArgs(int argc, char** argv, Args* a) {
       a->root = std::atoll(v.c_str());
     } else if (s == "--exact-from-given") {
       a->config.exact_from_given = true;
+    } else if (s == "--trust-through") {
+      if (!value(&v) || (a->trust_through = std::atoll(v.c_str())) < 0) return usage("--trust-through needs an id >= 0");
     } else if (s == "--reject-chi2") {
       if (!value(&v)) return usage("--reject-chi2 needs a value");
       a->config.max_link_chi2 = std::atof(v.c_str());
@@ -199,6 +205,20 @@ void printJson(const Args& a, const PoseGraph2D& graph, const OptimizationResult
   std::printf("}\n");
 }
 
+/** --trust-through: per link NaN, or for one between nodes up to the id its chi2 at the input poses. */
+std::vector<double> trustedLinks(const PoseGraph2D& graph, long long through, size_t* count) {
+  std::vector<double> trusted(graph.links.size(), NAN);
+  *count = 0;
+  for (size_t i = 0; i < graph.links.size(); ++i) {
+    const Link& l = graph.links[i];
+    auto a = graph.poses.find(l.from), b = graph.poses.find(l.to);
+    if (l.from > through || l.to > through || a == graph.poses.end() || b == graph.poses.end()) continue;
+    trusted[i] = edgeCost(l, a->second, b->second, Objective::kChi2);
+    ++*count;
+  }
+  return trusted;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -209,7 +229,11 @@ int main(int argc, char** argv) {
   if (const int rc = readInput(a, &graph)) return rc;
   const NodeId root = a.root >= 0 ? static_cast<NodeId>(a.root) : graph.poses.rbegin()->first;
   OptimizationResult r;
-  Status st = GraphOptimizer(a.config).optimize(graph, root, &r);
+  size_t trusted_count = 0;
+  const std::vector<double> trusted =
+      a.trust_through >= 0 ? trustedLinks(graph, a.trust_through, &trusted_count) : std::vector<double>();
+  if (a.trust_through >= 0) std::printf("trusted %zu of %zu links (both ends <= %lld)\n", trusted_count, graph.links.size(), a.trust_through);
+  Status st = GraphOptimizer(a.config).optimize(graph, root, &r, a.trust_through >= 0 ? &trusted : nullptr);
   if (!st.ok()) return fail("", st);
   PoseGraph2D out{r.poses, graph.links};
   const Costs c{chi2(out), sesyncCost(out), chi2NodeFrame(out)};
@@ -218,9 +242,10 @@ int main(int argc, char** argv) {
                  c.chi2, c.sesync);
     return 1;
   }
-  std::printf("backend %s objective %s root %lld: %d iterations, %.1f ms, %zu of %zu poses optimized, %zu links rejected\n",
+  std::printf("backend %s objective %s root %lld: %d iterations, %.1f ms, %zu of %zu poses optimized, %zu links rejected"
+              " (%d solves)\n",
               backendName(a.config.backend), objectiveName(a.config.objective), static_cast<long long>(root),
-              r.iterations, r.time_ms, r.optimized.size(), graph.poses.size(), r.rejected.size());
+              r.iterations, r.time_ms, r.optimized.size(), graph.poses.size(), r.rejected.size(), r.runs);
   std::printf("final chi2 %.6f sesync_cost %.6f chi2_node_frame %.6f (all edges)\n", c.chi2, c.sesync, c.node_frame);
   double ate = NAN;
   if (const int rc = groundTruthError(a, r, &ate)) return rc;
