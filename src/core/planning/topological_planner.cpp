@@ -108,6 +108,30 @@ struct SearchResult {
   size_t expanded = 0;
 };
 
+// The states settled (expanded) at each node, a list through the edge states, for the dominance
+// test: a state (c, h) at node v is dominated by a settled (c', h') at v when c' + turn(h', h) <= c,
+// since by the triangle inequality of turn() every continuation costs at most as much from the
+// settled one. The U-turn rule keeps this exact: the dominated state's U-turn back along the
+// settled state's last edge is no cheaper than that state's predecessor going on directly
+// (turn(a, b) + turn(a + pi, b) = pi). Neither expanded nor queued, dominated states cost nothing.
+class SettledStates {
+ public:
+  SettledStates(size_t nodes, size_t edges) : first_(nodes, -1), next_(edges, -1) {}
+  void add(int32_t node, int32_t edge) {
+    next_[edge] = first_[node];
+    first_[node] = edge;
+  }
+  bool dominated(int32_t node, double cost, double heading, const std::vector<State>& st) const {
+    for (int32_t e = first_[node]; e >= 0; e = next_[e]) {
+      if (st[e].cost + turn(st[e].heading, heading) <= cost) return true;
+    }
+    return false;
+  }
+
+ private:
+  std::vector<int32_t> first_, next_;
+};
+
 // A* over edge states (a state = the edge just traversed). A short segment inherits the heading of
 // the state it was reached from. Queue keys are floats (8-byte entries); the exact costs stay in
 // `states`, and a state's first pop reads them.
@@ -116,6 +140,7 @@ SearchResult search(const SearchGraph& g, int32_t start, int32_t goal, double st
   r.states.resize(g.edges.size());
   std::vector<uint8_t> done(g.edges.size(), 0);
   std::vector<State>& st = r.states;
+  SettledStates settled(g.ids.size(), g.edges.size());
   // Heuristic: the distance term's lower bound (distance_weight * straight line to the goal), which
   // is consistent since every edge costs at least distance_weight * its length.
   std::vector<double> to_goal(g.ids.size());
@@ -135,7 +160,7 @@ SearchResult search(const SearchGraph& g, int32_t start, int32_t goal, double st
       const double h = std::isnan(edge.heading) ? heading : edge.heading;
       const double c = cost + edge.base_cost + turn(h, heading);
       const double f = c + to_goal[edge.head];
-      if (c < s.cost && f <= best_goal) {
+      if (c < s.cost && f <= best_goal && !settled.dominated(edge.head, c, h, st)) {
         s.cost = c;
         s.pred = pred;
         s.heading = static_cast<float>(h);
@@ -150,12 +175,16 @@ SearchResult search(const SearchGraph& g, int32_t start, int32_t goal, double st
     open.pop();
     if (done[e]) continue;
     done[e] = 1;
-    ++r.expanded;
-    if (g.edges[e].head == goal) {
+    const int32_t node = g.edges[e].head;
+    if (node == goal) {
       r.goal_edge = e;
+      ++r.expanded;
       break;
     }
-    relax(g.edges[e].head, st[e].cost, st[e].heading, e);
+    if (settled.dominated(node, st[e].cost, st[e].heading, st)) continue;
+    settled.add(node, e);
+    ++r.expanded;
+    relax(node, st[e].cost, st[e].heading, e);
   }
   return r;
 }
