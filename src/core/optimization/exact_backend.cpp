@@ -65,12 +65,38 @@ std::vector<int> variables(const Problem& p) {
 // reducing order (dense BLAS kernels on the supernodes; on lt16's final 28,193-node, 173,088-link
 // graph, a 6-iteration LM solve 23 s with OpenBLAS against 317 s with Eigen); else Eigen's simplicial
 // LDL^T, in the order of variables() without a permutation of its own.
-#if SPLAM_HAVE_CHOLMOD
 template <int UpLo>
-using Factorization = Eigen::CholmodSupernodalLLT<SpMat, UpLo>;
+using SimplicialFactorization = Eigen::SimplicialLDLT<SpMat, UpLo, Eigen::NaturalOrdering<int>>;
+#if SPLAM_HAVE_CHOLMOD
+// CHOLMOD's LL^T needs a numerically positive definite matrix; when it fails (a chordal system near
+// singular: seen once in the long-term run lt17, at 2,000 nodes), the simplicial LDL^T takes over
+// for that factorization, as before CHOLMOD.
+template <int UpLo>
+class Factorization {
+ public:
+  Factorization() { cholmod_.cholmod().print = 0; }  // failures are handled here, not printed
+  void analyzePattern(const SpMat& m) { cholmod_.analyzePattern(m); }
+  void factorize(const SpMat& m) {
+    cholmod_.factorize(m);
+    fallback_ = cholmod_.info() != Eigen::Success;
+    if (!fallback_) return;
+    if (!simplicial_analyzed_) simplicial_.analyzePattern(m);
+    simplicial_analyzed_ = true;
+    simplicial_.factorize(m);
+  }
+  Eigen::ComputationInfo info() const { return fallback_ ? simplicial_.info() : cholmod_.info(); }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const {
+    return fallback_ ? Eigen::VectorXd(simplicial_.solve(b)) : Eigen::VectorXd(cholmod_.solve(b));
+  }
+
+ private:
+  Eigen::CholmodSupernodalLLT<SpMat, UpLo> cholmod_;
+  SimplicialFactorization<UpLo> simplicial_;
+  bool fallback_ = false, simplicial_analyzed_ = false;
+};
 #else
 template <int UpLo>
-using Factorization = Eigen::SimplicialLDLT<SpMat, UpLo, Eigen::NaturalOrdering<int>>;
+using Factorization = SimplicialFactorization<UpLo>;
 #endif
 
 std::vector<std::pair<int, int>> variablePairs(const Problem& p, const std::vector<int>& var) {

@@ -54,6 +54,8 @@ struct AStarResult {
   std::vector<double> cost;
   std::vector<int32_t> parent;
   bool reached = false;
+  size_t closed = 0;          // cells expanded
+  bool left_start = false;    // a traversable cell was reached (the escape, if any, got out)
 };
 
 // Escape from a blocked start: a robot grazing an obstacle (its cell kInscribed) may cross the
@@ -103,8 +105,10 @@ AStarResult runAStar(const Costmap& m, GridCell s, GridCell g, const GridPlanner
     open.pop();
     if (closed[cur]) continue;
     closed[cur] = 1;
+    ++a.closed;
     if (cur == gi) break;
     const int c = static_cast<int>(cur % m.width), r = static_cast<int>(cur / m.width);
+    a.left_start |= isTraversable(m.cost[cur], config.costmap);
     for (int k = 0; k < 8; ++k) {
       const int nc = c + kDc[k], nr = r + kDr[k];
       if (!m.inside(nc, nr) || closed[idx(nc, nr)]) continue;
@@ -144,7 +148,15 @@ Status planGridPath(const Costmap& m, const Pose2D& start, const Pose2D& goal, c
   }
   const AStarResult a = runAStar(m, s, g, config);
   const size_t gi = static_cast<size_t>(g.row) * m.width + g.col;
-  if (!a.reached) return Status(StatusCode::kNotFound, "no path to the goal in the costmap");
+  if (!a.reached && !a.left_start) {  // the search never got out of the start's obstacle or inflation
+    return Status(StatusCode::kNotFound, "no path to the goal in the costmap: the start is enclosed (start cell cost " +
+                                             std::to_string(m.at(s.col, s.row)) + ", " + std::to_string(a.closed) +
+                                             " cells reachable)");
+  }
+  if (!a.reached) {
+    return Status(StatusCode::kNotFound, "no path to the goal in the costmap (" + std::to_string(a.closed) +
+                                             " cells reachable from the start)");
+  }
   for (int64_t i = static_cast<int64_t>(gi); i >= 0; i = a.parent[i]) {
     path->cells.push_back({static_cast<int>(i % m.width), static_cast<int>(i / m.width)});
   }

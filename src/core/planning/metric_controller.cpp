@@ -181,7 +181,12 @@ MetricCommand MetricController::step(const Costmap& local, const Pose2D& robot, 
   }
   if (need_plan_ || global_changed_ || now - last_plan_ >= config_.replan_period) {
     std::string why;
-    if (!replan(local, robot, now, &why)) return fail(why);
+    if (!replan(local, robot, now, &why)) {
+      // As move_base: the recoveries first (a turn shows the sensors the robot's surroundings, a
+      // step back leaves an obstacle grazed), then the failure. A robot whose start cell a person
+      // had blocked stayed in place for 22 simulated minutes, every goal failing at once (lt17).
+      return startRecovery(robot, now, why);  // fails once max_recoveries are used
+    }
     c.replanned = true;
   }
   Costmap window = local.width > 0 ? local : global_;

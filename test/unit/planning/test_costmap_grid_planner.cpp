@@ -361,3 +361,40 @@ TEST(GridPlanner, EscapesFromABlockedStartThroughInscribedCellsOnly) {
   ASSERT_TRUE(buildCostmap(narrow, cc, &m).ok());
   EXPECT_EQ(planGridPath(m, Pose2D(0.3, 0.5, 0), Pose2D(1.8, 0.5, 0), config, &path).code(), StatusCode::kNotFound);
 }
+
+// A start walled in (a closed ring of obstacle cells 0.5 m around it) and a goal outside: the
+// failure says the start is enclosed; a goal cut off by a wall across the corridor says how far
+// the search got instead.
+TEST(GridPlanner, NoPathSaysWhetherTheStartIsEnclosed) {
+  OccupancyGrid g = freeGrid(60, 60, 0.05);
+  for (int c = 10; c <= 30; ++c) {
+    setCell(&g, c, 10, OccupancyGrid::kOccupied);
+    setCell(&g, c, 30, OccupancyGrid::kOccupied);
+    setCell(&g, 10, c, OccupancyGrid::kOccupied);
+    setCell(&g, 30, c, OccupancyGrid::kOccupied);
+  }
+  CostmapConfig cc;
+  cc.robot_radius = 0.3;
+  cc.footprint_padding = 0.0;
+  cc.inflation_radius = 0.4;
+  Costmap m;
+  ASSERT_TRUE(buildCostmap(g, cc, &m).ok());
+  GridPlannerConfig config;
+  config.costmap = cc;
+  GridPath path;
+  Status st = planGridPath(m, Pose2D(1.0, 1.0, 0), Pose2D(2.6, 2.6, 0), config, &path);
+  EXPECT_EQ(st.code(), StatusCode::kNotFound);
+  EXPECT_EQ(st.message().find("enclosed"), std::string::npos) << st.message();  // inside the ring: free, just cut off
+  // The ring shrunk to the robot's own inflation: no traversable cell around the start.
+  OccupancyGrid tight = freeGrid(60, 60, 0.05);
+  for (int c = 17; c <= 23; ++c) {
+    setCell(&tight, c, 17, OccupancyGrid::kOccupied);
+    setCell(&tight, c, 23, OccupancyGrid::kOccupied);
+    setCell(&tight, 17, c, OccupancyGrid::kOccupied);
+    setCell(&tight, 23, c, OccupancyGrid::kOccupied);
+  }
+  ASSERT_TRUE(buildCostmap(tight, cc, &m).ok());
+  st = planGridPath(m, Pose2D(1.02, 1.02, 0), Pose2D(2.6, 2.6, 0), config, &path);
+  EXPECT_EQ(st.code(), StatusCode::kNotFound);
+  EXPECT_NE(st.message().find("the start is enclosed"), std::string::npos) << st.message();
+}

@@ -70,16 +70,33 @@ TEST(MetricController, ReachesAGoalThroughAGapWithoutTouchingWalls) {
   EXPECT_LT(y_at_x5, 4.0 - 0.3);
 }
 
-TEST(MetricController, ClosedCorridorFailsWithZeroCommand) {
+// No path: the recoveries first (as move_base: a turn, a step back), each followed by a new plan,
+// then the failure with a zero command; max_recoveries 0 fails at once.
+TEST(MetricController, ClosedCorridorRecoversThenFailsWithZeroCommand) {
   const Costmap map = corridor(0.0);
-  MetricController mc;
+  MetricControllerConfig cfg;
+  cfg.max_recoveries = 2;
+  MetricController mc(cfg);
   mc.setGlobalCostmap(map);
   ASSERT_TRUE(mc.setGoal(Pose2D(8.5, 1.0, 0)).ok());
-  const MetricCommand c = mc.step(Costmap(), Pose2D(1, 1, 0), 0, 0, 0.0);
+  MetricCommand c = mc.step(Costmap(), Pose2D(1, 1, 0), 0, 0, 0.0);
+  EXPECT_EQ(c.state, MetricState::kRotating);
+  EXPECT_NE(c.reason.find("global planner"), std::string::npos) << c.reason;
+  for (double t = 0.1; t < 60.0 && c.state != MetricState::kFailed; t += 0.1) {
+    c = mc.step(Costmap(), Pose2D(1, 1, 0), 0, 0, t);
+  }
   EXPECT_EQ(c.state, MetricState::kFailed);
+  EXPECT_EQ(mc.recoveries(), 2);
   EXPECT_EQ(c.v, 0.0);
   EXPECT_EQ(c.w, 0.0);
   EXPECT_NE(c.reason.find("global planner"), std::string::npos) << c.reason;
+  cfg.max_recoveries = 0;
+  MetricController at_once(cfg);
+  at_once.setGlobalCostmap(map);
+  ASSERT_TRUE(at_once.setGoal(Pose2D(8.5, 1.0, 0)).ok());
+  c = at_once.step(Costmap(), Pose2D(1, 1, 0), 0, 0, 0.0);
+  EXPECT_EQ(c.state, MetricState::kFailed);
+  EXPECT_EQ(c.w, 0.0);
 }
 
 TEST(MetricController, AllOccupiedCostmapFails) {
@@ -88,10 +105,14 @@ TEST(MetricController, AllOccupiedCostmapFails) {
   MetricController mc;
   mc.setGlobalCostmap(map);
   ASSERT_TRUE(mc.setGoal(Pose2D(8.5, 1.0, 0)).ok());
-  const MetricCommand c = mc.step(Costmap(), Pose2D(1, 1, 0), 0, 0, 0.0);
+  MetricCommand c = mc.step(Costmap(), Pose2D(1, 1, 0), 0, 0, 0.0);
+  for (double t = 0.1; t < 120.0 && c.state != MetricState::kFailed; t += 0.1) {
+    c = mc.step(Costmap(), Pose2D(1, 1, 0), 0, 0, t);
+  }
   EXPECT_EQ(c.state, MetricState::kFailed);
   EXPECT_EQ(c.v, 0.0);
   EXPECT_EQ(c.w, 0.0);
+  EXPECT_NE(c.reason.find("the goal is in an obstacle"), std::string::npos) << c.reason;
 }
 
 TEST(MetricController, NonFiniteInputsGiveZeroAndNoCrash) {
