@@ -134,8 +134,8 @@ optimizer:
 # along a tree grown from the local map; then re-optimized in the call if not larger than optimize_max_nodes.
 global_map:
   optimize_max_nodes: 2000       # 0: never in the call; larger maps: the background optimization below, or as
-                                 # assembled (24,002 nodes: 10 ms CPU to assemble vs 9 s for an exact
-                                 # optimization, splam_bench_planning)
+                                 # assembled (24,002 nodes: 21 ms CPU to assemble vs 2.1 s for an exact
+                                 # optimization with CHOLMOD, splam_bench_planning)
   backend: exact                 # toro | exact, for that re-optimization
   # Above optimize_max_nodes, a thread of the Slam nodelet optimizes a snapshot of the global map
   # outside the engine lock; get_map serves that result, re-anchored on the current local map, with
@@ -143,9 +143,10 @@ global_map:
   background_new_nodes: 100      # re-optimize once the map has this many new nodes (0: not on growth)
   background_period: 60.0        # s (wall clock): or this long after the last one (0: not on time); both checked
                                  # at the end of an iteration. 24,002 nodes: snapshot 61-124 ms under the lock,
-                                 # exact optimization 10 s CPU outside it (splam_bench_planning --background)
+                                 # exact optimization ~2 s CPU outside it (splam_bench_planning --background)
   warm_start: true               # each one after the first starts from the previous result, not the stored poses
-                                 # (LM from it, no chordal start; links it rejected stay out)
+                                 # (LM from it, no chordal start; links it rejected stay out, links it kept are
+                                 # trusted by the check); a session's first from the result stored at the last end
 grid:
   resolution: 0.05               # m per cell
 # 3D outputs, built lazily on their own thread only while cloud_map / octomap_occupied have a
