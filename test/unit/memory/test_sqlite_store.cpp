@@ -313,6 +313,22 @@ TEST(SqliteStore, TheGlobalCheckRecordIsReplacedWholeAndSurvivesAReopen) {
   EXPECT_EQ(s.code(), StatusCode::kCorrupt) << s.toString();
 }
 
+// A version-4 file opened read-only (never migrated) has no global check: none, not an error.
+TEST(SqliteStore, AReadOnlyVersion4FileHasNoGlobalCheck) {
+  TempDb tmp("global_check_v4");
+  { ASSERT_TRUE(openOk(tmp.path())); }
+  execSql(tmp.path(), "DROP TABLE global_check; DROP TABLE global_rejected_links; PRAGMA user_version = 4;");
+  SqliteStoreOptions ro;
+  ro.read_only = true;
+  auto store = openOk(tmp.path(), ro);
+  ASSERT_TRUE(store);
+  EXPECT_EQ(store->schemaVersion(), 4);
+  GlobalCheckRecord r;
+  bool found = true;
+  EXPECT_TRUE(store->loadGlobalCheck(&r, &found).ok());
+  EXPECT_FALSE(found);
+}
+
 TEST(SqliteStore, NodesNearAPoseAreThoseOfTheMapWithinTheRadiusNearestFirst) {
   // Map 1: node 1 at (0, 0), 2 at (1, 0), 3 at (3, 0), 4 at (0, 2.5), 6 with no map pose at (0.1, 0)
   // odometry; map 2: node 5 at (0.5, 0). From (0.2, 0): 1 at 0.2 m, 2 at 0.8, 4 at sqrt(0.04 + 6.25)
