@@ -128,10 +128,15 @@ MetricCommand MetricController::recover(const Costmap& local, const Pose2D& robo
     }
   }
   if (state_ == MetricState::kBackingUp) {
+    // The cells behind, in the local costmap merged with the global one, must be known and free:
+    // the laser's blind sector and the camera leave the local map unknown behind the robot, and
+    // backing into unknown space hit walls the SLAM map had (lt18, session 2).
     const Pose2D behind = integrateUnicycle(robot, -config_.backup_speed, 0.0, 1.0);
     const double backed = translationDistance(robot, recovery_pose_);
-    const bool free = isTraversable(local.width > 0 ? local.costAt(behind.x, behind.y) : global_.costAt(behind.x, behind.y),
-                                    config_.global_planner.costmap);
+    Costmap window = local.width > 0 ? local : global_;
+    if (local.width > 0) mergeCostmap(global_, &window);
+    const uint8_t cost = window.costAt(behind.x, behind.y);
+    const bool free = cost != Costmap::kUnknownCost && isTraversable(cost, config_.global_planner.costmap);
     const double max_time = 3.0 * config_.backup_distance / config_.backup_speed;
     if (free && backed < config_.backup_distance && now - recovery_start_ < max_time) {
       c.v = -config_.backup_speed;

@@ -308,7 +308,7 @@ TEST(GlobalMap, WarmStartFromThePreviousResultKeepsTheTrueLoops) {
 TEST(GlobalMap, RejectedLinksAreLeftOutOfTheNextWarmStart) {
   const Eigen::Matrix3d info = Eigen::Vector3d(1e4, 1e4, 4e4).asDiagonal();
   const Link wrong(640, 329, LinkType::kLoopClosure, Pose2D(0, 0, M_PI / 2), info);  // 4.5 m off
-  const LinkKey wrong_key{640, 329, LinkType::kLoopClosure};
+  const LinkKey wrong_key = LinkKey::of(wrong);
   const OptimizerConfig cfg;
   std::map<NodeId, Pose2D> first;
   ASSERT_TRUE(optimizeGlobalMap(lapsSnapshot(laps(600, info), Pose2D(0.2, 0.1, 0.02)), cfg, OptimizerBackend::kExact,
@@ -328,7 +328,7 @@ TEST(GlobalMap, RejectedLinksAreLeftOutOfTheNextWarmStart) {
   for (const LinkKey& k : rejected) {
     auto& links = without_wrong.graph.links;
     links.erase(std::remove_if(links.begin(), links.end(), [&](const Link& l) {
-                  return l.from == k.from && l.to == k.to && l.type == k.type;
+                  return LinkKey::of(l) == k;
                 }), links.end());
   }
   ASSERT_EQ(without_wrong.graph.links.size() + rejected.size(), with_wrong.graph.links.size());
@@ -380,6 +380,16 @@ TEST(GlobalMap, AWarmCheckWeighsOnlyTheLinksTheEarlierResultDidNotKeep) {
   EXPECT_EQ(second.rejected.count(LinkKey::of(new_wrong)), 1u);
   EXPECT_EQ(second.rejected.count(LinkKey::of(old_wrong)), 0u);
   EXPECT_TRUE(std::binary_search(second.kept.begin(), second.kept.end(), LinkKey::of(old_wrong)));
+  // The old links expressed from their other end (as a link back from LTM can be): the same.
+  GlobalMapSnapshot flipped = snap;
+  for (Link& l : flipped.graph.links) {
+    if (l.from <= 600 && l.to <= 600) l = l.inverse();
+  }
+  GlobalMapResult again;
+  ASSERT_TRUE(optimizeGlobalMap(flipped, cfg, OptimizerBackend::kExact, warm, &again).ok());
+  EXPECT_EQ(again.checked_links, added);
+  EXPECT_EQ(again.rejected.count(LinkKey::of(new_wrong)), 1u);
+  EXPECT_EQ(again.rejected.count(LinkKey::of(old_wrong)), 0u);
   // The stored form: every link between nodes up to 600 trusted, the same outcome.
   GlobalWarmStart stored;
   stored.poses = &first.poses;

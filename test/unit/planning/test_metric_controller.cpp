@@ -202,3 +202,33 @@ TEST(PatrolSequencer, CyclesCountsAndRestarts) {
   EXPECT_EQ(p.counters().successes, 1);
   EXPECT_EQ(p.currentIndex(), -1);
 }
+
+// The step back of a recovery needs the cells behind known and free in the local costmap merged
+// with the global one: with a local map unknown behind the robot (the laser's blind sector), a
+// wall the global map has stops it; free space the global map has lets it back up.
+TEST(MetricController, BackingUpNeedsKnownFreeCellsBehind) {
+  const Costmap global = corridor(-1.0);
+  Costmap unknown_local = global;
+  std::fill(unknown_local.cost.begin(), unknown_local.cost.end(), Costmap::kUnknownCost);
+  auto backsUp = [&](const Pose2D& robot) {
+    MetricControllerConfig cfg;
+    cfg.max_recoveries = 1;
+    cfg.stuck_time = 1.0;
+    cfg.rotate_time = 0.5;
+    MetricController mc(cfg);
+    mc.setGlobalCostmap(global);
+    EXPECT_TRUE(mc.setGoal(Pose2D(8, 2, 0)).ok());
+    for (double t = 0; t < 10.0; t += 0.1) {
+      const MetricCommand c = mc.step(unknown_local, robot, 0, 0, t);  // wheels blocked: stuck
+      if (c.state == MetricState::kBackingUp && c.v < 0.0) return true;
+      if (c.state == MetricState::kFailed) break;
+    }
+    return false;
+  };
+  const double behind_x = 0.05 + 0.5 * CostmapConfig().inscribedRadius();  // within the end wall's inscribed band
+  int c = 0, r = 0;
+  ASSERT_TRUE(global.cellOf(behind_x, 2.0, &c, &r));
+  ASSERT_FALSE(isTraversable(global.at(c, r), CostmapConfig()));
+  EXPECT_FALSE(backsUp(Pose2D(behind_x + 0.15, 2.0, 0.0)));  // 1 s of backing up (0.15 m) ends there
+  EXPECT_TRUE(backsUp(Pose2D(4.0, 2.0, 0.0)));               // free behind
+}

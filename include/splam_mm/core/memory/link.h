@@ -51,11 +51,15 @@ struct Link {
   bool isValid(std::string* why = nullptr) const;
 };
 
-/** A link's identity from one graph snapshot to the next: its ends and type. */
+/** A link's identity from one graph snapshot to the next: its ends, the smaller id first (a link
+ *  can come back from LTM expressed from its other end: lt18 found the warm check's trusted and
+ *  left-out sets missing such links), and its type. */
 struct LinkKey {
-  NodeId from = kNoNode, to = kNoNode;
+  NodeId from = kNoNode, to = kNoNode;  // from <= to when made by of()
   LinkType type = LinkType::kNeighbor;
-  static LinkKey of(const Link& l) { return LinkKey{l.from, l.to, l.type}; }
+  static LinkKey of(const Link& l) {
+    return l.from <= l.to ? LinkKey{l.from, l.to, l.type} : LinkKey{l.to, l.from, l.type};
+  }
   bool operator<(const LinkKey& o) const {
     return from != o.from ? from < o.from : to != o.to ? to < o.to : static_cast<int>(type) < static_cast<int>(o.type);
   }
