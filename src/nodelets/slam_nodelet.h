@@ -123,6 +123,7 @@ class SlamNodelet : public nodelet::Nodelet {
     core::NodeId newest = core::kNoNode;         // its snapshot's newest node
     core::NodeId checked_through = core::kNoNode;  // carried from the database's GlobalCheckRecord
     size_t nodes = 0, checked_links = 0;
+    bool whole_graph = false;                    // its optimization covered every node (a warm guess for LM)
     int runs = 0;
     std::chrono::steady_clock::time_point done;
     double snapshot_ms = 0.0, optimize_s = 0.0;  // wall: under the engine lock, then outside it

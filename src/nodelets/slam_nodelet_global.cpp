@@ -147,6 +147,7 @@ void SlamNodelet::runGlobalOptimization() {
                                       : (usesStoredCheck() ? stored_check_.checked_through : core::kNoNode);
     cache->checked_links = result.checked_links;
     cache->runs = result.runs;
+    cache->whole_graph = result.whole_graph;
   }
   if (global_interrupt_) return;
   if (!s.ok()) {
@@ -187,6 +188,7 @@ core::GlobalWarmStart SlamNodelet::warmStart(const core::GlobalMapSnapshot& snap
     warm.leave_out = &previous->rejected;
     warm.kept = &previous->kept;
     warm.checked_through = previous->checked_through;
+    warm.poses_are_optimum = previous->whole_graph;
   } else if (usesStoredCheck()) {
     stored_rejected_.clear();
     stored_rejected_.insert(stored_check_.rejected.begin(), stored_check_.rejected.end());

@@ -49,12 +49,14 @@ class SimEvalGlobalOptimizer {
       warm.poses = cache_.get();
       warm.leave_out = &rejected_;
       warm.kept = &kept_;
+      warm.poses_are_optimum = whole_graph_;
     }
     if (engine_->globalMapSnapshot(&snap).ok() &&
         core::optimizeGlobalMap(snap, cfg.optimizer, cfg.global_map.backend, warm, &result).ok()) {
       cache_ = std::make_shared<const std::map<core::NodeId, core::Pose2D>>(std::move(result.poses));
       rejected_ = std::move(result.rejected);
       kept_ = std::move(result.kept);
+      whole_graph_ = result.whole_graph;
     }
   }
   void loop() {
@@ -75,6 +77,7 @@ class SimEvalGlobalOptimizer {
   std::shared_ptr<const std::map<core::NodeId, core::Pose2D>> cache_;
   std::set<core::LinkKey> rejected_;  // by the cache's safety check (optimizeGlobalMap's leave_out)
   std::vector<core::LinkKey> kept_;   // the cache's kept links: trusted by the next run
+  bool whole_graph_ = false;          // the cache optimized every node: LM may start from it
   std::thread thread_;
 };
 

@@ -41,6 +41,7 @@ Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfi
   GlobalWarmStart warm;
   warm.poses = previous;
   warm.leave_out = leave_out;
+  warm.poses_are_optimum = previous != nullptr;  // the caller's earlier result
   GlobalMapResult r;
   poses->clear();
   if (rejected) rejected->clear();
@@ -95,7 +96,7 @@ Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfi
   OptimizerConfig cfg = optimizer;
   cfg.backend = backend;
   cfg.toro_init = TreeInitialization::kGiven;  // the assembled or warm guess
-  cfg.exact_from_given = combined.from_cache > 0;  // a guess from an earlier optimum (else as cold)
+  cfg.exact_from_given = warm.poses_are_optimum && combined.from_cache > 0;  // an earlier optimum (else chordal)
   // The local map applied the safety check to the links of its cycles, but a proximity link to a
   // node back from LTM (proximity/retrieve_from_ltm) closes its cycle through LTM: only the global
   // map sees it, so the check (optimizer/max_link_chi2) applies here too, to the untrusted links.
@@ -112,6 +113,7 @@ Status optimizeGlobalMap(const GlobalMapSnapshot& snapshot, const OptimizerConfi
   result->poses = std::move(r.poses);
   result->rejected = std::move(rejected);
   result->newest = root;
+  result->whole_graph = r.optimized.size() == snapshot.graph.nodes.size();
   result->runs = r.runs;
   return Status::Ok();
 }

@@ -403,6 +403,21 @@ TEST(GlobalMap, AWarmCheckWeighsOnlyTheLinksTheEarlierResultDidNotKeep) {
   EXPECT_EQ(third.rejected.count(LinkKey::of(old_wrong)), 0u);
 }
 
+// A warm guess not marked as an optimum (a session's first run from stored poses, a result from
+// before the sessions joined) does not steer LM: the chordal start, the cold result exactly.
+TEST(GlobalMap, AGuessThatIsNoOptimumGetsTheChordalStart) {
+  const Laps m = laps(600);
+  const GlobalMapSnapshot snap = lapsSnapshot(m, Pose2D(0.2, 0.1, 0.02));
+  const OptimizerConfig cfg;
+  GlobalMapResult cold, warmed;
+  ASSERT_TRUE(optimizeGlobalMap(snap, cfg, OptimizerBackend::kExact, GlobalWarmStart(), &cold).ok());
+  EXPECT_TRUE(cold.whole_graph);
+  GlobalWarmStart warm;
+  warm.poses = &snap.assembled;  // the stored, drifting poses
+  ASSERT_TRUE(optimizeGlobalMap(snap, cfg, OptimizerBackend::kExact, warm, &warmed).ok());
+  for (const auto& kv : cold.poses) expectPose(warmed.poses.at(kv.first), kv.second, 1e-9, "as cold");
+}
+
 }  // namespace
 }  // namespace core
 }  // namespace splam_mm

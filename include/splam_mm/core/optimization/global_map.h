@@ -53,6 +53,12 @@ struct GlobalWarmStart {
   /** A result stored in the database (no kept list): every link whose two ends are both at most
    *  this id is trusted too. kNoNode: none. */
   NodeId checked_through = kNoNode;
+  /** LM starts from `poses` themselves (no chordal initialization) only when they are an optimum of
+   *  the whole graph: an earlier result whose optimized component was all of its snapshot. Else
+   *  (a session's first run from the stored poses, a result from before the sessions joined) the
+   *  chordal start: LM from stored or partly assembled poses ended in a local minimum, the served
+   *  map 0.83 m off after lt18's session 2. */
+  bool poses_are_optimum = false;
 };
 
 /** One run's result: the next warm start's input. */
@@ -61,6 +67,7 @@ struct GlobalMapResult {
   std::set<LinkKey> rejected;      // left out: leave_out links still in the graph, and this check's
   std::vector<LinkKey> kept;       // sorted: the optimized component's links that passed (or were trusted)
   NodeId newest = kNoNode;         // the snapshot's newest node (the root)
+  bool whole_graph = false;        // the optimized component was every node of the snapshot
   size_t checked_links = 0;        // links the safety check weighed (not trusted)
   int runs = 0;                    // solves: 1 + the check's re-solves
 };
