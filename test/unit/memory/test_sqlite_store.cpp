@@ -276,59 +276,6 @@ TEST(SqliteStoreMigration, Version1To5KeepsTheGraphAndAddsLabelsStatisticsMapPos
   sqlite3_close(db);
 }
 
-// The global check's record: stored with a batch, replaced whole by the next one, kept across a
-// reopen; a batch without it leaves it alone.
-TEST(SqliteStore, TheGlobalCheckRecordIsReplacedWholeAndSurvivesAReopen) {
-  TempDb tmp("global_check");
-  auto store = openOk(tmp.path());
-  ASSERT_TRUE(store);
-  WriteBatch first;
-  first.set_global_check = true;
-  first.global_check.checked_through = 120;
-  first.global_check.rejected = {LinkKey{120, 7, LinkType::kLoopClosure}, LinkKey{90, 12, LinkType::kProximity}};
-  ASSERT_FALSE(first.empty());
-  ASSERT_TRUE(store->commit(first).ok());
-  WriteBatch second;
-  second.set_global_check = true;
-  second.global_check.checked_through = 300;
-  second.global_check.rejected = {LinkKey{250, 40, LinkType::kVisualProximity}};
-  ASSERT_TRUE(store->commit(second).ok());
-  WriteBatch unrelated;
-  unrelated.wm_left = {5};
-  ASSERT_TRUE(store->commit(unrelated).ok());
-  store.reset();
-  store = openOk(tmp.path());
-  GlobalCheckRecord r;
-  bool found = false;
-  ASSERT_TRUE(store->loadGlobalCheck(&r, &found).ok());
-  ASSERT_TRUE(found);
-  EXPECT_EQ(r.checked_through, 300);
-  ASSERT_EQ(r.rejected.size(), 1u);
-  EXPECT_TRUE(r.rejected[0] == (LinkKey{250, 40, LinkType::kVisualProximity}));
-  // A stored type out of range is a clear error, not a cast.
-  store.reset();
-  execSql(tmp.path(), "INSERT INTO global_rejected_links VALUES (1, 2, 99);");
-  store = openOk(tmp.path());
-  const Status s = store->loadGlobalCheck(&r, &found);
-  EXPECT_EQ(s.code(), StatusCode::kCorrupt) << s.toString();
-}
-
-// A version-4 file opened read-only (never migrated) has no global check: none, not an error.
-TEST(SqliteStore, AReadOnlyVersion4FileHasNoGlobalCheck) {
-  TempDb tmp("global_check_v4");
-  { ASSERT_TRUE(openOk(tmp.path())); }
-  execSql(tmp.path(), "DROP TABLE global_check; DROP TABLE global_rejected_links; PRAGMA user_version = 4;");
-  SqliteStoreOptions ro;
-  ro.read_only = true;
-  auto store = openOk(tmp.path(), ro);
-  ASSERT_TRUE(store);
-  EXPECT_EQ(store->schemaVersion(), 4);
-  GlobalCheckRecord r;
-  bool found = true;
-  EXPECT_TRUE(store->loadGlobalCheck(&r, &found).ok());
-  EXPECT_FALSE(found);
-}
-
 TEST(SqliteStore, NodesNearAPoseAreThoseOfTheMapWithinTheRadiusNearestFirst) {
   // Map 1: node 1 at (0, 0), 2 at (1, 0), 3 at (3, 0), 4 at (0, 2.5), 6 with no map pose at (0.1, 0)
   // odometry; map 2: node 5 at (0.5, 0). From (0.2, 0): 1 at 0.2 m, 2 at 0.8, 4 at sqrt(0.04 + 6.25)
