@@ -68,18 +68,29 @@ std::vector<int> variables(const Problem& p) {
 template <int UpLo>
 using SimplicialFactorization = Eigen::SimplicialLDLT<SpMat, UpLo, Eigen::NaturalOrdering<int>>;
 #if SPLAM_HAVE_CHOLMOD
-// CHOLMOD's LL^T needs a numerically positive definite matrix; when it fails (a chordal system near
-// singular: seen once in the long-term run lt17, at 2,000 nodes), the simplicial LDL^T takes over
-// for that factorization, as before CHOLMOD.
+// CHOLMOD for the large systems only: below kCholmodMinRows its setup costs more than it saves
+// (splam_bench_planning, 1,002 nodes: 17.2 ms CPU against 5.2 ms with the simplicial LDL^T; the
+// local map's safety check solves small systems many times an iteration). Its LL^T needs a
+// numerically positive definite matrix; when it fails (a chordal system near singular: seen once in
+// the long-term run lt17, at 2,000 nodes), the simplicial LDL^T takes over for that factorization.
+constexpr int kCholmodMinRows = 3 * 3000;
 template <int UpLo>
 class Factorization {
  public:
   Factorization() { cholmod_.cholmod().print = 0; }  // failures are handled here, not printed
-  void analyzePattern(const SpMat& m) { cholmod_.analyzePattern(m); }
+  void analyzePattern(const SpMat& m) {
+    use_cholmod_ = m.rows() >= kCholmodMinRows;
+    if (use_cholmod_) cholmod_.analyzePattern(m);
+    else simplicial_.analyzePattern(m);
+    simplicial_analyzed_ = !use_cholmod_;
+  }
   void factorize(const SpMat& m) {
-    cholmod_.factorize(m);
-    fallback_ = cholmod_.info() != Eigen::Success;
-    if (!fallback_) return;
+    fallback_ = !use_cholmod_;
+    if (use_cholmod_) {
+      cholmod_.factorize(m);
+      fallback_ = cholmod_.info() != Eigen::Success;
+      if (!fallback_) return;
+    }
     if (!simplicial_analyzed_) simplicial_.analyzePattern(m);
     simplicial_analyzed_ = true;
     simplicial_.factorize(m);
@@ -92,7 +103,7 @@ class Factorization {
  private:
   Eigen::CholmodSupernodalLLT<SpMat, UpLo> cholmod_;
   SimplicialFactorization<UpLo> simplicial_;
-  bool fallback_ = false, simplicial_analyzed_ = false;
+  bool use_cholmod_ = false, fallback_ = false, simplicial_analyzed_ = false;
 };
 #else
 template <int UpLo>
